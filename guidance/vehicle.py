@@ -1,0 +1,73 @@
+"""GHAME point-mass vehicle model (GHAME3 polar and propulsion deck).
+
+The paper (Ou et al. 2023) gives the point-mass equations but no vehicle numbers; its thrust law
+and control bounds are those of GHAME (see ``harness/data/ghame/PROVENANCE.md``). Constants are
+from the vehicle README; the aerodynamic and propulsion tables come from the GHAME3 decks, with
+alpha in degrees inside the tables.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from guidance.tables import Table1D, Table2D, parse_deck
+
+S_REF_M2 = 557.42
+SPAN_M = 24.38
+CHORD_M = 22.86
+CAPTURE_AREA_M2 = 27.87
+GROSS_MASS_KG = 136_077.0
+FUEL_MASS_KG = 81_646.0
+THROTTLE_IDLE = 0.05
+FUEL_AIR_RATIO = 0.029  # stoichiometric H2/air, the 0.029 of eq. (2)
+
+
+@dataclass(frozen=True)
+class GhameModel:
+    """Tables and constants of the GHAME3 point-mass model.
+
+    Parameters
+    ----------
+    cd0, cl0, ckk, cla, cla0 : Table1D
+        Drag polar in Mach: C_L = cla0 + cla * alpha_deg, C_D = cd0 + ckk (C_L - cl0)^2.
+    ca : Table2D
+        Capture-area ratio ca(alpha_deg, Mach), the thrust coefficient C_T of eq. (2).
+    spi : Table2D
+        Specific impulse spi(throttle, Mach) [s].
+    s_ref_m2, capture_area_m2 : float
+        Reference and capture areas.
+    """
+
+    cd0: Table1D
+    cl0: Table1D
+    ckk: Table1D
+    cla: Table1D
+    cla0: Table1D
+    ca: Table2D
+    spi: Table2D
+    s_ref_m2: float = S_REF_M2
+    capture_area_m2: float = CAPTURE_AREA_M2
+
+    @classmethod
+    def from_decks(cls, aero_deck_text: str, prop_deck_text: str) -> GhameModel:
+        """Build the model from the texts of ``ghame3_aero_deck.asc`` and ``ghame3_prop_deck.asc``."""
+        aero = parse_deck(aero_deck_text)
+        prop = parse_deck(prop_deck_text)
+
+        def mach1(name: str) -> Table1D:
+            t = aero[name]
+            return Table1D(t.name, t.x, t.y, variable="Mach")
+
+        def two(name: str, first: str) -> Table2D:
+            t = prop[name]
+            return Table2D(t.name, t.x1, t.x2, t.z, variables=(first, "Mach"))
+
+        return cls(
+            cd0=mach1("cd0_vs_mach"),
+            cl0=mach1("cl0_vs_mach"),
+            ckk=mach1("ckk_vs_mach"),
+            cla=mach1("cla_vs_mach"),
+            cla0=mach1("cla0_vs_mach"),
+            ca=two("ca_vs_alpha_mach", "alpha_deg"),
+            spi=two("spi_vs_throttle_mach", "throttle"),
+        )
