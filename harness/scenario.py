@@ -29,7 +29,10 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from guidance.reference import ReferenceSettings
 from harness.errors import ScenarioError
+
+_REF = ReferenceSettings()
 
 __all__ = [
     "METHODS",
@@ -513,24 +516,51 @@ def _check_rk4_divides_period(values: Mapping[str, Any]) -> None:
 class ReferenceGeneratorConfig:
     """Settings of the reference-trajectory generator (file table ``[reference.generator]``)."""
 
-    h0_m: float = _key(20000.0, _Number(ge=0.0, le=80000.0), doc="Initial altitude.")
-    mach0: float = _key(5.0, _Number(ge=0.5, le=20.0), doc="Initial Mach number.")
+    # Defaults come from the generator itself, so there is one place that sets them.
+    h0_m: float = _key(_REF.h0_m, _Number(ge=0.0, le=80000.0), doc="Initial altitude.")
+    mach0: float = _key(_REF.mach0, _Number(ge=0.5, le=20.0), doc="Initial Mach number.")
     gamma0_rad: float = _key(
-        0.0, _Number(ge=-10.0, le=10.0), _DEG, doc="Initial flight-path angle."
+        math.degrees(_REF.gamma0_rad),
+        _Number(ge=-10.0, le=10.0),
+        _DEG,
+        doc="Initial flight-path angle.",
     )
-    m0_kg: float = _key(136077.0, _Number(gt=0.0), doc="Initial mass.")
-    duration_s: float = _key(250.0, _Number(ge=10.0, le=2000.0), doc="Duration of the ascent.")
-    dt_s: float = _key(0.1, _Number(gt=0.0), doc="Output step of the reference.")
-    n_knots: int = _key(11, _Integer(ge=3), doc="Number of control knots.")
-    target_dh_m: float = _key(4000.0, _Number(), doc="Altitude gain to reach.")
-    target_dmach: float = _key(1.8, _Number(), doc="Mach gain to reach.")
-    target_gamma_f_rad: float = _key(0.0, _Number(), _DEG, doc="Final flight-path angle.")
-    q_peak_pa: float = _key(125.0, _Number(gt=0.0), _KPA, doc="Peak dynamic pressure allowed.")
+    m0_kg: float = _key(_REF.m0_kg, _Number(gt=0.0), doc="Initial mass.")
+    duration_s: float = _key(
+        _REF.duration_s, _Number(ge=10.0, le=2000.0), doc="Duration of the ascent."
+    )
+    dt_s: float = _key(_REF.dt_s, _Number(gt=0.0), doc="Output step of the reference.")
+    n_knots: int = _key(_REF.n_knots, _Integer(ge=3), doc="Number of control knots.")
+    target_dh_m: float = _key(_REF.target_dh_m, _Number(), doc="Altitude gain to reach.")
+    target_dmach: float = _key(_REF.target_dmach, _Number(), doc="Mach gain to reach.")
+    target_gamma_f_rad: float = _key(
+        math.degrees(_REF.target_gamma_f_rad), _Number(), _DEG, doc="Final flight-path angle."
+    )
+    q_peak_pa: float = _key(
+        _REF.q_peak_pa / 1000.0, _Number(gt=0.0), _KPA, doc="Design (peak) dynamic pressure."
+    )
     alpha_rate_limit_radps: float = _key(
-        2.5, _Number(gt=0.0), _DPS, doc="Angle-of-attack rate limit."
+        math.degrees(_REF.alpha_rate_limit_radps),
+        _Number(gt=0.0),
+        _DPS,
+        doc="Angle-of-attack rate limit.",
     )
-    alpha_init_rad: float = _key(2.0, _Number(), _DEG, doc="Initial guess of angle of attack.")
-    throttle_init: float = _key(1.2, _Number(), doc="Initial guess of throttle.")
+    gamma_max_rad: float = _key(
+        math.degrees(_REF.gamma_max_rad), _Number(gt=0.0), _DEG, doc="Flight-path angle limit."
+    )
+    alpha_init_rad: float = _key(
+        math.degrees(_REF.alpha_init_rad), _Number(), _DEG, doc="Initial guess of angle of attack."
+    )
+    throttle_init: float = _key(_REF.throttle_init, _Number(), doc="Initial guess of throttle.")
+    pad_s: float = _key(
+        _REF.pad_s, _Number(ge=0.0), doc="Hold-control extension past the final time."
+    )
+    optimiser_dt_s: float = _key(
+        _REF.optimiser_dt_s, _Number(gt=0.0), doc="RK4 step inside the optimiser."
+    )
+    max_optimiser_iterations: int = _key(
+        _REF.max_optimiser_iterations, _Integer(ge=1), doc="SLSQP iteration limit."
+    )
 
 
 @_schema_table

@@ -52,7 +52,7 @@ def test_empty_file_gives_all_defaults(tmp_scenario):
     assert s.plant.rk4_step_s == 0.05
     assert s.sensors.enabled is True
     np.testing.assert_allclose(s.deviations.as_array(), np.zeros(4), atol=0)
-    assert s.reference.generator.n_knots == 11
+    assert s.reference.generator.n_knots == 8
     np.testing.assert_allclose(s.reference.generator.m0_kg, 136077.0, rtol=0)
 
 

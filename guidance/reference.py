@@ -1,0 +1,261 @@
+"""Reference-ascent generator: an optimised, smooth nominal control history on the nominal model.
+
+The paper gives no reference trajectory, initial or terminal conditions (NOTES.md). This module
+builds one: alpha(t) and throttle(t) are natural cubic splines through ``n_knots`` equally spaced
+knots; SLSQP chooses the knots to
+
+* fly close to the design dynamic pressure ``q_peak_pa`` (the constant-q climb of an
+  air-breathing ascent: most thrust per unit drag and heating budget) with smooth controls:
+  minimise the mean squared relative q shortfall plus a small knot-curvature penalty,
+* subject to the terminal altitude, Mach and flight-path angle targets (equalities),
+* dynamic pressure at most ``q_peak_pa`` everywhere, so the nominal q_max sits at the design
+  value with margin below Table 1's 150 kPa,
+* |alpha rate| below ``alpha_rate_limit_radps`` and alpha, throttle inside margins of Table 1,
+* |gamma| below ``gamma_max_rad``, which keeps the ascent shallow.
+
+The trajectory is integrated with RK4 on the nominal model (beta = 0). It is extended by
+``pad_s`` seconds past the final time with the controls held, so that a receding-horizon window
+near the end still has a reference to look at.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+from scipy.optimize import minimize
+
+from guidance.atmosphere import us76
+from guidance.dynamics import state_derivative
+from guidance.vehicle import GhameModel
+
+_ZERO_BETA = np.zeros(4)
+
+
+@dataclass(frozen=True)
+class ReferenceSettings:
+    """Settings of the reference generator (SI, radians).
+
+    Defaults give a GHAME ascent from Mach 5, 20 km, lasting 250 s.
+    """
+
+    h0_m: float = 20_000.0
+    mach0: float = 5.0
+    gamma0_rad: float = 0.0
+    m0_kg: float = 136_077.0
+    duration_s: float = 250.0
+    dt_s: float = 0.1
+    n_knots: int = 8
+    target_dh_m: float = 3000.0
+    target_dmach: float = 2.1
+    target_gamma_f_rad: float = 0.0
+    q_peak_pa: float = 125_000.0
+    alpha_rate_limit_radps: float = math.radians(2.5)
+    alpha_init_rad: float = math.radians(3.7)
+    throttle_init: float = 0.8
+    alpha_bounds_rad: tuple[float, float] = (math.radians(0.0), math.radians(15.0))
+    throttle_bounds: tuple[float, float] = (0.2, 1.8)
+    gamma_max_rad: float = math.radians(2.0)
+    pad_s: float = 15.0
+    optimiser_dt_s: float = 1.0
+    max_optimiser_iterations: int = 200
+
+
+@dataclass(frozen=True)
+class Reference:
+    """A reference trajectory sampled on a uniform grid.
+
+    Parameters
+    ----------
+    t_s : numpy.ndarray, shape (N,)
+    x : numpy.ndarray, shape (N, 4)
+        ``[h_m, v_mps, gamma_rad, m_kg]``.
+    u : numpy.ndarray, shape (N, 2)
+        ``[alpha_rad, throttle]``.
+    t_final_s : float
+        The tracking problem's final time; samples beyond it are the hold-control pad.
+    """
+
+    t_s: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    t_final_s: float
+    settings: dict = field(default_factory=dict)
+
+    def state_at(self, t_s: float | np.ndarray) -> np.ndarray:
+        """Linearly interpolated state(s), shape (4,) or (len(t), 4)."""
+        return _interp_columns(t_s, self.t_s, self.x)
+
+    def control_at(self, t_s: float | np.ndarray) -> np.ndarray:
+        """Linearly interpolated control(s), shape (2,) or (len(t), 2)."""
+        return _interp_columns(t_s, self.t_s, self.u)
+
+    @property
+    def final_state(self) -> np.ndarray:
+        """State at ``t_final_s``, the target of the terminal deviations."""
+        return self.state_at(self.t_final_s)
+
+    def mach_q(self) -> tuple[np.ndarray, np.ndarray]:
+        """Mach number and dynamic pressure [Pa] at every sample."""
+        atm = [us76(h) for h in self.x[:, 0]]
+        a = np.array([s[3] for s in atm])
+        rho = np.array([s[2] for s in atm])
+        return self.x[:, 1] / a, 0.5 * rho * self.x[:, 1] ** 2
+
+
+def _interp_columns(t: float | np.ndarray, grid: np.ndarray, values: np.ndarray) -> np.ndarray:
+    if np.ndim(t) == 0:
+        return np.array([np.interp(t, grid, values[:, j]) for j in range(values.shape[1])])
+    return np.column_stack([np.interp(t, grid, values[:, j]) for j in range(values.shape[1])])
+
+
+def initial_state(model: GhameModel, s: ReferenceSettings) -> np.ndarray:
+    """Start state ``[h, v, gamma, m]`` from the settings (v from Mach at h0)."""
+    return np.array([s.h0_m, s.mach0 * us76(s.h0_m)[3], s.gamma0_rad, s.m0_kg])
+
+
+def rk4_step(model: GhameModel, x: np.ndarray, u: np.ndarray, beta: np.ndarray, dt: float):
+    """One classical Runge-Kutta step of (10) with the control held over the step."""
+    k1 = state_derivative(model, x, u, beta)
+    k2 = state_derivative(model, x + 0.5 * dt * k1, u, beta)
+    k3 = state_derivative(model, x + 0.5 * dt * k2, u, beta)
+    k4 = state_derivative(model, x + dt * k3, u, beta)
+    return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+def _splines(knots: np.ndarray, s: ReferenceSettings) -> tuple[CubicSpline, CubicSpline]:
+    t_knots = np.linspace(0.0, s.duration_s, s.n_knots)
+    alpha = CubicSpline(t_knots, knots[: s.n_knots], bc_type="natural")
+    throttle = CubicSpline(t_knots, knots[s.n_knots :], bc_type="natural")
+    return alpha, throttle
+
+
+def _controls(knots: np.ndarray, s: ReferenceSettings, t: np.ndarray) -> np.ndarray:
+    alpha, throttle = _splines(knots, s)
+    tc = np.minimum(t, s.duration_s)  # hold the final controls over the pad
+    return np.column_stack([alpha(tc), throttle(tc)])
+
+
+def _held_controls(knots: np.ndarray, s: ReferenceSettings, t: np.ndarray) -> np.ndarray:
+    # Hold the spline's interval-midpoint value: second-order accurate, so the coarse optimiser
+    # grid and the fine output grid fly (almost) the same trajectory.
+    mid = np.append(0.5 * (t[1:] + t[:-1]), t[-1])
+    return _controls(knots, s, mid)
+
+
+def simulate(
+    model: GhameModel, x0: np.ndarray, t: np.ndarray, u: np.ndarray, beta: np.ndarray = _ZERO_BETA
+) -> np.ndarray:
+    """RK4 on grid ``t`` with control ``u[k]`` held over [t[k], t[k+1]]; returns shape (N, 4)."""
+    xs = np.empty((len(t), 4))
+    xs[0] = x0
+    for k in range(len(t) - 1):
+        xs[k + 1] = rk4_step(model, xs[k], u[k], beta, t[k + 1] - t[k])
+    return xs
+
+
+def generate_reference(model: GhameModel, settings: ReferenceSettings) -> Reference:
+    """Optimise the control knots and return the reference sampled every ``settings.dt_s``.
+
+    Raises
+    ------
+    RuntimeError
+        If SLSQP does not meet the constraints.
+    """
+    s = settings
+    x0 = initial_state(model, s)
+    h_target = s.h0_m + s.target_dh_m
+    mach_target = s.mach0 + s.target_dmach
+    t_opt = np.arange(0.0, s.duration_s + 0.5 * s.optimiser_dt_s, s.optimiser_dt_s)
+    n = s.n_knots
+    # Scale alpha knots to degrees/10 so both halves of the decision vector are O(1).
+    scale = np.concatenate([np.full(n, math.radians(10.0)), np.ones(n)])
+    cache: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+
+    def run(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        key = z.tobytes()
+        if key not in cache:
+            knots = z * scale
+            u = _held_controls(knots, s, t_opt)
+            try:
+                xs = simulate(model, x0, t_opt, u)
+            except ValueError:  # left the tables: make the point unattractive, not fatal
+                xs = np.full((len(t_opt), 4), np.nan)
+            cache.clear()
+            cache[key] = (xs, u)
+        return cache[key]
+
+    def objective(z: np.ndarray) -> float:
+        xs, _ = run(z)
+        if not np.all(np.isfinite(xs)):
+            return 1e6
+        knots = z * scale
+        curvature = np.sum(np.diff(knots[:n] / math.radians(1.0), 2) ** 2) + np.sum(
+            np.diff(knots[n:], 2) ** 2
+        )
+        q = np.array([0.5 * us76(h)[2] * v * v for h, v in xs[:, :2]])
+        shortfall = np.mean(((q - s.q_peak_pa) / s.q_peak_pa) ** 2)
+        return float(100.0 * shortfall + 0.05 * curvature)
+
+    def equalities(z: np.ndarray) -> np.ndarray:
+        xs, _ = run(z)
+        hf, vf, gf = xs[-1, 0], xs[-1, 1], xs[-1, 2]
+        if not np.isfinite(hf):
+            return np.full(3, 1e3)
+        return np.array(
+            [
+                (hf - h_target) / 1000.0,
+                vf / us76(hf)[3] - mach_target,
+                (gf - s.target_gamma_f_rad) / math.radians(1.0),
+            ]
+        )
+
+    def inequalities(z: np.ndarray) -> np.ndarray:
+        xs, u = run(z)
+        if not np.all(np.isfinite(xs)):
+            return np.full(3 * len(t_opt) - 1, -1.0)
+        rho = np.array([us76(h)[2] for h in xs[:, 0]])
+        q = 0.5 * rho * xs[:, 1] ** 2
+        rate = np.diff(u[:, 0]) / np.diff(t_opt)
+        return np.concatenate(
+            [
+                (s.q_peak_pa - q) / 1000.0,
+                (s.alpha_rate_limit_radps - np.abs(rate)) / math.radians(1.0),
+                (s.gamma_max_rad - np.abs(xs[:, 2])) / math.radians(1.0),
+            ]
+        )
+
+    z0 = np.concatenate([np.full(n, s.alpha_init_rad), np.full(n, s.throttle_init)]) / scale
+    bounds = [(b[0] / sc, b[1] / sc) for b, sc in zip(
+        [s.alpha_bounds_rad] * n + [s.throttle_bounds] * n, scale, strict=True
+    )]
+    result = minimize(
+        objective,
+        z0,
+        method="SLSQP",
+        bounds=bounds,
+        constraints=[
+            {"type": "eq", "fun": equalities},
+            {"type": "ineq", "fun": inequalities},
+        ],
+        options={"maxiter": s.max_optimiser_iterations, "ftol": 1e-7},
+    )
+    eq = equalities(result.x)
+    ineq = inequalities(result.x)
+    if np.max(np.abs(eq)) > 1e-2 or np.min(ineq) < -1e-3:
+        raise RuntimeError(
+            f"reference optimisation did not converge ({result.message}); "
+            f"terminal residuals {eq}, worst inequality {np.min(ineq):.3g}"
+        )
+    knots = result.x * scale
+    t = np.round(np.arange(0.0, s.duration_s + s.pad_s + 0.5 * s.dt_s, s.dt_s), 9)
+    u = _controls(knots, s, t)
+    xs = simulate(model, x0, t, _held_controls(knots, s, t))
+    meta = {
+        "knots_alpha_rad": knots[:n].tolist(),
+        "knots_throttle": knots[n:].tolist(),
+        "optimiser": {"message": str(result.message), "iterations": int(result.nit)},
+    }
+    return Reference(t_s=t, x=xs, u=u, t_final_s=s.duration_s, settings=meta)
