@@ -1,0 +1,961 @@
+"""Generate the JSBSim GHAME aircraft ``aircraft/ghame/ghame.xml`` from the GHAME6 decks.
+
+Run ``python aircraft/build_ghame.py`` (optionally ``--out-dir DIR``) to regenerate the committed
+file; ``build(out_dir)`` does the same from Python. The input decks are
+``harness/data/ghame/ghame6_aero_deck.asc`` and ``ghame6_prop_deck.asc`` (P. H. Zipfel's CADAC
+GHAME decks, derived from White & Sofge (eds.), *Handbook of Intelligent Control*, ch. 11, 1992;
+see ``harness/data/ghame/PROVENANCE.md``). The decks are parsed by the small parser in this file
+(format: ``shared/vehicle/README.md``, "Deck format"); the generated XML holds every table
+unchanged. Stock JSBSim 1.3.x loads the result with
+``FGFDMExec(root_dir=<repo>/aircraft)``, ``set_aircraft_path(".")``, ``load_model("ghame")``
+(or with ``root_dir=<repo>``, whose default aircraft path is ``<repo>/aircraft``).
+
+Mass and inertia
+----------------
+The README gives the inertia at full fuel and at burn-out and says it is linear in the fuel
+expended. JSBSim builds the inertia from the empty-vehicle tensor, the tanks and point masses,
+so the generated aircraft reproduces the README's law with three pieces, all with the tank and
+the empty CG at the same point (the CG therefore never moves):
+
+* ``<mass_balance>`` holds the burn-out (empty) tensor and mass 136077 - 81646 = 54431 kg;
+* the single fuel tank (81646 kg) sits at the CG, so JSBSim's parallel-axis term for it is
+  zero, and carries a ``grain_config type="FUNCTION"`` whose Ixx, Iyy, Izz are
+  ``fill_fraction * (I_full - I_empty)``; JSBSim re-evaluates it whenever the contents change;
+* a tank cannot carry a product of inertia, so the Ixz increment comes from four point masses at
+  ``(+-a, 0, +-a)`` (a = 5 m) weighing ``+w, +w, -w, -w``: zero net mass and zero first moment
+  (mass and CG untouched), zero contribution to Ixx, Iyy, Izz, and ``4 w a^2`` to Ixz. The flight
+  control section sets ``w = fill_fraction * dIxz / (4 a^2)`` every frame (before JSBSim's mass
+  balance runs).
+
+How close JSBSim comes to the README's linear law (JSBSim 1.3.3, ``get_J()`` converted back
+with the exact 1 slug ft^2 = 1.3558179 kg m^2; relative error, JSBSim vs README):
+
+============  ==========  ==========  ==========
+fuel          full        half        empty
+============  ==========  ==========  ==========
+Ixx, Iyy, Izz -9.0e-5     -9.0e-5     -9.0e-5
+Ixz           -5.7e-5     -7.0e-5     -9.0e-5
+mass, CG      exact       exact       exact
+============  ==========  ==========  ==========
+
+The residual is JSBSim's own KG*M2 -> SLUG*FT2 factor (1/1.35594 instead of 1/1.3558179) on the
+unit-attributed XML values; the point-mass Ixz part goes through JSBSim's exact lb, ft
+conversions. ``tests/aircraft/test_ghame_aircraft.py`` checks all three fill levels to 2e-4.
+Products of inertia: ``negated_crossproduct_inertia="false"``, so the XML gives
+Ixz = +integral(x z dm) (the README's positive 0.38e6 / 0.24e6 kg m^2, standard aerospace sign,
+body axes x forward, z down) and JSBSim's tensor element ``J[0, 2]`` (also the property
+``inertia/ixz-slugs_ft2``) is -Ixz.
+
+Other modelling choices (details in the XML comments)
+-----------------------------------------------------
+* Forces use JSBSim's STABILITY frame (X = drag, positive aft; Y = side force; Z = lift,
+  positive up), which is the README's stability-axis definition also at non-zero sideslip;
+  JSBSim's DRAG/SIDE/LIFT axes would be wind axes. Moments are body axes about the CG.
+* Thrust: an external force along body x through the CG; the thrust law and the fuel flow
+  T / (g0 Isp) (0 when Isp = 0) are propulsion-section functions of the current frame; the
+  tank is drained through ``propulsion/tank[0]/external-flow-rate-pps``.
+* Engine lag and elevator actuator are exact zero-order-hold discretisations written as FCS
+  functions of ``simulation/dt`` (JSBSim's own lag and second-order filters are Tustin
+  approximations that start from zero at ``run_ic``); both start in steady state at their
+  commands on frames with ``simulation/sim-time-sec <= 0``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+AIRCRAFT_DIR = Path(__file__).resolve().parent
+REPO_ROOT = AIRCRAFT_DIR.parent
+DECK_DIR = REPO_ROOT / "harness" / "data" / "ghame"
+AERO_DECK = DECK_DIR / "ghame6_aero_deck.asc"
+PROP_DECK = DECK_DIR / "ghame6_prop_deck.asc"
+MODEL_NAME = "ghame"
+
+# --- vehicle constants (shared/vehicle/README.md), SI -------------------------------------
+GROSS_MASS_KG = 136077.0
+FUEL_MASS_KG = 81646.0
+EMPTY_MASS_KG = GROSS_MASS_KG - FUEL_MASS_KG
+S_REF_M2 = 557.42
+SPAN_M = 24.38
+CHORD_M = 22.86
+CAPTURE_AREA_M2 = 27.87
+G0_MPS2 = 9.80665
+FUEL_AIR_RATIO = 0.029
+THROTTLE_MAX = 2.0
+# inertia (kg m^2): Ixx, Iyy, Izz, Ixz with Ixz = +integral(x z dm), body axes
+INERTIA_FULL_KGM2 = (1.573e6, 31.6e6, 32.54e6, 0.38e6)
+INERTIA_EMPTY_KGM2 = (1.18e6, 19.25e6, 20.2e6, 0.24e6)
+# elevator actuator (CADAC): second order, limits
+ELEVATOR_WN_RPS = 50.0
+ELEVATOR_ZETA = 0.7
+SURFACE_LIMIT_DEG = 20.0
+ELEVATOR_RATE_LIMIT_DPS = 400.0
+ENGINE_TAU_S = 0.1
+# Ixz point-mass quadrupole arm (m): any value works; 5 m keeps the weights moderate.
+IXZ_ARM_M = 5.0
+
+# --- exact unit conversions (only where JSBSim has no unit attribute: inside functions) ----
+M_TO_FT = 1.0 / 0.3048
+KG_TO_LB = 1.0 / 0.45359237
+G0_FTPS2 = G0_MPS2 * M_TO_FT
+CAPTURE_AREA_FT2 = CAPTURE_AREA_M2 * M_TO_FT**2
+
+# property of the first-frame test used by the FCS states (true during run_ic / after reset)
+INIT_CONDITION = "<le> <property>simulation/sim-time-sec</property> <value>0</value> </le>"
+
+
+# ============================================================================================
+# Deck parser
+# ============================================================================================
+
+
+class DeckError(ValueError):
+    """A GHAME deck file does not follow the deck format."""
+
+
+@dataclass(frozen=True)
+class DeckTable:
+    """One table of a CADAC deck.
+
+    Attributes
+    ----------
+    name : str
+        Table name, e.g. ``"cl0_vs_alpha_mach"``.
+    comment : str
+        The text after ``//`` on the size line ('' if none).
+    x1 : tuple of float
+        First-variable breakpoints (rows), shape (n1,).
+    x2 : tuple of float or None
+        Second-variable breakpoints (columns), shape (n2,); None for a 1-D table.
+    values : tuple of tuple of float
+        Table values, shape (n1, n2) for 2-D tables, (n1, 1) for 1-D tables.
+    """
+
+    name: str
+    comment: str
+    x1: tuple[float, ...]
+    x2: tuple[float, ...] | None
+    values: tuple[tuple[float, ...], ...]
+
+
+def _strip_comment(line: str) -> tuple[str, str]:
+    body, sep, comment = line.partition("//")
+    return body.strip(), comment.strip() if sep else ""
+
+
+def _parse_size(tokens: list[str], keys: tuple[str, ...], where: str) -> list[int]:
+    if len(tokens) != 2 * len(keys) or tuple(tokens[0::2]) != keys:
+        raise DeckError(f"{where}: expected '{' n '.join(keys)} n', got {' '.join(tokens)!r}")
+    try:
+        sizes = [int(t) for t in tokens[1::2]]
+    except ValueError as exc:
+        raise DeckError(f"{where}: table sizes must be integers, got {' '.join(tokens)!r}") from exc
+    if min(sizes) < 1:
+        raise DeckError(f"{where}: table sizes must be >= 1, got {sizes}")
+    return sizes
+
+
+def parse_deck_text(text: str, source: str = "<deck>") -> dict[str, DeckTable]:
+    """Parse the text of a CADAC deck into its tables.
+
+    Format (``shared/vehicle/README.md``): an optional ``TITLE`` line, then tables.
+    ``1DIM name`` / ``NX1 n`` / n lines ``x value``; ``2DIM name`` / ``NX1 n1 NX2 n2`` /
+    max(n1, n2) lines, line k holding the k-th first-variable breakpoint (k < n1), the k-th
+    second-variable breakpoint (k < n2) and, for k < n1, the n2 values of that row. Text after
+    ``//`` is a comment.
+
+    Parameters
+    ----------
+    text : str
+        Deck contents.
+    source : str
+        Name used in error messages.
+
+    Returns
+    -------
+    dict of str to DeckTable
+        Tables in file order.
+
+    Raises
+    ------
+    DeckError
+        On any deviation from the format (wrong token counts, unsorted breakpoints, duplicates).
+    """
+    lines = [(i + 1, *_strip_comment(raw)) for i, raw in enumerate(text.splitlines())]
+    tables: dict[str, DeckTable] = {}
+    pos = 0
+
+    def next_line() -> tuple[int, str, str]:
+        nonlocal pos
+        while pos < len(lines):
+            lineno, body, comment = lines[pos]
+            pos += 1
+            if body:
+                return lineno, body, comment
+        raise DeckError(f"{source}: unexpected end of file")
+
+    while True:
+        while pos < len(lines) and not lines[pos][1]:
+            pos += 1
+        if pos >= len(lines):
+            break
+        lineno, body, _ = next_line()
+        tokens = body.split()
+        where = f"{source}:{lineno}"
+        if tokens[0] == "TITLE":
+            continue
+        if tokens[0] not in ("1DIM", "2DIM") or len(tokens) != 2:
+            raise DeckError(f"{where}: expected '1DIM name' or '2DIM name', got {body!r}")
+        kind, name = tokens
+        if name in tables:
+            raise DeckError(f"{where}: duplicate table {name!r}")
+        size_lineno, size_body, comment = next_line()
+        size_where = f"{source}:{size_lineno}"
+        if kind == "1DIM":
+            (n1,) = _parse_size(size_body.split(), ("NX1",), size_where)
+            n2 = 0
+        else:
+            n1, n2 = _parse_size(size_body.split(), ("NX1", "NX2"), size_where)
+        x1: list[float] = []
+        x2: list[float] = []
+        rows: list[tuple[float, ...]] = []
+        for k in range(n1 if kind == "1DIM" else max(n1, n2)):
+            row_lineno, row_body, _ = next_line()
+            row_where = f"{source}:{row_lineno}"
+            try:
+                numbers = [float(t) for t in row_body.split()]
+            except ValueError as exc:
+                raise DeckError(f"{row_where}: non-numeric entry in {row_body!r}") from exc
+            if kind == "1DIM":
+                expected = 2
+            else:
+                expected = (k < n1) + (k < n2) + (n2 if k < n1 else 0)
+            if len(numbers) != expected:
+                raise DeckError(
+                    f"{row_where}: table {name}: expected {expected} numbers on line {k + 1},"
+                    f" got {len(numbers)}"
+                )
+            if kind == "1DIM":
+                x1.append(numbers[0])
+                rows.append((numbers[1],))
+                continue
+            if k < n1:
+                x1.append(numbers.pop(0))
+            if k < n2:
+                x2.append(numbers.pop(0))
+            if k < n1:
+                rows.append(tuple(numbers))
+        for label, axis in (("first", x1), ("second", x2)):
+            if any(b <= a for a, b in zip(axis, axis[1:], strict=False)):
+                raise DeckError(f"{where}: table {name}: {label} breakpoints not increasing")
+        tables[name] = DeckTable(
+            name=name,
+            comment=comment,
+            x1=tuple(x1),
+            x2=tuple(x2) if kind == "2DIM" else None,
+            values=tuple(rows),
+        )
+    return tables
+
+
+def parse_deck(path: Path) -> dict[str, DeckTable]:
+    """Parse a CADAC deck file; see `parse_deck_text`."""
+    path = Path(path)
+    return parse_deck_text(path.read_text(encoding="utf-8"), source=str(path))
+
+
+# ============================================================================================
+# XML writer helpers
+# ============================================================================================
+
+
+def _num(x: float) -> str:
+    """Shortest round-trip text of a number ('1693.15', '-0.03575', '2.5e-05')."""
+    if x == int(x) and abs(x) < 1e15:
+        return str(int(x))
+    return repr(float(x))
+
+
+def _table_lines(table: DeckTable, row_property: str, column_property: str) -> list[str]:
+    """A JSBSim 2-D ``<table>`` (rows = first deck variable, columns = second), unindented."""
+    if table.x2 is None:
+        raise DeckError(f"table {table.name}: expected a 2-D table")
+    cells = [[""] + [_num(m) for m in table.x2]]
+    cells += [
+        [_num(a)] + [_num(v) for v in row] for a, row in zip(table.x1, table.values, strict=True)
+    ]
+    widths = [max(len(r[c]) for r in cells) for c in range(len(cells[0]))]
+    data = ["    " + "  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in cells]
+    return [
+        f"<table> <!-- {table.name}: {table.comment} -->" if table.comment else "<table>",
+        f'  <independentVar lookup="row">{row_property}</independentVar>',
+        f'  <independentVar lookup="column">{column_property}</independentVar>',
+        "  <tableData>",
+        *data,
+        "  </tableData>",
+        "</table>",
+    ]
+
+
+def _table_xml(table: DeckTable, row_property: str, column_property: str, indent: str) -> str:
+    return _indent_lines(_table_lines(table, row_property, column_property), indent)
+
+
+def _indent_lines(lines: list[str], prefix: str) -> str:
+    return "\n".join(prefix + line if line else line for line in lines)
+
+
+def _wrap(tag: str, parts: list[list[str]]) -> list[str]:
+    return [f"<{tag}>", *("  " + line for part in parts for line in part), f"</{tag}>"]
+
+
+def _prop(name: str) -> str:
+    return f"<property>{name}</property>"
+
+
+# ============================================================================================
+# Sections
+# ============================================================================================
+
+ALPHA = "aero/alpha-deg"
+BETA = "aero/beta-deg"
+MACH = "velocities/mach"
+DE = "fcs/elevator-pos-deg"
+DA = "fcs/left-aileron-pos-deg"
+DR = "fcs/rudder-pos-deg"
+THROTTLE = "ghame/throttle-pos"
+PCT_FULL = "propulsion/tank[0]/pct-full"
+
+
+def _header() -> str:
+    phi_max, tau = _num(THROTTLE_MAX), _num(ENGINE_TAU_S)
+    return f"""\
+<?xml version="1.0"?>
+<!--
+  GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+  Source: harness/data/ghame/ghame6_aero_deck.asc, ghame6_prop_deck.asc (P. H. Zipfel, CADAC
+  GHAME6 decks, from White & Sofge (eds.), Handbook of Intelligent Control, ch. 11, 1992;
+  MIT licence) and the constants of shared/vehicle/README.md.
+
+  Loading: FGFDMExec(root_dir=<repo>/aircraft), set_aircraft_path("."), load_model("ghame").
+
+  Conventions
+  * Tables are 2-D JSBSim tables, rows alpha (aero/alpha-deg), columns Mach (velocities/mach),
+    throttle phi for the specific impulse. JSBSim's 2-D lookup (FGTable) is linear in each
+    variable and clamps both interpolation factors to [0, 1]: outside the table range it holds
+    the end values (no extrapolation), at both ends of both variables - like CADAC above the
+    upper end. Only the table lookups clamp; the build-up terms (cla*alpha, ...) stay linear.
+  * Angles in the build-up are in degrees (alpha, beta, surface deflections), body rates in
+    rad/s with the damping terms multiplied by b/2V (aero/bi2vel) or cbar/2V (aero/ci2vel).
+  * Forces: C_D, C_Y, C_L are stability-axis coefficients (shared/vehicle/README.md), applied in
+    JSBSim's stability frame. Moments C_l, C_m, C_n in body axes about the CG (AERORP = CG).
+  * Thrust acts along body x through the CG (external force "thrust").
+
+  Property interface (all default 0 unless noted)
+    ghame/throttle-cmd          fuel equivalence ratio phi command, clipped to [0, {phi_max}]
+    ghame/engine-tau-s          engine lag time constant, s (default {tau}; <= 0: no lag)
+    ghame/throttle-pos          lagged phi used by the thrust law (output)
+    fcs/elevator-cmd-deg        elevator command, deg -> fcs/elevator-pos-deg
+    fcs/aileron-cmd-deg         aileron command, deg  -> fcs/left-aileron-pos-deg
+    fcs/rudder-cmd-deg          rudder command, deg   -> fcs/rudder-pos-deg
+    ghame/deviation/dcl         lift coefficient deviation: C_L * (1 + dcl)
+    ghame/deviation/dcd         drag coefficient deviation: C_D * (1 + dcd)
+    ghame/deviation/dct         thrust coefficient deviation: C_T * (1 + dct) (thrust and fuel flow)
+    ghame/aero/cd, cl, cy, cll, cm, cln   coefficients as applied (deviations included)
+    ghame/propulsion/ct, isp-s, thrust-lbf, fuel-flow-pps   thrust law terms (lbf, lbm/s)
+  Density deviation: not in this file. JSBSim 1.3 replaces the standard density by the value of
+  atmosphere/override/density (slug/ft3, absolute, not a factor) whenever that property exists
+  (FGAtmosphere::Calculate). Once created it cannot be removed through the Python API, so the
+  harness must set it before every run() to rho_std(h) * (1 + drho); atmosphere/P-psf and
+  atmosphere/T-R are not overridden, so rho_std = P / (R T) is still available. The override
+  feeds qbar and the thrust law (atmosphere/rho-slugs_ft3) but not the Mach number.
+  Initialisation: the engine lag and the elevator actuator start at their (limited) commands on
+  every frame with simulation/sim-time-sec <= 0 (run_ic, reset), i.e. in steady state.
+-->
+<fdm_config name="GHAME" version="2.0" release="ALPHA"
+    xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+    xsi:noNamespaceSchemaLocation="http://jsbsim.sourceforge.net/JSBSim.xsd">
+
+  <fileheader>
+    <author>Generated by aircraft/build_ghame.py</author>
+    <description>GHAME (Generic Hypersonic Aerodynamic Model Example), 6-DoF aero and
+      air-breathing propulsion from the CADAC GHAME6 decks</description>
+    <reference refID="CADAC-GHAME6" author="P. H. Zipfel"
+      title="Modeling and Simulation of Aerospace Vehicle Dynamics (CADAC GHAME6 decks)"
+      date="2007"/>
+    <reference refID="HIC-ch11" author="D. A. White, D. A. Sofge (eds.)"
+      title="Handbook of Intelligent Control, ch. 11" date="1992"/>
+  </fileheader>
+"""
+
+
+def _metrics() -> str:
+    return f"""\
+  <metrics>
+    <wingarea unit="M2"> {_num(S_REF_M2)} </wingarea>
+    <wingspan unit="M"> {_num(SPAN_M)} </wingspan>
+    <chord unit="M"> {_num(CHORD_M)} </chord>
+    <!-- Structural frame: origin at the CG. The deck moments are about the CG. -->
+    <location name="AERORP" unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
+    <location name="EYEPOINT" unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
+    <location name="VRP" unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
+  </metrics>
+"""
+
+
+def ixz_pointmass_full_kg() -> float:
+    """Weight w (kg) of each quadrupole point mass at full fuel: 4 w a^2 = dIxz."""
+    d_ixz = INERTIA_FULL_KGM2[3] - INERTIA_EMPTY_KGM2[3]
+    return d_ixz / (4.0 * IXZ_ARM_M**2)
+
+
+def _mass_balance() -> str:
+    ixx, iyy, izz, ixz = INERTIA_EMPTY_KGM2
+    full = ", ".join(_num(v) for v in INERTIA_FULL_KGM2)
+    a = _num(IXZ_ARM_M)
+    corners = [("ixz-pp", a, a), ("ixz-mm", f"-{a}", f"-{a}"), ("ixz-pm", a, f"-{a}"),
+               ("ixz-mp", f"-{a}", a)]  # fmt: skip
+    pointmasses = "\n".join(
+        f"""\
+    <pointmass name="{name}">
+      <weight unit="KG"> 0 </weight>
+      <location unit="M"> <x> {x} </x> <y> 0 </y> <z> {z} </z> </location>
+    </pointmass>"""
+        for name, x, z in corners
+    )
+    return f"""\
+  <!--
+    Mass and inertia. Empty (burn-out) vehicle here; the fuel tank (propulsion) adds the fuel
+    mass and, through its FUNCTION grain, fill_fraction * (I_full - I_empty) to Ixx, Iyy, Izz.
+    The four point masses below form a massless quadrupole at (+-{a}, 0, +-{a}) m: weights
+    +w, +w (ixz-pp, ixz-mm) and -w, -w (ixz-pm, ixz-mp), set every frame by the flight control
+    section to w = fill_fraction * dIxz / (4 a^2) ({_num(ixz_pointmass_full_kg())} kg at full fuel).
+    They add nothing to the mass, the CG, Ixx, Iyy or Izz and exactly 4 w a^2 to Ixz, so the
+    total follows the README's linear law at every fill level (full: Ixx, Iyy, Izz, Ixz =
+    {full} kg m2). Match, JSBSim vs README (JSBSim converts KG*M2 with 1/1.35594 instead of
+    the exact 1/1.3558179): Ixx, Iyy, Izz -9.0e-5 at full, half and empty fuel; Ixz -5.7e-5,
+    -7.0e-5, -9.0e-5; mass and CG exact.
+    negated_crossproduct_inertia="false": ixz = +integral(x z dm) (standard sign); JSBSim's
+    tensor element J(1,3) and the property inertia/ixz-slugs_ft2 are then -Ixz.
+  -->
+  <mass_balance negated_crossproduct_inertia="false">
+    <ixx unit="KG*M2"> {_num(ixx)} </ixx>
+    <iyy unit="KG*M2"> {_num(iyy)} </iyy>
+    <izz unit="KG*M2"> {_num(izz)} </izz>
+    <ixy unit="KG*M2"> 0 </ixy>
+    <ixz unit="KG*M2"> {_num(ixz)} </ixz>
+    <iyz unit="KG*M2"> 0 </iyz>
+    <emptywt unit="KG"> {_num(EMPTY_MASS_KG)} </emptywt>
+    <location name="CG" unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
+{pointmasses}
+  </mass_balance>
+"""
+
+
+def _ground_reactions() -> str:
+    contacts = [("nose", -15, 0), ("left-aft", 10, -5), ("right-aft", 10, 5)]
+    body = "\n".join(
+        f"""\
+    <contact type="STRUCTURE" name="{name}">
+      <location unit="M"> <x> {x} </x> <y> {y} </y> <z> -3 </z> </location>
+      <static_friction> 0.8 </static_friction>
+      <dynamic_friction> 0.5 </dynamic_friction>
+      <spring_coeff unit="N/M"> 1.0e7 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 1.0e6 </damping_coeff>
+    </contact>"""
+        for name, x, y in contacts
+    )
+    return f"""\
+  <!-- JSBSim 1.3 refuses to load an aircraft without ground_reactions. These belly contacts
+       are placeholders only; the harness never flies near the ground. -->
+  <ground_reactions>
+{body}
+  </ground_reactions>
+"""
+
+
+def _external_reactions() -> str:
+    return """\
+  <!-- Scramjet thrust: JSBSim has no scramjet engine, so the thrust law is evaluated in the
+       propulsion section (ghame/propulsion/thrust-lbf) and applied here along body x through
+       the CG (no moment). -->
+  <external_reactions>
+    <force name="thrust" frame="BODY">
+      <function>
+        <property>ghame/propulsion/thrust-lbf</property>
+      </function>
+      <location unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
+      <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
+    </force>
+  </external_reactions>
+"""
+
+
+def _propulsion(prop: dict[str, DeckTable]) -> str:
+    d_inertia = [f - e for f, e in zip(INERTIA_FULL_KGM2, INERTIA_EMPTY_KGM2, strict=True)]
+    fill = f"<quotient> {_prop(PCT_FULL)} <value>100</value> </quotient>"
+    grain = "\n".join(
+        f"""\
+        <{axis} unit="KG*M2">
+          <function> <product> {fill} <value>{_num(d)}</value> </product> </function>
+        </{axis}>"""
+        for axis, d in zip(("ixx", "iyy", "izz"), d_inertia[:3], strict=True)
+    )
+    thrust_const = FUEL_AIR_RATIO * G0_FTPS2 * CAPTURE_AREA_FT2
+    g0, a_c = _num(G0_MPS2), _num(CAPTURE_AREA_M2)
+    ca = _table_xml(prop["ca_vs_alpha_mach"], ALPHA, MACH, "        ")
+    spi = _table_xml(prop["spi_vs_throttle_mach"], THROTTLE, MACH, "      ")
+    return f"""\
+  <!--
+    Propulsion: one fuel tank (no engine element). The functions below run at the start of
+    JSBSim's propulsion model each frame (after the atmosphere and the alpha/Mach/airspeed
+    update, before aerodynamics and external forces), so the thrust applied in a frame uses that
+    frame's state:
+      T    = Isp(phi, M) * 0.029 * phi * g0 * rho * V * C_T(alpha, M) * A_c    [lbf]
+             with C_T = ca(alpha, M) * (1 + dct), g0 = {g0} m/s2, A_c = {a_c} m2,
+             rho in slug/ft3 (atmosphere/rho-slugs_ft3), V in ft/s (velocities/vt-fps);
+             0.029 * g0 * A_c = {_num(thrust_const)} ft3/s2; T = 0 once the tank is dry.
+      mdot = T / (g0 * Isp) [slug/s] = T / Isp [lbm/s], and 0 when Isp = 0 (phi = 0).
+    The flight control section feeds -mdot to propulsion/tank[0]/external-flow-rate-pps
+    (negative drains) at the next frame, so the tank is integrated by explicit Euler like the
+    rest of JSBSim's state.
+    The tank properties are declared first (persistent: not reset by reset_to_initial_conditions)
+    so that the grain functions can bind to them while the tank is being built.
+  -->
+  <propulsion>
+    <property persistent="true">propulsion/tank[0]/pct-full</property>
+    <property persistent="true">ghame/deviation/dct</property>
+
+    <tank type="FUEL" name="fuel">
+      <location unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
+      <capacity unit="KG"> {_num(FUEL_MASS_KG)} </capacity>
+      <contents unit="KG"> {_num(FUEL_MASS_KG)} </contents>
+      <!-- Fuel inertia increment about the CG: fill_fraction * (I_full - I_empty), kg m2. -->
+      <grain_config type="FUNCTION">
+{grain}
+      </grain_config>
+    </tank>
+
+    <function name="ghame/propulsion/ct">
+      <description>Thrust coefficient C_T = capture area ratio ca(alpha, M) (1 + dct)</description>
+      <product>
+{ca}
+        <sum> <value>1</value> <property>ghame/deviation/dct</property> </sum>
+      </product>
+    </function>
+
+    <function name="ghame/propulsion/isp-s">
+      <description>Specific impulse spi(phi, M), s</description>
+{spi}
+    </function>
+
+    <function name="ghame/propulsion/thrust-lbf">
+      <description>Thrust T = Isp 0.029 phi g0 rho V C_T A_c, lbf</description>
+      <product>
+        <value>{_num(thrust_const)}</value>
+        <property>ghame/propulsion/isp-s</property>
+        <property>{THROTTLE}</property>
+        <property>atmosphere/rho-slugs_ft3</property>
+        <property>velocities/vt-fps</property>
+        <property>ghame/propulsion/ct</property>
+        <ifthen>
+          <gt> <property>propulsion/tank[0]/contents-lbs</property> <value>0</value> </gt>
+          <value>1</value>
+          <value>0</value>
+        </ifthen>
+      </product>
+    </function>
+
+    <function name="ghame/propulsion/fuel-flow-pps">
+      <description>Fuel flow T / (g0 Isp) in lbm/s; 0 when Isp = 0 (phi = 0)</description>
+      <ifthen>
+        <gt> <property>ghame/propulsion/isp-s</property> <value>0</value> </gt>
+        <quotient>
+          <property>ghame/propulsion/thrust-lbf</property>
+          <property>ghame/propulsion/isp-s</property>
+        </quotient>
+        <value>0</value>
+      </ifthen>
+    </function>
+  </propulsion>
+"""
+
+
+def _elevator_coefficients() -> dict[str, str]:
+    """Exact (zero-order-hold) discretisation of the 2nd-order actuator, as XML functions of dt.
+
+    x = (delta - u, delta_dot); x(t + dt) = Phi(dt) x(t) with
+    Phi = e^(-s dt) [[c + (s/wd) sn, sn/wd], [-(wn^2/wd) sn, c - (s/wd) sn]],
+    s = zeta wn, wd = wn sqrt(1 - zeta^2), c = cos(wd dt), sn = sin(wd dt).
+    """
+    wn, zeta = ELEVATOR_WN_RPS, ELEVATOR_ZETA
+    sigma = zeta * wn
+    wd = wn * math.sqrt(1.0 - zeta * zeta)
+    dt = "<property>simulation/dt</property>"
+    decay = f"<exp> <product> <value>{_num(-sigma)}</value> {dt} </product> </exp>"
+    cos = f"<cos> <product> <value>{_num(wd)}</value> {dt} </product> </cos>"
+    sin = f"<sin> <product> <value>{_num(wd)}</value> {dt} </product> </sin>"
+
+    def scaled_sin(k: float) -> str:
+        return f"<product> <value>{_num(k)}</value> {sin} </product>"
+
+    return {
+        "phi11": f"<product> {decay} <sum> {cos} {scaled_sin(sigma / wd)} </sum> </product>",
+        "phi12": f"<product> {decay} {scaled_sin(1.0 / wd)} </product>",
+        "phi21": f"<product> {decay} {scaled_sin(-wn * wn / wd)} </product>",
+        "phi22": f"<product> {decay} <difference> {cos} {scaled_sin(sigma / wd)} </difference>"
+        " </product>",
+    }
+
+
+def _flight_control() -> str:
+    lim = _num(SURFACE_LIMIT_DEG)
+    rate = _num(ELEVATOR_RATE_LIMIT_DPS)
+    coeff = _elevator_coefficients()
+    coeff_xml = "\n".join(
+        f"""\
+      <fcs_function name="ghame/elevator/{name}">
+        <function> {expr} </function>
+      </fcs_function>"""
+        for name, expr in coeff.items()
+    )
+    u = "<property>ghame/elevator/cmd-limited-deg</property>"
+    err = f"<difference> <property>{DE}</property> {u} </difference>"
+    rate_state = "<property>ghame/elevator/rate-dps</property>"
+    step = f"<product> <value>{rate}</value> <property>simulation/dt</property> </product>"
+    w_full_lb = ixz_pointmass_full_kg() * KG_TO_LB
+    phi_max, wn, zeta = _num(THROTTLE_MAX), _num(ELEVATOR_WN_RPS), _num(ELEVATOR_ZETA)
+    pos_next, rate_next = (
+        _prop("ghame/elevator/pos-next-deg"),
+        _prop("ghame/elevator/rate-next-dps"),
+    )
+    return f"""\
+  <flight_control name="GHAME FCS">
+    <property>ghame/throttle-cmd</property>
+    <property value="{_num(ENGINE_TAU_S)}" persistent="true">ghame/engine-tau-s</property>
+    <property>fcs/elevator-cmd-deg</property>
+    <property>fcs/aileron-cmd-deg</property>
+    <property>fcs/rudder-cmd-deg</property>
+
+    <!-- Engine: phi = first-order lag of the command clipped to [0, {phi_max}], exact for a
+         command held over the frame: phi <- u + (phi - u) exp(-dt / tau). tau <= 0: no lag. -->
+    <channel name="Engine">
+      <pure_gain name="ghame/throttle-cmd-limited">
+        <input>ghame/throttle-cmd</input>
+        <gain>1</gain>
+        <clipto> <min>0</min> <max>{_num(THROTTLE_MAX)}</max> </clipto>
+      </pure_gain>
+      <fcs_function name="{THROTTLE}">
+        <function>
+          <ifthen>
+            <or> {INIT_CONDITION}
+                 <le> <property>ghame/engine-tau-s</property> <value>0</value> </le> </or>
+            <property>ghame/throttle-cmd-limited</property>
+            <sum>
+              <property>ghame/throttle-cmd-limited</property>
+              <product>
+                <difference> <property>{THROTTLE}</property>
+                             <property>ghame/throttle-cmd-limited</property> </difference>
+                <exp> <quotient> <product> <value>-1</value> <property>simulation/dt</property>
+                      </product> <property>ghame/engine-tau-s</property> </quotient> </exp>
+              </product>
+            </sum>
+          </ifthen>
+        </function>
+      </fcs_function>
+    </channel>
+
+    <!-- Fuel: drain the tank by the fuel flow of the previous frame (explicit Euler), and keep
+         the Ixz point-mass quadrupole (mass_balance) at fill_fraction * dIxz. -->
+    <channel name="Fuel and inertia">
+      <pure_gain name="ghame/propulsion/tank-flow-pps">
+        <input>ghame/propulsion/fuel-flow-pps</input>
+        <gain>-1</gain>
+        <output>propulsion/tank[0]/external-flow-rate-pps</output>
+      </pure_gain>
+      <fcs_function name="ghame/inertia/ixz-pointmass-lbs">
+        <function>
+          <product>
+            <quotient> {_prop(PCT_FULL)} <value>100</value> </quotient>
+            <value>{_num(w_full_lb)}</value>
+          </product>
+        </function>
+        <output>inertia/pointmass-weight-lbs[0]</output>
+        <output>inertia/pointmass-weight-lbs[1]</output>
+      </fcs_function>
+      <pure_gain name="ghame/inertia/ixz-pointmass-negative-lbs">
+        <input>ghame/inertia/ixz-pointmass-lbs</input>
+        <gain>-1</gain>
+        <output>inertia/pointmass-weight-lbs[2]</output>
+        <output>inertia/pointmass-weight-lbs[3]</output>
+      </pure_gain>
+    </channel>
+
+    <!-- Elevator actuator (CADAC): second order, wn {wn} rad/s, zeta {zeta}, +-{lim} deg,
+         {rate} deg/s.
+         States delta (fcs/elevator-pos-deg) and delta_dot (ghame/elevator/rate-dps) advance by
+         the exact zero-order-hold solution of the linear actuator over the frame (any dt), then
+         the limits act inside the loop: the position step is limited to {rate} deg/s * dt and to
+         +-{lim} deg, the rate to +-{rate} deg/s and to 0 when pushing against a position stop. -->
+    <channel name="Pitch">
+      <pure_gain name="ghame/elevator/cmd-limited-deg">
+        <input>fcs/elevator-cmd-deg</input>
+        <gain>1</gain>
+        <clipto> <min>-{lim}</min> <max>{lim}</max> </clipto>
+      </pure_gain>
+{coeff_xml}
+      <fcs_function name="ghame/elevator/pos-next-deg">
+        <function>
+          <ifthen>
+            {INIT_CONDITION}
+            {u}
+            <max>
+              <difference> <property>{DE}</property> {step} </difference>
+              <min>
+                <sum> <property>{DE}</property> {step} </sum>
+                <sum>
+                  {u}
+                  <product> <property>ghame/elevator/phi11</property> {err} </product>
+                  <product> <property>ghame/elevator/phi12</property> {rate_state} </product>
+                </sum>
+              </min>
+            </max>
+          </ifthen>
+        </function>
+        <clipto> <min>-{lim}</min> <max>{lim}</max> </clipto>
+      </fcs_function>
+      <fcs_function name="ghame/elevator/rate-next-dps">
+        <function>
+          <ifthen>
+            {INIT_CONDITION}
+            <value>0</value>
+            <sum>
+              <product> <property>ghame/elevator/phi21</property> {err} </product>
+              <product> <property>ghame/elevator/phi22</property> {rate_state} </product>
+            </sum>
+          </ifthen>
+        </function>
+        <clipto> <min>-{rate}</min> <max>{rate}</max> </clipto>
+      </fcs_function>
+      <fcs_function name="ghame/elevator/rate-dps">
+        <function>
+          <ifthen>
+            <or>
+              <and> <ge> {pos_next} <value>{lim}</value> </ge>
+                    <gt> {rate_next} <value>0</value> </gt> </and>
+              <and> <le> {pos_next} <value>-{lim}</value> </le>
+                    <lt> {rate_next} <value>0</value> </lt> </and>
+            </or>
+            <value>0</value>
+            {rate_next}
+          </ifthen>
+        </function>
+      </fcs_function>
+      <pure_gain name="ghame/elevator/pos-deg">
+        <input>ghame/elevator/pos-next-deg</input>
+        <gain>1</gain>
+        <output>{DE}</output>
+      </pure_gain>
+    </channel>
+
+    <!-- Aileron and rudder: position = command limited to +-{lim} deg (no dynamics). -->
+    <channel name="Roll">
+      <actuator name="ghame/aileron/pos-deg">
+        <input>fcs/aileron-cmd-deg</input>
+        <clipto> <min>-{lim}</min> <max>{lim}</max> </clipto>
+        <output>{DA}</output>
+      </actuator>
+    </channel>
+    <channel name="Yaw">
+      <actuator name="ghame/rudder/pos-deg">
+        <input>fcs/rudder-cmd-deg</input>
+        <clipto> <min>-{lim}</min> <max>{lim}</max> </clipto>
+        <output>{DR}</output>
+      </actuator>
+    </channel>
+  </flight_control>
+"""
+
+
+def _coefficient(
+    name: str,
+    description: str,
+    terms: list[tuple[str, tuple[str, ...]]],
+    aero: dict[str, DeckTable],
+    deviation: str | None = None,
+) -> str:
+    """A coefficient function ``sum(table(alpha, M) * factors) [* (1 + deviation)]``."""
+    parts = []
+    for table_name, factors in terms:
+        table = _table_lines(aero[f"{table_name}_vs_alpha_mach"], ALPHA, MACH)
+        parts.append(_wrap("product", [table, list(factors)]) if factors else table)
+    expr = parts[0] if len(parts) == 1 else _wrap("sum", parts)
+    if deviation:
+        expr = _wrap("product", [expr, [f"<sum> <value>1</value> {_prop(deviation)} </sum>"]])
+    lines = [
+        f'<function name="ghame/aero/{name}">',
+        f"  <description>{description}</description>",
+        *("  " + line for line in expr),
+        "</function>",
+    ]
+    return _indent_lines(lines, "    ")
+
+
+def _aerodynamics(aero: dict[str, DeckTable]) -> str:
+    alpha, beta = _prop(ALPHA), _prop(BETA)
+    de, da, dr = _prop(DE), _prop(DA), _prop(DR)
+    p_b = (_prop("velocities/p-aero-rad_sec"), _prop("aero/bi2vel"))
+    r_b = (_prop("velocities/r-aero-rad_sec"), _prop("aero/bi2vel"))
+    q_c = (_prop("velocities/q-aero-rad_sec"), _prop("aero/ci2vel"))
+    coefficients = [
+        _coefficient(
+            "cd",
+            "C_D = (cd0 + cda alpha) (1 + dcd), stability axes",
+            [("cd0", ()), ("cda", (alpha,))],
+            aero,
+            "ghame/deviation/dcd",
+        ),
+        _coefficient(
+            "cl",
+            "C_L = (cl0 + cla alpha + clde de) (1 + dcl), stability axes",
+            [("cl0", ()), ("cla", (alpha,)), ("clde", (de,))],
+            aero,
+            "ghame/deviation/dcl",
+        ),
+        _coefficient(
+            "cy",
+            "C_Y = cyb beta + cyda da + cydr dr, stability axes",
+            [("cyb", (beta,)), ("cyda", (da,)), ("cydr", (dr,))],
+            aero,
+        ),
+        _coefficient(
+            "cll",
+            "C_l = cllb beta + cllda da + clldr dr + (cllp p + cllr r) b/2V, body axes",
+            [
+                ("cllb", (beta,)),
+                ("cllda", (da,)),
+                ("clldr", (dr,)),
+                ("cllp", p_b),
+                ("cllr", r_b),
+            ],  # fmt: skip
+            aero,
+        ),
+        _coefficient(
+            "cm",
+            "C_m = cm0 + cma alpha + cmde de + cmq q cbar/2V, body axes",
+            [("cm0", ()), ("cma", (alpha,)), ("cmde", (de,)), ("cmq", q_c)],
+            aero,
+        ),
+        _coefficient(
+            "cln",
+            "C_n = clnb beta + clnda da + clndr dr + (clnp p + clnr r) b/2V, body axes",
+            [
+                ("clnb", (beta,)),
+                ("clnda", (da,)),
+                ("clndr", (dr,)),
+                ("clnp", p_b),
+                ("clnr", r_b),
+            ],  # fmt: skip
+            aero,
+        ),
+    ]
+    qs = "<property>aero/qbar-psf</property> <property>metrics/Sw-sqft</property>"
+    axes = [
+        # JSBSim's stability frame takes drag positive aft and lift positive up on X and Z.
+        ("X", "STABILITY", "aero/force/drag-lbf", "drag qbar S C_D (positive aft)", "cd", ""),
+        ("Y", "STABILITY", "aero/force/side-lbf", "side force qbar S C_Y", "cy", ""),
+        ("Z", "STABILITY", "aero/force/lift-lbf", "lift qbar S C_L (positive up)", "cl", ""),
+        ("ROLL", "BODY", "aero/moment/roll-lbsft", "qbar S b C_l", "cll",
+         "<property>metrics/bw-ft</property> "),
+        ("PITCH", "BODY", "aero/moment/pitch-lbsft", "qbar S cbar C_m", "cm",
+         "<property>metrics/cbarw-ft</property> "),
+        ("YAW", "BODY", "aero/moment/yaw-lbsft", "qbar S b C_n", "cln",
+         "<property>metrics/bw-ft</property> "),
+    ]  # fmt: skip
+    axes_xml = "\n".join(
+        f"""\
+    <axis name="{axis}" frame="{frame}">
+      <function name="{fname}">
+        <description>{desc}</description>
+        <product> {qs} {length}{_prop("ghame/aero/" + coef)} </product>
+      </function>
+    </axis>"""
+        for axis, frame, fname, desc, coef, length in axes
+    )
+    return f"""\
+  <!--
+    Aerodynamics (shared/vehicle/README.md, 6-DoF model; alpha, beta, deflections in deg,
+    p, q, r in rad/s). The coefficient functions run first in each frame (JSBSim evaluates an
+    aerodynamics section's own functions before its axes) and include the deviations; the axes
+    only multiply by qbar S (and b or cbar).
+  -->
+  <aerodynamics>
+    <property persistent="true">ghame/deviation/dcl</property>
+    <property persistent="true">ghame/deviation/dcd</property>
+
+{chr(10).join(coefficients)}
+
+{axes_xml}
+  </aerodynamics>
+"""
+
+
+def generate_xml(aero_deck: Path = AERO_DECK, prop_deck: Path = PROP_DECK) -> str:
+    """Return the text of ``ghame.xml`` built from the two GHAME6 decks."""
+    aero = parse_deck(aero_deck)
+    prop = parse_deck(prop_deck)
+    sections = [
+        _header(),
+        _metrics(),
+        _mass_balance(),
+        _ground_reactions(),
+        _external_reactions(),
+        _propulsion(prop),
+        _flight_control(),
+        _aerodynamics(aero),
+        "</fdm_config>\n",
+    ]
+    return "\n".join(sections)
+
+
+def build(out_dir: Path | str = AIRCRAFT_DIR) -> Path:
+    """Write ``<out_dir>/ghame/ghame.xml`` from the GHAME6 decks.
+
+    Parameters
+    ----------
+    out_dir : path-like
+        JSBSim aircraft directory to write into (default: this ``aircraft/`` directory).
+
+    Returns
+    -------
+    pathlib.Path
+        The file written. The write is atomic (temp file, then rename).
+    """
+    target = Path(out_dir) / MODEL_NAME / f"{MODEL_NAME}.xml"
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = target.with_suffix(".xml.tmp")
+    tmp.write_text(generate_xml(), encoding="utf-8")
+    tmp.replace(target)
+    return target
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line entry point: ``python aircraft/build_ghame.py [--out-dir DIR]``."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out-dir", type=Path, default=AIRCRAFT_DIR, help="aircraft directory")
+    args = parser.parse_args(argv)
+    try:
+        path = build(args.out_dir)
+    except (OSError, DeckError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
