@@ -16,6 +16,8 @@ they sit inside estimator/MPC inner loops where NumPy call overhead dominates.
 from bisect import bisect_right
 from math import exp, sqrt
 
+from guidance.errors import EnvelopeError
+
 __all__ = [
     "EARTH_RADIUS_M",
     "G0_MPS2",
@@ -76,7 +78,7 @@ def _build_tables() -> tuple[tuple[tuple[float, ...], ...], tuple[tuple[float, .
 _P_LAYERS, _RHO_LAYERS = _build_tables()
 
 
-class AtmosphereRangeError(ValueError):
+class AtmosphereRangeError(EnvelopeError):
     """Geometric altitude outside the supported range [-500 m, 86 km] (or NaN)."""
 
 

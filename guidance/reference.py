@@ -228,9 +228,10 @@ def generate_reference(model: GhameModel, settings: ReferenceSettings) -> Refere
         )
 
     z0 = np.concatenate([np.full(n, s.alpha_init_rad), np.full(n, s.throttle_init)]) / scale
-    bounds = [(b[0] / sc, b[1] / sc) for b, sc in zip(
-        [s.alpha_bounds_rad] * n + [s.throttle_bounds] * n, scale, strict=True
-    )]
+    bounds = [
+        (b[0] / sc, b[1] / sc)
+        for b, sc in zip([s.alpha_bounds_rad] * n + [s.throttle_bounds] * n, scale, strict=True)
+    ]
     result = minimize(
         objective,
         z0,

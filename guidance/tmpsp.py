@@ -250,7 +250,12 @@ def solve_increment(
         du = np.linalg.solve(hess, -grad)
         if treatment == "none":
             uf = u.reshape(-1)
-            du = np.clip(uf + du, np.tile(bounds.u_min, u.shape[0]), np.tile(bounds.u_max, u.shape[0])) - uf
+            du = (
+                np.clip(
+                    uf + du, np.tile(bounds.u_min, u.shape[0]), np.tile(bounds.u_max, u.shape[0])
+                )
+                - uf
+            )
         return du, 1
     a, b = constraint_rows(u, bounds, settings.step_s, alpha_prev_rad, period_s)
     if treatment == "qp":
@@ -319,12 +324,17 @@ def solve_window(
     u = np.array(u_init, dtype=float)
     if settings.treatment == "none":
         u = np.clip(u, bounds.u_min, bounds.u_max)
+    # The paper's penalties do not keep U in the box, but the model's tables end at the box
+    # (alpha -3..21 deg, throttle 0..2): its rollout flies the box-limited U, while U itself,
+    # the command, is left as the law computed it, so its violations are counted.
+    limit_rollout = settings.treatment == "paper"
     converged = False
     passes = []
     x = None
     iterations = 0
     for iterations in range(1, settings.max_iterations + 1):  # noqa: B007
-        x, f_x, f_u = rollout(model, x1, u, beta, settings.step_s)
+        u_fly = np.clip(u, bounds.u_min, bounds.u_max) if limit_rollout else u
+        x, f_x, f_u = rollout(model, x1, u_fly, beta, settings.step_s)
         big_g = sensitivity_matrix(f_x, f_u)
         err = (y_ref - x[1:, :_N_OUT]).reshape(-1)  # Delta Y*_k of (34)
         gq = big_g.T * q_bar

@@ -1,0 +1,248 @@
+"""Guidance laws as estimator + controller pairs (the do-mpc split).
+
+A law sees only measurements and its own model. Each guidance instant it
+
+1. updates its estimator with the measurement (Step 2: EKF, or the measured state as is),
+2. computes a command with its controller (Steps 3-4),
+3. predicts its estimator forward with the control it expects the vehicle to fly: its command
+   limited to Table 1 (the guidance's own actuator model, not the plant's).
+
+Law names used in results and the CLI:
+
+``open_loop``               reference controls replayed
+``tmpsp_classic``           T-MPSP, clipping only, nominal model, measured state (no EKF)
+``mpsp``                    terminal MPSP over the remaining time, nominal model, measured state
+``proposed``                EKF + improved T-MPSP with a treatment that honours the bounds
+``proposed_paper_penalty``  EKF + improved T-MPSP with the literal penalties of (44)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Protocol
+
+import numpy as np
+
+from guidance.ekf import ParameterEKF
+from guidance.mpsp import solve_terminal
+from guidance.reference import Reference
+from guidance.tmpsp import ControlBounds, TmpspSettings, solve_window
+from guidance.vehicle import GhameModel
+
+METHODS = ("open_loop", "tmpsp_classic", "mpsp", "proposed", "proposed_paper_penalty")
+# The EKF's beta is clipped before it enters the guidance model: a transient estimate of, say,
+# -100 % density would put the model outside any meaningful range.
+BETA_LIMIT = 0.5
+
+
+class Estimator(Protocol):
+    def update(self, y: np.ndarray, u_prev: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def predict(self, u: np.ndarray, dt_s: float) -> None: ...
+
+
+class Controller(Protocol):
+    def command(
+        self, t_s: float, x: np.ndarray, beta: np.ndarray, u_prev: np.ndarray
+    ) -> np.ndarray: ...
+
+
+class MeasuredState:
+    """No estimator: the measured state, with the nominal model (beta = 0)."""
+
+    def update(self, y: np.ndarray, u_prev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return np.array(y[:4], dtype=float), np.zeros(4)
+
+    def predict(self, u: np.ndarray, dt_s: float) -> None:
+        return None
+
+
+class EkfEstimator:
+    """The EKF of Section 3.1, initialised from the first measurement with beta = 0."""
+
+    def __init__(
+        self, model: GhameModel, p0: np.ndarray, process_cov: np.ndarray, meas_cov: np.ndarray
+    ):
+        self._args = (model, p0, process_cov, meas_cov)
+        self.ekf: ParameterEKF | None = None
+
+    def update(self, y: np.ndarray, u_prev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if self.ekf is None:
+            model, p0, qc, rc = self._args
+            self.ekf = ParameterEKF(model, np.concatenate([y[:4], np.zeros(4)]), p0, qc, rc)
+        else:
+            self.ekf.update_measurement(y, u_prev)
+        xa = self.ekf.x
+        return xa[:4].copy(), np.clip(xa[4:], -BETA_LIMIT, BETA_LIMIT)
+
+    def predict(self, u: np.ndarray, dt_s: float) -> None:
+        self.ekf.predict(u, dt_s)
+
+
+def limit_command(
+    u: np.ndarray, u_prev: np.ndarray, bounds: ControlBounds, dt_s: float
+) -> np.ndarray:
+    """Command limited to the box and to the alpha rate over ``dt_s`` (actuator model)."""
+    out = np.clip(u, bounds.u_min, bounds.u_max)
+    step = bounds.alpha_rate_max_radps * dt_s
+    out[0] = min(max(out[0], u_prev[0] - step), u_prev[0] + step)
+    return out
+
+
+class OpenLoop:
+    """Replay the reference control, sampled at mid-period like the reference's own hold."""
+
+    def __init__(self, reference: Reference, period_s: float):
+        self.reference, self.period_s = reference, period_s
+
+    def command(self, t_s, x, beta, u_prev):
+        return self.reference.control_at(t_s + 0.5 * self.period_s)
+
+
+class Tmpsp:
+    """Receding-horizon T-MPSP; warm-starts each window from the previous solution's offset."""
+
+    def __init__(
+        self,
+        model: GhameModel,
+        reference: Reference,
+        bounds: ControlBounds,
+        settings: TmpspSettings,
+        period_s: float,
+    ):
+        self.model, self.reference, self.bounds = model, reference, bounds
+        self.settings, self.period_s = settings, period_s
+        n = settings.horizon
+        self._node_offsets = np.arange(n) * settings.step_s
+        self._prev_t: float | None = None
+        self._prev_du: np.ndarray | None = None
+        self.last_solution = None
+
+    def _warm_start(self, t_s: float, u_ref: np.ndarray) -> np.ndarray:
+        if self._prev_du is None:
+            return u_ref.copy()
+        # Shift the previous window: keep its offset from the reference, hold the last one.
+        t_prev = self._prev_t + self._node_offsets[:-1]
+        t_new = t_s + self._node_offsets[:-1]
+        du = np.column_stack([np.interp(t_new, t_prev, self._prev_du[:, j]) for j in range(2)])
+        return u_ref + du
+
+    def command(self, t_s, x, beta, u_prev):
+        t_nodes = t_s + self._node_offsets
+        mid = t_nodes[:-1] + 0.5 * self.settings.step_s
+        u_ref = self.reference.control_at(mid)
+        y_ref = self.reference.state_at(t_nodes[1:])[:, :3]
+        sol = solve_window(
+            self.model,
+            x,
+            y_ref,
+            self._warm_start(t_s, u_ref),
+            beta,
+            self.bounds,
+            self.settings,
+            alpha_prev_rad=None if u_prev is None else float(u_prev[0]),
+            period_s=self.period_s,
+        )
+        self._prev_t, self._prev_du = t_s, sol.u - u_ref
+        self.last_solution = sol
+        return sol.u[0].copy()
+
+
+class Mpsp:
+    """Terminal MPSP re-solved every guidance step over the remaining time."""
+
+    def __init__(
+        self,
+        model: GhameModel,
+        reference: Reference,
+        bounds: ControlBounds,
+        n_nodes: int,
+        r_weights: tuple[float, float],
+        max_iterations: int,
+        tolerance: float,
+        period_s: float,
+    ):
+        self.model, self.reference, self.bounds = model, reference, bounds
+        self.n_nodes, self.r_weights = n_nodes, r_weights
+        self.max_iterations, self.tolerance, self.period_s = max_iterations, tolerance, period_s
+        self._prev: tuple[np.ndarray, np.ndarray] | None = None
+
+    def command(self, t_s, x, beta, u_prev):
+        remaining = self.reference.t_final_s - t_s
+        n_steps = int(np.floor(remaining / self.period_s + 1e-9))
+        n_seg = min(self.n_nodes - 1, n_steps)
+        if n_seg < 2:  # fewer controls than terminal conditions: hold the last command
+            return np.array(u_prev, dtype=float)
+        step = remaining / n_steps
+        segment_of_step = (np.arange(n_steps) * n_seg) // n_steps
+        seg_start = t_s + step * np.searchsorted(segment_of_step, np.arange(n_seg))
+        seg_end = np.append(seg_start[1:], self.reference.t_final_s)
+        u_ref = self.reference.control_at(0.5 * (seg_start + seg_end))
+        u_init = u_ref.copy()
+        if self._prev is not None:
+            t_prev, du_prev = self._prev
+            u_init += np.column_stack(
+                [np.interp(seg_start, t_prev, du_prev[:, j]) for j in range(2)]
+            )
+        y_final = self.reference.final_state[:3]
+        u = solve_terminal(
+            self.model,
+            x,
+            y_final,
+            u_init,
+            u_ref,
+            beta,
+            step,
+            segment_of_step,
+            self.r_weights,
+            self.bounds,
+            self.max_iterations,
+            self.tolerance,
+        )
+        self._prev = (seg_start, u - u_ref)
+        return u[0].copy()
+
+
+@dataclass
+class GuidanceLaw:
+    """An estimator and a controller run at the guidance period."""
+
+    name: str
+    estimator: Estimator
+    controller: Controller
+    bounds: ControlBounds
+    period_s: float
+    u_prev: np.ndarray | None = None
+
+    def step(self, t_s: float, y: np.ndarray, u_prev: np.ndarray) -> np.ndarray:
+        """Estimate, command and predict for one guidance instant.
+
+        Parameters
+        ----------
+        t_s : float
+        y : numpy.ndarray, shape (7,)
+            Measurement at ``t_s``.
+        u_prev : numpy.ndarray, shape (2,)
+            The control the law expects to be in effect up to ``t_s`` (its own last limited
+            command, or the initial trim control).
+
+        Returns
+        -------
+        numpy.ndarray, shape (2,)
+            The command, before any plant limiting.
+        """
+        x_hat, beta_hat = self.estimator.update(y, u_prev)
+        self.x_hat, self.beta_hat = x_hat, beta_hat
+        u_cmd = np.asarray(self.controller.command(t_s, x_hat, beta_hat, u_prev), dtype=float)
+        self.u_expected = limit_command(u_cmd, u_prev, self.bounds, self.period_s)
+        self.estimator.predict(self.u_expected, self.period_s)
+        return u_cmd
+
+
+def tmpsp_settings_for(method: str, base: TmpspSettings) -> TmpspSettings:
+    """The T-MPSP settings a method uses: classic clips only; the paper variant uses (44)."""
+    if method == "tmpsp_classic":
+        return replace(base, treatment="none")
+    if method == "proposed_paper_penalty":
+        return replace(base, treatment="paper")
+    return base

@@ -1,0 +1,82 @@
+"""Padhi's terminal MPSP over the remaining time (the comparison law of Table 2).
+
+Model predictive static programming (Padhi & Kothari 2009): the horizon is the whole remaining
+flight, discretised by Euler (50) on a fine grid; the control is piecewise constant over
+``n_segments`` segments of that grid (each segment's sensitivity is the sum of its intervals'
+B^N_j). Only the terminal output is constrained, ``dY_N = sum_j B^N_j dU_j = Y*_f - Y_N`` (the k = N row of (31)), and the cost keeps
+the controls close to the reference controls, ``1/2 sum (U_j + dU_j - U*_j)' R (...)``, which
+has the closed-form solution used below. Controls are clipped to the box afterwards.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from guidance.tmpsp import ControlBounds, rollout
+
+_N_OUT = 3
+
+
+def terminal_sensitivity(f_x: list[np.ndarray], f_u: list[np.ndarray]) -> np.ndarray:
+    """B^N_j for j = 1..N-1 stacked side by side, shape (3, 2 (N-1)), by recursion (33)."""
+    n = len(f_u)
+    out = np.zeros((_N_OUT, 2 * n))
+    a = np.eye(4)
+    for j in range(n, 0, -1):
+        out[:, 2 * (j - 1) : 2 * j] = (a @ f_u[j - 1])[:_N_OUT]
+        a = a @ f_x[j - 1]
+    return out
+
+
+def solve_terminal(
+    model,
+    x1: np.ndarray,
+    y_final: np.ndarray,
+    u_init: np.ndarray,
+    u_ref: np.ndarray,
+    beta: np.ndarray,
+    step_s: float,
+    segment_of_step: np.ndarray,
+    r_weights: tuple[float, float],
+    bounds: ControlBounds,
+    max_iterations: int,
+    tolerance: float,
+) -> np.ndarray:
+    """Iterate the MPSP update until ``max |dU| < tolerance`` or the iteration limit.
+
+    Parameters
+    ----------
+    x1 : numpy.ndarray, shape (4,)
+    y_final : numpy.ndarray, shape (3,)
+        Desired terminal output ``[h, v, gamma]``.
+    u_init, u_ref : numpy.ndarray, shape (S, 2)
+        Warm start and the reference controls of the S segments.
+    step_s : float
+        Euler step of the fine grid.
+    segment_of_step : numpy.ndarray of int, shape (n_steps,)
+        Segment index of every fine step (non-decreasing, covering 0..S-1).
+
+    Returns
+    -------
+    numpy.ndarray, shape (S, 2)
+    """
+    u = np.clip(np.array(u_init, dtype=float), bounds.u_min, bounds.u_max)
+    n_seg = u.shape[0]
+    r_inv = 1.0 / np.tile(np.asarray(r_weights, float), n_seg)
+    for _ in range(max_iterations):
+        x, f_x, f_u = rollout(model, x1, u[segment_of_step], beta, step_s)
+        g_fine = terminal_sensitivity(f_x, f_u).reshape(_N_OUT, -1, 2)
+        g = np.zeros((_N_OUT, n_seg, 2))
+        np.add.at(g, (slice(None), segment_of_step), g_fine)
+        g = g.reshape(_N_OUT, -1)
+        a = (u_ref - u).reshape(-1)
+        err = y_final - x[-1, :_N_OUT]
+        gr = g * r_inv
+        lam = np.linalg.solve(gr @ g.T, err - g @ a)
+        du = a + gr.T @ lam
+        u_new = np.clip(u + du.reshape(u.shape), bounds.u_min, bounds.u_max)
+        step = np.max(np.abs(u_new - u))
+        u = u_new
+        if step < tolerance:
+            break
+    return u

@@ -1,0 +1,1 @@
+"""Truth plants. A plant sees only commands; the runner reads its state for sensors and records."""

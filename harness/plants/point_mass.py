@@ -1,0 +1,84 @@
+"""Point-mass truth plant: the paper's equations (10) with the truth deviations, RK4 (Step 5)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from guidance.dynamics import force_terms, measurement
+from guidance.reference import rk4_step
+from guidance.tmpsp import ControlBounds
+from guidance.vehicle import GhameModel
+
+
+class PointMassPlant:
+    """The GHAME point-mass vehicle flying the truth deviations ``beta``.
+
+    Parameters
+    ----------
+    model : GhameModel
+        Nominal tables; the truth deviations scale them as in (7).
+    beta : numpy.ndarray, shape (4,)
+        Truth deviations ``[d_rho, d_CT, d_CL, d_CD]``.
+    x0 : numpy.ndarray, shape (4,)
+        Initial state ``[h_m, v_mps, gamma_rad, m_kg]``.
+    u0 : numpy.ndarray, shape (2,)
+        Control in effect at the start (the trim control of the reference).
+    limits : ControlBounds
+        Physical limits the plant imposes on commands: alpha and throttle range, alpha rate.
+    rk4_step_s : float
+        Integration step, finer than the guidance period.
+    """
+
+    name = "point_mass"
+
+    def __init__(
+        self,
+        model: GhameModel,
+        beta: np.ndarray,
+        x0: np.ndarray,
+        u0: np.ndarray,
+        limits: ControlBounds,
+        rk4_step_s: float,
+    ) -> None:
+        self.model = model
+        self.beta = np.array(beta, dtype=float)
+        self.x = np.array(x0, dtype=float)
+        self.u = np.clip(np.array(u0, dtype=float), limits.u_min, limits.u_max)
+        self.limits = limits
+        self.rk4_step_s = rk4_step_s
+        self.t_s = 0.0
+
+    @property
+    def state(self) -> np.ndarray:
+        """Truth state, shape (4,)."""
+        return self.x.copy()
+
+    def dynamic_pressure_pa(self) -> float:
+        """Truth dynamic pressure at the current state."""
+        return force_terms(self.model, self.x[0], self.x[1], self.u[0], self.u[1], self.beta).q_pa
+
+    def true_measurement(self) -> np.ndarray:
+        """Noise-free measurement (13) of the truth vehicle, shape (7,)."""
+        return measurement(self.model, self.x, self.u, self.beta)
+
+    def command(self, u_cmd: np.ndarray, hold_s: float) -> np.ndarray:
+        """Apply a command for the next ``hold_s``: clip to the box and the alpha rate."""
+        lim = self.limits
+        u = np.clip(np.asarray(u_cmd, dtype=float), lim.u_min, lim.u_max)
+        step = lim.alpha_rate_max_radps * hold_s
+        u[0] = min(max(u[0], self.u[0] - step), self.u[0] + step)
+        self.u = u
+        return u.copy()
+
+    def advance(self, duration_s: float) -> float:
+        """Integrate with RK4 for ``duration_s``; return the largest q met on the way [Pa]."""
+        n = max(1, round(duration_s / self.rk4_step_s))
+        dt = duration_s / n
+        q_max = self.dynamic_pressure_pa()
+        for _ in range(n):
+            self.x = rk4_step(self.model, self.x, self.u, self.beta, dt)
+            if not np.all(np.isfinite(self.x)):
+                raise FloatingPointError(f"plant state is not finite at t = {self.t_s:.1f} s")
+            q_max = max(q_max, self.dynamic_pressure_pa())
+        self.t_s += duration_s
+        return q_max

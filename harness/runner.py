@@ -1,0 +1,312 @@
+"""The closed-loop runner (Steps 1-6): sensors -> guidance law -> plant, per method.
+
+Each guidance instant ``t_k``: the plant's noise-free measurement gets seeded sensor noise, the
+law updates its estimator and computes a command, the plant limits the command to its physical
+range and integrates with RK4 to ``t_k + period``. The law never sees the plant's beta or state.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from guidance.errors import EnvelopeError
+from guidance.laws import (
+    EkfEstimator,
+    GuidanceLaw,
+    MeasuredState,
+    Mpsp,
+    OpenLoop,
+    Tmpsp,
+    tmpsp_settings_for,
+)
+from guidance.reference import Reference
+from guidance.tmpsp import ControlBounds, TmpspSettings
+from guidance.vehicle import GhameModel
+from harness.errors import HarnessError
+from harness.plants.point_mass import PointMassPlant
+from harness.scenario import Bounds, Scenario
+from harness.sensors import Sensors, sensor_std
+
+log = logging.getLogger(__name__)
+
+# Tolerance on counting a constraint violation: well below any physical significance
+# (1e-6 rad = 6e-5 deg), above the round-off of the QP and active-set solutions.
+VIOLATION_TOL = 1e-6
+
+
+def control_bounds(b: Bounds) -> ControlBounds:
+    """Table 1 control bounds of a scenario."""
+    return ControlBounds(
+        alpha_min_rad=b.alpha_min_rad,
+        alpha_max_rad=b.alpha_max_rad,
+        throttle_min=b.throttle_min,
+        throttle_max=b.throttle_max,
+        alpha_rate_max_radps=b.alpha_rate_max_radps,
+    )
+
+
+def tmpsp_settings(scenario: Scenario) -> TmpspSettings:
+    g = scenario.guidance
+    return TmpspSettings(
+        horizon=g.horizon,
+        step_s=g.window_step_s,
+        q_weights=tuple(g.q_weights),
+        r_weights=tuple(g.r_weights),
+        max_iterations=g.max_iterations,
+        tolerance=g.tolerance,
+        treatment=g.treatment,
+        sigma=tuple(g.sigma),
+        active_set_sigma=g.active_set_sigma,
+        active_set_max_passes=g.active_set_max_passes,
+    )
+
+
+def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference) -> GuidanceLaw:
+    """The guidance law named ``method``, configured from the scenario."""
+    bounds = control_bounds(scenario.bounds)
+    period = scenario.guidance.period_s
+    g = scenario.guidance
+    if method == "open_loop":
+        return GuidanceLaw(method, MeasuredState(), OpenLoop(ref, period), bounds, period)
+    if method == "mpsp":
+        ctrl = Mpsp(
+            model,
+            ref,
+            bounds,
+            g.mpsp_nodes,
+            tuple(g.r_weights),
+            g.max_iterations,
+            g.tolerance,
+            period,
+        )
+        return GuidanceLaw(method, MeasuredState(), ctrl, bounds, period)
+    settings = tmpsp_settings_for(method, tmpsp_settings(scenario))
+    ctrl = Tmpsp(model, ref, bounds, settings, period)
+    if method == "tmpsp_classic":
+        return GuidanceLaw(method, MeasuredState(), ctrl, bounds, period)
+    e = scenario.ekf
+    p0 = np.diag(np.array([e.p0_h_m, e.p0_v_mps, e.p0_gamma_rad, e.p0_m_kg] + [e.p0_beta] * 4) ** 2)
+    qc = np.diag(
+        np.array(
+            [e.process_std_h_m, e.process_std_v_mps, e.process_std_gamma_rad, e.process_std_m_kg]
+            + [e.process_std_beta] * 4
+        )
+        ** 2
+    )
+    # The filter's R is the sensor model's; floor it so S stays invertible with noise off.
+    rc = np.diag(np.maximum(sensor_std(scenario.sensors), 1e-6) ** 2)
+    return GuidanceLaw(method, EkfEstimator(model, p0, qc, rc), ctrl, bounds, period)
+
+
+def initial_truth_state(scenario: Scenario, ref: Reference) -> np.ndarray:
+    o = scenario.initial
+    return ref.state_at(0.0) + np.array([o.dh_m, o.dv_mps, o.dgamma_rad, o.dm_kg])
+
+
+@dataclass
+class RunResult:
+    """One closed-loop run of one method.
+
+    Histories are indexed by guidance step; ``x`` has one extra final row (the state at the
+    final time).
+    """
+
+    method: str
+    status: str = "ok"
+    reason: str = ""
+    t_s: list = field(default_factory=list)
+    x: list = field(default_factory=list)
+    x_hat: list = field(default_factory=list)
+    beta_hat: list = field(default_factory=list)
+    u_cmd: list = field(default_factory=list)
+    u_applied: list = field(default_factory=list)
+    q_pa: list = field(default_factory=list)
+    step_ms: list = field(default_factory=list)
+    x_ref: list = field(default_factory=list)
+    terminal: dict = field(default_factory=dict)
+    q_max_pa: float = float("nan")
+    violations: dict = field(default_factory=dict)
+    wall_s: float = 0.0
+    beta_true: np.ndarray | None = None
+
+    def to_pandas(self) -> pd.DataFrame:
+        """Time history, one row per guidance step, SI columns with angles in degrees."""
+        n = len(self.t_s)
+        if n == 0:
+            return pd.DataFrame()
+        x = np.array(self.x[:n])
+        xr = np.array(self.x_ref[:n])
+        uc = np.array(self.u_cmd)
+        ua = np.array(self.u_applied)
+        data = {
+            "t_s": self.t_s,
+            "h_m": x[:, 0],
+            "v_mps": x[:, 1],
+            "gamma_deg": np.degrees(x[:, 2]),
+            "m_kg": x[:, 3],
+            "h_ref_m": xr[:, 0],
+            "v_ref_mps": xr[:, 1],
+            "gamma_ref_deg": np.degrees(xr[:, 2]),
+            "alpha_cmd_deg": np.degrees(uc[:, 0]),
+            "throttle_cmd": uc[:, 1],
+            "alpha_deg": np.degrees(ua[:, 0]),
+            "throttle": ua[:, 1],
+            "q_kpa": np.array(self.q_pa) / 1000.0,
+            "guidance_step_ms": self.step_ms,
+        }
+        if self.x_hat:
+            xh = np.array(self.x_hat)
+            bh = np.array(self.beta_hat)
+            data.update(
+                {
+                    "h_est_m": xh[:, 0],
+                    "v_est_mps": xh[:, 1],
+                    "gamma_est_deg": np.degrees(xh[:, 2]),
+                    "m_est_kg": xh[:, 3],
+                    "drho_est": bh[:, 0],
+                    "dct_est": bh[:, 1],
+                    "dcl_est": bh[:, 2],
+                    "dcd_est": bh[:, 3],
+                }
+            )
+        return pd.DataFrame(data)
+
+    def summary(self, bounds: Bounds) -> dict:
+        """The per-method entry of ``summary.json`` (file units: degrees, kPa)."""
+        term = self.terminal
+        ok = self.status == "ok"
+        within = bool(
+            ok
+            and abs(term["dh_m"]) <= bounds.dh_m
+            and abs(term["dv_mps"]) <= bounds.dv_mps
+            and abs(np.radians(term["dgamma_deg"])) <= bounds.dgamma_rad
+            and self.q_max_pa <= bounds.q_max_pa
+            and sum(self.violations["commanded"].values()) == 0
+        )
+        steps = np.array(self.step_ms) if self.step_ms else np.array([np.nan])
+        out = {
+            "method": self.method,
+            "status": self.status,
+            "reason": self.reason,
+            "terminal": term,
+            "q_max_kpa": self.q_max_pa / 1000.0,
+            "within_bounds": within,
+            "violations": self.violations,
+            "wall_s": self.wall_s,
+            "guidance_step_ms": {
+                "median": float(np.median(steps)),
+                "p95": float(np.percentile(steps, 95)),
+            },
+        }
+        if self.beta_hat and self.beta_true is not None:
+            final = np.array(self.beta_hat[-1])
+            out["beta_estimate"] = dict(
+                zip(("drho", "dct", "dcl", "dcd"), final.tolist(), strict=True)
+            )
+            out["beta_error"] = dict(
+                zip(("drho", "dct", "dcl", "dcd"), (final - self.beta_true).tolist(), strict=True)
+            )
+        return out
+
+
+def _count_violations(u: np.ndarray, u_prev: np.ndarray, b: ControlBounds, dt: float) -> dict:
+    return {
+        "alpha": int(
+            u[0] < b.alpha_min_rad - VIOLATION_TOL or u[0] > b.alpha_max_rad + VIOLATION_TOL
+        ),
+        "throttle": int(
+            u[1] < b.throttle_min - VIOLATION_TOL or u[1] > b.throttle_max + VIOLATION_TOL
+        ),
+        "alpha_rate": int(abs(u[0] - u_prev[0]) > b.alpha_rate_max_radps * dt + VIOLATION_TOL),
+    }
+
+
+def run_method(
+    method: str,
+    scenario: Scenario,
+    model: GhameModel,
+    ref: Reference,
+    rng: np.random.Generator,
+) -> RunResult:
+    """Fly one method closed-loop on the point-mass plant.
+
+    A failure of the numerics (leaving a table or the atmosphere, NaN, a singular solve) ends
+    the run with ``status = "failed"`` and the reason; it does not raise.
+    """
+    period = scenario.guidance.period_s
+    n_steps = round(ref.t_final_s / period)
+    bounds = control_bounds(scenario.bounds)
+    beta_true = scenario.deviations.as_array()
+    u0 = ref.control_at(0.5 * period)
+    plant = PointMassPlant(
+        model, beta_true, initial_truth_state(scenario, ref), u0, bounds, scenario.plant.rk4_step_s
+    )
+    sensors = Sensors(scenario.sensors, rng)
+    law = build_law(method, scenario, model, ref)
+    res = RunResult(method=method, beta_true=beta_true)
+    counts = {"commanded": dict.fromkeys(("alpha", "throttle", "alpha_rate"), 0)}
+    counts["applied"] = dict(counts["commanded"])
+    q_max = plant.dynamic_pressure_pa()
+    u_law_prev = u0.copy()
+    start = time.perf_counter()
+    try:
+        for k in range(n_steps):
+            t = k * period
+            y = sensors.measure(plant.true_measurement())
+            x_truth = plant.state
+            u_applied_prev = plant.u.copy()
+            tic = time.perf_counter()
+            u_cmd = law.step(t, y, u_law_prev)
+            res.step_ms.append((time.perf_counter() - tic) * 1000.0)
+            if not np.all(np.isfinite(u_cmd)):
+                raise FloatingPointError(f"guidance command is not finite at t = {t:.1f} s")
+            u_app = plant.command(u_cmd, period)
+            for kind, u in (("commanded", u_cmd), ("applied", u_app)):
+                for key, n in _count_violations(u, u_applied_prev, bounds, period).items():
+                    counts[kind][key] += n
+            res.t_s.append(t)
+            res.x.append(x_truth)
+            res.x_ref.append(ref.state_at(t))
+            res.u_cmd.append(u_cmd)
+            res.u_applied.append(u_app)
+            res.q_pa.append(plant.dynamic_pressure_pa())
+            if isinstance(law.estimator, EkfEstimator):
+                res.x_hat.append(law.x_hat)
+                res.beta_hat.append(law.beta_hat)
+            q_max = max(q_max, plant.advance(period))
+            u_law_prev = law.u_expected
+        x_f = plant.state
+        res.x.append(x_f)
+        dx = x_f - ref.final_state
+        res.terminal = {
+            "dh_m": float(dx[0]),
+            "dv_mps": float(dx[1]),
+            "dgamma_deg": float(np.degrees(dx[2])),
+        }
+    except (EnvelopeError, FloatingPointError, np.linalg.LinAlgError, HarnessError) as exc:
+        res.status, res.reason = "failed", f"{type(exc).__name__}: {exc}"
+        res.terminal = dict.fromkeys(("dh_m", "dv_mps", "dgamma_deg"), float("nan"))
+        log.warning("%s failed: %s", method, res.reason)
+    res.q_max_pa = q_max
+    res.violations = counts
+    res.wall_s = time.perf_counter() - start
+    return res
+
+
+def run_scenario(
+    scenario: Scenario,
+    model: GhameModel,
+    ref: Reference,
+    methods: tuple[str, ...] | None = None,
+) -> list[RunResult]:
+    """Run every method of the scenario (or ``methods``), each with the same noise sequence."""
+    results = []
+    for method in methods or scenario.methods:
+        rng = np.random.default_rng(scenario.seed)
+        results.append(run_method(method, scenario, model, ref, rng))
+    return results
