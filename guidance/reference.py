@@ -48,8 +48,8 @@ class ReferenceSettings:
     duration_s: float = 250.0
     dt_s: float = 0.1
     n_knots: int = 8
-    target_dh_m: float = 3000.0
-    target_dmach: float = 2.1
+    target_dh_m: float = 3100.0
+    target_dmach: float = 2.0
     target_gamma_f_rad: float = 0.0
     q_peak_pa: float = 125_000.0
     alpha_rate_limit_radps: float = math.radians(2.5)

@@ -93,12 +93,184 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------------------------
+# run
+# --------------------------------------------------------------------------------------------
+
+
+def add_run_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register ``harness run SCENARIO [--out DIR] [--methods a,b]``."""
+    parser = subparsers.add_parser(
+        "run",
+        help="fly every method of a scenario and compare them",
+        description="Fly each method closed-loop, print the comparison table (the paper's "
+        "Table 2 analogue) and write DIR/summary.json plus one time-history CSV per method. "
+        "Exit code 0 when every run finished, 1 when a run failed.",
+    )
+    parser.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
+    parser.add_argument(
+        "--out", metavar="DIR", help="results directory (default: results/<scenario name>)"
+    )
+    parser.add_argument("--methods", metavar="A,B", help="comma-separated subset of methods")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.set_defaults(func=cmd_run)
+    return parser
+
+
+def _methods_arg(value: str | None, scenario_path: str) -> tuple[str, ...] | None:
+    if not value:
+        return None
+    from harness.scenario import METHODS
+
+    names = tuple(m.strip() for m in value.split(",") if m.strip())
+    for name in names:
+        if name not in METHODS:
+            import difflib
+
+            close = difflib.get_close_matches(name, METHODS, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else f"; one of {', '.join(METHODS)}"
+            raise HarnessError(f"--methods: unknown method {name!r}{hint}")
+    return names
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """Run a scenario; 0 if every run finished, 1 if any failed."""
+    from pathlib import Path
+
+    from tqdm import tqdm
+
+    from harness.study import format_table, prepare, run_and_store
+
+    methods = _methods_arg(args.methods, args.scenario)
+    scenario, model, ref = prepare(args.scenario)
+    out = Path(args.out) if args.out else Path("results") / scenario.name
+    todo = methods or scenario.methods
+    bar = tqdm(total=len(todo), desc=scenario.name, unit="method", disable=args.quiet, leave=False)
+
+    def done(result) -> None:
+        bar.set_postfix_str(f"{result.method}: {result.status}")
+        bar.update()
+
+    summary = run_and_store(scenario, model, ref, out, todo, on_done=done)
+    bar.close()
+    print(format_table(summary))
+    print(f"\nresults: {out}/summary.json")
+    return 0 if all(r["status"] == "ok" for r in summary["runs"]) else 1
+
+
+# --------------------------------------------------------------------------------------------
+# reference
+# --------------------------------------------------------------------------------------------
+
+
+def add_reference_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register ``harness reference SCENARIO``."""
+    parser = subparsers.add_parser(
+        "reference",
+        help="regenerate a scenario's reference trajectory",
+        description="Optimise the reference ascent from the scenario's [reference.generator] "
+        "settings and write it to the scenario's [reference] file (CSV + JSON sidecar).",
+    )
+    parser.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
+    parser.set_defaults(func=cmd_reference)
+    return parser
+
+
+def cmd_reference(args: argparse.Namespace) -> int:
+    """Generate and write the reference; print its key figures."""
+    import math
+
+    import numpy as np
+
+    from guidance.reference import generate_reference
+    from harness.reference_io import settings_from_config, write_reference
+    from harness.scenario import load_scenario
+    from harness.vehicle_data import load_ghame3
+
+    scenario = load_scenario(args.scenario, require_reference=False)
+    settings = settings_from_config(scenario.reference.generator)
+    print(f"optimising the reference for {scenario.name} (about a minute) ...", file=sys.stderr)
+    try:
+        ref = generate_reference(load_ghame3(), settings)
+    except RuntimeError as exc:
+        raise HarnessError(f"{args.scenario}: [reference.generator]: {exc}") from None
+    write_reference(scenario.reference.file, ref, settings)
+    mach, q = ref.mach_q()
+    i = int(np.searchsorted(ref.t_s, ref.t_final_s))
+    x0, xf = ref.x[0], ref.x[i]
+    print(
+        f"wrote {scenario.reference.file}: {ref.t_final_s:g} s, "
+        f"h {x0[0] / 1000:.2f} -> {xf[0] / 1000:.2f} km, Mach {mach[0]:.2f} -> {mach[i]:.2f}, "
+        f"gamma_f {math.degrees(xf[2]):.3f} deg, q_max {q[: i + 1].max() / 1000:.1f} kPa, "
+        f"|alpha rate| <= {np.degrees(np.abs(np.diff(ref.u[: i + 1, 0])).max() / settings.dt_s):.2f} deg/s"
+    )
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
+# bench
+# --------------------------------------------------------------------------------------------
+
+
+def add_bench_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register ``harness bench SCENARIO [--repeat N]``."""
+    parser = subparsers.add_parser(
+        "bench",
+        help="time each law on a scenario",
+        description="Fly each method REPEAT times in this process and print the median and p95 "
+        "guidance step and the whole-run wall time, as ratios against tmpsp_classic.",
+    )
+    parser.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per method (default 3)")
+    parser.add_argument("--methods", metavar="A,B", help="comma-separated subset of methods")
+    parser.set_defaults(func=cmd_bench)
+    return parser
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Benchmark the laws; print absolute figures and ratios to tmpsp_classic."""
+    import numpy as np
+
+    from harness.runner import run_method
+    from harness.study import prepare
+
+    if args.repeat < 1:
+        raise HarnessError(f"--repeat: expected an integer >= 1, got {args.repeat}")
+    scenario, model, ref = prepare(args.scenario)
+    methods = _methods_arg(args.methods, args.scenario) or scenario.methods
+    if "tmpsp_classic" not in methods:
+        methods = ("tmpsp_classic", *methods)
+    rows = {}
+    for method in methods:
+        steps, walls = [], []
+        for _ in range(args.repeat):
+            r = run_method(method, scenario, model, ref, np.random.default_rng(scenario.seed))
+            steps.extend(r.step_ms)
+            walls.append(r.wall_s)
+        rows[method] = (np.median(steps), np.percentile(steps, 95), np.median(walls))
+    base = rows["tmpsp_classic"]
+    print(f"{scenario.name}: {args.repeat} run(s) per method, ratios against tmpsp_classic")
+    print(
+        f"{'method':24s} {'step_med_ms':>11s} {'step_p95_ms':>11s} {'run_wall_s':>10s}"
+        f" {'x med':>7s} {'x p95':>7s} {'x wall':>7s}"
+    )
+    for method, (med, p95, wall) in rows.items():
+        print(
+            f"{method:24s} {med:11.3f} {p95:11.3f} {wall:10.3f} "
+            f"{med / base[0]:7.2f} {p95 / base[1]:7.2f} {wall / base[2]:7.2f}"
+        )
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
 # Registry and entry point
 # --------------------------------------------------------------------------------------------
 
 #: The subcommands, in ``--help`` order. Each entry adds its parser and sets ``func``.
 SUBCOMMANDS: tuple[Callable[[argparse._SubParsersAction], argparse.ArgumentParser], ...] = (
     add_validate_parser,
+    add_run_parser,
+    add_reference_parser,
+    add_bench_parser,
 )
 
 

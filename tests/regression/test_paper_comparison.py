@@ -1,0 +1,75 @@
+"""Acceptance: the Table 2 analogue (scenarios/paper_comparison.toml) meets Table 1.
+
+The thresholds are the paper's requirements (Table 1), not today's numbers: terminal
+|dh| <= 500 m, |dv| <= 50 m/s, |dgamma| <= 0.5 deg, q <= 150 kPa, and the control bounds, which
+the proposed law must honour in every command it issues.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness.runner import run_method
+from harness.study import prepare
+
+SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "paper_comparison.toml"
+
+
+@pytest.fixture(scope="module")
+def loaded():
+    return prepare(SCENARIO)
+
+
+@pytest.fixture(scope="module")
+def runs(loaded):
+    scenario, model, ref = loaded
+    return {
+        m: run_method(m, scenario, model, ref, np.random.default_rng(scenario.seed)).summary(
+            scenario.bounds
+        )
+        for m in ("proposed", "open_loop")
+    }
+
+
+def test_proposed_meets_table1(runs, loaded):
+    b = loaded[0].bounds
+    r = runs["proposed"]
+    assert r["status"] == "ok", f"expected the proposed run to finish, got {r['reason']}"
+    t = r["terminal"]
+    assert abs(t["dh_m"]) <= b.dh_m, f"expected |dh| <= {b.dh_m} m, got {t['dh_m']:.2f} m"
+    assert abs(t["dv_mps"]) <= b.dv_mps, f"expected |dv| <= {b.dv_mps} m/s, got {t['dv_mps']:.2f}"
+    gmax = np.degrees(b.dgamma_rad)
+    assert abs(t["dgamma_deg"]) <= gmax, (
+        f"expected |dgamma| <= {gmax} deg, got {t['dgamma_deg']:.3f}"
+    )
+    qmax = b.q_max_pa / 1000.0
+    assert r["q_max_kpa"] <= qmax, f"expected q_max <= {qmax} kPa, got {r['q_max_kpa']:.1f}"
+    assert r["violations"]["commanded"] == {"alpha": 0, "throttle": 0, "alpha_rate": 0}, (
+        f"expected no commanded violation, got {r['violations']['commanded']}"
+    )
+    assert r["within_bounds"]
+
+
+def test_proposed_identifies_the_deviations(runs, loaded):
+    """The EKF sees q directly and a_x, a_z, m over a varied flight: beta must be found to
+    better than a fifth of the smallest deviation (0.05), or the adaptive model is not adapting."""
+    truth = loaded[0].deviations.as_array()
+    est = np.array(list(runs["proposed"]["beta_estimate"].values()))
+    np.testing.assert_allclose(
+        est, truth, atol=0.01, err_msg=f"expected beta close to {truth}, got {est}"
+    )
+
+
+def test_open_loop_misses_a_tolerance(runs, loaded):
+    b = loaded[0].bounds
+    r = runs["open_loop"]
+    t = r["terminal"]
+    misses = {
+        "dh": abs(t["dh_m"]) > b.dh_m,
+        "dv": abs(t["dv_mps"]) > b.dv_mps,
+        "dgamma": abs(np.radians(t["dgamma_deg"])) > b.dgamma_rad,
+        "q": r["q_max_kpa"] > b.q_max_pa / 1000.0,
+    }
+    assert any(misses.values()), f"expected open loop to miss a Table 1 bound, got {t}"
+    assert not r["within_bounds"]
