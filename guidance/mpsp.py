@@ -3,7 +3,8 @@
 Model predictive static programming (Padhi & Kothari 2009): the horizon is the whole remaining
 flight, discretised by Euler (50) on a fine grid; the control is piecewise constant over
 ``n_segments`` segments of that grid (each segment's sensitivity is the sum of its intervals'
-B^N_j). Only the terminal output is constrained, ``dY_N = sum_j B^N_j dU_j = Y*_f - Y_N`` (the k = N row of (31)), and the cost keeps
+B^N_j). Only the terminal output is constrained,
+``dY_N = sum_j B^N_j dU_j = Y*_f - Y_N`` (the k = N row of (31)), and the cost keeps
 the controls close to the reference controls, ``1/2 sum (U_j + dU_j - U*_j)' R (...)``, which
 has the closed-form solution used below. Controls are clipped to the box afterwards.
 """

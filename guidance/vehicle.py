@@ -50,7 +50,7 @@ class GhameModel:
 
     @classmethod
     def from_decks(cls, aero_deck_text: str, prop_deck_text: str) -> GhameModel:
-        """Build the model from the texts of ``ghame3_aero_deck.asc`` and ``ghame3_prop_deck.asc``."""
+        """Build the model from the GHAME3 aero and propulsion deck texts."""
         aero = parse_deck(aero_deck_text)
         prop = parse_deck(prop_deck_text)
 

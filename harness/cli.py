@@ -197,11 +197,12 @@ def cmd_reference(args: argparse.Namespace) -> int:
     mach, q = ref.mach_q()
     i = int(np.searchsorted(ref.t_s, ref.t_final_s))
     x0, xf = ref.x[0], ref.x[i]
+    max_rate_dps = np.degrees(np.abs(np.diff(ref.u[: i + 1, 0])).max() / settings.dt_s)
     print(
         f"wrote {scenario.reference.file}: {ref.t_final_s:g} s, "
         f"h {x0[0] / 1000:.2f} -> {xf[0] / 1000:.2f} km, Mach {mach[0]:.2f} -> {mach[i]:.2f}, "
         f"gamma_f {math.degrees(xf[2]):.3f} deg, q_max {q[: i + 1].max() / 1000:.1f} kPa, "
-        f"|alpha rate| <= {np.degrees(np.abs(np.diff(ref.u[: i + 1, 0])).max() / settings.dt_s):.2f} deg/s"
+        f"|alpha rate| <= {max_rate_dps:.2f} deg/s"
     )
     return 0
 
