@@ -28,7 +28,7 @@ from guidance.reference import Reference
 from guidance.tmpsp import ControlBounds, TmpspSettings
 from guidance.vehicle import GhameModel
 from harness.errors import HarnessError
-from harness.plants.point_mass import PointMassPlant
+from harness.plants import make_plant
 from harness.scenario import Bounds, Scenario
 from harness.sensors import Sensors, sensor_std
 
@@ -133,6 +133,7 @@ class RunResult:
     violations: dict = field(default_factory=dict)
     wall_s: float = 0.0
     beta_true: np.ndarray | None = None
+    plant_summary: dict = field(default_factory=dict)
 
     def to_pandas(self) -> pd.DataFrame:
         """Time history, one row per guidance step, SI columns with angles in degrees."""
@@ -203,6 +204,7 @@ class RunResult:
                 "p95": float(np.percentile(steps, 95)),
             },
         }
+        out.update(self.plant_summary)
         if self.beta_hat and self.beta_true is not None:
             final = np.array(self.beta_hat[-1])
             out["beta_estimate"] = dict(
@@ -243,9 +245,7 @@ def run_method(
     bounds = control_bounds(scenario.bounds)
     beta_true = scenario.deviations.as_array()
     u0 = ref.control_at(0.5 * period)
-    plant = PointMassPlant(
-        model, beta_true, initial_truth_state(scenario, ref), u0, bounds, scenario.plant.rk4_step_s
-    )
+    plant = make_plant(scenario, model, ref, initial_truth_state(scenario, ref), u0, bounds)
     sensors = Sensors(scenario.sensors, rng)
     law = build_law(method, scenario, model, ref)
     res = RunResult(method=method, beta_true=beta_true)
@@ -294,6 +294,8 @@ def run_method(
         log.warning("%s failed: %s", method, res.reason)
     res.q_max_pa = q_max
     res.violations = counts
+    extra = getattr(plant, "extra_summary", None)
+    res.plant_summary = extra() if extra is not None else {}
     res.wall_s = time.perf_counter() - start
     return res
 
