@@ -77,3 +77,28 @@ def test_a_crashing_method_is_recorded_and_the_others_run(tmp_path, monkeypatch)
     assert np.isnan(failed["terminal"]["dh_m"]) or failed["terminal"]["dh_m"] is None
     assert ok["status"] == "ok"
     assert json.loads((tmp_path / "summary.json").read_text())["runs"][0]["status"] == "failed"
+
+
+def test_reference_command_regenerates_a_reference_that_runs(tmp_path):
+    scenario = tmp_path / "short.toml"
+    scenario.write_text(
+        'methods = ["open_loop", "proposed"]\n'
+        '[reference]\nfile = "short_ref.csv"\n'
+        "[reference.generator]\nduration_s = 40.0\nn_knots = 4\ntarget_dh_m = 200.0\n"
+        "target_dmach = 0.3\nq_peak_kpa = 120.0\noptimiser_dt_s = 2.0\ndt_s = 0.5\npad_s = 8.0\n"
+    )
+    proc = _cli("reference", str(scenario))
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "short_ref.csv").exists() and (tmp_path / "short_ref.json").exists()
+    assert "Mach 5.00 -> 5.30" in proc.stdout, proc.stdout
+    proc = _cli("run", str(scenario), "--out", str(tmp_path / "res"), "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    runs = json.loads((tmp_path / "res" / "summary.json").read_text())["runs"]
+    assert [r["status"] for r in runs] == ["ok", "ok"]
+
+
+def test_every_shipped_scenario_validates():
+    scenarios = sorted(str(p) for p in (ROOT / "scenarios").glob("*.toml"))
+    proc = _cli("validate", *scenarios)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.count("ok: ") == len(scenarios)
