@@ -254,17 +254,21 @@ def run_method(
     q_max = plant.dynamic_pressure_pa()
     u_law_prev = u0.copy()
     start = time.perf_counter()
+    stage = "plant"  # which part failed, for the reason: the law's model or the truth plant
     try:
         for k in range(n_steps):
             t = k * period
+            stage = "plant"
             y = sensors.measure(plant.true_measurement())
             x_truth = plant.state
             u_applied_prev = plant.u.copy()
+            stage = "guidance"
             tic = time.perf_counter()
             u_cmd = law.step(t, y, u_law_prev)
             res.step_ms.append((time.perf_counter() - tic) * 1000.0)
             if not np.all(np.isfinite(u_cmd)):
                 raise FloatingPointError(f"guidance command is not finite at t = {t:.1f} s")
+            stage = "plant"
             u_app = plant.command(u_cmd, period)
             for kind, u in (("commanded", u_cmd), ("applied", u_app)):
                 for key, n in _count_violations(u, u_applied_prev, bounds, period).items():
@@ -289,7 +293,7 @@ def run_method(
             "dgamma_deg": float(np.degrees(dx[2])),
         }
     except (EnvelopeError, FloatingPointError, np.linalg.LinAlgError, HarnessError) as exc:
-        res.status, res.reason = "failed", f"{type(exc).__name__}: {exc}"
+        res.status, res.reason = "failed", f"{stage}: {type(exc).__name__}: {exc}"
         res.terminal = dict.fromkeys(("dh_m", "dv_mps", "dgamma_deg"), float("nan"))
         log.warning("%s failed: %s", method, res.reason)
     res.q_max_pa = q_max
