@@ -14,9 +14,9 @@ Constraint treatments (NOTES.md point 5):
     whether or not a row is active, so they pull ``U`` to the box centre and every alpha rate
     to zero: a regularised tracking law that does not enforce (5)-(6).
 ``active_set``
-    Exterior penalty on the violated rows only, re-solved until the set of violated rows no
-    longer changes; the small residual violation of a finite penalty (relative size about
-    ``1 / active_set_sigma``) is removed by a final projection onto the box.
+    Exterior penalty on the rows violated at the current solution, re-solved until that set
+    no longer changes; the small residual violation of a finite penalty (relative size about
+    ``1 / active_set_sigma``) is removed from the box rows by a final projection.
 ``qp``
     The exact QP (43), solved by DAQP (dual active-set, exact to round-off) via ``qpsolvers``.
 
@@ -71,7 +71,7 @@ class TmpspSettings:
     tolerance: float = 1e-4
     treatment: str = "qp"
     sigma: tuple[float, float, float, float] = (1000.0, 1000.0, 1000.0, 1000.0)
-    active_set_sigma: float = 1e6
+    active_set_sigma: float = 1e8
     active_set_max_passes: int = 10
 
     def __post_init__(self) -> None:
@@ -263,19 +263,43 @@ def solve_increment(
         if du is None:  # infeasible: only possible with an inconsistent start row
             raise FloatingPointError("T-MPSP window QP (43) is infeasible")
         return du, 1
-    # active_set: exterior penalty on violated rows, scaled to the Hessian.
-    sigma = settings.active_set_sigma * float(np.trace(hess)) / hess.shape[0]
-    active = np.zeros(len(b), dtype=bool)
+    # active_set: minimise the exterior-penalty function
+    #   phi(dU) = 1/2 dU' H dU + g' dU + sigma/2 sum_i max(0, a_i dU - b_i)^2
+    # (convex, piecewise quadratic) by Newton steps on the rows violated at the current point,
+    # with backtracking so that the active set cannot cycle; a step ends when the set is
+    # unchanged after a full step. Rows a step satisfies leave the set. sigma is raised by
+    # decades up to its final value (classic penalty continuation), which keeps each stage
+    # well conditioned and its active set close to the previous stage's.
+    scale = float(np.trace(hess)) / hess.shape[0]
     du = np.linalg.solve(hess, -grad)
     passes = 1
-    for passes in range(1, settings.active_set_max_passes + 1):  # noqa: B007
-        violated = a @ du - b > 0.0
-        new_active = active | violated
-        if passes > 1 and np.array_equal(new_active, active):
-            break
-        active = new_active
-        aa, ba = a[active], b[active]
-        du = np.linalg.solve(hess + sigma * aa.T @ aa, -grad + sigma * aa.T @ ba)
+    if not np.any(a @ du - b > 0.0):
+        return du, passes
+    sigmas = [10.0**k for k in range(2, 1 + int(np.ceil(np.log10(settings.active_set_sigma))))]
+    for sigma_rel in [
+        *(x for x in sigmas if x < settings.active_set_sigma),
+        settings.active_set_sigma,
+    ]:
+        sigma = sigma_rel * scale
+
+        def phi(d: np.ndarray, sigma: float = sigma) -> float:
+            r = np.maximum(a @ d - b, 0.0)
+            return 0.5 * d @ hess @ d + grad @ d + 0.5 * sigma * r @ r
+
+        for _ in range(settings.active_set_max_passes):
+            active = a @ du - b > 0.0
+            if not active.any():
+                break
+            aa = a[active]
+            slope_vec = hess @ du + grad + sigma * aa.T @ (aa @ du - b[active])
+            step = -np.linalg.solve(hess + sigma * aa.T @ aa, slope_vec)
+            passes += 1
+            t, f0, slope = 1.0, phi(du), float(slope_vec @ step)
+            while phi(du + t * step) > f0 + 1e-4 * t * slope and t > 1e-8:
+                t *= 0.5
+            du = du + t * step
+            if t == 1.0 and np.array_equal(a @ du - b > 0.0, active):
+                break
     n = u.shape[0]
     uf = u.reshape(-1)
     du = np.clip(uf + du, np.tile(bounds.u_min, n), np.tile(bounds.u_max, n)) - uf
@@ -321,9 +345,8 @@ def solve_window(
     period = settings.step_s if period_s is None else period_s
     q_bar = np.tile(np.asarray(settings.q_weights, float), y_ref.shape[0])
     r_bar = np.tile(np.asarray(settings.r_weights, float), u_init.shape[0])
-    u = np.array(u_init, dtype=float)
-    if settings.treatment == "none":
-        u = np.clip(u, bounds.u_min, bounds.u_max)
+    # The model's tables end at the box, so a warm start outside it is brought back first.
+    u = np.clip(np.array(u_init, dtype=float), bounds.u_min, bounds.u_max)
     # The paper's penalties do not keep U in the box, but the model's tables end at the box
     # (alpha -3..21 deg, throttle 0..2): its rollout flies the box-limited U, while U itself,
     # the command, is left as the law computed it, so its violations are counted.

@@ -30,9 +30,11 @@ from typing import Any, ClassVar
 import numpy as np
 
 from guidance.reference import ReferenceSettings
+from guidance.tmpsp import TmpspSettings
 from harness.errors import ScenarioError
 
 _REF = ReferenceSettings()
+_TMPSP = TmpspSettings()
 
 __all__ = [
     "METHODS",
@@ -655,25 +657,29 @@ class GuidanceConfig:
         1.0, _Number(gt=0.0), doc="Sampling step h inside the prediction window."
     )
     q_weights: tuple[float, ...] = _key(
-        (1.11, 1.96, 5000.0),
+        _TMPSP.q_weights,
         _NumberList(3, gt=0.0),
         doc="Q of (51) on h [m], v [m/s], gamma [rad] (no conversion).",
     )
     r_weights: tuple[float, ...] = _key(
-        (1000.0, 90000.0), _NumberList(2, gt=0.0), doc="R of (51) on alpha [rad], throttle."
+        _TMPSP.r_weights, _NumberList(2, gt=0.0), doc="R of (51) on alpha [rad], throttle."
     )
-    max_iterations: int = _key(3, _Integer(ge=1), doc="Iterations per guidance update.")
-    tolerance: float = _key(1e-4, _Number(gt=0.0), doc="Convergence tolerance.")
+    max_iterations: int = _key(_TMPSP.max_iterations, _Integer(ge=1), doc="Iterations per guidance update.")
+    tolerance: float = _key(_TMPSP.tolerance, _Number(gt=0.0), doc="Convergence tolerance.")
     treatment: str = _key(
-        "qp", _Choice(TREATMENTS), doc="Constraint treatment used by ``proposed``."
+        _TMPSP.treatment, _Choice(TREATMENTS), doc="Constraint treatment used by ``proposed``."
     )
     sigma: tuple[float, ...] = _key(
-        (1000.0, 1000.0, 1000.0, 1000.0),
+        _TMPSP.sigma,
         _NumberList(4, ge=0.0),
         doc="Penalty factors sigma1..sigma4 of (44).",
     )
-    active_set_sigma: float = _key(1.0e6, _Number(gt=0.0), doc="Active-set penalty factor.")
-    active_set_max_passes: int = _key(10, _Integer(ge=1), doc="Active-set passes at most.")
+    active_set_sigma: float = _key(
+        _TMPSP.active_set_sigma, _Number(gt=0.0), doc="Active-set penalty factor."
+    )
+    active_set_max_passes: int = _key(
+        _TMPSP.active_set_max_passes, _Integer(ge=1), doc="Active-set passes at most."
+    )
     mpsp_nodes: int = _key(
         25, _Integer(ge=2), doc="Nodes of Padhi's terminal MPSP over the remaining time."
     )

@@ -198,10 +198,7 @@ def _random_cases(model, rng, count):
     "treatment",
     [
         "qp",
-        pytest.param(
-            "active_set",
-            marks=pytest.mark.xfail(strict=True, raises=AssertionError, reason=ACTIVE_SET_BUG),
-        ),
+        "active_set",
     ],
 )
 def test_window_solution_never_leaves_the_bounds(ghame, treatment):
@@ -217,10 +214,7 @@ def test_window_solution_never_leaves_the_bounds(ghame, treatment):
     "treatment",
     [
         "qp",
-        pytest.param(
-            "active_set",
-            marks=pytest.mark.xfail(strict=True, raises=AssertionError, reason=ACTIVE_SET_BUG),
-        ),
+        "active_set",
     ],
 )
 def test_increment_never_leaves_the_bounds_even_from_outside(ghame, treatment):
@@ -242,12 +236,10 @@ def test_increment_never_leaves_the_bounds_even_from_outside(ghame, treatment):
         _assert_within_bounds(u + du.reshape(u.shape), alpha_prev, 1.0, f"{treatment} case {i}")
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=ACTIVE_SET_BUG)
 def test_active_set_minimal_case_honours_the_start_row():
-    # Two controls, alpha at 4 deg, last applied alpha 4 deg, tracking pulls alpha to -10 deg.
-    # The QP answer is alpha = [-1, -3] deg (start row 4 - 5, then the box). active_set puts both
-    # the lower box row (alpha_1 = -3) and the start row (alpha_1 = -1) on alpha_1 as
-    # equality penalties and lands half-way, at -2 deg: 1 deg beyond the start row.
+    # Two controls, alpha at 4 deg, last applied alpha 4 deg, tracking pulls alpha to -14 deg.
+    # The QP answer is alpha = [-1, -3] deg (start row 4 - 5, then the box). A sticky active
+    # set once pinned alpha_1 half-way between the box row and the start row (-2 deg).
     u = np.array([[math.radians(4.0), 0.8], [math.radians(4.0), 0.8]])
     hess = 1000.0 * np.eye(4)
     grad = -hess @ np.array([math.radians(-14.0), 0.0, math.radians(-14.0), 0.0])
@@ -281,16 +273,7 @@ def test_qp_minimal_case_is_the_exact_answer():
 @pytest.mark.parametrize(
     "treatment",
     [
-        pytest.param(
-            t,
-            marks=pytest.mark.xfail(
-                strict=True,
-                raises=TableRangeError,
-                reason="qp/active_set solve_window roll out the warm start unclipped; a warm "
-                "start outside the box (alpha 22 deg) raises TableRangeError instead of being "
-                "brought back",
-            ),
-        )
+        t
         for t in ("qp", "active_set")
     ],
 )

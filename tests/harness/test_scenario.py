@@ -47,7 +47,7 @@ def test_empty_file_gives_all_defaults(tmp_scenario):
     assert g.r_weights == (1000.0, 90000.0)
     assert (g.max_iterations, g.tolerance, g.treatment) == (3, 1e-4, "qp")
     assert g.sigma == (1000.0,) * 4
-    assert (g.active_set_sigma, g.active_set_max_passes, g.mpsp_nodes) == (1e6, 10, 25)
+    assert (g.active_set_sigma, g.active_set_max_passes, g.mpsp_nodes) == (1e8, 10, 25)
     assert s.plant.type == "point_mass"
     assert s.plant.rk4_step_s == 0.05
     assert s.sensors.enabled is True
