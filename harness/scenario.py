@@ -664,7 +664,9 @@ class GuidanceConfig:
     r_weights: tuple[float, ...] = _key(
         _TMPSP.r_weights, _NumberList(2, gt=0.0), doc="R of (51) on alpha [rad], throttle."
     )
-    max_iterations: int = _key(_TMPSP.max_iterations, _Integer(ge=1), doc="Iterations per guidance update.")
+    max_iterations: int = _key(
+        _TMPSP.max_iterations, _Integer(ge=1), doc="Iterations per guidance update."
+    )
     tolerance: float = _key(_TMPSP.tolerance, _Number(gt=0.0), doc="Convergence tolerance.")
     treatment: str = _key(
         _TMPSP.treatment, _Choice(TREATMENTS), doc="Constraint treatment used by ``proposed``."

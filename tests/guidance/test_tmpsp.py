@@ -11,7 +11,6 @@ import pytest
 from scipy.optimize import minimize
 
 from guidance.dynamics import state_derivative_jacobians
-from guidance.errors import TableRangeError
 from guidance.tmpsp import (
     ControlBounds,
     TmpspSettings,
