@@ -28,12 +28,6 @@ N_CTRL = 6  # default horizon 7 -> 6 controls
 # A bound "holds" when violated by no more than this: numerically zero, 1e-6 rad = 6e-5 deg
 # (and 1e-6 in throttle), far below any physical effect and far above DAQP's round-off.
 BOUND_TOL = 1e-6
-ACTIVE_SET_BUG = (
-    "active_set keeps every row that was ever violated as an equality penalty and never drops "
-    "it; parallel rows (alpha lower box and the start-of-window row, or chains of rate rows with "
-    "box rows) are then averaged, and only the box is projected afterwards, so alpha-rate "
-    "limits are exceeded by degrees"
-)
 
 
 def _trim_window(n=N_CTRL):
