@@ -73,6 +73,7 @@ class EkfEstimator:
         else:
             self.ekf.update_measurement(y, u_prev)
         xa = self.ekf.x
+        self.beta_std = np.sqrt(np.diag(self.ekf.P)[4:])
         return xa[:4].copy(), np.clip(xa[4:], -BETA_LIMIT, BETA_LIMIT)
 
     def predict(self, u: np.ndarray, dt_s: float) -> None:

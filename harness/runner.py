@@ -123,6 +123,7 @@ class RunResult:
     x: list = field(default_factory=list)
     x_hat: list = field(default_factory=list)
     beta_hat: list = field(default_factory=list)
+    beta_std: list = field(default_factory=list)
     u_cmd: list = field(default_factory=list)
     u_applied: list = field(default_factory=list)
     q_pa: list = field(default_factory=list)
@@ -163,6 +164,7 @@ class RunResult:
         if self.x_hat:
             xh = np.array(self.x_hat)
             bh = np.array(self.beta_hat)
+            bs = np.array(self.beta_std)
             data.update(
                 {
                     "h_est_m": xh[:, 0],
@@ -173,6 +175,10 @@ class RunResult:
                     "dct_est": bh[:, 1],
                     "dcl_est": bh[:, 2],
                     "dcd_est": bh[:, 3],
+                    "drho_std": bs[:, 0],
+                    "dct_std": bs[:, 1],
+                    "dcl_std": bs[:, 2],
+                    "dcd_std": bs[:, 3],
                 }
             )
         return pd.DataFrame(data)
@@ -282,6 +288,7 @@ def run_method(
             if isinstance(law.estimator, EkfEstimator):
                 res.x_hat.append(law.x_hat)
                 res.beta_hat.append(law.beta_hat)
+                res.beta_std.append(law.estimator.beta_std)
             q_max = max(q_max, plant.advance(period))
             u_law_prev = law.u_expected
         x_f = plant.state
@@ -295,7 +302,7 @@ def run_method(
     except (EnvelopeError, FloatingPointError, np.linalg.LinAlgError, HarnessError) as exc:
         res.status, res.reason = "failed", f"{stage}: {type(exc).__name__}: {exc}"
         res.terminal = dict.fromkeys(("dh_m", "dv_mps", "dgamma_deg"), float("nan"))
-        log.warning("%s failed: %s", method, res.reason)
+        log.info("%s failed: %s", method, res.reason)
     res.q_max_pa = q_max
     res.violations = counts
     extra = getattr(plant, "extra_summary", None)
