@@ -6,16 +6,19 @@ flight, discretised by Euler (50) on a fine grid; the control is piecewise const
 B^N_j). Only the terminal output is constrained,
 ``dY_N = sum_j B^N_j dU_j = Y*_f - Y_N`` (the k = N row of (31)), and the cost keeps
 the controls close to the reference controls, ``1/2 sum (U_j + dU_j - U*_j)' R (...)``, which
-has the closed-form solution used below. Controls are clipped to the box afterwards.
+has the closed-form solution used below. Controls are clipped to the box afterwards, and an
+update whose predicted flight leaves the model's envelope is halved until it does not.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from guidance.errors import EnvelopeError
 from guidance.tmpsp import ControlBounds, rollout
 
 _N_OUT = 3
+_MAX_HALVINGS = 8
 
 
 def terminal_sensitivity(f_x: list[np.ndarray], f_u: list[np.ndarray]) -> np.ndarray:
@@ -64,8 +67,9 @@ def solve_terminal(
     u = np.clip(np.array(u_init, dtype=float), bounds.u_min, bounds.u_max)
     n_seg = u.shape[0]
     r_inv = 1.0 / np.tile(np.asarray(r_weights, float), n_seg)
+    lin = rollout(model, x1, u[segment_of_step], beta, step_s)
     for _ in range(max_iterations):
-        x, f_x, f_u = rollout(model, x1, u[segment_of_step], beta, step_s)
+        x, f_x, f_u = lin
         g_fine = terminal_sensitivity(f_x, f_u).reshape(_N_OUT, -1, 2)
         g = np.zeros((_N_OUT, n_seg, 2))
         np.add.at(g, (slice(None), segment_of_step), g_fine)
@@ -76,6 +80,16 @@ def solve_terminal(
         lam = np.linalg.solve(gr @ g.T, err - g @ a)
         du = a + gr.T @ lam
         u_new = np.clip(u + du.reshape(u.shape), bounds.u_min, bounds.u_max)
+        # Backtrack when the linearised update predicts a flight outside the model's
+        # envelope (the remaining-time horizon is long, so a full step can overshoot wildly).
+        for _halving in range(_MAX_HALVINGS):
+            try:
+                lin = rollout(model, x1, u_new[segment_of_step], beta, step_s)
+                break
+            except EnvelopeError:
+                u_new = 0.5 * (u + u_new)
+        else:
+            return u
         step = np.max(np.abs(u_new - u))
         u = u_new
         if step < tolerance:
