@@ -64,7 +64,10 @@ class TmpspSettings:
     """Settings of one T-MPSP window solve; defaults from (51) in SI with radians."""
 
     horizon: int = 7
-    step_s: float = 1.0
+    # h is not given in the paper. 2 s (a 12 s window) rather than 1 s: with 1 s the
+    # alpha -> gamma -> h chain is only two Euler steps deep and the law turns sensor noise
+    # into period-2 alpha chatter (+-0.1 deg of gamma at the final time).
+    step_s: float = 2.0
     q_weights: tuple[float, float, float] = (1.11, 1.96, 5000.0)
     r_weights: tuple[float, float] = (1000.0, 90000.0)
     max_iterations: int = 3

@@ -652,9 +652,9 @@ class GuidanceConfig:
     """Guidance settings of the T-MPSP family (file table ``[guidance]``)."""
 
     period_s: float = _key(1.0, _Number(gt=0.0), doc="Guidance update period.")
-    horizon: int = _key(7, _Integer(ge=2), doc="Prediction horizon N_y of (51).")
+    horizon: int = _key(_TMPSP.horizon, _Integer(ge=2), doc="Prediction horizon N_y of (51).")
     window_step_s: float = _key(
-        1.0, _Number(gt=0.0), doc="Sampling step h inside the prediction window."
+        _TMPSP.step_s, _Number(gt=0.0), doc="Sampling step h inside the prediction window."
     )
     q_weights: tuple[float, ...] = _key(
         _TMPSP.q_weights,

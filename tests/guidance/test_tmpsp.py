@@ -28,6 +28,13 @@ N_CTRL = 6  # default horizon 7 -> 6 controls
 # A bound "holds" when violated by no more than this: numerically zero, 1e-6 rad = 6e-5 deg
 # (and 1e-6 in throttle), far below any physical effect and far above DAQP's round-off.
 BOUND_TOL = 1e-6
+# These tests use a 1 s window step, equal to the guidance period, so that the window's rate
+# rows and the start row share one limit per node.
+STEP_S = 1.0
+
+
+def _settings(**kw) -> TmpspSettings:
+    return TmpspSettings(**{"step_s": STEP_S, **kw})
 
 
 def _trim_window(n=N_CTRL):
@@ -63,7 +70,7 @@ def _window_qp(model, u, y_offset, settings=None):
 
     ``y_offset`` (3,) is the tracking error Y* - Y at every node, at X1 with beta = 0.
     """
-    settings = TmpspSettings() if settings is None else settings
+    settings = _settings() if settings is None else settings
     n = u.shape[0]
     x, f_x, f_u = rollout(model, X1, u, np.zeros(4), settings.step_s)
     big_g = sensitivity_matrix(f_x, f_u)
@@ -195,7 +202,7 @@ def _random_cases(model, rng, count):
     ],
 )
 def test_window_solution_never_leaves_the_bounds(ghame, treatment):
-    settings = TmpspSettings(treatment=treatment, max_iterations=4)
+    settings = _settings(treatment=treatment, max_iterations=4)
     rng = np.random.default_rng(20230611)
     for i, (x1, y_ref, u_init, alpha_prev, beta) in enumerate(_random_cases(ghame, rng, 15)):
         for period in (1.0, 0.5):
@@ -211,7 +218,7 @@ def test_window_solution_never_leaves_the_bounds(ghame, treatment):
     ],
 )
 def test_increment_never_leaves_the_bounds_even_from_outside(ghame, treatment):
-    settings = TmpspSettings(treatment=treatment)
+    settings = _settings(treatment=treatment)
     rng = np.random.default_rng(7)
     for i in range(60):
         # warm starts up to 3 deg / 0.2 outside the box; the QP is the window's, linearised at
@@ -236,7 +243,7 @@ def test_active_set_minimal_case_honours_the_start_row():
     u = np.array([[math.radians(4.0), 0.8], [math.radians(4.0), 0.8]])
     hess = 1000.0 * np.eye(4)
     grad = -hess @ np.array([math.radians(-14.0), 0.0, math.radians(-14.0), 0.0])
-    settings = TmpspSettings(treatment="active_set", horizon=3)
+    settings = _settings(treatment="active_set", horizon=3)
     du, _ = solve_increment(hess, grad, u, BOUNDS, settings, math.radians(4.0), 1.0)
     np.testing.assert_allclose(
         np.degrees(u[:, 0] + du[0::2]),
@@ -250,7 +257,7 @@ def test_qp_minimal_case_is_the_exact_answer():
     u = np.array([[math.radians(4.0), 0.8], [math.radians(4.0), 0.8]])
     hess = 1000.0 * np.eye(4)
     grad = -hess @ np.array([math.radians(-14.0), 0.0, math.radians(-14.0), 0.0])
-    settings = TmpspSettings(treatment="qp", horizon=3)
+    settings = _settings(treatment="qp", horizon=3)
     du, passes = solve_increment(hess, grad, u, BOUNDS, settings, math.radians(4.0), 1.0)
     assert passes == 1
     np.testing.assert_allclose(
@@ -265,10 +272,7 @@ def test_qp_minimal_case_is_the_exact_answer():
 
 @pytest.mark.parametrize(
     "treatment",
-    [
-        t
-        for t in ("qp", "active_set")
-    ],
+    [t for t in ("qp", "active_set")],
 )
 def test_window_from_a_warm_start_outside_the_box(ghame, treatment):
     u_init = _trim_window()
@@ -276,7 +280,7 @@ def test_window_from_a_warm_start_outside_the_box(ghame, treatment):
     u_init[3, 1] = 2.05
     x, _, _ = rollout(ghame, X1, _trim_window(), np.zeros(4), 1.0)
     sol = solve_window(
-        ghame, X1, x[1:, :3], u_init, np.zeros(4), BOUNDS, TmpspSettings(treatment=treatment)
+        ghame, X1, x[1:, :3], u_init, np.zeros(4), BOUNDS, _settings(treatment=treatment)
     )
     _assert_within_bounds(sol.u, None, 1.0, f"{treatment} from outside")
 
@@ -287,7 +291,7 @@ def test_window_from_a_warm_start_outside_the_box(ghame, treatment):
 def test_qp_matches_slsqp_on_a_window_with_active_constraints(ghame):
     u = _trim_window()
     hess, grad, _ = _window_qp(ghame, u, [300.0, 10.0, 0.0])
-    settings = TmpspSettings(treatment="qp")
+    settings = _settings(treatment="qp")
     alpha_prev = u[0, 0]
     du, _ = solve_increment(hess, grad, u, BOUNDS, settings, alpha_prev, 1.0)
     a, b = constraint_rows(u, BOUNDS, 1.0, alpha_prev, 1.0)
@@ -317,9 +321,7 @@ def test_treatments_agree_when_no_constraint_is_active(ghame):
     a, b = constraint_rows(u, BOUNDS, 1.0, u[0, 0], 1.0)
     assert np.max(a @ du_free - b) < -1e-3, "expected a case with every row inactive"
     for treatment in ("qp", "active_set", "none"):
-        du, _ = solve_increment(
-            hess, grad, u, BOUNDS, TmpspSettings(treatment=treatment), u[0, 0], 1.0
-        )
+        du, _ = solve_increment(hess, grad, u, BOUNDS, _settings(treatment=treatment), u[0, 0], 1.0)
         np.testing.assert_allclose(
             du,
             du_free,
@@ -335,7 +337,7 @@ def test_treatments_agree_when_no_constraint_is_active(ghame):
 def test_paper_penalty_with_r_only_is_the_closed_form_pull_to_the_centre():
     # hess = R, grad = 0: minimise 1/2 dU'R dU + sum of sigma (dU - C)^2 / 2 terms, U constant
     # so the rate terms are zero: dU_i = 2 sigma (centre_i - U_i) / (R_i + 2 sigma).
-    settings = TmpspSettings(treatment="paper")
+    settings = _settings(treatment="paper")
     u = np.tile([math.radians(3.7), 0.8], (N_CTRL, 1))
     r = np.tile(settings.r_weights, N_CTRL)
     du, _ = solve_increment(np.diag(r), np.zeros(2 * N_CTRL), u, BOUNDS, settings, None, 1.0)
@@ -349,7 +351,7 @@ def test_paper_penalty_with_r_only_is_the_closed_form_pull_to_the_centre():
 
 
 def test_paper_penalty_with_large_sigma_goes_to_the_box_centre():
-    settings = TmpspSettings(treatment="paper", sigma=(1e9, 1e9, 1e9, 1e9))
+    settings = _settings(treatment="paper", sigma=(1e9, 1e9, 1e9, 1e9))
     rng = np.random.default_rng(5)
     u = np.column_stack(
         [rng.uniform(math.radians(-3), math.radians(21), N_CTRL), rng.uniform(0, 2, N_CTRL)]
@@ -369,10 +371,10 @@ def test_paper_penalty_with_large_sigma_goes_to_the_box_centre():
 def test_paper_rate_penalties_pull_alpha_differences_to_zero():
     u = np.column_stack([np.radians([3.0, 5.0, 3.0, 5.0, 3.0, 5.0]), np.full(N_CTRL, 0.8)])
     old_diff = np.diff(u[:, 0])
-    r = np.tile(TmpspSettings().r_weights, N_CTRL)
+    r = np.tile(_settings().r_weights, N_CTRL)
     # rate terms only: dU keeps the mean alpha (the rate rows do not see a common shift) and
     # flattens the zigzag, to a residual of R / (2 sigma lambda_min(P'P)) ~ 4e-4
-    s_rate = TmpspSettings(treatment="paper", sigma=(0.0, 0.0, 1e7, 1e7))
+    s_rate = _settings(treatment="paper", sigma=(0.0, 0.0, 1e7, 1e7))
     du, _ = solve_increment(np.diag(r), np.zeros(2 * N_CTRL), u, BOUNDS, s_rate, None, 1.0)
     new = u + du.reshape(u.shape)
     np.testing.assert_allclose(
@@ -390,7 +392,7 @@ def test_paper_rate_penalties_pull_alpha_differences_to_zero():
     np.testing.assert_allclose(du[1::2], 0.0, atol=1e-15, err_msg="throttle untouched")
     # with the default sigma every difference still shrinks
     du, _ = solve_increment(
-        np.diag(r), np.zeros(2 * N_CTRL), u, BOUNDS, TmpspSettings(treatment="paper"), None, 1.0
+        np.diag(r), np.zeros(2 * N_CTRL), u, BOUNDS, _settings(treatment="paper"), None, 1.0
     )
     new_diff = np.diff(u[:, 0] + du[0::2])
     assert np.all(np.abs(new_diff) < np.abs(old_diff)), (
@@ -401,11 +403,11 @@ def test_paper_rate_penalties_pull_alpha_differences_to_zero():
 
 def test_paper_pulls_alpha_away_from_a_target_that_none_reaches(ghame):
     u = _trim_window()
-    hess, _, _ = _window_qp(ghame, u, np.zeros(3), TmpspSettings(q_weights=(1e-3, 1e-3, 1.0)))
+    hess, _, _ = _window_qp(ghame, u, np.zeros(3), _settings(q_weights=(1e-3, 1e-3, 1.0)))
     # target alpha 2 deg (below U, away from the 9 deg centre), throttle unchanged
     target = np.column_stack([np.full(N_CTRL, math.radians(2.0)), u[:, 1]])
     grad = -hess @ (target - u).reshape(-1)
-    du_none, _ = solve_increment(hess, grad, u, BOUNDS, TmpspSettings(treatment="none"), None, 1.0)
+    du_none, _ = solve_increment(hess, grad, u, BOUNDS, _settings(treatment="none"), None, 1.0)
     np.testing.assert_allclose(
         u + du_none.reshape(u.shape),
         target,
@@ -413,7 +415,7 @@ def test_paper_pulls_alpha_away_from_a_target_that_none_reaches(ghame):
         atol=1e-12,
         err_msg="none expected to reach the in-box target",
     )
-    du_pap, _ = solve_increment(hess, grad, u, BOUNDS, TmpspSettings(treatment="paper"), None, 1.0)
+    du_pap, _ = solve_increment(hess, grad, u, BOUNDS, _settings(treatment="paper"), None, 1.0)
     alpha_pap = np.degrees(u[:, 0] + du_pap[0::2])
     # tiny Q: the Hessian is R-dominated, so sigma = 1000 pulls every alpha off the target,
     # towards the 9 deg centre (measured 2.16 .. 6.32 deg, mean 4.3 deg)
@@ -433,7 +435,7 @@ def test_paper_leaves_the_box_and_rate_limit_where_qp_does_not(ghame):
             u0,
             np.zeros(4),
             BOUNDS,
-            TmpspSettings(treatment=t),
+            _settings(treatment=t),
             alpha_prev_rad=u0[0, 0],
             period_s=1.0,
         )
@@ -453,7 +455,7 @@ def test_paper_leaves_the_box_and_rate_limit_where_qp_does_not(ghame):
 def test_start_row_limits_the_first_alpha_against_the_last_applied(ghame, period):
     u0 = _trim_window()
     x, _, _ = rollout(ghame, X1, u0, np.zeros(4), 1.0)
-    settings = TmpspSettings(treatment="qp")
+    settings = _settings(treatment="qp")
     free = solve_window(ghame, X1, x[1:, :3], u0, np.zeros(4), BOUNDS, settings)
     assert abs(math.degrees(free.u[0, 0]) - 3.7) < 0.1, "without alpha_prev alpha stays at 3.7"
     alpha_prev = math.radians(12.0)
@@ -482,9 +484,7 @@ def test_qp_with_an_unreachable_start_row_reports_infeasible():
     u = _trim_window()
     hess = np.eye(2 * N_CTRL)
     with pytest.raises(FloatingPointError, match="infeasible"):
-        solve_increment(
-            hess, np.zeros(2 * N_CTRL), u, BOUNDS, TmpspSettings(), math.radians(30.0), 1.0
-        )
+        solve_increment(hess, np.zeros(2 * N_CTRL), u, BOUNDS, _settings(), math.radians(30.0), 1.0)
 
 
 # ---------------------------------------------------------------- settings
@@ -492,9 +492,9 @@ def test_qp_with_an_unreachable_start_row_reports_infeasible():
 
 def test_settings_validation():
     with pytest.raises(ValueError, match=r"treatment must be one of .*got 'exact'"):
-        TmpspSettings(treatment="exact")
+        _settings(treatment="exact")
     with pytest.raises(ValueError, match="horizon must be >= 2, got 1"):
-        TmpspSettings(horizon=1)
+        _settings(horizon=1)
     np.testing.assert_allclose(np.degrees(BOUNDS.u_min), [-3.0, 0.0], atol=1e-12)
     np.testing.assert_allclose(BOUNDS.u_max, [math.radians(21.0), 2.0], rtol=1e-15)
     np.testing.assert_allclose(math.degrees(BOUNDS.alpha_rate_max_radps), 5.0, rtol=1e-15)

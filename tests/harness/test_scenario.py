@@ -42,7 +42,7 @@ def test_empty_file_gives_all_defaults(tmp_scenario):
     assert s.path == path
     assert s.directory == path.parent.resolve()
     g = s.guidance
-    assert (g.period_s, g.horizon, g.window_step_s) == (1.0, 7, 1.0)
+    assert (g.period_s, g.horizon, g.window_step_s) == (1.0, 7, 2.0)
     assert g.q_weights == (1.11, 1.96, 5000.0)
     assert g.r_weights == (1000.0, 90000.0)
     assert (g.max_iterations, g.tolerance, g.treatment) == (3, 1e-4, "qp")
