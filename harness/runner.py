@@ -219,6 +219,13 @@ class RunResult:
             out["beta_error"] = dict(
                 zip(("drho", "dct", "dcl", "dcd"), (final - self.beta_true).tolist(), strict=True)
             )
+            out["beta_std"] = dict(
+                zip(
+                    ("drho", "dct", "dcl", "dcd"),
+                    np.asarray(self.beta_std[-1]).tolist(),
+                    strict=True,
+                )
+            )
         return out
 
 
@@ -251,7 +258,9 @@ def run_method(
     bounds = control_bounds(scenario.bounds)
     beta_true = scenario.deviations.as_array()
     u0 = ref.control_at(0.5 * period)
-    plant = make_plant(scenario, model, ref, initial_truth_state(scenario, ref), u0, bounds)
+    plant = make_plant(
+        scenario, model, ref, initial_truth_state(scenario, ref), u0, bounds, rng.spawn(1)[0]
+    )
     sensors = Sensors(scenario.sensors, rng)
     law = build_law(method, scenario, model, ref)
     res = RunResult(method=method, beta_true=beta_true)
