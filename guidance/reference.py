@@ -21,6 +21,7 @@ near the end still has a reference to look at.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -156,8 +157,23 @@ def simulate(
     return xs
 
 
-def generate_reference(model: GhameModel, settings: ReferenceSettings) -> Reference:
+class _Counter:
+    def __init__(self, fn: Callable[[int], None]) -> None:
+        self.fn, self.n = fn, 0
+
+    def __call__(self, _xk: np.ndarray) -> None:
+        self.n += 1
+        self.fn(self.n)
+
+
+def generate_reference(
+    model: GhameModel,
+    settings: ReferenceSettings,
+    callback: Callable[[int], None] | None = None,
+) -> Reference:
     """Optimise the control knots and return the reference sampled every ``settings.dt_s``.
+
+    ``callback(iteration)`` is called after every SLSQP iteration (for progress display).
 
     Raises
     ------
@@ -242,6 +258,7 @@ def generate_reference(model: GhameModel, settings: ReferenceSettings) -> Refere
             {"type": "ineq", "fun": inequalities},
         ],
         options={"maxiter": s.max_optimiser_iterations, "ftol": 1e-7},
+        callback=None if callback is None else _Counter(callback),
     )
     eq = equalities(result.x)
     ineq = inequalities(result.x)

@@ -171,6 +171,7 @@ def add_reference_parser(subparsers: argparse._SubParsersAction) -> argparse.Arg
         "settings and write it to the scenario's [reference] file (CSV + JSON sidecar).",
     )
     parser.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(func=cmd_reference)
     return parser
 
@@ -188,11 +189,21 @@ def cmd_reference(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario, require_reference=False)
     settings = settings_from_config(scenario.reference.generator)
-    print(f"optimising the reference for {scenario.name} (about a minute) ...", file=sys.stderr)
+    from tqdm import tqdm
+
+    bar = tqdm(
+        total=settings.max_optimiser_iterations,
+        desc=f"optimising {scenario.name} reference",
+        unit="it",
+        disable=args.quiet,
+        leave=False,
+    )
     try:
-        ref = generate_reference(load_ghame3(), settings)
+        ref = generate_reference(load_ghame3(), settings, callback=lambda _n: bar.update())
     except RuntimeError as exc:
         raise HarnessError(f"{args.scenario}: [reference.generator]: {exc}") from None
+    finally:
+        bar.close()
     write_reference(scenario.reference.file, ref, settings)
     mach, q = ref.mach_q()
     i = int(np.searchsorted(ref.t_s, ref.t_final_s))
