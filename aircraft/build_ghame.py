@@ -73,7 +73,10 @@ REPO_ROOT = AIRCRAFT_DIR.parent
 DECK_DIR = REPO_ROOT / "harness" / "data" / "ghame"
 AERO_DECK = DECK_DIR / "ghame6_aero_deck.asc"
 PROP_DECK = DECK_DIR / "ghame6_prop_deck.asc"
+POLAR_DECK = DECK_DIR / "ghame3_aero_deck.asc"
 MODEL_NAME = "ghame"
+PLANET_DIR = AIRCRAFT_DIR / "planets"
+SPHERICAL_PLANET = "spherical_fixed"
 
 # --- vehicle constants (shared/vehicle/README.md), SI -------------------------------------
 GROSS_MASS_KG = 136077.0
@@ -97,6 +100,11 @@ ELEVATOR_RATE_LIMIT_DPS = 400.0
 ENGINE_TAU_S = 0.1
 # Ixz point-mass quadrupole arm (m): any value works; 5 m keeps the weights moderate.
 IXZ_ARM_M = 5.0
+# Inertia-scale point masses (mismatch catalogue): arm of the three axis pairs, m.
+INERTIA_ARM_M = 5.0
+# Spherical non-rotating planet of the point-mass model (guidance.atmosphere): radius and
+# g0 (R / (R + h))^2, i.e. GM = g0 R^2.
+EARTH_RADIUS_M = 6_371_000.0
 
 # --- exact unit conversions (only where JSBSim has no unit attribute: inside functions) ----
 M_TO_FT = 1.0 / 0.3048
@@ -367,6 +375,19 @@ def _header() -> str:
     ghame/deviation/dct         thrust coefficient deviation: C_T * (1 + dct) (thrust and fuel flow)
     ghame/aero/cd, cl, cy, cll, cm, cln   coefficients as applied (deviations included)
     ghame/propulsion/ct, isp-s, thrust-lbf, fuel-flow-pps   thrust law terms (lbf, lbm/s)
+    ghame/aero/ghame3-polar     1: lift and drag from the GHAME3 point-mass polar (the guidance
+                                model's C_L(alpha, M), C_D(C_L, M); no elevator lift), 0 (default):
+                                the GHAME6 6-DoF tables. Moments always come from GHAME6.
+    ghame/mismatch/elevator-effectiveness  factor on the cmde and clde terms (default 1)
+    ghame/mismatch/isp-scale    factor on Isp (default 1): thrust scales, fuel flow T/Isp does not
+    inertia/pointmass-weight-lbs[4..10]  inertia-scale point masses (harness-set, default 0):
+                                +w_x at (+-{_num(INERTIA_ARM_M)}, 0, 0) m, +w_y at (0, +-a, 0),
+                                +w_z at (0, 0, +-a), -2 (w_x + w_y + w_z) at the CG: zero net mass and
+                                first moment; adds 2 a^2 (w_y + w_z), 2 a^2 (w_x + w_z),
+                                2 a^2 (w_x + w_y) to Ixx, Iyy, Izz.
+  Planet: the default is JSBSim's WGS84 rotating Earth (J2 gravity). planets/{SPHERICAL_PLANET}.xml
+  is the point-mass model's Earth (sphere of radius {_num(EARTH_RADIUS_M)} m, no rotation,
+  GM = g0 R^2); load it with load_planet() and set simulation/gravity-model = 0 (GM/r^2).
   Density deviation: not in this file. JSBSim 1.3 replaces the standard density by the value of
   atmosphere/override/density (slug/ft3, absolute, not a factor) whenever that property exists
   (FGAtmosphere::Calculate). Once created it cannot be removed through the Python API, so the
@@ -419,13 +440,20 @@ def _mass_balance() -> str:
     a = _num(IXZ_ARM_M)
     corners = [("ixz-pp", a, a), ("ixz-mm", f"-{a}", f"-{a}"), ("ixz-pm", a, f"-{a}"),
                ("ixz-mp", f"-{a}", a)]  # fmt: skip
+    b = _num(INERTIA_ARM_M)
+    points = [(name, x, "0", z) for name, x, z in corners] + [
+        ("iscale-xp", b, "0", "0"), ("iscale-xm", f"-{b}", "0", "0"),
+        ("iscale-yp", "0", b, "0"), ("iscale-ym", "0", f"-{b}", "0"),
+        ("iscale-zp", "0", "0", b), ("iscale-zm", "0", "0", f"-{b}"),
+        ("iscale-cg", "0", "0", "0"),
+    ]  # fmt: skip
     pointmasses = "\n".join(
         f"""\
     <pointmass name="{name}">
       <weight unit="KG"> 0 </weight>
-      <location unit="M"> <x> {x} </x> <y> 0 </y> <z> {z} </z> </location>
+      <location unit="M"> <x> {x} </x> <y> {y} </y> <z> {z} </z> </location>
     </pointmass>"""
-        for name, x, z in corners
+        for name, x, y, z in points
     )
     return f"""\
   <!--
@@ -508,7 +536,7 @@ def _propulsion(prop: dict[str, DeckTable]) -> str:
     thrust_const = FUEL_AIR_RATIO * G0_FTPS2 * CAPTURE_AREA_FT2
     g0, a_c = _num(G0_MPS2), _num(CAPTURE_AREA_M2)
     ca = _table_xml(prop["ca_vs_alpha_mach"], ALPHA, MACH, "        ")
-    spi = _table_xml(prop["spi_vs_throttle_mach"], THROTTLE, MACH, "      ")
+    spi = _table_xml(prop["spi_vs_throttle_mach"], THROTTLE, MACH, "        ")
     return f"""\
   <!--
     Propulsion: one fuel tank (no engine element). The functions below run at the start of
@@ -529,6 +557,7 @@ def _propulsion(prop: dict[str, DeckTable]) -> str:
   <propulsion>
     <property persistent="true">propulsion/tank[0]/pct-full</property>
     <property persistent="true">ghame/deviation/dct</property>
+    <property value="1" persistent="true">ghame/mismatch/isp-scale</property>
 
     <tank type="FUEL" name="fuel">
       <location unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
@@ -549,8 +578,11 @@ def _propulsion(prop: dict[str, DeckTable]) -> str:
     </function>
 
     <function name="ghame/propulsion/isp-s">
-      <description>Specific impulse spi(phi, M), s</description>
+      <description>Specific impulse spi(phi, M) * isp-scale, s</description>
+      <product>
 {spi}
+        <property>ghame/mismatch/isp-scale</property>
+      </product>
     </function>
 
     <function name="ghame/propulsion/thrust-lbf">
@@ -805,25 +837,97 @@ def _coefficient(
     return _indent_lines(lines, "    ")
 
 
-def _aerodynamics(aero: dict[str, DeckTable]) -> str:
+def _mach_table_lines(table: DeckTable) -> list[str]:
+    """A JSBSim 1-D ``<table>`` in Mach from a GHAME3 ``1DIM`` deck table, unindented."""
+    if table.x2 is not None:
+        raise DeckError(f"table {table.name}: expected a 1-D table")
+    rows = [(_num(x), _num(row[0])) for x, row in zip(table.x1, table.values, strict=True)]
+    width = max(len(x) for x, _ in rows)
+    return [
+        f"<table> <!-- {table.name} -->",
+        f"  <independentVar>{MACH}</independentVar>",
+        "  <tableData>",
+        *(f"    {x.rjust(width)}  {v}" for x, v in rows),
+        "  </tableData>",
+        "</table>",
+    ]
+
+
+def _polar_functions(polar: dict[str, DeckTable]) -> str:
+    """GHAME3 polar: C_L* = cla0(M) + cla(M) alpha, C_D* = cd0(M) + ckk(M) (C_L* - cl0(M))^2."""
+
+    def t(name: str) -> list[str]:
+        return _mach_table_lines(polar[f"{name}_vs_mach"])
+
+    cl3 = _wrap("sum", [t("cla0"), _wrap("product", [t("cla"), [_prop(ALPHA)]])])
+    excess = _wrap("difference", [[_prop("ghame/aero/cl-ghame3")], t("cl0")])
+    cd3 = _wrap(
+        "sum", [t("cd0"), _wrap("product", [t("ckk"), _wrap("pow", [excess, ["<value>2</value>"]])])]
+    )
+    out = []
+    for name, desc, expr in (
+        ("cl-ghame3", "GHAME3 polar C_L* = cla0 + cla alpha (no deviation)", cl3),
+        ("cd-ghame3", "GHAME3 polar C_D* = cd0 + ckk (C_L* - cl0)^2 (no deviation)", cd3),
+    ):
+        lines = [
+            f'<function name="ghame/aero/{name}">',
+            f"  <description>{desc}</description>",
+            *("  " + line for line in expr),
+            "</function>",
+        ]
+        out.append(_indent_lines(lines, "    "))
+    return "\n".join(out)
+
+
+def _switched(name: str, description: str, polar: str, six: str, deviation: str) -> str:
+    """``(ghame3-polar ? polar : six) * (1 + deviation)``."""
+    return f"""\
+    <function name="ghame/aero/{name}">
+      <description>{description}</description>
+      <product>
+        <ifthen>
+          <eq> {_prop("ghame/aero/ghame3-polar")} <value>1</value> </eq>
+          {_prop(polar)}
+          {_prop(six)}
+        </ifthen>
+        <sum> <value>1</value> {_prop(deviation)} </sum>
+      </product>
+    </function>"""
+
+
+def _aerodynamics(aero: dict[str, DeckTable], polar: dict[str, DeckTable]) -> str:
     alpha, beta = _prop(ALPHA), _prop(BETA)
     de, da, dr = _prop(DE), _prop(DA), _prop(DR)
+    eff = _prop("ghame/mismatch/elevator-effectiveness")
     p_b = (_prop("velocities/p-aero-rad_sec"), _prop("aero/bi2vel"))
     r_b = (_prop("velocities/r-aero-rad_sec"), _prop("aero/bi2vel"))
     q_c = (_prop("velocities/q-aero-rad_sec"), _prop("aero/ci2vel"))
     coefficients = [
         _coefficient(
-            "cd",
-            "C_D = (cd0 + cda alpha) (1 + dcd), stability axes",
+            "cd-ghame6",
+            "GHAME6 C_D = cd0 + cda alpha (no deviation), stability axes",
             [("cd0", ()), ("cda", (alpha,))],
             aero,
-            "ghame/deviation/dcd",
         ),
         _coefficient(
-            "cl",
-            "C_L = (cl0 + cla alpha + clde de) (1 + dcl), stability axes",
-            [("cl0", ()), ("cla", (alpha,)), ("clde", (de,))],
+            "cl-ghame6",
+            "GHAME6 C_L = cl0 + cla alpha + clde de eff (no deviation), stability axes",
+            [("cl0", ()), ("cla", (alpha,)), ("clde", (de, eff))],
             aero,
+        ),
+        _polar_functions(polar),
+        _switched(
+            "cd",
+            "C_D = (GHAME3 polar or GHAME6) (1 + dcd), stability axes",
+            "ghame/aero/cd-ghame3",
+            "ghame/aero/cd-ghame6",
+            "ghame/deviation/dcd",
+        ),
+        _switched(
+            "cl",
+            "C_L = (GHAME3 polar or GHAME6) (1 + dcl), stability axes",
+            "ghame/aero/cl-ghame3",
+            "ghame/aero/cl-ghame6",
             "ghame/deviation/dcl",
         ),
         _coefficient(
@@ -846,8 +950,8 @@ def _aerodynamics(aero: dict[str, DeckTable]) -> str:
         ),
         _coefficient(
             "cm",
-            "C_m = cm0 + cma alpha + cmde de + cmq q cbar/2V, body axes",
-            [("cm0", ()), ("cma", (alpha,)), ("cmde", (de,)), ("cmq", q_c)],
+            "C_m = cm0 + cma alpha + cmde de eff + cmq q cbar/2V, body axes",
+            [("cm0", ()), ("cma", (alpha,)), ("cmde", (de, eff)), ("cmq", q_c)],
             aero,
         ),
         _coefficient(
@@ -896,6 +1000,8 @@ def _aerodynamics(aero: dict[str, DeckTable]) -> str:
   <aerodynamics>
     <property persistent="true">ghame/deviation/dcl</property>
     <property persistent="true">ghame/deviation/dcd</property>
+    <property persistent="true">ghame/aero/ghame3-polar</property>
+    <property value="1" persistent="true">ghame/mismatch/elevator-effectiveness</property>
 
 {chr(10).join(coefficients)}
 
@@ -904,10 +1010,43 @@ def _aerodynamics(aero: dict[str, DeckTable]) -> str:
 """
 
 
-def generate_xml(aero_deck: Path = AERO_DECK, prop_deck: Path = PROP_DECK) -> str:
-    """Return the text of ``ghame.xml`` built from the two GHAME6 decks."""
+def generate_planet_xml() -> str:
+    """Return the text of ``planets/spherical_fixed.xml``: the point-mass model's Earth.
+
+    A sphere of radius ``EARTH_RADIUS_M``, not rotating, with GM = g0 R^2 so that JSBSim's
+    standard gravity GM / r^2 (``simulation/gravity-model`` = 0) is the guidance model's
+    g0 (R / (R + h))^2. Lengths are written in feet with the exact 0.3048 (JSBSim's own M -> FT
+    factor is 3.2808399, off by 1.5e-9).
+    """
+    radius_ft = EARTH_RADIUS_M * M_TO_FT
+    gm_ft3ps2 = G0_MPS2 * EARTH_RADIUS_M**2 * M_TO_FT**3
+    return f"""\
+<?xml version="1.0"?>
+<!-- GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+     The point-mass model's Earth (guidance/atmosphere.py): a sphere of radius
+     {_num(EARTH_RADIUS_M)} m, not rotating, GM = g0 R^2 (g0 = {_num(G0_MPS2)} m/s2). Use with
+     simulation/gravity-model = 0 (standard gravity GM / r^2). -->
+<planet name="{SPHERICAL_PLANET}">
+  <semimajor_axis unit="FT"> {_num(radius_ft)} </semimajor_axis>
+  <semiminor_axis unit="FT"> {_num(radius_ft)} </semiminor_axis>
+  <rotation_rate unit="RAD/SEC"> 0 </rotation_rate>
+  <GM unit="FT3/SEC2"> {_num(gm_ft3ps2)} </GM>
+  <J2> 0 </J2>
+</planet>
+"""
+
+
+def generate_xml(
+    aero_deck: Path = AERO_DECK, prop_deck: Path = PROP_DECK, polar_deck: Path = POLAR_DECK
+) -> str:
+    """Return the text of ``ghame.xml`` built from the GHAME6 decks (and the GHAME3 polar)."""
     aero = parse_deck(aero_deck)
     prop = parse_deck(prop_deck)
+    # The GHAME3 deck opens with free text (reference data) before its first table.
+    text = Path(polar_deck).read_text(encoding="utf-8")
+    lines = text.splitlines()
+    first = next(i for i, line in enumerate(lines) if line.split()[:1] in (["1DIM"], ["2DIM"]))
+    polar = parse_deck_text("\n".join(lines[first:]), source=str(polar_deck))
     sections = [
         _header(),
         _metrics(),
@@ -916,14 +1055,14 @@ def generate_xml(aero_deck: Path = AERO_DECK, prop_deck: Path = PROP_DECK) -> st
         _external_reactions(),
         _propulsion(prop),
         _flight_control(),
-        _aerodynamics(aero),
+        _aerodynamics(aero, polar),
         "</fdm_config>\n",
     ]
     return "\n".join(sections)
 
 
 def build(out_dir: Path | str = AIRCRAFT_DIR) -> Path:
-    """Write ``<out_dir>/ghame/ghame.xml`` from the GHAME6 decks.
+    """Write ``<out_dir>/ghame/ghame.xml`` and ``<out_dir>/planets/spherical_fixed.xml``.
 
     Parameters
     ----------
@@ -933,13 +1072,15 @@ def build(out_dir: Path | str = AIRCRAFT_DIR) -> Path:
     Returns
     -------
     pathlib.Path
-        The file written. The write is atomic (temp file, then rename).
+        The aircraft file written. Each write is atomic (temp file, then rename).
     """
     target = Path(out_dir) / MODEL_NAME / f"{MODEL_NAME}.xml"
-    target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = target.with_suffix(".xml.tmp")
-    tmp.write_text(generate_xml(), encoding="utf-8")
-    tmp.replace(target)
+    planet = Path(out_dir) / PLANET_DIR.name / f"{SPHERICAL_PLANET}.xml"
+    for path, text in ((target, generate_xml()), (planet, generate_planet_xml())):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(".xml.tmp")
+        tmp.write_text(text, encoding="utf-8")
+        tmp.replace(path)
     return target
 
 

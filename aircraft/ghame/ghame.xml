@@ -31,6 +31,19 @@
     ghame/deviation/dct         thrust coefficient deviation: C_T * (1 + dct) (thrust and fuel flow)
     ghame/aero/cd, cl, cy, cll, cm, cln   coefficients as applied (deviations included)
     ghame/propulsion/ct, isp-s, thrust-lbf, fuel-flow-pps   thrust law terms (lbf, lbm/s)
+    ghame/aero/ghame3-polar     1: lift and drag from the GHAME3 point-mass polar (the guidance
+                                model's C_L(alpha, M), C_D(C_L, M); no elevator lift), 0 (default):
+                                the GHAME6 6-DoF tables. Moments always come from GHAME6.
+    ghame/mismatch/elevator-effectiveness  factor on the cmde and clde terms (default 1)
+    ghame/mismatch/isp-scale    factor on Isp (default 1): thrust scales, fuel flow T/Isp does not
+    inertia/pointmass-weight-lbs[4..10]  inertia-scale point masses (harness-set, default 0):
+                                +w_x at (+-5, 0, 0) m, +w_y at (0, +-a, 0),
+                                +w_z at (0, 0, +-a), -2 (w_x + w_y + w_z) at the CG: zero net mass and
+                                first moment; adds 2 a^2 (w_y + w_z), 2 a^2 (w_x + w_z),
+                                2 a^2 (w_x + w_y) to Ixx, Iyy, Izz.
+  Planet: the default is JSBSim's WGS84 rotating Earth (J2 gravity). planets/spherical_fixed.xml
+  is the point-mass model's Earth (sphere of radius 6371000 m, no rotation,
+  GM = g0 R^2); load it with load_planet() and set simulation/gravity-model = 0 (GM/r^2).
   Density deviation: not in this file. JSBSim 1.3 replaces the standard density by the value of
   atmosphere/override/density (slug/ft3, absolute, not a factor) whenever that property exists
   (FGAtmosphere::Calculate). Once created it cannot be removed through the Python API, so the
@@ -104,6 +117,34 @@
       <weight unit="KG"> 0 </weight>
       <location unit="M"> <x> -5 </x> <y> 0 </y> <z> 5 </z> </location>
     </pointmass>
+    <pointmass name="iscale-xp">
+      <weight unit="KG"> 0 </weight>
+      <location unit="M"> <x> 5 </x> <y> 0 </y> <z> 0 </z> </location>
+    </pointmass>
+    <pointmass name="iscale-xm">
+      <weight unit="KG"> 0 </weight>
+      <location unit="M"> <x> -5 </x> <y> 0 </y> <z> 0 </z> </location>
+    </pointmass>
+    <pointmass name="iscale-yp">
+      <weight unit="KG"> 0 </weight>
+      <location unit="M"> <x> 0 </x> <y> 5 </y> <z> 0 </z> </location>
+    </pointmass>
+    <pointmass name="iscale-ym">
+      <weight unit="KG"> 0 </weight>
+      <location unit="M"> <x> 0 </x> <y> -5 </y> <z> 0 </z> </location>
+    </pointmass>
+    <pointmass name="iscale-zp">
+      <weight unit="KG"> 0 </weight>
+      <location unit="M"> <x> 0 </x> <y> 0 </y> <z> 5 </z> </location>
+    </pointmass>
+    <pointmass name="iscale-zm">
+      <weight unit="KG"> 0 </weight>
+      <location unit="M"> <x> 0 </x> <y> 0 </y> <z> -5 </z> </location>
+    </pointmass>
+    <pointmass name="iscale-cg">
+      <weight unit="KG"> 0 </weight>
+      <location unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
+    </pointmass>
   </mass_balance>
 
   <!-- JSBSim 1.3 refuses to load an aircraft without ground_reactions. These belly contacts
@@ -164,6 +205,7 @@
   <propulsion>
     <property persistent="true">propulsion/tank[0]/pct-full</property>
     <property persistent="true">ghame/deviation/dct</property>
+    <property value="1" persistent="true">ghame/mismatch/isp-scale</property>
 
     <tank type="FUEL" name="fuel">
       <location unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
@@ -207,23 +249,26 @@
     </function>
 
     <function name="ghame/propulsion/isp-s">
-      <description>Specific impulse spi(phi, M), s</description>
-      <table> <!-- spi_vs_throttle_mach: specific impulse;  9 throttle-row, 13 Mach-col -->
-        <independentVar lookup="row">ghame/throttle-pos</independentVar>
-        <independentVar lookup="column">velocities/mach</independentVar>
-        <tableData>
-                      0.4        0.6        0.8        0.9       0.95       1.05        1.2        1.5          2          3          6        12       24
-             0          0          0          0          0          0          0          0          0          0          0          0         0        0
-          0.25    1693.15    1693.15     1686.9  1682.2125  1679.0875     1661.9     1636.9    1568.15    1443.15    1568.15    1318.15    755.65   505.65
-           0.5  2262.3999  2262.3999  2253.5625  2246.9343  2242.5156  2218.2126  2182.8625  2085.6499     1908.9  2085.6499  1732.1499   936.775  583.275
-          0.75  2699.6499  2699.6499   2688.825  2680.7063  2675.2937  2645.5249  2602.2251  2483.1499  2266.6501  2483.1499  2050.1499    1075.9    642.9
-             1  3068.1499  3068.1499  3055.6499  3046.2749  3040.0249  3005.6499  2955.6499  2818.1499  2568.1499  2818.1499  2318.1499   1193.15   693.15
-          1.25  3392.6501  3392.6501  3378.6748  3368.1936  3361.2063  3322.7749   3266.875  3113.1499  2833.6499  3113.1499  2554.1501    1296.4    737.4
-           1.5  3686.8999  3686.8999  3671.5874   3660.103  3652.4468  3610.3374  3549.0874  3380.6499  3074.3999  3380.6499  2768.1499  1390.025  777.525
-          1.75  3956.4001  3956.4001  3939.8625  3927.4595  3919.1907  3873.7124  3807.5625  3625.6499  3294.8999  3625.6499  2964.1501  1475.775  814.275
-             2  4206.6499  4206.6499  4188.9751  4175.7188  4166.8813  4118.2749   4047.575  3853.1499  3499.6499  3853.1499  3146.1499    1555.4    848.4
-        </tableData>
-      </table>
+      <description>Specific impulse spi(phi, M) * isp-scale, s</description>
+      <product>
+        <table> <!-- spi_vs_throttle_mach: specific impulse;  9 throttle-row, 13 Mach-col -->
+          <independentVar lookup="row">ghame/throttle-pos</independentVar>
+          <independentVar lookup="column">velocities/mach</independentVar>
+          <tableData>
+                        0.4        0.6        0.8        0.9       0.95       1.05        1.2        1.5          2          3          6        12       24
+               0          0          0          0          0          0          0          0          0          0          0          0         0        0
+            0.25    1693.15    1693.15     1686.9  1682.2125  1679.0875     1661.9     1636.9    1568.15    1443.15    1568.15    1318.15    755.65   505.65
+             0.5  2262.3999  2262.3999  2253.5625  2246.9343  2242.5156  2218.2126  2182.8625  2085.6499     1908.9  2085.6499  1732.1499   936.775  583.275
+            0.75  2699.6499  2699.6499   2688.825  2680.7063  2675.2937  2645.5249  2602.2251  2483.1499  2266.6501  2483.1499  2050.1499    1075.9    642.9
+               1  3068.1499  3068.1499  3055.6499  3046.2749  3040.0249  3005.6499  2955.6499  2818.1499  2568.1499  2818.1499  2318.1499   1193.15   693.15
+            1.25  3392.6501  3392.6501  3378.6748  3368.1936  3361.2063  3322.7749   3266.875  3113.1499  2833.6499  3113.1499  2554.1501    1296.4    737.4
+             1.5  3686.8999  3686.8999  3671.5874   3660.103  3652.4468  3610.3374  3549.0874  3380.6499  3074.3999  3380.6499  2768.1499  1390.025  777.525
+            1.75  3956.4001  3956.4001  3939.8625  3927.4595  3919.1907  3873.7124  3807.5625  3625.6499  3294.8999  3625.6499  2964.1501  1475.775  814.275
+               2  4206.6499  4206.6499  4188.9751  4175.7188  4166.8813  4118.2749   4047.575  3853.1499  3499.6499  3853.1499  3146.1499    1555.4    848.4
+          </tableData>
+        </table>
+        <property>ghame/mismatch/isp-scale</property>
+      </product>
     </function>
 
     <function name="ghame/propulsion/thrust-lbf">
@@ -421,109 +466,239 @@
   <aerodynamics>
     <property persistent="true">ghame/deviation/dcl</property>
     <property persistent="true">ghame/deviation/dcd</property>
+    <property persistent="true">ghame/aero/ghame3-polar</property>
+    <property value="1" persistent="true">ghame/mismatch/elevator-effectiveness</property>
 
-    <function name="ghame/aero/cd">
-      <description>C_D = (cd0 + cda alpha) (1 + dcd), stability axes</description>
-      <product>
-        <sum>
-          <table> <!-- cd0_vs_alpha_mach: reference drag coefficient;  9 alpha(deg)-row, 13 Mach-col -->
+    <function name="ghame/aero/cd-ghame6">
+      <description>GHAME6 C_D = cd0 + cda alpha (no deviation), stability axes</description>
+      <sum>
+        <table> <!-- cd0_vs_alpha_mach: reference drag coefficient;  9 alpha(deg)-row, 13 Mach-col -->
+          <independentVar lookup="row">aero/alpha-deg</independentVar>
+          <independentVar lookup="column">velocities/mach</independentVar>
+          <tableData>
+                     0.4       0.6       0.8       0.9      0.95      1.05       1.2       1.5         2         3         6        12        24
+            -3   0.02941   0.03035   0.03127   0.03633   0.04871   0.06964   0.07106   0.07076   0.06228   0.04472   0.02961   0.02122   0.01766
+             0   0.03594   0.03714   0.04141   0.04936   0.06265   0.08447   0.08354   0.08047   0.07067   0.05161   0.03553   0.02584    0.0215
+             3   0.03261   0.03394   0.03647   0.04104   0.05359   0.07359   0.07468   0.07486   0.06681   0.04947   0.03502   0.02583    0.0215
+             6   0.01436   0.01489   0.01049   0.01345   0.02174   0.04174   0.04369   0.05006   0.04731   0.03597   0.02594   0.02021   0.01685
+             9  -0.02306  -0.02386  -0.04433  -0.03845  -0.04007   -0.0209  -0.01598    0.0001   0.00808   0.00925   0.00672   0.00797   0.00672
+            12  -0.08415  -0.09375  -0.13162  -0.13204  -0.14179  -0.12953  -0.09461  -0.07789  -0.05773  -0.03957  -0.02957  -0.01836  -0.01507
+            15  -0.18718  -0.23091  -0.25573  -0.25708  -0.26424  -0.25284  -0.23458  -0.17409   -0.1419  -0.10402  -0.07789  -0.05742  -0.04744
+            18  -0.31882  -0.40962  -0.38482  -0.39617   -0.4082   -0.4232  -0.38219  -0.31589  -0.26256  -0.19187  -0.14391  -0.11319  -0.09366
+            21  -0.47897  -0.62884  -0.54072  -0.56164   -0.5777  -0.62233  -0.56587  -0.48309  -0.40512  -0.29579  -0.22221  -0.17988  -0.14894
+          </tableData>
+        </table>
+        <product>
+          <table> <!-- cda_vs_alpha_mach: alpha drag derivative (per deg);  9 alpha(deg)-row, 13 Mach-col -->
             <independentVar lookup="row">aero/alpha-deg</independentVar>
             <independentVar lookup="column">velocities/mach</independentVar>
             <tableData>
                        0.4       0.6       0.8       0.9      0.95      1.05       1.2       1.5         2         3         6        12        24
-              -3   0.02941   0.03035   0.03127   0.03633   0.04871   0.06964   0.07106   0.07076   0.06228   0.04472   0.02961   0.02122   0.01766
-               0   0.03594   0.03714   0.04141   0.04936   0.06265   0.08447   0.08354   0.08047   0.07067   0.05161   0.03553   0.02584    0.0215
-               3   0.03261   0.03394   0.03647   0.04104   0.05359   0.07359   0.07468   0.07486   0.06681   0.04947   0.03502   0.02583    0.0215
-               6   0.01436   0.01489   0.01049   0.01345   0.02174   0.04174   0.04369   0.05006   0.04731   0.03597   0.02594   0.02021   0.01685
-               9  -0.02306  -0.02386  -0.04433  -0.03845  -0.04007   -0.0209  -0.01598    0.0001   0.00808   0.00925   0.00672   0.00797   0.00672
-              12  -0.08415  -0.09375  -0.13162  -0.13204  -0.14179  -0.12953  -0.09461  -0.07789  -0.05773  -0.03957  -0.02957  -0.01836  -0.01507
-              15  -0.18718  -0.23091  -0.25573  -0.25708  -0.26424  -0.25284  -0.23458  -0.17409   -0.1419  -0.10402  -0.07789  -0.05742  -0.04744
-              18  -0.31882  -0.40962  -0.38482  -0.39617   -0.4082   -0.4232  -0.38219  -0.31589  -0.26256  -0.19187  -0.14391  -0.11319  -0.09366
-              21  -0.47897  -0.62884  -0.54072  -0.56164   -0.5777  -0.62233  -0.56587  -0.48309  -0.40512  -0.29579  -0.22221  -0.17988  -0.14894
+              -3  -0.00323  -0.00348  -0.00507  -0.00646  -0.00677  -0.00716  -0.00588  -0.00475  -0.00419  -0.00356  -0.00319  -0.00256  -0.00213
+               0  -0.00107   -0.0012  -0.00173  -0.00157  -0.00163  -0.00132  -0.00121  -0.00137  -0.00151  -0.00158   -0.0018  -0.00153  -0.00128
+               3    0.0011   0.00109    0.0016   0.00331   0.00352   0.00453   0.00347   0.00201   0.00117    0.0004  -0.00041  -0.00051  -0.00043
+               6   0.00415   0.00425   0.00595   0.00764   0.00858   0.00939   0.00838   0.00607   0.00448   0.00281   0.00139   0.00068   0.00056
+               9   0.00794    0.0082    0.0115   0.01248   0.01444   0.01514   0.01402     0.011   0.00841   0.00554   0.00347   0.00204   0.00169
+              12   0.01227   0.01323   0.01769   0.01907   0.02153   0.02275   0.01922   0.01645   0.01309   0.00908   0.00619   0.00407   0.00336
+              15   0.01816   0.02137   0.02453   0.02588   0.02791    0.0291   0.02683    0.0215   0.01766   0.01269   0.00896    0.0064   0.00529
+              18   0.02424   0.02993   0.02995    0.0317    0.0338   0.03633   0.03326   0.02777   0.02305   0.01663   0.01197   0.00904   0.00749
+              21   0.03033   0.03849   0.03537   0.03752   0.03969   0.04357   0.03969   0.03404   0.02844   0.02057   0.01498   0.01169   0.00968
             </tableData>
           </table>
-          <product>
-            <table> <!-- cda_vs_alpha_mach: alpha drag derivative (per deg);  9 alpha(deg)-row, 13 Mach-col -->
-              <independentVar lookup="row">aero/alpha-deg</independentVar>
-              <independentVar lookup="column">velocities/mach</independentVar>
-              <tableData>
-                         0.4       0.6       0.8       0.9      0.95      1.05       1.2       1.5         2         3         6        12        24
-                -3  -0.00323  -0.00348  -0.00507  -0.00646  -0.00677  -0.00716  -0.00588  -0.00475  -0.00419  -0.00356  -0.00319  -0.00256  -0.00213
-                 0  -0.00107   -0.0012  -0.00173  -0.00157  -0.00163  -0.00132  -0.00121  -0.00137  -0.00151  -0.00158   -0.0018  -0.00153  -0.00128
-                 3    0.0011   0.00109    0.0016   0.00331   0.00352   0.00453   0.00347   0.00201   0.00117    0.0004  -0.00041  -0.00051  -0.00043
-                 6   0.00415   0.00425   0.00595   0.00764   0.00858   0.00939   0.00838   0.00607   0.00448   0.00281   0.00139   0.00068   0.00056
-                 9   0.00794    0.0082    0.0115   0.01248   0.01444   0.01514   0.01402     0.011   0.00841   0.00554   0.00347   0.00204   0.00169
-                12   0.01227   0.01323   0.01769   0.01907   0.02153   0.02275   0.01922   0.01645   0.01309   0.00908   0.00619   0.00407   0.00336
-                15   0.01816   0.02137   0.02453   0.02588   0.02791    0.0291   0.02683    0.0215   0.01766   0.01269   0.00896    0.0064   0.00529
-                18   0.02424   0.02993   0.02995    0.0317    0.0338   0.03633   0.03326   0.02777   0.02305   0.01663   0.01197   0.00904   0.00749
-                21   0.03033   0.03849   0.03537   0.03752   0.03969   0.04357   0.03969   0.03404   0.02844   0.02057   0.01498   0.01169   0.00968
-              </tableData>
-            </table>
-            <property>aero/alpha-deg</property>
-          </product>
-        </sum>
+          <property>aero/alpha-deg</property>
+        </product>
+      </sum>
+    </function>
+    <function name="ghame/aero/cl-ghame6">
+      <description>GHAME6 C_L = cl0 + cla alpha + clde de eff (no deviation), stability axes</description>
+      <sum>
+        <table> <!-- cl0_vs_alpha_mach: reference lift coeff;  9 alpha(deg)-row, 13 Mach-col -->
+          <independentVar lookup="row">aero/alpha-deg</independentVar>
+          <independentVar lookup="column">velocities/mach</independentVar>
+          <tableData>
+                     0.4       0.6       0.8       0.9      0.95      1.05       1.2       1.5         2         3         6        12        24
+            -3   0.04508   0.05491   0.04723   0.06222   0.06411   0.07569   0.06492   0.04782    0.0348   0.01583  -0.00175  -0.00547  -0.00468
+             0  -0.03575   -0.0381  -0.04375    -0.038    -0.038   -0.0315  -0.03675  -0.03905  -0.02965  -0.02475  -0.02075  -0.01871  -0.01562
+             3  -0.11693   -0.1169  -0.13532  -0.13317  -0.14505  -0.13861  -0.14068  -0.12433  -0.09539  -0.06776  -0.04593  -0.03483  -0.02893
+             6  -0.22054  -0.21782  -0.23228  -0.22108  -0.25401  -0.23254  -0.25132  -0.21391  -0.16617  -0.11392   -0.0791  -0.05409  -0.04481
+             9  -0.32599  -0.32773  -0.33138  -0.30955  -0.34726  -0.35937   -0.3657  -0.31249  -0.24995  -0.17259  -0.12465  -0.08445  -0.06985
+            12   -0.4196  -0.43704  -0.43095  -0.43224  -0.44946  -0.49158  -0.42414  -0.41519  -0.34693  -0.24957  -0.18941  -0.14139  -0.11688
+            15  -0.56105  -0.58493  -0.53773  -0.53748  -0.52428  -0.52394  -0.53246  -0.48735  -0.42815  -0.32392  -0.26223  -0.21567  -0.17836
+            18  -0.72859  -0.68972  -0.61593  -0.60137  -0.52399  -0.54559   -0.6464  -0.53332  -0.49102  -0.38885  -0.34431  -0.30273  -0.25036
+            21   -0.9232  -0.80347  -0.69635  -0.65836   -0.5002  -0.54335  -0.77975  -0.56663  -0.54949  -0.45683   -0.4364  -0.40437  -0.33438
+          </tableData>
+        </table>
+        <product>
+          <table> <!-- cla_vs_alpha_mach: lift slope derivative (per deg);  9 alpha(deg)-row, 13 Mach-col -->
+            <independentVar lookup="row">aero/alpha-deg</independentVar>
+            <independentVar lookup="column">velocities/mach</independentVar>
+            <tableData>
+                      0.4      0.6      0.8      0.9     0.95     1.05      1.2      1.5        2        3        6       12       24
+              -3  0.05483  0.05972   0.0617  0.06832  0.07085  0.07335  0.07145  0.05858  0.04392  0.02805  0.01379  0.00956  0.00794
+               0  0.05472  0.05805  0.06173  0.06613  0.07078  0.07272  0.06948  0.05817  0.04417  0.02854  0.01513  0.01012   0.0084
+               3   0.0546  0.05638  0.06177  0.06395  0.07072  0.07208  0.06752  0.05775  0.04442  0.02904  0.01647  0.01068  0.00886
+               6  0.05827  0.05833  0.06255  0.06275   0.0717  0.06993  0.06987   0.0583  0.04527  0.02967  0.01815  0.01139  0.00946
+               9  0.06087   0.0617  0.06328  0.06192  0.07006  0.07203  0.07093  0.05973   0.0472  0.03138  0.02038  0.01297  0.01076
+              12  0.06092  0.06287   0.0637  0.06452  0.06976   0.0747  0.06717  0.06097  0.04957  0.03409  0.02342   0.0163   0.0135
+              15   0.0644  0.06678  0.06455  0.06533  0.06792  0.06927  0.06722  0.05978  0.05017  0.03582  0.02613  0.01986  0.01645
+              18  0.06872  0.06725  0.06368  0.06343  0.06215  0.06448  0.06847  0.05725   0.0495  0.03651  0.02863  0.02319  0.01921
+              21  0.07303  0.06772  0.06282  0.06153  0.05638   0.0597  0.06972  0.05472  0.04882   0.0372  0.03112  0.02652  0.02197
+            </tableData>
+          </table>
+          <property>aero/alpha-deg</property>
+        </product>
+        <product>
+          <table> <!-- clde_vs_alpha_mach: elevator control derivative (per deg);  9 alpha(deg)-row, 13 Mach-col -->
+            <independentVar lookup="row">aero/alpha-deg</independentVar>
+            <independentVar lookup="column">velocities/mach</independentVar>
+            <tableData>
+                      0.4      0.6      0.8      0.9     0.95    1.05      1.2      1.5        2        3        6       12       24
+              -3  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
+               0  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
+               3  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
+               6  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
+               9  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
+              12  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
+              15  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
+              18  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
+              21  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
+            </tableData>
+          </table>
+          <property>fcs/elevator-pos-deg</property>
+          <property>ghame/mismatch/elevator-effectiveness</property>
+        </product>
+      </sum>
+    </function>
+    <function name="ghame/aero/cl-ghame3">
+      <description>GHAME3 polar C_L* = cla0 + cla alpha (no deviation)</description>
+      <sum>
+        <table> <!-- cla0_vs_mach -->
+          <independentVar>velocities/mach</independentVar>
+          <tableData>
+             0.4  -0.0418
+             0.6  -0.0424
+             0.8  -0.0454
+             0.9  -0.0412
+            0.95  -0.0371
+            1.05  -0.0313
+             1.2  -0.0409
+             1.5  -0.0401
+               2  -0.0327
+               3  -0.0283
+               6  -0.0257
+              12  -0.024
+              24  -0.02
+          </tableData>
+        </table>
+        <product>
+          <table> <!-- cla_vs_mach -->
+            <independentVar>velocities/mach</independentVar>
+            <tableData>
+               0.4  0.0304
+               0.6  0.0311
+               0.8  0.032
+               0.9  0.0324
+              0.95  0.0353
+              1.05  0.0362
+               1.2  0.035
+               1.5  0.03
+                 2  0.0241
+                 3  0.0166
+                 6  0.0109
+                12  0.0077
+                24  0.0064
+            </tableData>
+          </table>
+          <property>aero/alpha-deg</property>
+        </product>
+      </sum>
+    </function>
+    <function name="ghame/aero/cd-ghame3">
+      <description>GHAME3 polar C_D* = cd0 + ckk (C_L* - cl0)^2 (no deviation)</description>
+      <sum>
+        <table> <!-- cd0_vs_mach -->
+          <independentVar>velocities/mach</independentVar>
+          <tableData>
+             0.4  0.034
+             0.6  0.0337
+             0.8  0.0382
+             0.9  0.0477
+            0.95  0.06
+            1.05  0.0827
+             1.2  0.0816
+             1.5  0.078
+               2  0.0689
+               3  0.0503
+               6  0.0347
+              12  0.0252
+              24  0.0209
+          </tableData>
+        </table>
+        <product>
+          <table> <!-- ckk_vs_mach -->
+            <independentVar>velocities/mach</independentVar>
+            <tableData>
+               0.4  0.3492
+               0.6  0.4136
+               0.8  0.4356
+               0.9  0.441
+              0.95  0.4229
+              1.05  0.419
+               1.2  0.3894
+               1.5  0.4574
+                 2  0.5586
+                 3  0.8381
+                 6  1.2739
+                12  1.7523
+                24  2.0709
+            </tableData>
+          </table>
+          <pow>
+            <difference>
+              <property>ghame/aero/cl-ghame3</property>
+              <table> <!-- cl0_vs_mach -->
+                <independentVar>velocities/mach</independentVar>
+                <tableData>
+                   0.4  0.0195
+                   0.6  0.0363
+                   0.8  0.0177
+                   0.9  0.006
+                  0.95  0.019
+                  1.05  0.0191
+                   1.2  0.0038
+                   1.5  0.0143
+                     2  0.0149
+                     3  0.0106
+                     6  0.0059
+                    12  0.002
+                    24  0.0018
+                </tableData>
+              </table>
+            </difference>
+            <value>2</value>
+          </pow>
+        </product>
+      </sum>
+    </function>
+    <function name="ghame/aero/cd">
+      <description>C_D = (GHAME3 polar or GHAME6) (1 + dcd), stability axes</description>
+      <product>
+        <ifthen>
+          <eq> <property>ghame/aero/ghame3-polar</property> <value>1</value> </eq>
+          <property>ghame/aero/cd-ghame3</property>
+          <property>ghame/aero/cd-ghame6</property>
+        </ifthen>
         <sum> <value>1</value> <property>ghame/deviation/dcd</property> </sum>
       </product>
     </function>
     <function name="ghame/aero/cl">
-      <description>C_L = (cl0 + cla alpha + clde de) (1 + dcl), stability axes</description>
+      <description>C_L = (GHAME3 polar or GHAME6) (1 + dcl), stability axes</description>
       <product>
-        <sum>
-          <table> <!-- cl0_vs_alpha_mach: reference lift coeff;  9 alpha(deg)-row, 13 Mach-col -->
-            <independentVar lookup="row">aero/alpha-deg</independentVar>
-            <independentVar lookup="column">velocities/mach</independentVar>
-            <tableData>
-                       0.4       0.6       0.8       0.9      0.95      1.05       1.2       1.5         2         3         6        12        24
-              -3   0.04508   0.05491   0.04723   0.06222   0.06411   0.07569   0.06492   0.04782    0.0348   0.01583  -0.00175  -0.00547  -0.00468
-               0  -0.03575   -0.0381  -0.04375    -0.038    -0.038   -0.0315  -0.03675  -0.03905  -0.02965  -0.02475  -0.02075  -0.01871  -0.01562
-               3  -0.11693   -0.1169  -0.13532  -0.13317  -0.14505  -0.13861  -0.14068  -0.12433  -0.09539  -0.06776  -0.04593  -0.03483  -0.02893
-               6  -0.22054  -0.21782  -0.23228  -0.22108  -0.25401  -0.23254  -0.25132  -0.21391  -0.16617  -0.11392   -0.0791  -0.05409  -0.04481
-               9  -0.32599  -0.32773  -0.33138  -0.30955  -0.34726  -0.35937   -0.3657  -0.31249  -0.24995  -0.17259  -0.12465  -0.08445  -0.06985
-              12   -0.4196  -0.43704  -0.43095  -0.43224  -0.44946  -0.49158  -0.42414  -0.41519  -0.34693  -0.24957  -0.18941  -0.14139  -0.11688
-              15  -0.56105  -0.58493  -0.53773  -0.53748  -0.52428  -0.52394  -0.53246  -0.48735  -0.42815  -0.32392  -0.26223  -0.21567  -0.17836
-              18  -0.72859  -0.68972  -0.61593  -0.60137  -0.52399  -0.54559   -0.6464  -0.53332  -0.49102  -0.38885  -0.34431  -0.30273  -0.25036
-              21   -0.9232  -0.80347  -0.69635  -0.65836   -0.5002  -0.54335  -0.77975  -0.56663  -0.54949  -0.45683   -0.4364  -0.40437  -0.33438
-            </tableData>
-          </table>
-          <product>
-            <table> <!-- cla_vs_alpha_mach: lift slope derivative (per deg);  9 alpha(deg)-row, 13 Mach-col -->
-              <independentVar lookup="row">aero/alpha-deg</independentVar>
-              <independentVar lookup="column">velocities/mach</independentVar>
-              <tableData>
-                        0.4      0.6      0.8      0.9     0.95     1.05      1.2      1.5        2        3        6       12       24
-                -3  0.05483  0.05972   0.0617  0.06832  0.07085  0.07335  0.07145  0.05858  0.04392  0.02805  0.01379  0.00956  0.00794
-                 0  0.05472  0.05805  0.06173  0.06613  0.07078  0.07272  0.06948  0.05817  0.04417  0.02854  0.01513  0.01012   0.0084
-                 3   0.0546  0.05638  0.06177  0.06395  0.07072  0.07208  0.06752  0.05775  0.04442  0.02904  0.01647  0.01068  0.00886
-                 6  0.05827  0.05833  0.06255  0.06275   0.0717  0.06993  0.06987   0.0583  0.04527  0.02967  0.01815  0.01139  0.00946
-                 9  0.06087   0.0617  0.06328  0.06192  0.07006  0.07203  0.07093  0.05973   0.0472  0.03138  0.02038  0.01297  0.01076
-                12  0.06092  0.06287   0.0637  0.06452  0.06976   0.0747  0.06717  0.06097  0.04957  0.03409  0.02342   0.0163   0.0135
-                15   0.0644  0.06678  0.06455  0.06533  0.06792  0.06927  0.06722  0.05978  0.05017  0.03582  0.02613  0.01986  0.01645
-                18  0.06872  0.06725  0.06368  0.06343  0.06215  0.06448  0.06847  0.05725   0.0495  0.03651  0.02863  0.02319  0.01921
-                21  0.07303  0.06772  0.06282  0.06153  0.05638   0.0597  0.06972  0.05472  0.04882   0.0372  0.03112  0.02652  0.02197
-              </tableData>
-            </table>
-            <property>aero/alpha-deg</property>
-          </product>
-          <product>
-            <table> <!-- clde_vs_alpha_mach: elevator control derivative (per deg);  9 alpha(deg)-row, 13 Mach-col -->
-              <independentVar lookup="row">aero/alpha-deg</independentVar>
-              <independentVar lookup="column">velocities/mach</independentVar>
-              <tableData>
-                        0.4      0.6      0.8      0.9     0.95    1.05      1.2      1.5        2        3        6       12       24
-                -3  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
-                 0  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
-                 3  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
-                 6  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
-                 9  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
-                12  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
-                15  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
-                18  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
-                21  0.00055  0.00055  0.00061  0.00069  0.00053  0.0005  0.00036  0.00037  0.00031  0.00021  0.00021  0.00019  0.00019
-              </tableData>
-            </table>
-            <property>fcs/elevator-pos-deg</property>
-          </product>
-        </sum>
+        <ifthen>
+          <eq> <property>ghame/aero/ghame3-polar</property> <value>1</value> </eq>
+          <property>ghame/aero/cl-ghame3</property>
+          <property>ghame/aero/cl-ghame6</property>
+        </ifthen>
         <sum> <value>1</value> <property>ghame/deviation/dcl</property> </sum>
       </product>
     </function>
@@ -692,7 +867,7 @@
       </sum>
     </function>
     <function name="ghame/aero/cm">
-      <description>C_m = cm0 + cma alpha + cmde de + cmq q cbar/2V, body axes</description>
+      <description>C_m = cm0 + cma alpha + cmde de eff + cmq q cbar/2V, body axes</description>
       <sum>
         <table> <!-- cm0_vs_alpha_mach: reference pitching coefficient;  9 alpha(deg)-row, 13 Mach-col -->
           <independentVar lookup="row">aero/alpha-deg</independentVar>
@@ -747,6 +922,7 @@
             </tableData>
           </table>
           <property>fcs/elevator-pos-deg</property>
+          <property>ghame/mismatch/elevator-effectiveness</property>
         </product>
         <product>
           <table> <!-- cmq_vs_alpha_mach: pitch damping derivative (per rad);  9 alpha(deg)-row, 13 Mach-col -->

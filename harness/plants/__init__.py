@@ -45,8 +45,14 @@ def make_plant(
     x0: np.ndarray,
     u0: np.ndarray,
     limits: ControlBounds,
+    rng: np.random.Generator | None = None,
 ) -> Plant:
-    """Build the truth plant named by ``scenario.plant.type``, inside the calling process."""
+    """Build the truth plant named by ``scenario.plant.type``, inside the calling process.
+
+    ``rng`` is the plant's own generator (turbulence seed, sensor-mismatch noise); the runner
+    passes a child of the run's generator, so the sensors' noise sequence does not depend on
+    the plant. Without one, the plant gets ``default_rng(scenario.seed)``.
+    """
     kind = scenario.plant.type
     if kind == "point_mass":
         from harness.plants.point_mass import PointMassPlant
@@ -54,4 +60,10 @@ def make_plant(
         return PointMassPlant(
             model, scenario.deviations.as_array(), x0, u0, limits, scenario.plant.rk4_step_s
         )
+    if kind == "jsbsim":
+        from harness.plants.jsbsim_plant import JsbsimPlant
+
+        if rng is None:
+            rng = np.random.default_rng(scenario.seed)
+        return JsbsimPlant(scenario, model, x0, u0, limits, rng)
     raise ValueError(f"unknown plant type {kind!r}")  # the scenario loader rejects it first

@@ -1,0 +1,516 @@
+"""JSBSim truth plant: the GHAME 6-DoF aircraft (``aircraft/ghame``) flown through the attitude
+autopilot (``harness/plants/autopilot.py``), behind the point-mass plant's interface.
+
+Boundary. JSBSim is imperial; the harness is SI. Every conversion happens here, with the
+factors of :mod:`harness.units` (each tested in ``tests/harness/test_units.py``).
+
+Set-up (JSBSim pitfalls, issues #92 and #515 and the initial-condition order): the banner is
+silenced before the executive exists (``FGJSBBase().debug_lvl = 0``), the integration step is set
+before ``load_model``, whose return value is checked, the planet (``earth = "spherical_fixed"``)
+is loaded before the model, and the initial condition is written latitude and longitude first,
+then altitude, then airspeed and angles. After ``run_ic`` the plant reads back h, V, gamma, alpha
+and m and raises :class:`~harness.errors.PlantError` if any differs from what was asked.
+
+Initial condition and trim (every run). The point-mass start ``x0 = [h, v, gamma, m]`` and the
+reference control ``u0 = [alpha, throttle]``: airspeed v, flight-path angle gamma, alpha, wings
+level, beta = 0, heading and position from ``[plant]``, pitch rate = gamma' of the point-mass
+equations (10) at (x0, u0) (so alpha stays put), fuel = m - empty mass, throttle u0[1]. The
+elevator is solved so that JSBSim's own pitching moment is zero at that state (C_m is linear in
+the elevator: two ``run_ic`` evaluations give it exactly, including any CG offset or effectiveness
+mismatch), and the autopilot's integrator is initialised to hold it.
+
+Sensors (``true_measurement``): h = altitude above sea level (``position/h-sl-meters``; geodetic
+on WGS84); V = Earth-relative (inertial-navigation) speed; gamma = Earth-relative flight-path
+angle (``flight-path/gamma-rad``); m = JSBSim's mass; a_x, a_z = body-axis specific force from
+the last frame's aerodynamic and external (thrust) forces over its mass, not the lagged
+accelerometer properties; q = the last frame's qbar. Without wind V is the true airspeed. The
+aero, force and qbar properties are those of the last frame (JSBSim computes them from the state
+at the start of the frame: 1 dt old).
+
+Atmosphere. JSBSim's own USSA1976 gives temperature and Mach. The density is written to
+``atmosphere/override/density`` before every ``run()``: the harness's USSA1976 density
+(:func:`guidance.atmosphere.us76_density_sound`, the guidance model's law) at the current
+altitude times ``1 + drho(h, t)``. The two USSA1976 implementations differ by ~1e-6 (tested).
+
+Mismatch catalogue (``[mismatch]``, each off at its default):
+
+- aero deck ``[plant] aero_deck``: ``ghame6`` (6-DoF tables, the default truth) or ``ghame3``
+  (the guidance model's polar, property ``ghame/aero/ghame3-polar``);
+- Earth ``[plant] earth``: ``wgs84_rotating`` (JSBSim default, J2 gravity) or
+  ``spherical_fixed`` (``aircraft/planets/spherical_fixed.xml``, GM/r^2 gravity);
+- wind: constant NED wind (``atmosphere/wind-*-fps``) and MIL-F-8785C turbulence
+  (``atmosphere/turb-type`` = 3, ``severity``), seeded from the run's generator
+  (``simulation/randomseed``);
+- density: ``drho + gradient (h - h0) + amplitude sin(2 pi (h - h0) / wavelength)``;
+- deviations drifting in time: ``d(t) = d + drift t / 100 s`` for drho, dct, dcl, dcd;
+- sensors: bias per channel, a first-order lag on every channel (at the JSBSim rate) and extra
+  white noise so that the total is ``sensor_noise_scale`` times the ``[sensors]`` noise the
+  EKF assumes (drawn from the run's generator);
+- CG offset: the aerodynamic reference point and the thrust point are moved by minus the offset
+  (``metrics/aero-rp-*-in``, ``external_reactions/thrust/location-*-in``);
+- inertia scale: seven zero-net-mass point masses (``aircraft/build_ghame.py``) add
+  ``(k - 1) I`` to Ixx, Iyy, Izz, re-set each guidance step as the fuel burns;
+- elevator effectiveness (``ghame/mismatch/elevator-effectiveness``) on cmde and clde;
+- thrust misalignment: the thrust direction ``(cos e, 0, -sin e)`` in body axes;
+- Isp scale (``ghame/mismatch/isp-scale``): thrust scales, the fuel flow T / (g0 Isp) does not.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from pathlib import Path
+
+import jsbsim
+import numpy as np
+
+from guidance.atmosphere import us76_density_sound
+from guidance.dynamics import state_derivative
+from guidance.errors import EnvelopeError
+from guidance.tmpsp import ControlBounds
+from guidance.vehicle import FUEL_MASS_KG, GROSS_MASS_KG, GhameModel
+from harness.errors import PlantError
+from harness.plants.autopilot import AttitudeAutopilot, FlightCondition, NominalTables
+from harness.sensors import sensor_std
+from harness.units import (
+    FT_TO_M,
+    FTPS_TO_MPS,
+    IN_TO_M,
+    LBF_TO_N,
+    LBM_TO_KG,
+    PSF_TO_PA,
+    SLUG_TO_KG,
+    SLUGFT2_TO_KGM2,
+    SLUGFT3_TO_KGM3,
+)
+
+log = logging.getLogger(__name__)
+
+EMPTY_MASS_KG = GROSS_MASS_KG - FUEL_MASS_KG
+PLANET_FILE = Path("planets") / "spherical_fixed.xml"
+INERTIA_ARM_M = 5.0  # aircraft/build_ghame.py INERTIA_ARM_M
+_ISCALE_POINTS = range(4, 11)  # xp, xm, yp, ym, zp, zm, cg
+_TURBULENCE_MILSPEC = 3
+_NOMINAL_TABLES: NominalTables | None = None
+
+
+def _nominal_tables() -> NominalTables:
+    global _NOMINAL_TABLES
+    if _NOMINAL_TABLES is None:
+        _NOMINAL_TABLES = NominalTables.load()
+    return _NOMINAL_TABLES
+
+
+class JsbsimPlant:
+    """The GHAME 6-DoF aircraft in JSBSim, commanded in alpha and throttle.
+
+    Parameters
+    ----------
+    scenario : harness.scenario.Scenario
+        Reads ``[plant]``, ``[mismatch]``, ``[deviations]``, ``[sensors]`` and the guidance
+        period.
+    model : GhameModel
+        Nominal point-mass model: only for the pitch rate of the initial condition.
+    x0 : numpy.ndarray, shape (4,)
+        Initial state ``[h_m, v_mps, gamma_rad, m_kg]``.
+    u0 : numpy.ndarray, shape (2,)
+        Control at the start ``[alpha_rad, throttle]`` (trimmed for).
+    limits : ControlBounds
+        Physical limits the plant imposes on commands (as the point-mass plant).
+    rng : numpy.random.Generator
+        The run's generator, for turbulence seeding and sensor-mismatch noise.
+    """
+
+    name = "jsbsim"
+
+    def __init__(
+        self,
+        scenario,
+        model: GhameModel,
+        x0: np.ndarray,
+        u0: np.ndarray,
+        limits: ControlBounds,
+        rng: np.random.Generator,
+    ) -> None:
+        cfg, mis = scenario.plant, scenario.mismatch
+        self.cfg, self.mis = cfg, mis
+        self.limits = limits
+        self.rng = rng
+        self.beta = scenario.deviations.as_array()
+        self.drift = np.array(
+            [
+                mis.drho_drift_per_100s,
+                mis.dct_drift_per_100s,
+                mis.dcl_drift_per_100s,
+                mis.dcd_drift_per_100s,
+            ]
+        ) / 100.0
+        self.dt_s = cfg.dt_s
+        self.t_s = 0.0
+        self.x0 = np.array(x0, dtype=float)
+        self.u = np.clip(np.array(u0, dtype=float), limits.u_min, limits.u_max)
+        self.sensor_std = sensor_std(scenario.sensors) if scenario.sensors.enabled else None
+        self._bias = np.array(
+            [
+                mis.sensor_bias_h_m,
+                mis.sensor_bias_v_mps,
+                mis.sensor_bias_gamma_rad,
+                mis.sensor_bias_m_kg,
+                mis.sensor_bias_ax_mps2,
+                mis.sensor_bias_az_mps2,
+                mis.sensor_bias_q_pa,
+            ]
+        )
+        self._iscale_w = np.zeros(3)  # inertia-scale point-mass weights w_x, w_y, w_z [kg]
+        self.fdm = self._load(cfg)
+        self._bind()
+        self._configure(mis)
+        self.autopilot = AttitudeAutopilot(
+            _nominal_tables(), cfg.autopilot_bandwidth_radps, cfg.autopilot_damping, self.dt_s
+        )
+        self._initial_condition(model)
+        # statistics for the summary
+        self._n_steps = 0
+        self._alpha_err_sq = 0.0
+        self._de_max_deg = abs(self._de_pos.get_double_value())
+        self._y_lag = self._raw_measurement() if mis.sensor_lag_s > 0.0 else None
+
+    # ---------------------------------------------------------------------------------------
+    # set-up
+    # ---------------------------------------------------------------------------------------
+
+    def _load(self, cfg) -> jsbsim.FGFDMExec:
+        xml = Path(cfg.aircraft)
+        model_name = xml.stem
+        if xml.parent.name != model_name:
+            raise PlantError(
+                f"[plant] aircraft: expected <aircraft dir>/<name>/<name>.xml, got {xml}"
+            )
+        root = xml.parent.parent
+        jsbsim.FGJSBBase().debug_lvl = 0  # before the executive exists: no banner
+        fdm = jsbsim.FGFDMExec(str(root))
+        fdm.set_debug_level(0)
+        fdm.set_aircraft_path(".")
+        fdm.set_dt(self.dt_s)  # before load_model
+        if cfg.earth == "spherical_fixed":
+            planet = root / PLANET_FILE
+            if not planet.is_file():
+                raise PlantError(f"[plant] earth: planet file not found: {planet}")
+            if not fdm.load_planet(str(planet), False):
+                raise PlantError(f"[plant] earth: JSBSim could not load the planet {planet}")
+        if not fdm.load_model(model_name):
+            raise PlantError(f"[plant] aircraft: JSBSim could not load {xml}")
+        if cfg.earth == "spherical_fixed":
+            fdm["simulation/gravity-model"] = 0  # GM / r^2
+        return fdm
+
+    def _bind(self) -> None:
+        pm = self.fdm.get_property_manager()
+
+        def node(name: str, create: bool = False):
+            n = pm.get_node(name, create)
+            if n is None:
+                raise PlantError(f"[plant] aircraft: JSBSim property {name} not found")
+            return n
+
+        self._node = node
+        self._h = node("position/h-sl-meters")
+        self._alpha = node("aero/alpha-rad")
+        self._beta = node("aero/beta-rad")
+        self._p = node("velocities/p-rad_sec")
+        self._q = node("velocities/q-rad_sec")
+        self._r = node("velocities/r-rad_sec")
+        self._phi = node("attitude/phi-rad")
+        self._qbar = node("aero/qbar-psf")
+        self._de_cmd = node("fcs/elevator-cmd-deg")
+        self._da_cmd = node("fcs/aileron-cmd-deg")
+        self._dr_cmd = node("fcs/rudder-cmd-deg")
+        self._de_pos = node("fcs/elevator-pos-deg")
+        self._throttle = node("ghame/throttle-cmd")
+        self._rho = node("atmosphere/override/density", True)
+        self._dev = [node(f"ghame/deviation/{k}") for k in ("dct", "dcl", "dcd")]
+        self._reads = [
+            node(k)
+            for k in (
+                "position/h-sl-meters",
+                "velocities/ned-velocity-mag-fps",
+                "flight-path/gamma-rad",
+                "inertia/mass-slugs",
+                "forces/fbx-aero-lbs",
+                "forces/fbx-external-lbs",
+                "forces/fbz-aero-lbs",
+                "forces/fbz-external-lbs",
+                "aero/qbar-psf",
+            )
+        ]
+
+    def _configure(self, mis) -> None:
+        fdm, cfg = self.fdm, self.cfg
+        fdm["ghame/aero/ghame3-polar"] = 1.0 if cfg.aero_deck == "ghame3" else 0.0
+        fdm["ghame/engine-tau-s"] = cfg.engine_tau_s
+        fdm["ghame/mismatch/elevator-effectiveness"] = mis.elevator_effectiveness
+        fdm["ghame/mismatch/isp-scale"] = mis.isp_scale
+        e = mis.thrust_misalignment_rad
+        fdm["external_reactions/thrust/x"] = math.cos(e)
+        fdm["external_reactions/thrust/y"] = 0.0
+        fdm["external_reactions/thrust/z"] = -math.sin(e)
+        # CG ahead of / below the reference point = reference point aft of / above the CG
+        # (JSBSim structural frame: x aft, z up, inches).
+        for axis, offset in (("x", mis.cg_offset_x_m), ("z", mis.cg_offset_z_m)):
+            fdm[f"metrics/aero-rp-{axis}-in"] = offset / IN_TO_M
+            fdm[f"external_reactions/thrust/location-{axis}-in"] = offset / IN_TO_M
+        fdm["atmosphere/wind-north-fps"] = mis.wind_north_mps / FTPS_TO_MPS
+        fdm["atmosphere/wind-east-fps"] = mis.wind_east_mps / FTPS_TO_MPS
+        fdm["atmosphere/wind-down-fps"] = mis.wind_down_mps / FTPS_TO_MPS
+        severity = round(mis.turbulence_severity)
+        if severity > 0:
+            fdm["simulation/randomseed"] = int(self.rng.integers(1, 2**31 - 1))
+            fdm["atmosphere/turb-type"] = _TURBULENCE_MILSPEC
+            fdm["atmosphere/turbulence/milspec/severity"] = severity
+        self._set_deviations(0.0)
+
+    def _set_deviations(self, t_s: float) -> None:
+        d = self.beta + self.drift * t_s
+        for node, value in zip(self._dev, d[1:], strict=True):
+            node.set_double_value(float(value))
+        self._drho_t = float(d[0])
+
+    def _density(self, h_m: float) -> float:
+        """Override density [slug/ft^3]: US76 at h times 1 + drho(h, t)."""
+        mis = self.mis
+        dh_km = (h_m - self.x0[0]) / 1000.0
+        drho = self._drho_t + mis.density_gradient_per_km * dh_km
+        if mis.density_wave_amplitude:
+            drho += mis.density_wave_amplitude * math.sin(
+                2.0 * math.pi * dh_km / mis.density_wavelength_km
+            )
+        return us76_density_sound(h_m)[0] * (1.0 + drho) / SLUGFT3_TO_KGM3
+
+    def _set_ic(self, alpha: float, q: float, de_deg: float) -> None:
+        fdm, cfg = self.fdm, self.cfg
+        h, v, gam, m = self.x0
+        # Order matters: position first (lat, lon, then altitude), then speed and angles.
+        fdm["ic/lat-geod-rad"] = cfg.latitude_rad
+        fdm["ic/long-gc-rad"] = cfg.longitude_rad
+        fdm["ic/h-sl-ft"] = h / FT_TO_M
+        fdm["ic/psi-true-rad"] = cfg.heading_rad
+        fdm["ic/vt-fps"] = v / FTPS_TO_MPS
+        fdm["ic/alpha-rad"] = alpha
+        fdm["ic/beta-rad"] = 0.0
+        fdm["ic/phi-rad"] = 0.0
+        fdm["ic/gamma-rad"] = gam
+        fdm["ic/p-rad_sec"] = 0.0
+        fdm["ic/q-rad_sec"] = q
+        fdm["ic/r-rad_sec"] = 0.0
+        fdm["propulsion/tank[0]/contents-lbs"] = (m - EMPTY_MASS_KG) / LBM_TO_KG
+        fdm["ghame/throttle-cmd"] = float(self.u[1])
+        self._de_cmd.set_double_value(de_deg)
+        self._da_cmd.set_double_value(0.0)
+        self._dr_cmd.set_double_value(0.0)
+        self._rho.set_double_value(self._density(h))
+        if not fdm.run_ic():
+            raise PlantError("JSBSim run_ic failed")
+
+    def _initial_condition(self, model: GhameModel) -> None:
+        h, v, gam, m = self.x0
+        if not EMPTY_MASS_KG <= m <= GROSS_MASS_KG:
+            raise PlantError(
+                f"[initial] dm_kg: initial mass {m:.0f} kg outside the aircraft's "
+                f"[{EMPTY_MASS_KG:.0f}, {GROSS_MASS_KG:.0f}] kg"
+            )
+        alpha = float(self.u[0])
+        try:
+            q0 = float(state_derivative(model, self.x0, self.u, self.beta)[2])
+        except EnvelopeError as exc:
+            raise PlantError(f"initial condition outside the model envelope: {exc}") from None
+        # C_m is linear in the elevator: two evaluations give the trim exactly.
+        cm = []
+        for de in (0.0, 1.0):
+            self._set_ic(alpha, q0, de)
+            cm.append(self.fdm["ghame/aero/cm"])
+        slope = cm[1] - cm[0]
+        de_trim = -cm[0] / slope if slope else float("nan")
+        if not abs(de_trim) <= 20.0:
+            raise PlantError(
+                f"cannot trim: elevator {de_trim:.1f} deg for zero pitching moment at alpha "
+                f"{math.degrees(alpha):.2f} deg (limit 20 deg)"
+            )
+        self._update_inertia_scale()
+        self._set_ic(alpha, q0, de_trim)  # run_ic also updates the mass properties
+        self._schedule()
+        self.autopilot.initialise(de_trim)
+        self.de_trim_deg = de_trim
+        got = self.state
+        checks = (
+            ("h", got[0], h, 0.01, "m"),
+            ("V", got[1], v, 0.01 + abs(self.mis.wind_north_mps) + abs(self.mis.wind_east_mps)
+             + abs(self.mis.wind_down_mps), "m/s"),
+            ("gamma", math.degrees(got[2]), math.degrees(gam), 1e-6 + 0.1 * any(
+                (self.mis.wind_north_mps, self.mis.wind_east_mps, self.mis.wind_down_mps)), "deg"),
+            ("alpha", math.degrees(self._alpha.get_double_value()), math.degrees(alpha), 1e-6,
+             "deg"),
+            ("m", got[3], m, 0.5, "kg"),
+        )  # fmt: skip
+        for name, value, want, tol, unit in checks:
+            if not abs(value - want) <= tol:
+                raise PlantError(
+                    f"JSBSim initial condition: expected {name} = {want:.6g} {unit}, "
+                    f"got {value:.6g} {unit}"
+                )
+
+    def _nominal_inertia(self) -> np.ndarray:
+        """Ixx, Iyy, Izz [kg m^2] without the inertia-scale point masses now in effect."""
+        w = self._iscale_w
+        added = 2.0 * INERTIA_ARM_M**2 * np.array([w[1] + w[2], w[0] + w[2], w[0] + w[1]])
+        fdm = self.fdm
+        inertia = np.array([fdm[f"inertia/i{a}{a}-slugs_ft2"] for a in "xyz"]) * SLUGFT2_TO_KGM2
+        return inertia - added
+
+    def _update_inertia_scale(self) -> None:
+        """Point-mass weights adding (k - 1) I to Ixx, Iyy, Izz (I without the weights).
+
+        JSBSim applies new weights at its next frame (or ``run_ic``); the weights in effect are
+        those of the previous call, which :meth:`_nominal_inertia` removes.
+        """
+        k = self.mis.inertia_scale
+        if k == 1.0:
+            return
+        fdm = self.fdm
+        a2 = INERTIA_ARM_M**2
+        delta = (k - 1.0) * self._nominal_inertia()
+        total = delta.sum() / (4.0 * a2)
+        w = total - delta / (2.0 * a2)
+        self._iscale_w = w
+        weights_kg = [w[0], w[0], w[1], w[1], w[2], w[2], -2.0 * total]
+        for i, wk in zip(_ISCALE_POINTS, weights_kg, strict=True):
+            fdm[f"inertia/pointmass-weight-lbs[{i}]"] = wk / LBM_TO_KG
+
+    def _schedule(self) -> None:
+        """Re-compute the autopilot gains at the current flight condition and command."""
+        fdm = self.fdm
+        ixx, iyy, izz = self._nominal_inertia()  # the autopilot designs on the nominal vehicle
+        fc = FlightCondition(
+            alpha_rad=float(self.u[0]),
+            mach=fdm["velocities/mach"],
+            qbar_pa=fdm["aero/qbar-psf"] * PSF_TO_PA,
+            v_mps=fdm["velocities/vt-fps"] * FTPS_TO_MPS,
+            mass_kg=fdm["inertia/mass-slugs"] * SLUG_TO_KG,
+            ixx_kgm2=ixx,
+            iyy_kgm2=iyy,
+            izz_kgm2=izz,
+            thrust_n=fdm["ghame/propulsion/thrust-lbf"] * LBF_TO_N,
+        )
+        self.autopilot.schedule(float(self.u[0]), fc)
+
+    # ---------------------------------------------------------------------------------------
+    # the plant interface
+    # ---------------------------------------------------------------------------------------
+
+    def _raw_measurement(self) -> np.ndarray:
+        h, v, gam, m_slug, fxa, fxe, fza, fze, qbar = (n.get_double_value() for n in self._reads)
+        m = m_slug * SLUG_TO_KG
+        return np.array(
+            [
+                h,
+                v * FTPS_TO_MPS,
+                gam,
+                m,
+                (fxa + fxe) * LBF_TO_N / m,
+                (fza + fze) * LBF_TO_N / m,
+                qbar * PSF_TO_PA,
+            ]
+        )
+
+    @property
+    def state(self) -> np.ndarray:
+        """Truth state ``[h_m, v_mps, gamma_rad, m_kg]`` (module docstring), shape (4,)."""
+        return self._raw_measurement()[:4]
+
+    def dynamic_pressure_pa(self) -> float:
+        """Truth dynamic pressure of the last frame [Pa]."""
+        return self._qbar.get_double_value() * PSF_TO_PA
+
+    def true_measurement(self) -> np.ndarray:
+        """Measurement (13) as the sensors see it, before the modelled noise, shape (7,).
+
+        Without sensor mismatch this is the noise-free truth. With it: lagged (first order,
+        ``sensor_lag_s``), biased, and with the noise beyond what ``[sensors]`` (and so the EKF)
+        assumes: std ``sqrt(scale^2 - 1)`` times the ``[sensors]`` std.
+        """
+        y = self._raw_measurement() if self._y_lag is None else self._y_lag.copy()
+        y = y + self._bias
+        scale = self.mis.sensor_noise_scale
+        if scale > 1.0 and self.sensor_std is not None:
+            y = y + math.sqrt(scale * scale - 1.0) * self.sensor_std * self.rng.standard_normal(7)
+        return y
+
+    def command(self, u_cmd: np.ndarray, hold_s: float) -> np.ndarray:
+        """Apply a command for the next ``hold_s``: clip to the box and the alpha rate."""
+        lim = self.limits
+        u = np.clip(np.asarray(u_cmd, dtype=float), lim.u_min, lim.u_max)
+        step = lim.alpha_rate_max_radps * hold_s
+        u[0] = min(max(u[0], self.u[0] - step), self.u[0] + step)
+        self.u = u
+        self._throttle.set_double_value(float(u[1]))
+        self._update_inertia_scale()
+        self._schedule()
+        return u.copy()
+
+    def advance(self, duration_s: float) -> float:
+        """Fly ``duration_s`` at the JSBSim rate with the autopilot; return the largest q [Pa]."""
+        n = max(1, round(duration_s / self.dt_s))
+        fdm, ap = self.fdm, self.autopilot
+        alpha_c = float(self.u[0])
+        h_node, a_node, q_node, rho_node = self._h, self._alpha, self._q, self._rho
+        de_cmd, da_cmd, dr_cmd, de_pos, qbar = (
+            self._de_cmd,
+            self._da_cmd,
+            self._dr_cmd,
+            self._de_pos,
+            self._qbar,
+        )
+        phi, p, r, beta = self._phi, self._p, self._r, self._beta
+        drifting = bool(np.any(self.drift))
+        lag = self.mis.sensor_lag_s
+        k_lag = 1.0 - math.exp(-self.dt_s / lag) if lag > 0.0 else 0.0
+        q_max = qbar.get_double_value()
+        err_sq, de_max = 0.0, self._de_max_deg
+        t0 = self.t_s
+        for k in range(n):
+            if drifting:
+                self._set_deviations(t0 + k * self.dt_s)
+            h = h_node.get_double_value()
+            try:
+                rho_node.set_double_value(self._density(h))
+            except EnvelopeError as exc:
+                raise PlantError(f"t = {t0 + k * self.dt_s:.2f} s: {exc}") from None
+            de_cmd.set_double_value(
+                ap.elevator(alpha_c, a_node.get_double_value(), q_node.get_double_value())
+            )
+            da_cmd.set_double_value(ap.aileron(phi.get_double_value(), p.get_double_value()))
+            dr_cmd.set_double_value(ap.rudder(beta.get_double_value(), r.get_double_value()))
+            if not fdm.run():
+                raise PlantError(f"JSBSim run() failed at t = {t0 + k * self.dt_s:.2f} s")
+            q_max = max(q_max, qbar.get_double_value())
+            e = alpha_c - a_node.get_double_value()
+            err_sq += e * e
+            de_max = max(de_max, abs(de_pos.get_double_value()))
+            if lag > 0.0:
+                self._y_lag += k_lag * (self._raw_measurement() - self._y_lag)
+        x = self.state
+        if not np.all(np.isfinite(x)) or x[0] < 0.0:
+            raise FloatingPointError(f"JSBSim state is not valid at t = {t0 + duration_s:.1f} s")
+        self.t_s = t0 + n * self.dt_s
+        self._n_steps += n
+        self._alpha_err_sq += err_sq
+        self._de_max_deg = de_max
+        return q_max * PSF_TO_PA
+
+    def extra_summary(self) -> dict:
+        """Plant fields of the run summary: alpha-tracking RMS and the largest elevator."""
+        rms = math.sqrt(self._alpha_err_sq / self._n_steps) if self._n_steps else 0.0
+        return {
+            "alpha_tracking_rms_deg": math.degrees(rms),
+            "elevator_max_deg": self._de_max_deg,
+            "elevator_trim_deg": self.de_trim_deg,
+        }
