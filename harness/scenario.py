@@ -45,6 +45,7 @@ __all__ = [
     "EkfConfig",
     "GuidanceConfig",
     "InitialOffsets",
+    "MismatchConfig",
     "PlantConfig",
     "ReferenceConfig",
     "ReferenceGeneratorConfig",
@@ -65,7 +66,10 @@ METHODS: tuple[str, ...] = (
 #: Constraint treatments of the improved T-MPSP that ``proposed`` can use.
 TREATMENTS: tuple[str, ...] = ("paper", "active_set", "qp")
 #: Truth-plant types.
-PLANT_TYPES: tuple[str, ...] = ("point_mass",)
+PLANT_TYPES: tuple[str, ...] = ("point_mass", "jsbsim")
+#: Aerodynamic decks of the JSBSim plant and its Earth models.
+AERO_DECKS: tuple[str, ...] = ("ghame6", "ghame3")
+EARTH_MODELS: tuple[str, ...] = ("wgs84_rotating", "spherical_fixed")
 
 _META = "harness.scenario"
 
@@ -508,6 +512,36 @@ def _check_rk4_divides_period(values: Mapping[str, Any]) -> None:
         )
 
 
+def _check_jsbsim_step_divides_period(values: Mapping[str, Any]) -> None:
+    if values["plant"]["type"] != "jsbsim":
+        return
+    step, period = values["plant"]["dt_s"], values["guidance"]["period_s"]
+    ratio = period / step
+    if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio):
+        raise _Invalid(
+            f"must divide [guidance] period_s = {_num(period)} into an integer number of "
+            f"steps, got {_num(step)} ({ratio:.6g} steps)",
+            key="plant.dt_s",
+        )
+
+
+def _check_mismatch_needs_jsbsim(values: Mapping[str, Any]) -> None:
+    if values["plant"]["type"] == "jsbsim":
+        return
+    for key, (_, spec) in _schema(MismatchConfig).items():
+        if values["mismatch"][key] != spec.default:
+            raise _Invalid(
+                f"is only flown by the JSBSim plant; [plant] type is "
+                f"{_show(values['plant']['type'])}",
+                key=f"mismatch.{key}",
+            )
+
+
+def _default_aircraft(ctx: _Context) -> str:
+    """The repository's GHAME aircraft (``aircraft/ghame/ghame.xml``), absolute."""
+    return str(Path(__file__).resolve().parents[1] / "aircraft" / "ghame" / "ghame.xml")
+
+
 # --------------------------------------------------------------------------------------------
 # The scenario dataclasses (SI, radians)
 # --------------------------------------------------------------------------------------------
@@ -696,6 +730,94 @@ class PlantConfig:
     rk4_step_s: float = _key(
         0.05, _Number(gt=0.0), doc="RK4 step; divides the guidance period into whole steps."
     )
+    # JSBSim plant (type = "jsbsim"); ignored by the point-mass plant.
+    aircraft: Path = _key(
+        _default_aircraft, _FilePath(), doc="JSBSim aircraft file <dir>/<name>/<name>.xml."
+    )
+    dt_s: float = _key(
+        0.01,
+        _Number(ge=0.005, le=0.01),
+        doc="JSBSim integration step (1/200 to 1/100 s); divides the guidance period.",
+    )
+    aero_deck: str = _key(
+        "ghame6", _Choice(AERO_DECKS), doc="Lift/drag: GHAME6 6-DoF tables or GHAME3 polar."
+    )
+    earth: str = _key(
+        "wgs84_rotating", _Choice(EARTH_MODELS), doc="JSBSim Earth: WGS84 rotating or sphere."
+    )
+    engine_tau_s: float = _key(0.1, _Number(ge=0.0), doc="Engine lag time constant (0: none).")
+    autopilot_bandwidth_radps: float = _key(
+        4.0, _Number(gt=0.0, le=20.0), doc="Alpha autopilot closed-loop natural frequency."
+    )
+    autopilot_damping: float = _key(
+        0.8, _Number(gt=0.0, le=2.0), doc="Alpha autopilot closed-loop damping ratio."
+    )
+    latitude_rad: float = _key(0.0, _Number(ge=-89.0, le=89.0), _DEG, doc="Start latitude.")
+    longitude_rad: float = _key(
+        0.0, _Number(ge=-180.0, le=180.0), _DEG, doc="Start longitude."
+    )
+    heading_rad: float = _key(90.0, _Number(ge=0.0, le=360.0), _DEG, doc="True heading.")
+
+
+@_schema_table
+@dataclass(frozen=True, kw_only=True)
+class MismatchConfig:
+    """Extra truth-plant mismatch of the JSBSim plant (file table ``[mismatch]``).
+
+    Every item is off at its default (0, or 1 for a scale) and is a number, so campaigns can
+    disperse it. Only the JSBSim plant flies them; ``harness/plants/jsbsim_plant.py`` says how.
+    """
+
+    wind_north_mps: float = _key(0.0, _Number(), doc="Constant wind towards north.")
+    wind_east_mps: float = _key(0.0, _Number(), doc="Constant wind towards east.")
+    wind_down_mps: float = _key(0.0, _Number(), doc="Constant wind downwards.")
+    turbulence_severity: float = _key(
+        0.0,
+        _Number(ge=0.0, le=7.0),
+        doc="JSBSim MIL-F-8785C turbulence exceedance index (rounded; 0 off, 3 moderate).",
+    )
+    density_gradient_per_km: float = _key(
+        0.0, _Number(ge=-0.2, le=0.2), doc="Density deviation added per km above the start."
+    )
+    density_wave_amplitude: float = _key(
+        0.0, _Number(ge=0.0, le=0.3), doc="Amplitude of a density deviation sine in altitude."
+    )
+    density_wavelength_km: float = _key(
+        5.0, _Number(gt=0.0), doc="Altitude wavelength of the density sine."
+    )
+    drho_drift_per_100s: float = _key(0.0, _Number(), doc="Time drift of drho per 100 s.")
+    dct_drift_per_100s: float = _key(0.0, _Number(), doc="Time drift of dct per 100 s.")
+    dcl_drift_per_100s: float = _key(0.0, _Number(), doc="Time drift of dcl per 100 s.")
+    dcd_drift_per_100s: float = _key(0.0, _Number(), doc="Time drift of dcd per 100 s.")
+    sensor_bias_h_m: float = _key(0.0, _Number(), doc="Altitude sensor bias.")
+    sensor_bias_v_mps: float = _key(0.0, _Number(), doc="Speed sensor bias.")
+    sensor_bias_gamma_rad: float = _key(0.0, _Number(), _DEG, doc="Flight-path sensor bias.")
+    sensor_bias_m_kg: float = _key(0.0, _Number(), doc="Mass estimate bias.")
+    sensor_bias_ax_mps2: float = _key(0.0, _Number(), doc="Axial accelerometer bias.")
+    sensor_bias_az_mps2: float = _key(0.0, _Number(), doc="Normal accelerometer bias.")
+    sensor_bias_q_pa: float = _key(0.0, _Number(), _KPA, doc="Dynamic-pressure sensor bias.")
+    sensor_noise_scale: float = _key(
+        1.0, _Number(ge=1.0, le=10.0), doc="True noise / the [sensors] noise the EKF assumes."
+    )
+    sensor_lag_s: float = _key(0.0, _Number(ge=0.0, le=2.0), doc="First-order sensor lag.")
+    cg_offset_x_m: float = _key(
+        0.0, _Number(ge=-2.0, le=2.0), doc="CG ahead of the aero/thrust reference point."
+    )
+    cg_offset_z_m: float = _key(
+        0.0, _Number(ge=-2.0, le=2.0), doc="CG below the aero/thrust reference point."
+    )
+    inertia_scale: float = _key(
+        1.0, _Number(ge=0.5, le=2.0), doc="Factor on Ixx, Iyy, Izz (Ixz unchanged)."
+    )
+    elevator_effectiveness: float = _key(
+        1.0, _Number(ge=0.2, le=2.0), doc="Factor on the elevator's moment and lift."
+    )
+    thrust_misalignment_rad: float = _key(
+        0.0, _Number(ge=-5.0, le=5.0), _DEG, doc="Thrust line pitched nose-up from body x."
+    )
+    isp_scale: float = _key(
+        1.0, _Number(ge=0.5, le=1.5), doc="Factor on Isp (thrust; not the fuel flow)."
+    )
 
 
 @_schema_table
@@ -748,12 +870,15 @@ class Scenario:
     ekf: EkfConfig = _table(EkfConfig, doc="EKF tuning.")
     guidance: GuidanceConfig = _table(GuidanceConfig, doc="Guidance settings.")
     plant: PlantConfig = _table(PlantConfig, doc="Truth plant.")
+    mismatch: MismatchConfig = _table(MismatchConfig, doc="JSBSim plant mismatch catalogue.")
     bounds: Bounds = _table(Bounds, doc="Table 1 bounds.")
     path: Path
     directory: Path
 
     _checks: ClassVar[tuple[Callable[[Mapping[str, Any]], None], ...]] = (
         _check_rk4_divides_period,
+        _check_jsbsim_step_divides_period,
+        _check_mismatch_needs_jsbsim,
     )
 
     def to_dict(self) -> dict[str, Any]:

@@ -193,8 +193,10 @@ def test_unknown_top_level_key(tmp_scenario):
 
 
 def test_unknown_key_without_close_match_lists_keys(tmp_scenario):
-    path = tmp_scenario("[plant]\nzzz = 1\n")
-    with raises_at(path, "[plant] zzz", "unknown key (known keys: type, rk4_step_s)"):
+    path = tmp_scenario("[initial]\nzzz = 1\n")
+    with raises_at(
+        path, "[initial] zzz", "unknown key (known keys: dh_m, dv_mps, dgamma_deg, dm_kg)"
+    ):
         load_scenario(path)
 
 
