@@ -274,6 +274,145 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------------------------
+# campaign
+# --------------------------------------------------------------------------------------------
+
+
+def add_campaign_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register ``harness campaign SCENARIO [--samples N] [--workers N] [--executor E] ...``."""
+    parser = subparsers.add_parser(
+        "campaign",
+        help="run a Monte Carlo campaign of a scenario's [campaign] dispersions",
+        description="Draw the case table of the scenario's [campaign] table, fly every method "
+        "on every case and write DIR/cases.csv, manifest.jsonl (as each case ends), "
+        "results.csv and summary.json. Exit code 0 when every case finished, 1 when a case "
+        "failed (recorded with its reason; the others still run).",
+    )
+    parser.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
+    parser.add_argument("--samples", type=int, help="number of cases (overrides [campaign])")
+    parser.add_argument(
+        "--executor",
+        choices=("serial", "process", "dask"),
+        default="process",
+        help="where cases run (default: process, one worker per core)",
+    )
+    parser.add_argument("--workers", type=int, help="worker processes (default: one per core)")
+    parser.add_argument(
+        "--scheduler", metavar="ADDRESS", help="dask scheduler, e.g. tcp://10.0.0.5:8786"
+    )
+    parser.add_argument("--methods", metavar="A,B", help="comma-separated subset of methods")
+    parser.add_argument(
+        "--out", metavar="DIR", help="campaign directory (default: results/<scenario name>)"
+    )
+    parser.add_argument(
+        "--resume", action="store_true", help="run only the cases missing from DIR's manifest"
+    )
+    parser.add_argument(
+        "--overwrite", action="store_true", help="discard a campaign already in DIR"
+    )
+    parser.add_argument(
+        "--save-histories", action="store_true", help="write DIR/histories/case_*_<method>.csv"
+    )
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.set_defaults(func=cmd_campaign)
+    return parser
+
+
+def cmd_campaign(args: argparse.Namespace) -> int:
+    """Run a campaign; 0 if every case finished, 1 if any failed."""
+    from pathlib import Path
+
+    from tqdm import tqdm
+
+    from harness.campaign import format_campaign, run_campaign
+    from harness.scenario import load_scenario
+
+    if args.samples is not None and args.samples < 1:
+        raise HarnessError(f"--samples: expected an integer >= 1, got {args.samples}")
+    methods = _methods_arg(args.methods, args.scenario)
+    scenario = load_scenario(args.scenario)
+    out = Path(args.out) if args.out else Path("results") / scenario.name
+    bar = None
+
+    def progress(done: int, failed: int, total: int) -> None:
+        nonlocal bar
+        if bar is None:
+            bar = tqdm(
+                total=total,
+                initial=done,
+                desc=scenario.name,
+                unit="case",
+                disable=args.quiet,
+                dynamic_ncols=True,
+            )
+        else:
+            bar.update(done - bar.n)
+        bar.set_postfix_str(f"failed {failed}", refresh=False)
+
+    try:
+        summary = run_campaign(
+            scenario,
+            out,
+            samples=args.samples,
+            methods=methods,
+            executor=args.executor,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            resume=args.resume,
+            overwrite=args.overwrite,
+            save_histories=args.save_histories,
+            progress=progress,
+        )
+    except KeyboardInterrupt:
+        if bar is not None:
+            bar.close()
+        _error(
+            f"interrupted; the finished cases are in {out}/manifest.jsonl, run again with "
+            "--resume to complete the campaign"
+        )
+        return EXIT_INTERRUPTED
+    if bar is not None:
+        bar.close()
+    print(format_campaign(summary))
+    print(f"\nresults: {out}/summary.json, {out}/results.csv")
+    failed = sum(m["n_failed"] for m in summary["methods"].values())
+    return 0 if failed == 0 else 1
+
+
+# --------------------------------------------------------------------------------------------
+# check
+# --------------------------------------------------------------------------------------------
+
+
+def add_check_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register ``harness check RESULTS_DIR [--bounds FILE]``."""
+    parser = subparsers.add_parser(
+        "check",
+        help="pass/fail of a run or campaign against its bounds (for CI)",
+        description="Check every method (every case of a campaign) against the terminal "
+        "tolerances, the q limit and the control bounds: the scenario's [bounds] stored in "
+        "the result, or FILE's [bounds]. Exit code 0 when all pass, 1 on any violation or "
+        "failed run, 2 on bad input.",
+    )
+    parser.add_argument("results", metavar="RESULTS_DIR", help="a run or campaign directory")
+    parser.add_argument(
+        "--bounds", metavar="FILE", help="TOML file whose [bounds] replace the stored ones"
+    )
+    parser.set_defaults(func=cmd_check)
+    return parser
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    """Print the pass/fail table; 0 if everything passes, 1 otherwise."""
+    from harness.check import check_results, format_check
+
+    bounds, checks, summary = check_results(args.results, args.bounds)
+    source = args.bounds or "summary.json"
+    print(format_check(bounds, checks, source, summary.get("kind") == "campaign"))
+    return 0 if all(c.passed for c in checks) else 1
+
+
+# --------------------------------------------------------------------------------------------
 # Registry and entry point
 # --------------------------------------------------------------------------------------------
 
@@ -283,6 +422,8 @@ SUBCOMMANDS: tuple[Callable[[argparse._SubParsersAction], argparse.ArgumentParse
     add_run_parser,
     add_reference_parser,
     add_bench_parser,
+    add_campaign_parser,
+    add_check_parser,
 )
 
 

@@ -1,11 +1,12 @@
 """Scenario files: strict TOML loading, validation and conversion to SI.
 
 A scenario file is TOML with the tables ``[reference]`` (and ``[reference.generator]``),
-``[initial]``, ``[deviations]``, ``[sensors]``, ``[ekf]``, ``[guidance]``, ``[plant]`` and
-``[bounds]``, plus a few top-level keys. Every key has a default, so an empty file is a valid
-scenario. Keys carry their file unit as a suffix (``alpha_max_deg``, ``q_max_kpa``); the
-loader converts to SI with radians, once, and the dataclasses below hold SI values whose field
-names carry the SI unit (``alpha_max_rad``, ``q_max_pa``).
+``[initial]``, ``[deviations]``, ``[sensors]``, ``[ekf]``, ``[guidance]``, ``[plant]``,
+``[bounds]`` and ``[campaign]`` (with ``[campaign.dispersions]``), plus a few top-level keys.
+Every key has a default, so an empty file is a valid scenario. Keys carry their file unit as a
+suffix (``alpha_max_deg``, ``q_max_kpa``); the loader converts to SI with radians, once, and the
+dataclasses below hold SI values whose field names carry the SI unit (``alpha_max_rad``,
+``q_max_pa``).
 
 The schema is declarative: each dataclass field is declared with :func:`_key`, which records
 the file default, the accepted type and range, and the unit. The file key is the field name
@@ -31,6 +32,7 @@ import numpy as np
 
 from guidance.reference import ReferenceSettings
 from guidance.tmpsp import TmpspSettings
+from harness.dispersions import SAMPLERS, Dispersion, parse_dispersion
 from harness.errors import ScenarioError
 
 _REF = ReferenceSettings()
@@ -41,6 +43,7 @@ __all__ = [
     "PLANT_TYPES",
     "TREATMENTS",
     "Bounds",
+    "CampaignConfig",
     "Deviations",
     "EkfConfig",
     "GuidanceConfig",
@@ -282,16 +285,17 @@ class _NumberList(_Kind):
 
 @dataclass(frozen=True)
 class _ChoiceList(_Kind):
-    """A non-empty list of distinct names from `options`."""
+    """A list of distinct names from `options`, non-empty unless `empty_ok`."""
 
     options: tuple[str, ...]
     what: str = "name"
+    empty_ok: bool = False
 
     def describe(self) -> str:
-        return f"a non-empty list of {self.what}s"
+        return f"a {'' if self.empty_ok else 'non-empty '}list of {self.what}s"
 
     def check(self, value: Any) -> tuple[str, ...]:
-        if not isinstance(value, list) or not value:
+        if not isinstance(value, list) or not (value or self.empty_ok):
             raise self.fail(value)
         seen: set[str] = set()
         for v in value:
@@ -343,6 +347,104 @@ class _FilePath(_Kind):
             return Path(value).relative_to(ctx.directory).as_posix()
         except ValueError:
             return str(value)
+
+
+def _scalar_target(dotted: str) -> _Key:
+    """The schema of the numeric scenario key at a dotted file path (``deviations.drho``)."""
+    schema = _schema(Scenario)
+    parts = dotted.split(".")
+    for i, part in enumerate(parts):
+        spec = schema[part][1] if part in schema else None
+        last = i == len(parts) - 1
+        if (
+            spec is None
+            or (isinstance(spec, _Sub) and last)
+            or (isinstance(spec, _Key) and not last)
+        ):
+            known = _numeric_paths()
+            hint = _did_you_mean(dotted, known) or " (e.g. deviations.drho, initial.dh_m)"
+            raise _Invalid(f"{dotted}: not a numeric scenario key{hint}")
+        if isinstance(spec, _Sub):
+            schema = _schema(spec.cls)
+    if parts[0] in ("campaign", "reference") or not isinstance(spec.kind, _Number):
+        raise _Invalid(
+            f"{dotted}: cannot be dispersed (only numbers outside [reference] and [campaign])"
+        )
+    return spec
+
+
+def _numeric_paths() -> list[str]:
+    out: list[str] = []
+
+    def walk(cls: type, prefix: str) -> None:
+        for file_key, (_, spec) in _schema(cls).items():
+            if isinstance(spec, _Sub):
+                if file_key not in ("campaign", "reference"):
+                    walk(spec.cls, f"{prefix}{file_key}.")
+            elif isinstance(spec.kind, _Number):
+                out.append(prefix + file_key)
+
+    walk(Scenario, "")
+    return out
+
+
+@dataclass(frozen=True)
+class _Dispersions(_Kind):
+    """``[campaign.dispersions]``: dotted scenario keys -> distribution tables (file units).
+
+    TOML reads an unquoted ``deviations.drho = {...}`` as nested tables; both that and a quoted
+    ``"deviations.drho"`` are accepted. In SI the value is a tuple of
+    :class:`~harness.dispersions.Dispersion`, in file order.
+    """
+
+    def describe(self) -> str:
+        return "a table of dotted scenario keys -> distribution tables"
+
+    def check(self, value: Any) -> dict[str, dict[str, Any]]:
+        if not isinstance(value, dict):
+            raise self.fail(value)
+        flat: dict[str, Any] = {}
+
+        def walk(table: Mapping[str, Any], prefix: str) -> None:
+            for name, v in table.items():
+                path = prefix + name
+                if (
+                    isinstance(v, dict)
+                    and "dist" not in v
+                    and all(isinstance(x, dict) for x in v.values())
+                    and v
+                ):
+                    walk(v, path + ".")
+                else:
+                    flat[path] = v
+
+        walk(value, "")
+        out: dict[str, dict[str, Any]] = {}
+        for path, table in flat.items():
+            spec = _scalar_target(path)
+            try:
+                disp = parse_dispersion(path, table)
+            except ValueError as exc:
+                raise _Invalid(f"{path}: {exc}") from None
+            for end in ("low", "high"):
+                x = getattr(disp, end)
+                if x is not None:
+                    try:
+                        spec.kind.check(x)
+                    except _Invalid as exc:
+                        raise _Invalid(
+                            f"{path}: {end} = {_num(x)} is outside the key's range ({exc.message})"
+                        ) from None
+            out[path] = disp.to_file()
+        return out
+
+    def to_si(self, value: Any, ctx: _Context) -> tuple[Dispersion, ...]:
+        if not value:
+            return ()
+        return tuple(parse_dispersion(k, v) for k, v in value.items())
+
+    def to_file(self, value: Any, ctx: _Context) -> dict[str, dict[str, Any]]:
+        return {d.key: d.to_file() for d in value}
 
 
 # --------------------------------------------------------------------------------------------
@@ -753,9 +855,7 @@ class PlantConfig:
         0.8, _Number(gt=0.0, le=2.0), doc="Alpha autopilot closed-loop damping ratio."
     )
     latitude_rad: float = _key(0.0, _Number(ge=-89.0, le=89.0), _DEG, doc="Start latitude.")
-    longitude_rad: float = _key(
-        0.0, _Number(ge=-180.0, le=180.0), _DEG, doc="Start longitude."
-    )
+    longitude_rad: float = _key(0.0, _Number(ge=-180.0, le=180.0), _DEG, doc="Start longitude.")
     heading_rad: float = _key(90.0, _Number(ge=0.0, le=360.0), _DEG, doc="True heading.")
 
 
@@ -843,6 +943,36 @@ class Bounds:
     )
 
 
+@_schema_table
+@dataclass(frozen=True, kw_only=True)
+class CampaignConfig:
+    """Monte Carlo campaign: how cases are drawn and what runs on each (file table
+    ``[campaign]``; see ``harness.dispersions``).
+
+    Each case is the scenario with the drawn values substituted and the top-level ``seed``
+    replaced by the case's seed, derived from ``seed`` below and the case id.
+    """
+
+    samples: int = _key(
+        100, _Integer(ge=1), doc="Number of cases (``corners`` ignores it: 2^n + 1 cases)."
+    )
+    seed: int = _key(0, _Integer(ge=0), doc="Root seed of the sampler and of every case seed.")
+    sampler: str = _key("lhs", _Choice(SAMPLERS), doc="Case sampler.")
+    methods: tuple[str, ...] = _key(
+        (),
+        _ChoiceList(METHODS, what="method", empty_ok=True),
+        doc="Methods run on each case (empty: the scenario's ``methods``).",
+    )
+    timeout_s: float = _key(600.0, _Number(gt=0.0), doc="Wall-time limit of one case.")
+    dispersions: tuple[Dispersion, ...] = _key(
+        (),
+        _Dispersions(),
+        doc='Dispersed keys: ``deviations.drho = { dist = "uniform", low = -0.05, '
+        "high = 0.05 }``; dists uniform (low, high), normal (mean, std), truncnorm (mean, "
+        "std, low, high).",
+    )
+
+
 def _stem(ctx: _Context) -> str:
     return Path(ctx.path).stem
 
@@ -872,6 +1002,7 @@ class Scenario:
     plant: PlantConfig = _table(PlantConfig, doc="Truth plant.")
     mismatch: MismatchConfig = _table(MismatchConfig, doc="JSBSim plant mismatch catalogue.")
     bounds: Bounds = _table(Bounds, doc="Table 1 bounds.")
+    campaign: CampaignConfig = _table(CampaignConfig, doc="Monte Carlo campaign.")
     path: Path
     directory: Path
 

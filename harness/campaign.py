@@ -1,0 +1,785 @@
+"""Monte Carlo campaigns: a case table drawn from ``[campaign]``, run on any executor, kept safe.
+
+A campaign directory holds:
+
+``campaign.json``
+    The base scenario (file units) and the campaign settings the cases were drawn from; a
+    resumed campaign must match it.
+``cases.csv``
+    The case table, written before any case runs: ``case_id``, ``seed`` and one column per
+    dispersed key, named by its dotted scenario path (``deviations.drho``), in file units.
+``manifest.jsonl``
+    Append-only, one JSON line per finished case with its per-method rows, flushed and
+    fsync'd as each case ends. It is the record: killing the campaign (even ``kill -9``) loses
+    at most the cases in flight, and a torn last line is dropped on resume.
+``results.csv``
+    One row per (case_id, method), sorted, with the case's drawn values and every field of a
+    run summary flattened (``terminal.dh_m``, ``violations.commanded.alpha_rate``).
+``summary.json``
+    ``kind = "campaign"``: the scenario, bounds and campaign settings, and per method
+    ``n_cases``, ``n_ok``, ``n_failed``, ``n_within_bounds``, ``max_abs``, ``q_max_kpa``,
+    ``percentiles`` and the worst cases; ``wall_s``, ``cases_per_s``, ``execution``.
+``histories/`` (``--save-histories``)
+    ``case_000017_proposed.csv``: the time history of one case and method.
+
+``results.csv`` and ``summary.json`` are rebuilt from the manifest at the end (streaming: the
+driver holds the case table and a few numbers per case, never the histories), so a resumed
+campaign ends identical to one never interrupted, apart from the timing fields (``wall_s``
+and ``guidance_step_ms`` of each row; ``wall_s``, ``cases_per_s``, ``execution``,
+``created_utc`` and ``command`` of the summary).
+
+Each case is the base scenario with the drawn values substituted and the top-level ``seed``
+replaced by the case's seed (:func:`harness.dispersions.case_seed`), validated like any
+scenario; every method of a case flies the same noise sequence, as in ``harness run``. Workers
+get only plain data (the case's scenario dict) and build the model, the reference and the
+plant themselves, caching the model and reference per process.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import ctypes
+import io
+import json
+import logging
+import math
+import os
+import threading
+import time
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from harness.dispersions import case_seed, draw
+from harness.errors import HarnessError, ScenarioError
+from harness.executors import make_executor
+from harness.results import _jsonable, atomic_write_text, atomic_writer, write_json
+from harness.scenario import Scenario, scenario_from_dict
+
+__all__ = [
+    "CampaignError",
+    "CaseTable",
+    "Progress",
+    "build_cases",
+    "case_scenario_dict",
+    "flatten",
+    "rebuild",
+    "run_campaign",
+    "run_case",
+]
+
+log = logging.getLogger(__name__)
+
+CASES = "cases.csv"
+MANIFEST = "manifest.jsonl"
+RESULTS = "results.csv"
+SUMMARY = "summary.json"
+SETTINGS = "campaign.json"
+HISTORIES = "histories"
+PERCENTILES = (50, 95, 99)
+_TERMINAL = ("dh_m", "dv_mps", "dgamma_deg")
+
+#: Progress callback: ``progress(done, failed, total)``, after the start and after each case.
+Progress = Callable[[int, int, int], None]
+
+
+class CampaignError(HarnessError):
+    """A campaign directory that cannot be used (existing campaign, changed settings)."""
+
+
+# --------------------------------------------------------------------------------------------
+# The case table
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class CaseTable:
+    """The cases of a campaign.
+
+    Attributes
+    ----------
+    keys : tuple of str
+        Dotted scenario paths of the dispersed keys (the value columns).
+    case_ids : numpy.ndarray
+        Shape (n,), 0..n-1.
+    seeds : numpy.ndarray
+        Shape (n,), the per-case seeds.
+    values : numpy.ndarray
+        Shape (n, d), file units.
+    """
+
+    keys: tuple[str, ...]
+    case_ids: np.ndarray
+    seeds: np.ndarray
+    values: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.case_ids)
+
+    def to_csv(self) -> str:
+        """The table as CSV text (floats written to round-trip exactly)."""
+        buf = io.StringIO()
+        writer = csv.writer(buf, lineterminator="\n")
+        writer.writerow(["case_id", "seed", *self.keys])
+        for i, seed, row in zip(self.case_ids, self.seeds, self.values, strict=True):
+            writer.writerow([int(i), int(seed), *(repr(float(v)) for v in row)])
+        return buf.getvalue()
+
+    def row(self, i: int) -> dict[str, float]:
+        """The drawn values of case `i`, by key."""
+        return dict(zip(self.keys, (float(v) for v in self.values[i]), strict=True))
+
+
+def build_cases(scenario: Scenario, samples: int | None = None) -> CaseTable:
+    """Draw the case table of a scenario's ``[campaign]``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        With its ``[campaign]`` table.
+    samples : int, optional
+        Overrides ``[campaign] samples`` (``corners`` ignores both).
+
+    Returns
+    -------
+    CaseTable
+
+    Raises
+    ------
+    ScenarioError
+        If a drawn value is outside its key's accepted range (a ``normal`` tail).
+    """
+    c = scenario.campaign
+    n = samples if samples is not None else c.samples
+    rng = np.random.default_rng(np.random.SeedSequence([c.seed]))
+    values = draw(c.dispersions, c.sampler, n, rng)
+    ids = np.arange(len(values))
+    seeds = np.array([case_seed(c.seed, int(i)) for i in ids], dtype=np.int64)
+    table = CaseTable(tuple(d.key for d in c.dispersions), ids, seeds, values)
+    _check_ranges(scenario, table)
+    return table
+
+
+def _set_path(data: dict[str, Any], dotted: str, value: float) -> None:
+    *tables, key = dotted.split(".")
+    for t in tables:
+        data = data.setdefault(t, {})
+    data[key] = value
+
+
+def case_scenario_dict(base: dict[str, Any], values: dict[str, float], seed: int) -> dict:
+    """The scenario of one case: `base` (file units) with `values` substituted and `seed` set."""
+    data = copy.deepcopy(base)
+    for key, value in values.items():
+        _set_path(data, key, value)
+    data["seed"] = int(seed)
+    return data
+
+
+def _check_ranges(scenario: Scenario, table: CaseTable) -> None:
+    """Validate the extreme drawn value of each column against its key (cheap: 2 per key)."""
+    if not len(table):
+        return
+    base = scenario.to_dict()
+    for j, key in enumerate(table.keys):
+        for value in (table.values[:, j].min(), table.values[:, j].max()):
+            try:
+                scenario_from_dict(case_scenario_dict(base, {key: float(value)}, 0), scenario.path)
+            except ScenarioError as exc:
+                raise ScenarioError(
+                    scenario.path,
+                    "dispersions",
+                    f"{key}: a drawn value is not accepted ({exc.message}); "
+                    "narrow the distribution or use truncnorm",
+                    table="campaign",
+                ) from None
+
+
+# --------------------------------------------------------------------------------------------
+# The worker: one case, every method, in whatever process runs it
+# --------------------------------------------------------------------------------------------
+
+
+class CaseTimeout(BaseException):  # noqa: N818 - like KeyboardInterrupt: not caught as Exception
+    """Raised inside a case that overran ``[campaign] timeout_s``."""
+
+
+class _Deadline:
+    """Raise :class:`CaseTimeout` in this thread after `seconds` (any thread, any executor).
+
+    A timer thread sets an asynchronous exception on the running thread
+    (``PyThreadState_SetAsyncExc``), delivered at the next Python bytecode boundary; a long C
+    call finishes first. Leaving the block disarms it and clears an undelivered exception.
+    """
+
+    def __init__(self, seconds: float) -> None:
+        self.seconds = seconds
+        self._lock = threading.Lock()
+        self._armed = False
+        self._fired = False
+
+    def _fire(self) -> None:
+        with self._lock:
+            if self._armed:
+                self._fired = True
+                ctypes.pythonapi.PyThreadState_SetAsyncExc(
+                    ctypes.c_ulong(self._tid), ctypes.py_object(CaseTimeout)
+                )
+
+    def __enter__(self) -> _Deadline:
+        self._tid = threading.get_ident()
+        self._armed = True
+        self._timer = threading.Timer(self.seconds, self._fire)
+        self._timer.daemon = True
+        self._timer.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        with self._lock:
+            self._armed = False
+            if self._fired:  # clear it if not delivered yet (no-op if it was)
+                ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(self._tid), None)
+        self._timer.cancel()
+
+
+@lru_cache(maxsize=8)
+def _reference(path: str):
+    from harness.reference_io import read_reference
+
+    return read_reference(Path(path))
+
+
+def _failed_row(method: str, reason: str, wall_s: float = 0.0) -> dict[str, Any]:
+    """The summary row of a method that did not produce a run result."""
+    nan = float("nan")
+    none = dict.fromkeys(("alpha", "throttle", "alpha_rate"))
+    return {
+        "method": method,
+        "status": "failed",
+        "reason": reason,
+        "terminal": dict.fromkeys(_TERMINAL, nan),
+        "q_max_kpa": nan,
+        "within_bounds": False,
+        "violations": {"commanded": dict(none), "applied": dict(none)},
+        "wall_s": wall_s,
+        "guidance_step_ms": {"median": nan, "p95": nan},
+    }
+
+
+def run_case(task: dict[str, Any]) -> dict[str, Any]:
+    """Run every method of one case; never raises for a failure of the case itself.
+
+    Parameters
+    ----------
+    task : dict
+        Plain data: ``case_id``, ``seed``, ``path`` (the base scenario file, anchoring relative
+        paths), ``scenario`` (the case's scenario dict, file units), ``methods``,
+        ``timeout_s`` and ``histories`` (a directory or None).
+
+    Returns
+    -------
+    dict
+        ``case_id``, ``seed``, ``case_wall_s``, ``pid`` and ``rows``: one run-summary dict per
+        method, in method order. A method that raised, or that the timeout cut short or never
+        started, is a row with ``status = "failed"`` and the reason.
+    """
+    from harness.runner import run_method
+    from harness.vehicle_data import load_ghame3
+
+    start = time.perf_counter()
+    methods = list(task["methods"])
+    timeout = float(task["timeout_s"])
+    rows: dict[str, dict[str, Any]] = {}
+    try:
+        scenario = scenario_from_dict(task["scenario"], task["path"])
+        model = load_ghame3()
+        ref = _reference(str(scenario.reference.file))
+    except HarnessError as exc:
+        reason = f"{type(exc).__name__}: {exc}"
+        rows = {m: _failed_row(m, reason) for m in methods}
+        scenario = None
+    if scenario is not None:
+        try:
+            with _Deadline(timeout):
+                for method in methods:
+                    tic = time.perf_counter()
+                    try:
+                        rng = np.random.default_rng(scenario.seed)
+                        result = run_method(method, scenario, model, ref, rng)
+                        rows[method] = result.summary(scenario.bounds)
+                        if task.get("histories"):
+                            name = f"case_{task['case_id']:06d}_{method}.csv"
+                            atomic_write_text(
+                                Path(task["histories"]) / name,
+                                result.to_pandas().to_csv(index=False, float_format="%.9g"),
+                            )
+                    except Exception as exc:  # noqa: BLE001 - any bug of one case is its failure
+                        log.warning("case %s %s raised", task["case_id"], method, exc_info=True)
+                        reason = f"{type(exc).__name__}: {exc}"
+                        rows[method] = _failed_row(method, reason, time.perf_counter() - tic)
+        except CaseTimeout:
+            log.warning("case %s: timeout after %g s", task["case_id"], timeout)
+        for method in methods:
+            if method not in rows:
+                rows[method] = _failed_row(
+                    method, f"CaseTimeout: the case exceeded [campaign] timeout_s = {timeout:g} s"
+                )
+    return {
+        "case_id": int(task["case_id"]),
+        "seed": int(task["seed"]),
+        "case_wall_s": time.perf_counter() - start,
+        "pid": os.getpid(),
+        "rows": [rows[m] for m in methods],
+    }
+
+
+# --------------------------------------------------------------------------------------------
+# The manifest
+# --------------------------------------------------------------------------------------------
+
+
+def _scan_manifest(path: Path, repair: bool = False) -> dict[int, int]:
+    """Map case_id -> byte offset of its line; a torn or unreadable last line is ignored.
+
+    With `repair`, the file is truncated after its last complete line, so that appending
+    starts on a fresh line.
+    """
+    index: dict[int, int] = {}
+    if not path.is_file():
+        return index
+    good_end = 0
+    with open(path, "rb") as fh:
+        offset = 0
+        for line in fh:
+            start, offset = offset, offset + len(line)
+            if not line.endswith(b"\n"):
+                log.warning("%s: dropping a torn last line (%d bytes)", path, len(line))
+                break
+            try:
+                case_id = int(json.loads(line)["case_id"])
+            except (ValueError, KeyError, TypeError):
+                log.warning("%s: dropping an unreadable line at byte %d", path, start)
+                continue
+            index.setdefault(case_id, start)
+            good_end = offset
+    if repair and path.stat().st_size != good_end:
+        with open(path, "r+b") as fh:
+            fh.truncate(good_end)
+    return index
+
+
+def _read_record(fh: Any, offset: int) -> dict[str, Any]:
+    fh.seek(offset)
+    return json.loads(fh.readline())
+
+
+def _append(fh: Any, record: dict[str, Any]) -> None:
+    fh.write(json.dumps(_jsonable(record), separators=(",", ":")) + "\n")
+    fh.flush()
+    os.fsync(fh.fileno())
+
+
+# --------------------------------------------------------------------------------------------
+# Rebuilding results.csv and summary.json from the manifest
+# --------------------------------------------------------------------------------------------
+
+
+def flatten(row: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Flatten a nested run-summary dict to dotted keys (``terminal.dh_m``)."""
+    out: dict[str, Any] = {}
+    for key, value in row.items():
+        if isinstance(value, dict):
+            out.update(flatten(value, f"{prefix}{key}."))
+        else:
+            out[prefix + key] = value
+    return out
+
+
+def _number(x: Any) -> float:
+    return float(x) if isinstance(x, int | float) and not isinstance(x, bool) else math.nan
+
+
+class _MethodStats:
+    """Running aggregates of one method over the cases (a few floats per case)."""
+
+    def __init__(self) -> None:
+        self.n = self.ok = self.within = 0
+        self.failed: list[int] = []
+        self.case_ids: list[int] = []
+        self.cols: dict[str, list[float]] = {k: [] for k in (*_TERMINAL, "q_max_kpa")}
+
+    def add(self, case_id: int, row: dict[str, Any]) -> None:
+        self.n += 1
+        self.within += bool(row.get("within_bounds"))
+        if row.get("status") != "ok":
+            self.failed.append(case_id)
+            return
+        self.ok += 1
+        self.case_ids.append(case_id)
+        for k in _TERMINAL:
+            self.cols[k].append(abs(_number(row["terminal"].get(k))))
+        self.cols["q_max_kpa"].append(_number(row.get("q_max_kpa")))
+
+    def summary(self) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "n_cases": self.n,
+            "n_ok": self.ok,
+            "n_failed": len(self.failed),
+            "n_within_bounds": self.within,
+        }
+        arrays = {k: np.array(v, dtype=float) for k, v in self.cols.items()}
+        ids = np.array(self.case_ids, dtype=np.int64)
+
+        def worst(a: np.ndarray) -> tuple[float | None, int | None]:
+            if not a.size or np.all(np.isnan(a)):
+                return None, None
+            i = int(np.nanargmax(a))
+            return float(a[i]), int(ids[i])
+
+        out["max_abs"] = {k: worst(arrays[k])[0] for k in _TERMINAL}
+        out["q_max_kpa"] = worst(arrays["q_max_kpa"])[0]
+        out["worst_case_id"] = {k: worst(a)[1] for k, a in arrays.items()}
+        out["percentiles"] = {
+            f"p{p}": {
+                k: (float(np.nanpercentile(a, p)) if a.size and not np.all(np.isnan(a)) else None)
+                for k, a in arrays.items()
+            }
+            for p in PERCENTILES
+        }
+        out["percentiles_of"] = "|dh_m|, |dv_mps|, |dgamma_deg| and q_max_kpa over the ok cases"
+        out["failed_case_ids"] = self.failed
+        return out
+
+
+def rebuild(
+    out_dir: Path, cases: CaseTable, methods: Sequence[str], header: dict[str, Any]
+) -> dict[str, Any]:
+    """Write ``results.csv`` and ``summary.json`` from the manifest, streaming.
+
+    Parameters
+    ----------
+    out_dir : pathlib.Path
+        The campaign directory.
+    cases : CaseTable
+        The campaign's case table (its drawn values join each row).
+    methods : sequence of str
+        Method order within a case.
+    header : dict
+        The case-independent part of the summary (scenario, bounds, campaign, execution).
+
+    Returns
+    -------
+    dict
+        The summary written.
+    """
+    manifest = out_dir / MANIFEST
+    index = _scan_manifest(manifest)
+    order = sorted(index)
+    stats = {m: _MethodStats() for m in methods}
+    columns: dict[str, None] = {}
+    rank = {m: i for i, m in enumerate(methods)}
+
+    def records() -> Iterator[tuple[int, dict[str, Any]]]:
+        with open(manifest, "rb") as fh:
+            for case_id in order:
+                rec = _read_record(fh, index[case_id])
+                rows = sorted(rec["rows"], key=lambda r: rank.get(r["method"], len(rank)))
+                yield case_id, rows
+
+    if order:
+        for case_id, rows in records():  # pass 1: columns and statistics
+            for row in rows:
+                stats.setdefault(row["method"], _MethodStats()).add(case_id, row)
+                columns.update(dict.fromkeys(k for k in flatten(row) if k != "method"))
+    head = ["case_id", "seed", *cases.keys, "method", *columns]
+    with atomic_writer(out_dir / RESULTS) as fh:  # pass 2: the table, one case at a time
+        writer = csv.writer(fh, lineterminator="\n")
+        writer.writerow(head)
+        if order:
+            for case_id, rows in records():
+                drawn = [repr(float(v)) for v in cases.values[case_id]]
+                for row in rows:
+                    flat = flatten(row)
+                    writer.writerow(
+                        [case_id, int(cases.seeds[case_id]), *drawn, row["method"]]
+                        + [_cell(flat.get(k)) for k in columns]
+                    )
+    summary = dict(header)
+    summary["n_cases"] = len(cases)
+    summary["n_cases_done"] = len(order)
+    summary["complete"] = len(order) == len(cases)
+    summary["methods"] = {m: s.summary() for m, s in stats.items()}
+    write_json(out_dir / SUMMARY, summary)
+    return summary
+
+
+def _cell(value: Any) -> Any:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return repr(value)
+    return value
+
+
+# --------------------------------------------------------------------------------------------
+# The driver
+# --------------------------------------------------------------------------------------------
+
+
+def _campaign_settings(scenario: Scenario, cases: CaseTable, methods: Sequence[str]) -> dict:
+    c = scenario.campaign
+    return {
+        "sampler": c.sampler,
+        "samples": len(cases),
+        "seed": c.seed,
+        "methods": list(methods),
+        "timeout_s": c.timeout_s,
+        "dispersions": {d.key: d.to_file() for d in c.dispersions},
+        "case_seed": "numpy SeedSequence([seed, case_id]).generate_state(1)[0]",
+    }
+
+
+def _first_difference(a: Any, b: Any, prefix: str = "") -> str:
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in sorted(set(a) | set(b)):
+            if a.get(k) != b.get(k):
+                return _first_difference(a.get(k), b.get(k), f"{prefix}{k}.")
+    return prefix.rstrip(".") or "(the whole file)"
+
+
+def _prepare_dir(out: Path, settings: dict, cases_csv: str, resume: bool, overwrite: bool) -> None:
+    manifest = out / MANIFEST
+    started = manifest.is_file() and manifest.stat().st_size > 0
+    if started and not (resume or overwrite):
+        raise CampaignError(
+            f"{manifest}: a campaign is already there ({len(_scan_manifest(manifest))} cases "
+            "done); pass --resume to continue it or --overwrite to start again"
+        )
+    if overwrite:
+        for name in (MANIFEST, RESULTS, SUMMARY, CASES, SETTINGS):
+            (out / name).unlink(missing_ok=True)
+        hist = out / HISTORIES
+        if hist.is_dir():
+            for f in hist.glob("case_*.csv"):
+                f.unlink()
+    elif resume and (out / SETTINGS).is_file():
+        try:
+            stored = json.loads((out / SETTINGS).read_text())
+        except ValueError as exc:
+            raise CampaignError(f"{out / SETTINGS}: not valid JSON: {exc}") from None
+        mine = json.loads(json.dumps(_jsonable(settings)))
+        if stored != mine:
+            key = _first_difference(stored, mine)
+            raise CampaignError(
+                f"{out / SETTINGS}: {key}: the scenario or campaign differs from the one this "
+                "campaign started with; use another --out, or --overwrite"
+            )
+        if (out / CASES).is_file() and (out / CASES).read_text() != cases_csv:
+            raise CampaignError(f"{out / CASES}: the case table differs; use another --out")
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(out / SETTINGS, settings)
+    atomic_write_text(out / CASES, cases_csv)
+
+
+def run_campaign(
+    scenario: Scenario,
+    out_dir: str | Path,
+    *,
+    samples: int | None = None,
+    methods: Sequence[str] | None = None,
+    executor: str = "process",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    overwrite: bool = False,
+    save_histories: bool = False,
+    progress: Progress | None = None,
+) -> dict[str, Any]:
+    """Run a campaign and write its directory (see the module docstring).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The base scenario with its ``[campaign]`` table.
+    out_dir : str or pathlib.Path
+        The campaign directory.
+    samples : int, optional
+        Overrides ``[campaign] samples``.
+    methods : sequence of str, optional
+        Overrides ``[campaign] methods`` (which default to the scenario's ``methods``).
+    executor : str
+        ``"serial"``, ``"process"`` (default) or ``"dask"``.
+    workers : int, optional
+        Worker processes (default: one per core).
+    scheduler : str, optional
+        Dask scheduler address; without it ``dask`` starts a ``LocalCluster``.
+    resume : bool
+        Run only the cases missing from the manifest of an existing campaign.
+    overwrite : bool
+        Discard an existing campaign in `out_dir` and start again.
+    save_histories : bool
+        Write each case's time histories under ``histories/``.
+    progress : callable, optional
+        ``progress(done, failed, total)``, after the start and after each case.
+
+    Returns
+    -------
+    dict
+        The summary written to ``summary.json``.
+
+    Raises
+    ------
+    HarnessError
+        An existing campaign without `resume`/`overwrite`, changed settings on resume, a
+        drawn value outside its key's range, or an executor that cannot start.
+    """
+    from harness.study import bounds_dict, summary_header
+
+    t_start = time.perf_counter()
+    out = Path(out_dir)
+    methods = tuple(methods or scenario.campaign.methods or scenario.methods)
+    pool = make_executor(executor, workers, scheduler)
+    cases = build_cases(scenario, samples)
+    base = scenario.to_dict()
+    settings = {
+        "scenario": base,
+        "path": str(scenario.path),
+        "campaign": _campaign_settings(scenario, cases, methods),
+    }
+    cases_csv = cases.to_csv()
+    _prepare_dir(out, settings, cases_csv, resume, overwrite)
+    manifest = out / MANIFEST
+    done = _scan_manifest(manifest, repair=True)
+    todo = [i for i in cases.case_ids.tolist() if i not in done]
+    n_failed = 0
+    if done:
+        with open(manifest, "rb") as fh:
+            for i in done:
+                n_failed += any(r["status"] != "ok" for r in _read_record(fh, done[i])["rows"])
+    hist = out / HISTORIES if save_histories else None
+    if hist is not None:
+        hist.mkdir(exist_ok=True)
+    t_setup = time.perf_counter() - t_start
+    log.info("%s: %d cases, %d to run on %s", scenario.name, len(cases), len(todo), pool.name)
+
+    dispatch_s = 0.0
+
+    def tasks() -> Iterator[dict[str, Any]]:
+        nonlocal dispatch_s
+        for i in todo:
+            tic = time.perf_counter()
+            seed = int(cases.seeds[i])
+            task = {
+                "case_id": i,
+                "seed": seed,
+                "path": str(scenario.path),
+                "scenario": case_scenario_dict(base, cases.row(i), seed),
+                "methods": list(methods),
+                "timeout_s": scenario.campaign.timeout_s,
+                "histories": str(hist) if hist is not None else None,
+            }
+            dispatch_s += time.perf_counter() - tic
+            yield task
+
+    n_done = len(done)
+    if progress is not None:
+        progress(n_done, n_failed, len(cases))
+    manifest_s = 0.0
+    t_run = time.perf_counter()
+    header = summary_header(scenario)
+    header.pop("runs", None)
+    header["kind"] = "campaign"
+    header["bounds"] = bounds_dict(scenario.bounds)
+    header["campaign"] = settings["campaign"]
+    complete = False
+    try:
+        with open(manifest, "a") as fh:
+            for task, result in pool.run(run_case, tasks()):
+                tic = time.perf_counter()
+                if isinstance(result, BaseException):
+                    reason = f"{type(result).__name__}: {result}"
+                    result = {
+                        "case_id": task["case_id"],
+                        "seed": task["seed"],
+                        "case_wall_s": None,
+                        "pid": None,
+                        "rows": [_failed_row(m, reason) for m in methods],
+                    }
+                _append(fh, result)
+                manifest_s += time.perf_counter() - tic
+                n_done += 1
+                n_failed += any(r["status"] != "ok" for r in result["rows"])
+                if progress is not None:
+                    progress(n_done, n_failed, len(cases))
+        complete = True
+    finally:
+        t_end = time.perf_counter()
+        run_s = t_end - t_run
+        wall = t_end - t_start
+        n_run = n_done - len(done)
+        header["wall_s"] = wall
+        header["cases_per_s"] = n_run / wall if wall > 0 else None
+        header["execution"] = {
+            "executor": pool.name,
+            "workers": pool.workers,
+            "scheduler": scheduler,
+            "cases_run": n_run,
+            "cases_resumed": len(done),
+            "interrupted": not complete,
+            "setup_s": t_setup,
+            "run_s": run_s,
+            "dispatch_s": dispatch_s,
+            "manifest_s": manifest_s,
+        }
+        tic = time.perf_counter()
+        summary = rebuild(out, cases, methods, header)
+        rebuild_s = time.perf_counter() - tic
+        overhead = t_setup + dispatch_s + manifest_s + rebuild_s
+        header["wall_s"] = wall + rebuild_s
+        header["cases_per_s"] = n_run / header["wall_s"] if header["wall_s"] > 0 else None
+        header["execution"]["rebuild_s"] = rebuild_s
+        header["execution"]["overhead_s"] = overhead
+        header["execution"]["overhead_fraction"] = overhead / header["wall_s"]
+        summary.update(header)
+        write_json(out / SUMMARY, summary)
+    return summary
+
+
+def format_campaign(summary: dict[str, Any]) -> str:
+    """A per-method table of a campaign summary: counts, worst cases and 95th percentiles."""
+    b = summary["bounds"]
+    lines = [
+        f"{summary['scenario']['name']}: {summary['n_cases_done']}/{summary['n_cases']} cases, "
+        f"{summary['campaign']['sampler']} sampler, seed {summary['campaign']['seed']}",
+        f"bounds: |dh| <= {b['dh_m']:g} m, |dv| <= {b['dv_mps']:g} m/s, "
+        f"|dgamma| <= {b['dgamma_deg']:g} deg, q <= {b['q_max_kpa']:g} kPa",
+    ]
+    head = (
+        f"{'method':24s} {'ok':>6s} {'failed':>6s} {'within':>6s} {'max|dh|':>9s} "
+        f"{'max|dv|':>9s} {'max|dg|':>9s} {'q_max':>9s} {'p95|dh|':>9s} {'p95|dv|':>9s} "
+        f"{'p95|dg|':>9s}"
+    )
+    lines += [head, "-" * len(head)]
+
+    def f(x: Any, digits: int = 2) -> str:
+        return f"{x:9.{digits}f}" if isinstance(x, int | float) else f"{'n/a':>9s}"
+
+    for method, s in summary["methods"].items():
+        m, p = s["max_abs"], s["percentiles"]["p95"]
+        lines.append(
+            f"{method:24s} {s['n_ok']:6d} {s['n_failed']:6d} {s['n_within_bounds']:6d} "
+            f"{f(m['dh_m'])} {f(m['dv_mps'])} {f(m['dgamma_deg'], 4)} {f(s['q_max_kpa'])} "
+            f"{f(p['dh_m'])} {f(p['dv_mps'])} {f(p['dgamma_deg'], 4)}"
+        )
+    ex = summary["execution"]
+    lines.append(
+        f"\nwall {summary['wall_s']:.1f} s on {ex['executor']} x{ex['workers']}: "
+        f"{ex['cases_run']} cases run ({summary['cases_per_s'] or 0:.2f}/s), "
+        f"overhead {100 * ex['overhead_fraction']:.1f} %"
+    )
+    return "\n".join(lines)
