@@ -32,7 +32,7 @@ import numpy as np
 
 from guidance.reference import ReferenceSettings
 from guidance.tmpsp import TmpspSettings
-from harness.dispersions import SAMPLERS, Dispersion, parse_dispersion
+from harness.dispersions import DISTRIBUTIONS, SAMPLERS, Dispersion, parse_dispersion
 from harness.errors import ScenarioError
 
 _REF = ReferenceSettings()
@@ -388,6 +388,9 @@ def _numeric_paths() -> list[str]:
     return out
 
 
+_DIST_PARAMS = {p for params in DISTRIBUTIONS.values() for p in params}
+
+
 @dataclass(frozen=True)
 class _Dispersions(_Kind):
     """``[campaign.dispersions]``: dotted scenario keys -> distribution tables (file units).
@@ -408,12 +411,7 @@ class _Dispersions(_Kind):
         def walk(table: Mapping[str, Any], prefix: str) -> None:
             for name, v in table.items():
                 path = prefix + name
-                if (
-                    isinstance(v, dict)
-                    and "dist" not in v
-                    and all(isinstance(x, dict) for x in v.values())
-                    and v
-                ):
+                if isinstance(v, dict) and v and not {"dist", *_DIST_PARAMS} & set(v):
                     walk(v, path + ".")
                 else:
                     flat[path] = v

@@ -1,0 +1,349 @@
+"""Campaigns: case tables, executors, resume after kill -9, failure isolation, validation."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from harness import cli, runner
+from harness.campaign import CampaignError, build_cases, case_scenario_dict, run_campaign
+from harness.dispersions import case_seed
+from harness.scenario import load_scenario, scenario_from_dict
+
+ROOT = Path(__file__).resolve().parents[2]
+REFERENCE = ROOT / "scenarios" / "paper_reference.csv"
+# Timing fields: the only ones allowed to differ between two runs of the same campaign.
+TIMING_COLUMNS = ("wall_s", "guidance_step_ms.median", "guidance_step_ms.p95")
+TIMING_KEYS = ("wall_s", "cases_per_s", "execution", "created_utc", "command")
+
+SMALL = f"""
+name = "small"
+[reference]
+file = "{REFERENCE}"
+[campaign]
+samples = 4
+seed = 11
+methods = ["proposed", "open_loop"]
+[campaign.dispersions]
+deviations.drho = {{ dist = "uniform", low = -0.1, high = 0.1 }}
+deviations.dct = {{ dist = "uniform", low = -0.05, high = 0.05 }}
+deviations.dcl = {{ dist = "uniform", low = -0.1, high = 0.1 }}
+deviations.dcd = {{ dist = "uniform", low = -0.1, high = 0.1 }}
+initial.dh_m = {{ dist = "normal", mean = 0, std = 20 }}
+sensors.h_std_m = {{ dist = "truncnorm", mean = 5, std = 2, low = 2, high = 10 }}
+"""
+
+
+def _cli(*args, **kw):
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    return subprocess.run(
+        [sys.executable, "-m", "harness", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=ROOT,
+        **kw,
+    )
+
+
+def _write(path: Path, text: str) -> Path:
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def _table(out: Path) -> pd.DataFrame:
+    """results.csv as exact text, without the timing columns."""
+    df = pd.read_csv(out / "results.csv", dtype=str, keep_default_na=False)
+    return df.drop(columns=[c for c in TIMING_COLUMNS if c in df.columns])
+
+
+def _summary(out: Path) -> dict:
+    s = json.loads((out / "summary.json").read_text())
+    for key in TIMING_KEYS:
+        s.pop(key)
+    return s
+
+
+def assert_same_campaign(a: Path, b: Path) -> None:
+    pd.testing.assert_frame_equal(_table(a), _table(b), check_exact=True)
+    sa, sb = _summary(a), _summary(b)
+    assert sa == sb, "expected identical summaries apart from timing fields"
+    assert (a / "cases.csv").read_text() == (b / "cases.csv").read_text()
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory) -> Path:
+    return _write(tmp_path_factory.mktemp("scn") / "small.toml", SMALL)
+
+
+@pytest.fixture(scope="module")
+def serial_run(small, tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("serial")
+    run_campaign(load_scenario(small), out, executor="serial")
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Case tables
+# --------------------------------------------------------------------------------------------
+
+
+def test_case_table_is_deterministic_and_seeds_do_not_depend_on_the_sample_count(small):
+    scenario = load_scenario(small)
+    a, b = build_cases(scenario), build_cases(scenario)
+    assert a.to_csv() == b.to_csv(), "expected the same seed to give the same case table"
+    bigger = build_cases(scenario, samples=9)
+    np.testing.assert_array_equal(bigger.seeds[:4], a.seeds)
+    assert a.seeds.tolist() == [case_seed(11, i) for i in range(4)]
+    assert len(set(bigger.seeds.tolist())) == 9, "expected distinct per-case seeds"
+    other = scenario_from_dict(
+        {**scenario.to_dict(), "campaign": {**scenario.to_dict()["campaign"], "seed": 12}},
+        small,
+    )
+    assert build_cases(other).to_csv() != a.to_csv(), "expected another seed to draw others"
+
+
+def test_lhs_puts_one_case_in_each_stratum_of_every_range(small):
+    cases = build_cases(load_scenario(small), samples=10)
+    for j, (low, high) in enumerate([(-0.1, 0.1), (-0.05, 0.05), (-0.1, 0.1), (-0.1, 0.1)]):
+        strata = np.floor((cases.values[:, j] - low) / (high - low) * 10).astype(int)
+        assert sorted(strata.tolist()) == list(range(10)), (
+            f"expected one of 10 LHS cases per tenth of {cases.keys[j]}, got strata {strata}"
+        )
+    h_std = cases.values[:, cases.keys.index("sensors.h_std_m")]
+    assert np.all((h_std >= 2) & (h_std <= 10)), f"expected truncnorm inside [2, 10], got {h_std}"
+
+
+@pytest.mark.parametrize("sampler", ["sobol", "random"])
+def test_other_samplers_stay_in_range(small, sampler):
+    data = load_scenario(small).to_dict()
+    data["campaign"]["sampler"] = sampler
+    cases = build_cases(scenario_from_dict(data, small), samples=16)
+    assert cases.values.shape == (16, 6)
+    drho = cases.values[:, 0]
+    assert np.all(np.abs(drho) <= 0.1) and np.ptp(drho) > 0.05, f"{sampler}: got {drho}"
+
+
+def test_corners_are_every_combination_of_range_ends_plus_the_centre(small):
+    data = load_scenario(small).to_dict()
+    data["campaign"]["sampler"] = "corners"
+    cases = build_cases(scenario_from_dict(data, small), samples=3)  # samples is ignored
+    assert len(cases) == 2**6 + 1
+    corners = {tuple(row) for row in cases.values[:-1]}
+    assert len(corners) == 64, "expected 64 distinct corners"
+    ends = [(-0.1, 0.1), (-0.05, 0.05), (-0.1, 0.1), (-0.1, 0.1), (-60.0, 60.0), (2.0, 10.0)]
+    for row in cases.values[:-1]:
+        for x, (lo, hi) in zip(row, ends, strict=True):
+            assert x in (lo, hi), f"expected a range end of [{lo}, {hi}], got {x}"
+    np.testing.assert_allclose(cases.values[-1], [0, 0, 0, 0, 0, 6.0], atol=1e-15)
+
+
+def test_a_case_scenario_is_the_base_with_the_draws_and_its_seed(small):
+    scenario = load_scenario(small)
+    cases = build_cases(scenario)
+    s = scenario_from_dict(
+        case_scenario_dict(scenario.to_dict(), cases.row(2), int(cases.seeds[2])), small
+    )
+    assert s.seed == cases.seeds[2]
+    assert s.deviations.drho == cases.values[2, 0]
+    assert s.initial.dh_m == cases.values[2, 4]
+    assert s.sensors.h_std_m == cases.values[2, 5]
+    assert s.guidance == scenario.guidance and s.bounds == scenario.bounds
+
+
+# --------------------------------------------------------------------------------------------
+# Validation of [campaign]
+# --------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("dispersions", "expected"),
+    [
+        (
+            'deviations.drhoo = { dist = "uniform", low = 0, high = 0.1 }',
+            "[campaign] dispersions: deviations.drhoo: not a numeric scenario key; "
+            "did you mean 'deviations.drho'?",
+        ),
+        (
+            'deviations.drho = { dist = "unifrom", low = 0, high = 0.1 }',
+            "did you mean 'uniform'?",
+        ),
+        ('deviations.drho = { dist = "uniform", low = 0.1, high = 0 }', "low must be < high"),
+        ('deviations.drho = { dist = "normal", mean = 0 }', "missing parameter 'std'"),
+        ('deviations.drho = { dist = "normal", mean = 0, sd = 1 }', "did you mean 'std'?"),
+        ('deviations.drho = { dist = "uniform", low = 0, high = 2 }', "outside the key's range"),
+        ('sensors.enabled = { dist = "uniform", low = 0, high = 1 }', "cannot be dispersed"),
+        ("deviations.drho = 0.1", "expected a distribution table"),
+    ],
+)
+def test_bad_dispersions_are_one_line_errors(tmp_scenario, capsys, dispersions, expected):
+    path = tmp_scenario(f"[campaign.dispersions]\n{dispersions}\n")
+    assert cli.main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(path) in err[0] and expected in err[0], err
+
+
+def test_a_normal_tail_outside_the_key_range_stops_the_campaign_before_it_starts(
+    tmp_scenario, tmp_path, capsys
+):
+    path = tmp_scenario(
+        """
+        [campaign]
+        samples = 50
+        [campaign.dispersions]
+        deviations.drho = { dist = "normal", mean = 0.8, std = 0.2 }
+        """
+    )
+    assert cli.main(["campaign", str(path), "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "[campaign] dispersions: deviations.drho" in err[0], err
+    assert not (tmp_path / "o" / "manifest.jsonl").exists()
+
+
+# --------------------------------------------------------------------------------------------
+# Executors give identical results
+# --------------------------------------------------------------------------------------------
+
+
+def test_serial_campaign_writes_every_result(serial_run):
+    cases = pd.read_csv(serial_run / "cases.csv")
+    assert list(cases.columns[:3]) == ["case_id", "seed", "deviations.drho"]
+    assert len(cases) == 4
+    table = pd.read_csv(serial_run / "results.csv")
+    assert list(zip(table.case_id, table.method, strict=True)) == [
+        (i, m) for i in range(4) for m in ("proposed", "open_loop")
+    ]
+    assert {"terminal.dh_m", "violations.commanded.alpha_rate", "beta_error.dcd"} <= set(
+        table.columns
+    )
+    assert (table.status == "ok").all(), table.reason.tolist()
+    manifest = (serial_run / "manifest.jsonl").read_text().splitlines()
+    assert len(manifest) == 4
+    s = json.loads((serial_run / "summary.json").read_text())
+    assert s["kind"] == "campaign" and s["complete"] and s["n_cases"] == 4
+    prop = s["methods"]["proposed"]
+    assert prop["n_cases"] == 4 and prop["n_ok"] == 4 and prop["n_failed"] == 0
+    worst = table[table.method == "proposed"]["terminal.dh_m"].abs().max()
+    assert prop["max_abs"]["dh_m"] == pytest.approx(worst, rel=1e-12)
+    assert set(prop["percentiles"]) == {"p50", "p95", "p99"}
+    assert s["wall_s"] > 0 and s["cases_per_s"] > 0
+
+
+def test_process_pool_with_two_workers_matches_serial(small, serial_run, tmp_path):
+    run_campaign(load_scenario(small), tmp_path, executor="process", workers=2)
+    assert_same_campaign(serial_run, tmp_path)
+    pids = {json.loads(line)["pid"] for line in (tmp_path / "manifest.jsonl").open()}
+    assert os.getpid() not in pids, "expected the cases to run in worker processes"
+
+
+def test_dask_local_cluster_matches_serial(small, serial_run, tmp_path):
+    proc = _cli(
+        "campaign", str(small), "--executor", "dask", "--workers", "2", "--out", str(tmp_path),
+        "--quiet",
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert_same_campaign(serial_run, tmp_path)
+    assert json.loads((tmp_path / "summary.json").read_text())["execution"]["executor"] == "dask"
+
+
+# --------------------------------------------------------------------------------------------
+# Nothing lost: kill -9 and resume
+# --------------------------------------------------------------------------------------------
+
+
+def test_resume_after_kill_9_ends_identical_to_an_uninterrupted_run(small, serial_run, tmp_path):
+    out = tmp_path / "killed"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "harness", "campaign", str(small), "--executor", "serial",
+         "--out", str(out), "--quiet"],
+        cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )  # fmt: skip
+    manifest = out / "manifest.jsonl"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if manifest.is_file() and manifest.read_text().count("\n") >= 1:
+            break
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done = manifest.read_text().count("\n")
+    assert 1 <= done < 4, f"expected the kill to land mid-campaign, got {done} cases done"
+    assert not (out / "results.csv").exists() or done < 4
+    with manifest.open("a") as fh:  # a write torn by the kill
+        fh.write('{"case_id": 3, "seed": 1, "rows": [{"meth')
+
+    proc2 = _cli(
+        "campaign", str(small), "--resume", "--executor", "process", "--workers", "2",
+        "--out", str(out), "--quiet",
+    )  # fmt: skip
+    assert proc2.returncode == 0, proc2.stderr
+    lines = manifest.read_text().splitlines()
+    assert len(lines) == 4 and all(json.loads(x) for x in lines), "expected 4 whole lines"
+    assert json.loads((out / "summary.json").read_text())["execution"]["cases_run"] == 4 - done
+    assert_same_campaign(serial_run, out)
+
+
+def test_an_existing_campaign_needs_resume_or_overwrite(small, serial_run, tmp_path, capsys):
+    out = tmp_path / "c"
+    out.mkdir()
+    for name in ("manifest.jsonl", "campaign.json", "cases.csv"):
+        (out / name).write_bytes((serial_run / name).read_bytes())
+    with pytest.raises(CampaignError, match="pass --resume"):
+        run_campaign(load_scenario(small), out, executor="serial")
+    changed = _write(tmp_path / "small.toml", SMALL.replace("seed = 11", "seed = 12"))
+    with pytest.raises(CampaignError, match=r"campaign\.json: campaign\.seed"):
+        run_campaign(load_scenario(changed), out, executor="serial", resume=True)
+    # Resuming a finished campaign runs nothing and rebuilds the same results.
+    run_campaign(load_scenario(small), out, executor="serial", resume=True)
+    assert_same_campaign(serial_run, out)
+    assert json.loads((out / "summary.json").read_text())["execution"]["cases_run"] == 0
+
+
+# --------------------------------------------------------------------------------------------
+# Failure isolation
+# --------------------------------------------------------------------------------------------
+
+
+def test_a_crashing_case_is_recorded_and_the_others_complete(small, tmp_path, monkeypatch):
+    scenario = load_scenario(small)
+    victim = int(build_cases(scenario).seeds[1])
+    real = runner.run_method
+
+    def run_method(method, case, *args):
+        if case.seed == victim and method == "proposed":
+            raise RuntimeError("solver blew up")
+        return real(method, case, *args)
+
+    monkeypatch.setattr(runner, "run_method", run_method)
+    summary = run_campaign(scenario, tmp_path, executor="serial", methods=("proposed",))
+    table = pd.read_csv(tmp_path / "results.csv")
+    assert table.status.tolist() == ["ok", "failed", "ok", "ok"]
+    assert table.reason[1] == "RuntimeError: solver blew up"
+    assert np.isnan(table["terminal.dh_m"][1])
+    prop = summary["methods"]["proposed"]
+    assert (prop["n_ok"], prop["n_failed"], prop["failed_case_ids"]) == (3, 1, [1])
+    assert prop["max_abs"]["dh_m"] == pytest.approx(
+        table["terminal.dh_m"].abs().max(), rel=1e-12
+    ), "expected the statistics over the cases that finished"
+
+
+def test_a_case_over_its_timeout_is_cut_and_recorded(small, tmp_path):
+    data = load_scenario(small).to_dict()
+    data["campaign"]["timeout_s"] = 0.05
+    scenario = scenario_from_dict(data, small)
+    run_campaign(scenario, tmp_path, executor="serial", samples=2)
+    table = pd.read_csv(tmp_path / "results.csv")
+    assert (table.status == "failed").all() and len(table) == 4
+    assert table.reason.str.startswith("CaseTimeout").all(), table.reason.tolist()
