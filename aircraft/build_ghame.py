@@ -382,8 +382,8 @@ def _header() -> str:
     ghame/mismatch/isp-scale    factor on Isp (default 1): thrust scales, fuel flow T/Isp does not
     inertia/pointmass-weight-lbs[4..10]  inertia-scale point masses (harness-set, default 0):
                                 +w_x at (+-{_num(INERTIA_ARM_M)}, 0, 0) m, +w_y at (0, +-a, 0),
-                                +w_z at (0, 0, +-a), -2 (w_x + w_y + w_z) at the CG: zero net mass and
-                                first moment; adds 2 a^2 (w_y + w_z), 2 a^2 (w_x + w_z),
+                                +w_z at (0, 0, +-a), -2 (w_x + w_y + w_z) at the CG: zero net
+                                mass and first moment; adds 2 a^2 (w_y + w_z), 2 a^2 (w_x + w_z),
                                 2 a^2 (w_x + w_y) to Ixx, Iyy, Izz.
   Planet: the default is JSBSim's WGS84 rotating Earth (J2 gravity). planets/{SPHERICAL_PLANET}.xml
   is the point-mass model's Earth (sphere of radius {_num(EARTH_RADIUS_M)} m, no rotation,
@@ -862,7 +862,8 @@ def _polar_functions(polar: dict[str, DeckTable]) -> str:
     cl3 = _wrap("sum", [t("cla0"), _wrap("product", [t("cla"), [_prop(ALPHA)]])])
     excess = _wrap("difference", [[_prop("ghame/aero/cl-ghame3")], t("cl0")])
     cd3 = _wrap(
-        "sum", [t("cd0"), _wrap("product", [t("ckk"), _wrap("pow", [excess, ["<value>2</value>"]])])]
+        "sum",
+        [t("cd0"), _wrap("product", [t("ckk"), _wrap("pow", [excess, ["<value>2</value>"]])])],
     )
     out = []
     for name, desc, expr in (

@@ -38,8 +38,8 @@
     ghame/mismatch/isp-scale    factor on Isp (default 1): thrust scales, fuel flow T/Isp does not
     inertia/pointmass-weight-lbs[4..10]  inertia-scale point masses (harness-set, default 0):
                                 +w_x at (+-5, 0, 0) m, +w_y at (0, +-a, 0),
-                                +w_z at (0, 0, +-a), -2 (w_x + w_y + w_z) at the CG: zero net mass and
-                                first moment; adds 2 a^2 (w_y + w_z), 2 a^2 (w_x + w_z),
+                                +w_z at (0, 0, +-a), -2 (w_x + w_y + w_z) at the CG: zero net
+                                mass and first moment; adds 2 a^2 (w_y + w_z), 2 a^2 (w_x + w_z),
                                 2 a^2 (w_x + w_y) to Ixx, Iyy, Izz.
   Planet: the default is JSBSim's WGS84 rotating Earth (J2 gravity). planets/spherical_fixed.xml
   is the point-mass model's Earth (sphere of radius 6371000 m, no rotation,

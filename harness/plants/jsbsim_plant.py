@@ -15,9 +15,10 @@ Initial condition and trim (every run). The point-mass start ``x0 = [h, v, gamma
 reference control ``u0 = [alpha, throttle]``: airspeed v, flight-path angle gamma, alpha, wings
 level, beta = 0, heading and position from ``[plant]``, pitch rate = gamma' of the point-mass
 equations (10) at (x0, u0) (so alpha stays put), fuel = m - empty mass, throttle u0[1]. The
-elevator is solved so that JSBSim's own pitching moment is zero at that state (C_m is linear in
-the elevator: two ``run_ic`` evaluations give it exactly, including any CG offset or effectiveness
-mismatch), and the autopilot's integrator is initialised to hold it.
+elevator is solved so that JSBSim's total pitching moment about the CG is zero at that state
+(it is linear in the elevator: two ``run_ic`` evaluations give it exactly, including any CG
+offset, thrust misalignment or effectiveness mismatch), and the autopilot's integrator is
+initialised to hold it.
 
 Sensors (``true_measurement``): h = altitude above sea level (``position/h-sl-meters``; geodetic
 on WGS84); V = Earth-relative (inertial-navigation) speed; gamma = Earth-relative flight-path
@@ -38,9 +39,14 @@ Mismatch catalogue (``[mismatch]``, each off at its default):
   (the guidance model's polar, property ``ghame/aero/ghame3-polar``);
 - Earth ``[plant] earth``: ``wgs84_rotating`` (JSBSim default, J2 gravity) or
   ``spherical_fixed`` (``aircraft/planets/spherical_fixed.xml``, GM/r^2 gravity);
-- wind: constant NED wind (``atmosphere/wind-*-fps``) and MIL-F-8785C turbulence
+- wind: constant NED wind (``atmosphere/wind-*-fps``, set after ``run_ic``, which resets it;
+  the initial ground velocity is the air-relative (v, gamma, heading) plus the wind, so the
+  start airspeed is v; the trim is computed without the wind) and MIL-F-8785C turbulence
   (``atmosphere/turb-type`` = 3, ``severity``), seeded from the run's generator
-  (``simulation/randomseed``);
+  (``simulation/randomseed``). JSBSim's exceedance curves vanish above ~20 km for severities
+  1-4 (FGWinds' POE table): at the reference's 20-23 km only 5-7 give gusts (5: 1.5 m/s,
+  6: 2.4 m/s, 7: 3.3 m/s 1-sigma at 65 000 ft). The filter states are C++ statics shared by every
+  JSBSim instance of a process (they decay within ~1 s);
 - density: ``drho + gradient (h - h0) + amplitude sin(2 pi (h - h0) / wavelength)``;
 - deviations drifting in time: ``d(t) = d + drift t / 100 s`` for drho, dct, dcl, dcd;
 - sensors: bias per channel, a first-order lag on every channel (at the JSBSim rate) and extra
@@ -137,14 +143,17 @@ class JsbsimPlant:
         self.limits = limits
         self.rng = rng
         self.beta = scenario.deviations.as_array()
-        self.drift = np.array(
-            [
-                mis.drho_drift_per_100s,
-                mis.dct_drift_per_100s,
-                mis.dcl_drift_per_100s,
-                mis.dcd_drift_per_100s,
-            ]
-        ) / 100.0
+        self.drift = (
+            np.array(
+                [
+                    mis.drho_drift_per_100s,
+                    mis.dct_drift_per_100s,
+                    mis.dcl_drift_per_100s,
+                    mis.dcd_drift_per_100s,
+                ]
+            )
+            / 100.0
+        )
         self.dt_s = cfg.dt_s
         self.t_s = 0.0
         self.x0 = np.array(x0, dtype=float)
@@ -162,6 +171,7 @@ class JsbsimPlant:
             ]
         )
         self._iscale_w = np.zeros(3)  # inertia-scale point-mass weights w_x, w_y, w_z [kg]
+        self._wind_ned = np.array([mis.wind_north_mps, mis.wind_east_mps, mis.wind_down_mps])
         self.fdm = self._load(cfg)
         self._bind()
         self._configure(mis)
@@ -259,9 +269,6 @@ class JsbsimPlant:
         for axis, offset in (("x", mis.cg_offset_x_m), ("z", mis.cg_offset_z_m)):
             fdm[f"metrics/aero-rp-{axis}-in"] = offset / IN_TO_M
             fdm[f"external_reactions/thrust/location-{axis}-in"] = offset / IN_TO_M
-        fdm["atmosphere/wind-north-fps"] = mis.wind_north_mps / FTPS_TO_MPS
-        fdm["atmosphere/wind-east-fps"] = mis.wind_east_mps / FTPS_TO_MPS
-        fdm["atmosphere/wind-down-fps"] = mis.wind_down_mps / FTPS_TO_MPS
         severity = round(mis.turbulence_severity)
         if severity > 0:
             fdm["simulation/randomseed"] = int(self.rng.integers(1, 2**31 - 1))
@@ -294,11 +301,24 @@ class JsbsimPlant:
         fdm["ic/long-gc-rad"] = cfg.longitude_rad
         fdm["ic/h-sl-ft"] = h / FT_TO_M
         fdm["ic/psi-true-rad"] = cfg.heading_rad
-        fdm["ic/vt-fps"] = v / FTPS_TO_MPS
-        fdm["ic/alpha-rad"] = alpha
+        if self._wind_ned.any():
+            # JSBSim's run_ic resets the wind to the IC's (none): fly the air-relative velocity
+            # (v, gamma, heading) plus the wind as the ground velocity; the wind itself is set
+            # after run_ic (see _initial_condition).
+            psi = cfg.heading_rad
+            air = v * np.array(
+                [math.cos(gam) * math.cos(psi), math.cos(gam) * math.sin(psi), -math.sin(gam)]
+            )
+            ground = (air + self._wind_ned) / FTPS_TO_MPS
+            for axis, value in zip("ned", ground, strict=True):
+                fdm[f"ic/v{axis}-fps"] = value
+            fdm["ic/alpha-rad"] = alpha
+        else:
+            fdm["ic/vt-fps"] = v / FTPS_TO_MPS
+            fdm["ic/alpha-rad"] = alpha
+            fdm["ic/gamma-rad"] = gam
         fdm["ic/beta-rad"] = 0.0
         fdm["ic/phi-rad"] = 0.0
-        fdm["ic/gamma-rad"] = gam
         fdm["ic/p-rad_sec"] = 0.0
         fdm["ic/q-rad_sec"] = q
         fdm["ic/r-rad_sec"] = 0.0
@@ -323,13 +343,14 @@ class JsbsimPlant:
             q0 = float(state_derivative(model, self.x0, self.u, self.beta)[2])
         except EnvelopeError as exc:
             raise PlantError(f"initial condition outside the model envelope: {exc}") from None
-        # C_m is linear in the elevator: two evaluations give the trim exactly.
-        cm = []
+        # The total pitching moment about the CG (aero, transferred from the reference point,
+        # plus thrust) is linear in the elevator: two evaluations give the trim exactly.
+        moment = []
         for de in (0.0, 1.0):
             self._set_ic(alpha, q0, de)
-            cm.append(self.fdm["ghame/aero/cm"])
-        slope = cm[1] - cm[0]
-        de_trim = -cm[0] / slope if slope else float("nan")
+            moment.append(self.fdm["moments/m-total-lbsft"])
+        slope = moment[1] - moment[0]
+        de_trim = -moment[0] / slope if slope else float("nan")
         if not abs(de_trim) <= 20.0:
             raise PlantError(
                 f"cannot trim: elevator {de_trim:.1f} deg for zero pitching moment at alpha "
@@ -337,16 +358,18 @@ class JsbsimPlant:
             )
         self._update_inertia_scale()
         self._set_ic(alpha, q0, de_trim)  # run_ic also updates the mass properties
+        for axis, value in zip(("north", "east", "down"), self._wind_ned, strict=True):
+            self.fdm[f"atmosphere/wind-{axis}-fps"] = value / FTPS_TO_MPS
         self._schedule()
         self.autopilot.initialise(de_trim)
         self.de_trim_deg = de_trim
         got = self.state
+        wind = float(np.abs(self._wind_ned).sum())  # with wind, V and gamma are the ground's
         checks = (
             ("h", got[0], h, 0.01, "m"),
-            ("V", got[1], v, 0.01 + abs(self.mis.wind_north_mps) + abs(self.mis.wind_east_mps)
-             + abs(self.mis.wind_down_mps), "m/s"),
-            ("gamma", math.degrees(got[2]), math.degrees(gam), 1e-6 + 0.1 * any(
-                (self.mis.wind_north_mps, self.mis.wind_east_mps, self.mis.wind_down_mps)), "deg"),
+            ("V", got[1], v, 0.01 + wind, "m/s"),
+            ("gamma", math.degrees(got[2]), math.degrees(gam), 1e-6 + math.degrees(wind / v),
+             "deg"),
             ("alpha", math.degrees(self._alpha.get_double_value()), math.degrees(alpha), 1e-6,
              "deg"),
             ("m", got[3], m, 0.5, "kg"),

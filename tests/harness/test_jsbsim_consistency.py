@@ -1,0 +1,78 @@
+"""The consistency configuration: the JSBSim plant agrees with the point-mass plant.
+
+GHAME3 polar for lift and drag, the non-rotating spherical Earth with GM/r^2 gravity, the same
+US76 density (the plant writes the harness's), no engine lag, a fast alpha loop (8 rad/s), the
+Table 2 deviations on both plants; the reference open loop replayed on each, sensors off.
+
+Residual sources, all small: the alpha loop lags each 1 s command step (RMS ~0.001 deg), JSBSim
+integrates with Adams-Bashforth / Euler at 100 Hz against RK4 at 20 Hz, the tank lags the fuel
+flow by one frame (~1.7 kg at the start), JSBSim's USSA1976 speed of sound (Mach) differs from
+the harness's by ~2e-6, and the 6-DoF vehicle flies its pitch rotation. Measured (JSBSim 1.3.3):
+|dh| 2.3 m, |dV| 0.23 m/s, |dgamma| 0.0023 deg, |dm| 0.0024 %. Tolerances are ~4x those, well
+inside the issue's suggestion (100 m, 5 m/s, 0.1 deg, 0.5 %): a later difference on the full
+plant comes from the mismatch, not the wiring.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness.runner import run_method
+from harness.scenario import scenario_from_dict
+from harness.study import prepare
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+CONSISTENCY = {
+    "type": "jsbsim",
+    "aero_deck": "ghame3",
+    "earth": "spherical_fixed",
+    "engine_tau_s": 0.0,
+    "autopilot_bandwidth_radps": 8.0,
+}
+TOL = {"h_m": 10.0, "v_mps": 1.0, "gamma_deg": 0.01, "m_pct": 0.01}
+
+
+@pytest.fixture(scope="module")
+def histories():
+    _, model, ref = prepare(SCENARIOS / "paper_comparison.toml")
+    out = {}
+    for plant in (CONSISTENCY, {"type": "point_mass"}):
+        data = tomllib.loads((SCENARIOS / "paper_comparison.toml").read_text())
+        data["plant"] = plant
+        data["sensors"] = {"enabled": False}
+        s = scenario_from_dict(data, SCENARIOS / "consistency.toml")
+        r = run_method("open_loop", s, model, ref, np.random.default_rng(s.seed))
+        assert r.status == "ok", (
+            f"{plant['type']}: expected the open loop to finish, got {r.reason}"
+        )
+        out[plant["type"]] = (np.array(r.x), r)
+    return out
+
+
+def test_open_loop_replay_agrees_along_the_whole_trajectory(histories):
+    xj, _ = histories["jsbsim"]
+    xp, _ = histories["point_mass"]
+    assert xj.shape == xp.shape == (251, 4)
+    dx = np.abs(xj - xp)
+    got = {
+        "h_m": dx[:, 0].max(),
+        "v_mps": dx[:, 1].max(),
+        "gamma_deg": np.degrees(dx[:, 2].max()),
+        "m_pct": 100.0 * (dx[:, 3] / xp[:, 3]).max(),
+    }
+    for key, tol in TOL.items():
+        assert got[key] < tol, f"max |d{key}| over the flight: expected < {tol}, got {got[key]:.4g}"
+
+
+def test_dynamic_pressure_and_tracking_agree(histories):
+    _, rj = histories["jsbsim"]
+    _, rp = histories["point_mass"]
+    np.testing.assert_allclose(
+        rj.q_max_pa, rp.q_max_pa, rtol=2e-3, err_msg="q_max: JSBSim vs point mass"
+    )
+    rms = rj.plant_summary["alpha_tracking_rms_deg"]
+    assert rms < 0.01, f"expected near-ideal alpha tracking (RMS < 0.01 deg), got {rms:.4f}"

@@ -1,0 +1,51 @@
+"""Acceptance on the JSBSim plant: `proposed` meets Table 1 on jsbsim_nominal.toml and
+jsbsim_mismatch.toml; on the mismatch stack the open loop does not.
+
+The thresholds are the paper's requirements (Table 1), not today's numbers.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness.runner import run_method
+from harness.study import prepare
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+
+
+def fly(name: str, method: str) -> tuple[dict, object]:
+    scenario, model, ref = prepare(SCENARIOS / f"{name}.toml")
+    result = run_method(method, scenario, model, ref, np.random.default_rng(scenario.seed))
+    return result.summary(scenario.bounds), scenario.bounds
+
+
+@pytest.mark.parametrize("name", ["jsbsim_nominal", "jsbsim_mismatch"])
+def test_proposed_meets_table1(name):
+    r, b = fly(name, "proposed")
+    assert r["status"] == "ok", f"{name}: expected the proposed run to finish, got {r['reason']}"
+    t = r["terminal"]
+    assert abs(t["dh_m"]) <= b.dh_m, f"{name}: expected |dh| <= {b.dh_m} m, got {t['dh_m']:.2f}"
+    assert abs(t["dv_mps"]) <= b.dv_mps, (
+        f"{name}: expected |dv| <= {b.dv_mps} m/s, got {t['dv_mps']:.2f}"
+    )
+    gmax = np.degrees(b.dgamma_rad)
+    assert abs(t["dgamma_deg"]) <= gmax, (
+        f"{name}: expected |dgamma| <= {gmax} deg, got {t['dgamma_deg']:.3f}"
+    )
+    qmax = b.q_max_pa / 1000.0
+    assert r["q_max_kpa"] <= qmax, f"{name}: expected q_max <= {qmax} kPa, got {r['q_max_kpa']:.1f}"
+    assert r["violations"]["commanded"] == {"alpha": 0, "throttle": 0, "alpha_rate": 0}, (
+        f"{name}: expected no commanded violation, got {r['violations']['commanded']}"
+    )
+    assert r["within_bounds"]
+    for key in ("alpha_tracking_rms_deg", "elevator_max_deg"):
+        assert key in r, f"{name}: expected {key} in the summary, got {sorted(r)}"
+    assert r["elevator_max_deg"] <= 20.0 + 1e-9, "elevator beyond its stop"
+
+
+def test_open_loop_misses_table1_on_the_mismatch_stack():
+    r, _ = fly("jsbsim_mismatch", "open_loop")
+    assert r["status"] == "ok", f"expected the open loop to finish, got {r['reason']}"
+    assert not r["within_bounds"], f"expected open loop outside Table 1, got {r['terminal']}"
