@@ -553,6 +553,8 @@ def _first_difference(a: Any, b: Any, prefix: str = "") -> str:
 
 
 def _prepare_dir(out: Path, settings: dict, cases_csv: str, resume: bool, overwrite: bool) -> None:
+    if out.exists() and not out.is_dir():
+        raise CampaignError(f"{out}: not a directory (--out names the campaign directory)")
     manifest = out / MANIFEST
     started = manifest.is_file() and manifest.stat().st_size > 0
     if started and not (resume or overwrite):
@@ -581,7 +583,10 @@ def _prepare_dir(out: Path, settings: dict, cases_csv: str, resume: bool, overwr
             )
         if (out / CASES).is_file() and (out / CASES).read_text() != cases_csv:
             raise CampaignError(f"{out / CASES}: the case table differs; use another --out")
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CampaignError(f"{out}: cannot create the campaign directory: {exc}") from None
     write_json(out / SETTINGS, settings)
     atomic_write_text(out / CASES, cases_csv)
 
@@ -644,6 +649,8 @@ def run_campaign(
     out = Path(out_dir)
     methods = tuple(methods or scenario.campaign.methods or scenario.methods)
     pool = make_executor(executor, workers, scheduler)
+    if samples is not None and scenario.campaign.sampler == "corners":
+        log.warning("%s: the corners sampler ignores --samples", scenario.path)
     cases = build_cases(scenario, samples)
     base = scenario.to_dict()
     settings = {
