@@ -125,8 +125,21 @@ class ProcessExecutor:
                         result = exc
                     yield task, result
                 fill()
+        except BaseException:  # Ctrl-C, or the consumer stopped: do not wait for the cases
+            _terminate(pool)
+            raise
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _terminate(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool's workers now (Python 3.14 has ``terminate_workers``; before, by hand)."""
+    terminate = getattr(pool, "terminate_workers", None)
+    if terminate is not None:
+        terminate()
+        return
+    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+        proc.terminate()
 
 
 class DaskExecutor:
