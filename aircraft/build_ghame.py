@@ -68,6 +68,12 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+if __package__ in (None, ""):  # run as a script: make the repository's packages importable
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from guidance.tables import DeckError, Table1D  # noqa: E402
+from guidance.tables import parse_deck as parse_tables  # noqa: E402
+
 AIRCRAFT_DIR = Path(__file__).resolve().parent
 REPO_ROOT = AIRCRAFT_DIR.parent
 DECK_DIR = REPO_ROOT / "harness" / "data" / "ghame"
@@ -121,13 +127,9 @@ INIT_CONDITION = "<le> <property>simulation/sim-time-sec</property> <value>0</va
 # ============================================================================================
 
 
-class DeckError(ValueError):
-    """A GHAME deck file does not follow the deck format."""
-
-
 @dataclass(frozen=True)
 class DeckTable:
-    """One table of a CADAC deck.
+    """One deck table in the shape the XML writer wants (a view of guidance.tables' tables).
 
     Attributes
     ----------
@@ -150,124 +152,21 @@ class DeckTable:
     values: tuple[tuple[float, ...], ...]
 
 
-def _strip_comment(line: str) -> tuple[str, str]:
-    body, sep, comment = line.partition("//")
-    return body.strip(), comment.strip() if sep else ""
-
-
-def _parse_size(tokens: list[str], keys: tuple[str, ...], where: str) -> list[int]:
-    if len(tokens) != 2 * len(keys) or tuple(tokens[0::2]) != keys:
-        raise DeckError(f"{where}: expected '{' n '.join(keys)} n', got {' '.join(tokens)!r}")
-    try:
-        sizes = [int(t) for t in tokens[1::2]]
-    except ValueError as exc:
-        raise DeckError(f"{where}: table sizes must be integers, got {' '.join(tokens)!r}") from exc
-    if min(sizes) < 1:
-        raise DeckError(f"{where}: table sizes must be >= 1, got {sizes}")
-    return sizes
-
-
 def parse_deck_text(text: str, source: str = "<deck>") -> dict[str, DeckTable]:
-    """Parse the text of a CADAC deck into its tables.
-
-    Format (``shared/vehicle/README.md``): an optional ``TITLE`` line, then tables.
-    ``1DIM name`` / ``NX1 n`` / n lines ``x value``; ``2DIM name`` / ``NX1 n1 NX2 n2`` /
-    max(n1, n2) lines, line k holding the k-th first-variable breakpoint (k < n1), the k-th
-    second-variable breakpoint (k < n2) and, for k < n1, the n2 values of that row. Text after
-    ``//`` is a comment.
-
-    Parameters
-    ----------
-    text : str
-        Deck contents.
-    source : str
-        Name used in error messages.
-
-    Returns
-    -------
-    dict of str to DeckTable
-        Tables in file order.
+    """Parse a CADAC deck with the project's one deck parser, :func:`guidance.tables.parse_deck`.
 
     Raises
     ------
     DeckError
-        On any deviation from the format (wrong token counts, unsorted breakpoints, duplicates).
+        On any deviation from the deck format.
     """
-    lines = [(i + 1, *_strip_comment(raw)) for i, raw in enumerate(text.splitlines())]
-    tables: dict[str, DeckTable] = {}
-    pos = 0
-
-    def next_line() -> tuple[int, str, str]:
-        nonlocal pos
-        while pos < len(lines):
-            lineno, body, comment = lines[pos]
-            pos += 1
-            if body:
-                return lineno, body, comment
-        raise DeckError(f"{source}: unexpected end of file")
-
-    while True:
-        while pos < len(lines) and not lines[pos][1]:
-            pos += 1
-        if pos >= len(lines):
-            break
-        lineno, body, _ = next_line()
-        tokens = body.split()
-        where = f"{source}:{lineno}"
-        if tokens[0] == "TITLE":
-            continue
-        if tokens[0] not in ("1DIM", "2DIM") or len(tokens) != 2:
-            raise DeckError(f"{where}: expected '1DIM name' or '2DIM name', got {body!r}")
-        kind, name = tokens
-        if name in tables:
-            raise DeckError(f"{where}: duplicate table {name!r}")
-        size_lineno, size_body, comment = next_line()
-        size_where = f"{source}:{size_lineno}"
-        if kind == "1DIM":
-            (n1,) = _parse_size(size_body.split(), ("NX1",), size_where)
-            n2 = 0
+    out: dict[str, DeckTable] = {}
+    for name, t in parse_tables(text, source).items():
+        if isinstance(t, Table1D):
+            out[name] = DeckTable(name, t.comment, t.x, None, tuple((v,) for v in t.y))
         else:
-            n1, n2 = _parse_size(size_body.split(), ("NX1", "NX2"), size_where)
-        x1: list[float] = []
-        x2: list[float] = []
-        rows: list[tuple[float, ...]] = []
-        for k in range(n1 if kind == "1DIM" else max(n1, n2)):
-            row_lineno, row_body, _ = next_line()
-            row_where = f"{source}:{row_lineno}"
-            try:
-                numbers = [float(t) for t in row_body.split()]
-            except ValueError as exc:
-                raise DeckError(f"{row_where}: non-numeric entry in {row_body!r}") from exc
-            if kind == "1DIM":
-                expected = 2
-            else:
-                expected = (k < n1) + (k < n2) + (n2 if k < n1 else 0)
-            if len(numbers) != expected:
-                raise DeckError(
-                    f"{row_where}: table {name}: expected {expected} numbers on line {k + 1},"
-                    f" got {len(numbers)}"
-                )
-            if kind == "1DIM":
-                x1.append(numbers[0])
-                rows.append((numbers[1],))
-                continue
-            if k < n1:
-                x1.append(numbers.pop(0))
-            if k < n2:
-                x2.append(numbers.pop(0))
-            if k < n1:
-                rows.append(tuple(numbers))
-        for label, axis in (("first", x1), ("second", x2)):
-            if any(b <= a for a, b in zip(axis, axis[1:], strict=False)):
-                raise DeckError(f"{where}: table {name}: {label} breakpoints not increasing")
-        tables[name] = DeckTable(
-            name=name,
-            comment=comment,
-            x1=tuple(x1),
-            x2=tuple(x2) if kind == "2DIM" else None,
-            values=tuple(rows),
-        )
-    return tables
+            out[name] = DeckTable(name, t.comment, t.x1, t.x2, t.z)
+    return out
 
 
 def parse_deck(path: Path) -> dict[str, DeckTable]:
@@ -1043,11 +942,7 @@ def generate_xml(
     """Return the text of ``ghame.xml`` built from the GHAME6 decks (and the GHAME3 polar)."""
     aero = parse_deck(aero_deck)
     prop = parse_deck(prop_deck)
-    # The GHAME3 deck opens with free text (reference data) before its first table.
-    text = Path(polar_deck).read_text(encoding="utf-8")
-    lines = text.splitlines()
-    first = next(i for i, line in enumerate(lines) if line.split()[:1] in (["1DIM"], ["2DIM"]))
-    polar = parse_deck_text("\n".join(lines[first:]), source=str(polar_deck))
+    polar = parse_deck(polar_deck)  # its free-text preamble is skipped by the parser
     sections = [
         _header(),
         _metrics(),

@@ -11,7 +11,6 @@ innermost loop of the EKF and T-MPSP (a few microseconds per call matters there)
 
 from __future__ import annotations
 
-import re
 from bisect import bisect_right
 from dataclasses import dataclass
 
@@ -52,12 +51,15 @@ class Table1D:
         Values at the breakpoints.
     variable : str
         Name of the independent variable, used in error messages.
+    comment : str
+        The deck's comment on the table's size line.
     """
 
     name: str
     x: tuple[float, ...]
     y: tuple[float, ...]
     variable: str = "x"
+    comment: str = ""
 
     def __post_init__(self) -> None:
         if len(self.x) != len(self.y) or len(self.x) < 2:
@@ -92,6 +94,8 @@ class Table2D:
         Values, ``len(x1)`` rows of ``len(x2)`` values.
     variables : tuple of str
         Names of (x1, x2), used in error messages.
+    comment : str
+        The deck's comment on the table's size line.
     """
 
     name: str
@@ -99,6 +103,7 @@ class Table2D:
     x2: tuple[float, ...]
     z: tuple[tuple[float, ...], ...]
     variables: tuple[str, str] = ("x1", "x2")
+    comment: str = ""
 
     def __post_init__(self) -> None:
         if len(self.z) != len(self.x1) or any(len(row) != len(self.x2) for row in self.z):
@@ -129,55 +134,117 @@ class Table2D:
         )
 
 
-_HEADER = re.compile(r"^\s*([12])DIM\s+(\S+)")
-_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+class DeckError(ValueError):
+    """A deck does not follow the CADAC deck format."""
 
 
-def parse_deck(text: str) -> dict[str, Table1D | Table2D]:
-    """Parse a CADAC ``.asc`` deck into tables keyed by deck name.
+def _strip_comment(line: str) -> tuple[str, str]:
+    body, sep, comment = line.partition("//")
+    return body.strip(), comment.strip() if sep else ""
+
+
+def _parse_size(tokens: list[str], keys: tuple[str, ...], where: str) -> list[int]:
+    if len(tokens) != 2 * len(keys) or tuple(tokens[0::2]) != keys:
+        raise DeckError(f"{where}: expected '{' n '.join(keys)} n', got {' '.join(tokens)!r}")
+    try:
+        sizes = [int(t) for t in tokens[1::2]]
+    except ValueError:
+        raise DeckError(
+            f"{where}: table sizes must be integers, got {' '.join(tokens)!r}"
+        ) from None
+    if min(sizes) < 1:
+        raise DeckError(f"{where}: table sizes must be >= 1, got {sizes}")
+    return sizes
+
+
+def parse_deck(text: str, source: str = "<deck>") -> dict[str, Table1D | Table2D]:
+    """Parse a CADAC ``.asc`` deck into its tables, in file order.
 
     Parameters
     ----------
     text : str
-        Deck contents. ``1DIM name`` / ``NX1 n`` is followed by n lines ``x value``;
-        ``2DIM name`` / ``NX1 n1 NX2 n2`` by max(n1, n2) lines, the k-th holding the k-th
-        first-variable breakpoint (k < n1), the k-th second-variable breakpoint and, for
-        k < n1, the n2 values of row k. Text after ``//`` is a comment.
+        Deck contents. Free text (title, references) may precede the first table. Then
+        ``1DIM name`` / ``NX1 n`` is followed by n lines ``x value``; ``2DIM name`` /
+        ``NX1 n1 NX2 n2`` by max(n1, n2) lines, the k-th holding the k-th first-variable
+        breakpoint (k < n1), the k-th second-variable breakpoint (k < n2) and, for k < n1, the
+        n2 values of row k. Text after ``//`` is a comment; the size line's comment is kept.
+    source : str
+        Name used in error messages.
 
     Returns
     -------
     dict
         ``{name: Table1D | Table2D}``.
+
+    Raises
+    ------
+    DeckError
+        On any deviation from the format after the preamble (token counts, non-numbers,
+        breakpoints that do not increase, duplicate names).
     """
-    lines = [ln.split("//")[0] for ln in text.splitlines()]
+    lines = [(i + 1, *_strip_comment(raw)) for i, raw in enumerate(text.splitlines())]
+    pos = next(
+        (i for i, (_, body, _) in enumerate(lines) if body.split()[:1] in (["1DIM"], ["2DIM"])),
+        len(lines),
+    )
     tables: dict[str, Table1D | Table2D] = {}
-    k = 0
-    while k < len(lines):
-        m = _HEADER.match(lines[k])
-        if not m:
-            k += 1
-            continue
-        ndim, name = int(m.group(1)), m.group(2)
-        sizes = [int(v) for v in re.findall(r"NX\d\s+(\d+)", lines[k + 1])]
-        k += 2
-        if ndim == 1:
-            (n,) = sizes
-            rows = [[float(v) for v in _NUMBER.findall(lines[k + r])] for r in range(n)]
-            tables[name] = Table1D(name, tuple(r[0] for r in rows), tuple(r[1] for r in rows))
-            k += n
+
+    def next_line() -> tuple[int, str, str]:
+        nonlocal pos
+        while pos < len(lines):
+            lineno, body, comment = lines[pos]
+            pos += 1
+            if body:
+                return lineno, body, comment
+        raise DeckError(f"{source}: unexpected end of file")
+
+    while any(body for _, body, _ in lines[pos:]):
+        lineno, body, _ = next_line()
+        tokens = body.split()
+        where = f"{source}:{lineno}"
+        if tokens[0] not in ("1DIM", "2DIM") or len(tokens) != 2:
+            raise DeckError(f"{where}: expected '1DIM name' or '2DIM name', got {body!r}")
+        kind, name = tokens
+        if name in tables:
+            raise DeckError(f"{where}: duplicate table {name!r}")
+        size_lineno, size_body, comment = next_line()
+        size_where = f"{source}:{size_lineno}"
+        if kind == "1DIM":
+            (n1,) = _parse_size(size_body.split(), ("NX1",), size_where)
+            n2 = 0
         else:
-            n1, n2 = sizes
-            x1: list[float] = []
-            x2: list[float] = []
-            z: list[tuple[float, ...]] = []
-            for r in range(max(n1, n2)):
-                nums = [float(v) for v in _NUMBER.findall(lines[k + r])]
-                if r < n1:
-                    x1.append(nums[0])
-                    x2.append(nums[1])
-                    z.append(tuple(nums[2 : 2 + n2]))
-                else:
-                    x2.append(nums[0])
-            tables[name] = Table2D(name, tuple(x1), tuple(x2), tuple(z))
-            k += max(n1, n2)
+            n1, n2 = _parse_size(size_body.split(), ("NX1", "NX2"), size_where)
+        x1: list[float] = []
+        x2: list[float] = []
+        rows: list[tuple[float, ...]] = []
+        for k in range(n1 if kind == "1DIM" else max(n1, n2)):
+            row_lineno, row_body, _ = next_line()
+            row_where = f"{source}:{row_lineno}"
+            try:
+                numbers = [float(t) for t in row_body.split()]
+            except ValueError:
+                raise DeckError(f"{row_where}: non-numeric entry in {row_body!r}") from None
+            expected = 2 if kind == "1DIM" else (k < n1) + (k < n2) + (n2 if k < n1 else 0)
+            if len(numbers) != expected:
+                raise DeckError(
+                    f"{row_where}: table {name}: expected {expected} numbers on line {k + 1},"
+                    f" got {len(numbers)}"
+                )
+            if kind == "1DIM":
+                x1.append(numbers[0])
+                rows.append((numbers[1],))
+                continue
+            if k < n1:
+                x1.append(numbers.pop(0))
+            if k < n2:
+                x2.append(numbers.pop(0))
+            if k < n1:
+                rows.append(tuple(numbers))
+        for label, axis in (("first", x1), ("second", x2)):
+            if any(b <= a for a, b in zip(axis, axis[1:], strict=False)):
+                raise DeckError(f"{where}: table {name}: {label} breakpoints not increasing")
+        if kind == "1DIM":
+            tables[name] = Table1D(name, tuple(x1), tuple(r[0] for r in rows), comment=comment)
+        else:
+            tables[name] = Table2D(name, tuple(x1), tuple(x2), tuple(rows), comment=comment)
     return tables
