@@ -112,6 +112,7 @@ def add_run_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
     )
     parser.add_argument("--methods", metavar="A,B", help="comma-separated subset of methods")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_report_flag(parser)
     parser.set_defaults(func=cmd_run)
     return parser
 
@@ -154,6 +155,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     bar.close()
     print(format_table(summary))
     print(f"\nresults: {out}/summary.json")
+    _report_if_asked(args, out)
     return 0 if all(r["status"] == "ok" for r in summary["runs"]) else 1
 
 
@@ -314,6 +316,7 @@ def add_campaign_parser(subparsers: argparse._SubParsersAction) -> argparse.Argu
         "--save-histories", action="store_true", help="write DIR/histories/case_*_<method>.csv"
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_report_flag(parser)
     parser.set_defaults(func=cmd_campaign)
     return parser
 
@@ -375,6 +378,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
         bar.close()
     print(format_campaign(summary))
     print(f"\nresults: {out}/summary.json, {out}/results.csv")
+    _report_if_asked(args, out)
     failed = sum(m["n_failed"] for m in summary["methods"].values())
     return 0 if failed == 0 else 1
 
@@ -413,6 +417,91 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------------------------
+# report, compare (and --report on run and campaign)
+# --------------------------------------------------------------------------------------------
+
+
+def _add_format_out(parser: argparse.ArgumentParser, default_out: str) -> None:
+    parser.add_argument(
+        "--format", metavar="F,G", help="comma-separated: html, pdf (default: both)"
+    )
+    parser.add_argument(
+        "--out",
+        metavar="PATH",
+        help=f"output path; .html/.pdf is added per format (default: {default_out})",
+    )
+
+
+def _add_report_flag(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--report",
+        action="store_true",
+        help="build DIR/report.html and DIR/report.pdf at the end (see `harness report`)",
+    )
+
+
+def _print_written(written: dict) -> None:
+    for path in written.values():
+        print(f"report: {path}")
+
+
+def _report_if_asked(args: argparse.Namespace, out) -> None:
+    if getattr(args, "report", False):
+        from reports.build import write_report
+
+        _print_written(write_report([out]))
+
+
+def add_report_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register ``harness report RESULTS_DIR [--format html,pdf] [--out PATH]``."""
+    parser = subparsers.add_parser(
+        "report",
+        help="self-contained HTML and PDF report of a run or campaign",
+        description="Build the report of a run or campaign directory: scenario, bounds and "
+        "provenance, the Table 2 analogue (runs) or the per-method campaign summary, and the "
+        "figures. The HTML is one self-contained file; the PDF has the same content, paginated.",
+    )
+    parser.add_argument("results", metavar="RESULTS_DIR", help="a run or campaign directory")
+    _add_format_out(parser, "RESULTS_DIR/report")
+    parser.set_defaults(func=cmd_report)
+    return parser
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    """Write the report files; print their paths."""
+    from reports.build import parse_formats, write_report
+
+    _print_written(write_report([args.results], args.out, parse_formats(args.format)))
+    return 0
+
+
+def add_compare_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register ``harness compare DIR [DIR ...] [--labels a,b] [--format F] [--out PATH]``."""
+    parser = subparsers.add_parser(
+        "compare",
+        help="one report putting several runs (or several campaigns) side by side",
+        description="Compare results of one kind: point-mass against JSBSim, two guidance "
+        "settings, before and after a change. Tables get one row per result, figures one line "
+        "style per result; settings that differ between the results are marked.",
+    )
+    parser.add_argument("results", nargs="+", metavar="DIR", help="run or campaign directories")
+    parser.add_argument("--labels", metavar="A,B", help="one label per DIR (default: dir names)")
+    _add_format_out(parser, "./comparison")
+    parser.set_defaults(func=cmd_compare)
+    return parser
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    """Write the comparison report files; print their paths."""
+    from reports.build import parse_formats, parse_labels, write_report
+
+    labels = parse_labels(args.labels, len(args.results))
+    formats = parse_formats(args.format)
+    _print_written(write_report(args.results, args.out, formats, labels))
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
 # Registry and entry point
 # --------------------------------------------------------------------------------------------
 
@@ -424,6 +513,8 @@ SUBCOMMANDS: tuple[Callable[[argparse._SubParsersAction], argparse.ArgumentParse
     add_bench_parser,
     add_campaign_parser,
     add_check_parser,
+    add_report_parser,
+    add_compare_parser,
 )
 
 

@@ -1,0 +1,132 @@
+"""Build report files: ``harness report`` (one result) and ``harness compare`` (several).
+
+:func:`write_report` loads the results, builds the document once and renders it to each
+requested format, writing every file atomically.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Sequence
+from pathlib import Path
+
+from harness.errors import HarnessError, ResultsError
+from harness.results import atomic_write_text, atomic_writer
+from reports.content import build_document
+from reports.load import CampaignResults, RunResults, load_results
+
+__all__ = ["FORMATS", "default_output", "parse_formats", "parse_labels", "write_report"]
+
+log = logging.getLogger(__name__)
+
+#: The report formats, in the order they are written.
+FORMATS = ("html", "pdf")
+
+
+def parse_formats(value: str | None) -> tuple[str, ...]:
+    """``"html,pdf"`` -> ``("html", "pdf")``; an unknown format is a one-line error."""
+    if not value:
+        return FORMATS
+    names = tuple(dict.fromkeys(v.strip().lower() for v in value.split(",") if v.strip()))
+    for name in names:
+        if name not in FORMATS:
+            raise HarnessError(f"--format: unknown format {name!r}; one of {', '.join(FORMATS)}")
+    if not names:
+        raise HarnessError(f"--format: expected one or more of {', '.join(FORMATS)}")
+    return names
+
+
+def parse_labels(value: str | None, n: int) -> list[str] | None:
+    """``--labels a,b``: one unique label per result, or None for the default labels."""
+    if value is None:
+        return None
+    labels = [v.strip() for v in value.split(",")]
+    if len(labels) != n:
+        raise HarnessError(
+            f"--labels: expected {n} comma-separated labels (one per result), got {len(labels)}"
+        )
+    if any(not lab for lab in labels) or len(set(labels)) != len(labels):
+        raise HarnessError(f"--labels: labels must be non-empty and distinct, got {value!r}")
+    return labels
+
+
+def _atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write `data` to `path` atomically, through the harness's one atomic writer."""
+    with atomic_writer(path) as fh:
+        fh.buffer.write(data)  # the text layer stays empty; its flush flushes the bytes
+
+
+def default_output(dirs: Sequence[Path]) -> Path:
+    """Where a report goes without ``--out``: ``DIR/report`` for one result, else
+    ``./comparison`` (the format's suffix is added)."""
+    return Path(dirs[0]) / "report" if len(dirs) == 1 else Path("comparison")
+
+
+def _targets(out: Path, formats: Sequence[str]) -> dict[str, Path]:
+    if out.is_dir():
+        out = out / "report"
+    if out.suffix.lower() in {f".{f}" for f in FORMATS}:
+        out = out.with_suffix("")
+    return {f: out.with_name(f"{out.name}.{f}") for f in formats}
+
+
+def _unique_labels(dirs: Sequence[Path]) -> list[str]:
+    names = [Path(d).resolve().name for d in dirs]
+    if len(set(names)) == len(names):
+        return names
+    return [str(d) for d in dirs]  # e.g. a/results and b/results: the paths as given
+
+
+def write_report(
+    dirs: Sequence[str | Path],
+    out: str | Path | None = None,
+    formats: Sequence[str] = FORMATS,
+    labels: Sequence[str] | None = None,
+) -> dict[str, Path]:
+    """Build the report of one results directory, or the comparison of several.
+
+    Parameters
+    ----------
+    dirs : sequence of str or pathlib.Path
+        Run directories, or campaign directories (not mixed).
+    out : str or pathlib.Path, optional
+        Output path; each format's suffix replaces any ``.html``/``.pdf`` suffix, and an
+        existing directory gets ``report.<format>`` inside. Default :func:`default_output`.
+    formats : sequence of str
+        Any of :data:`FORMATS`.
+    labels : sequence of str, optional
+        One label per directory (default: the directory names).
+
+    Returns
+    -------
+    dict of str to pathlib.Path
+        The file written for each format.
+
+    Raises
+    ------
+    ResultsError
+        A directory is not a results directory, or runs are mixed with campaigns.
+    """
+    dirs = [Path(d) for d in dirs]
+    if not dirs:
+        raise ResultsError("no results directory given")
+    labels = list(labels) if labels is not None else _unique_labels(dirs)
+    results: list[RunResults | CampaignResults] = [
+        load_results(d, lab) for d, lab in zip(dirs, labels, strict=True)
+    ]
+    targets = _targets(Path(out) if out is not None else default_output(dirs), formats)
+    report = build_document(results)
+    try:
+        for fmt, path in targets.items():
+            if fmt == "html":
+                from reports.html import render_html
+
+                atomic_write_text(path, render_html(report))
+            else:
+                from reports.pdf import render_pdf
+
+                _atomic_write_bytes(path, render_pdf(report))
+            log.info("wrote %s", path)
+    finally:
+        report.close()
+    return targets

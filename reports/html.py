@@ -1,0 +1,156 @@
+"""Render a :class:`~reports.document.Report` as one self-contained HTML file.
+
+Figures are embedded as SVG data URIs; the page loads nothing (its Content-Security-Policy
+forbids any fetch and any script); every string is escaped with :func:`html.escape`; the layout
+reflows to a phone's width (wide tables scroll sideways inside their box).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+
+from reports.document import Cell, Facts, Figure, Paragraph, Report, Section, Table
+from reports.style import figure_style
+
+__all__ = ["figure_svg", "render_html"]
+
+_CSS = """
+:root { --pass: #e3f4e1; --pass-ink: #1b5e20; --fail: #fde0dc; --fail-ink: #b71c1c;
+        --differs: #fff3c4; --rule: #d0d4da; --muted: #5f6670; }
+* { box-sizing: border-box; }
+body { margin: 0 auto; max-width: 1180px; padding: 0 1rem 3rem;
+       font: 15px/1.45 system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif;
+       color: #1d2125; background: #fff; }
+header.report { padding: 1.2rem 0 0.6rem; border-bottom: 2px solid #1d2125; }
+h1 { font-size: 1.55rem; margin: 0 0 0.3rem; overflow-wrap: anywhere; }
+h2 { font-size: 1.25rem; margin: 2.2rem 0 0.6rem; padding-bottom: 0.2rem;
+     border-bottom: 1px solid var(--rule); }
+h3 { font-size: 1.02rem; margin: 1.4rem 0 0.4rem; }
+p.subtitle, p.note, figcaption { color: var(--muted); }
+p.note { font-size: 0.88rem; margin: 0.3rem 0 0; }
+nav.toc ol { margin: 0.6rem 0; padding-left: 1.3rem; }
+.table-wrap { overflow-x: auto; -webkit-overflow-scrolling: touch; max-width: 100%; }
+table { border-collapse: collapse; font-size: 0.86rem; margin: 0.2rem 0; }
+th, td { border: 1px solid var(--rule); padding: 0.22rem 0.5rem; text-align: left;
+         vertical-align: top; }
+th { background: #f1f3f5; font-weight: 600; min-width: 4.5em; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+td.pass { background: var(--pass); color: var(--pass-ink); }
+td.fail { background: var(--fail); color: var(--fail-ink); font-weight: 600; }
+td.fail::after { content: " \\2717"; }
+td.differs { background: var(--differs); }
+dl.facts { display: grid; grid-template-columns: max-content 1fr; gap: 0.15rem 1rem;
+           margin: 0.2rem 0; font-size: 0.9rem; }
+dl.facts dt { color: var(--muted); }
+dl.facts dd { margin: 0; overflow-wrap: anywhere; font-family: ui-monospace, "DejaVu Sans Mono",
+              monospace; font-size: 0.85rem; }
+figure { margin: 1.2rem 0 1.8rem; }
+figure img { display: block; width: 100%; max-width: 820px; height: auto; }
+figcaption { font-size: 0.88rem; max-width: 820px; margin-top: 0.3rem; }
+p.failure { color: var(--fail-ink); overflow-wrap: anywhere; }
+footer { margin-top: 3rem; color: var(--muted); font-size: 0.8rem; }
+@media (max-width: 640px) {
+  body { font-size: 14px; padding: 0 0.6rem 2rem; }
+  h1 { font-size: 1.25rem; }
+  dl.facts { grid-template-columns: 1fr; }
+  dl.facts dt { margin-top: 0.35rem; }
+  table { font-size: 0.8rem; }
+}
+@media print { nav.toc { display: none; } figure { break-inside: avoid; } }
+"""
+
+_CSP = "default-src 'none'; img-src data:; style-src 'unsafe-inline'"
+
+
+def _e(text: object) -> str:
+    return html.escape(str(text), quote=True)
+
+
+def figure_svg(block: Figure) -> bytes:
+    """The figure as SVG (text kept as text; no timestamp, so the output is reproducible)."""
+    buf = io.BytesIO()
+    with figure_style():
+        block.figure.savefig(buf, format="svg", metadata={"Date": None})
+    return buf.getvalue()
+
+
+def _cell(cell: Cell, tag: str = "td") -> str:
+    classes = [c for c in (cell.status, "num" if cell.numeric else None) if c]
+    attrs = f' class="{" ".join(classes)}"' if classes else ""
+    if cell.status == "fail":
+        attrs += ' title="breaks a bound"'
+    elif cell.status == "differs":
+        attrs += ' title="differs between the compared results"'
+    return f"<{tag}{attrs}>{_e(cell.text)}</{tag}>"
+
+
+def _table(t: Table) -> str:
+    if not t.rows:
+        note = f'<p class="note">{_e(t.note)}</p>'
+        return f'<div class="block table"><h3>{_e(t.title)}</h3>{note}</div>'
+    head = "".join(f"<th>{_e(c)}</th>" for c in t.columns)
+    body = "\n".join("<tr>" + "".join(_cell(c) for c in row) + "</tr>" for row in t.rows)
+    note = f'<p class="note">{_e(t.note)}</p>' if t.note else ""
+    return (
+        f'<div class="block table"><h3>{_e(t.title)}</h3><div class="table-wrap"><table>'
+        f"<thead><tr>{head}</tr></thead><tbody>\n{body}\n</tbody></table></div>{note}</div>"
+    )
+
+
+def _facts(f: Facts) -> str:
+    items = "".join(f"<dt>{_e(k)}</dt><dd>{_e(v)}</dd>" for k, v in f.items)
+    return f'<div class="block facts"><h3>{_e(f.title)}</h3><dl class="facts">{items}</dl></div>'
+
+
+def _figure(f: Figure) -> str:
+    data = base64.b64encode(figure_svg(f)).decode("ascii")
+    return (
+        f'<figure><img src="data:image/svg+xml;base64,{data}" alt="{_e(f.title)}">'
+        f"<figcaption><strong>{_e(f.title)}.</strong> {_e(f.caption)}</figcaption></figure>"
+    )
+
+
+def _block(b) -> str:
+    if isinstance(b, Table):
+        return _table(b)
+    if isinstance(b, Facts):
+        return _facts(b)
+    if isinstance(b, Figure):
+        return _figure(b)
+    if isinstance(b, Paragraph):
+        cls = ' class="failure"' if " failed: " in b.text else ""
+        return f"<p{cls}>{_e(b.text)}</p>"
+    raise TypeError(f"unknown report block {type(b).__name__}")
+
+
+def _section(s: Section) -> str:
+    inner = "\n".join(_block(b) for b in s.blocks)
+    return f'<section id="{_e(s.key)}">\n<h2>{_e(s.title)}</h2>\n{inner}\n</section>'
+
+
+def render_html(report: Report) -> str:
+    """The whole report as one HTML document (a string)."""
+    toc = "".join(f'<li><a href="#{_e(s.key)}">{_e(s.title)}</a></li>' for s in report.sections)
+    sections = "\n".join(_section(s) for s in report.sections)
+    return f"""<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<meta http-equiv="Content-Security-Policy" content="{_CSP}">
+<title>{_e(report.title)}</title>
+<style>{_CSS}</style>
+</head>
+<body>
+<header class="report"><h1>{_e(report.title)}</h1><p class="subtitle">{_e(report.subtitle)}</p>
+<nav class="toc" aria-label="contents"><ol>{toc}</ol></nav></header>
+<main>
+{sections}
+</main>
+<footer>Generated by tmpsp-harness <code>harness report</code>. Cells are judged against the
+bounds of their own result: pass (green) or fail (red, ✗).</footer>
+</body>
+</html>
+"""

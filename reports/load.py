@@ -1,0 +1,176 @@
+"""Read a results directory (a run or a campaign) into what the report needs.
+
+A run directory holds ``summary.json`` (kind ``"run"``) and one ``<method>.csv`` time history
+per method; a campaign directory holds ``summary.json`` (kind ``"campaign"``), the per-case
+results table ``results.csv`` (one row per (case_id, method), flattened field names such as
+``terminal.dh_m``) and the case table with the drawn values. Anything missing or malformed is a
+:class:`~harness.errors.ResultsError` naming the file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+
+from harness.errors import ResultsError
+from harness.results import read_summary
+
+__all__ = ["CampaignResults", "RunResults", "load_results"]
+
+#: Names the campaign's case table may have (first found wins).
+CASE_TABLE_NAMES = ("cases.csv", "case_table.csv")
+#: The campaign's per-(case, method) results table.
+CAMPAIGN_RESULTS = "results.csv"
+#: Result fields a run entry must have for the report.
+_RUN_FIELDS = ("method", "status", "terminal", "q_max_kpa", "within_bounds", "violations")
+
+
+def _read_csv(path: Path) -> pd.DataFrame:
+    try:
+        return pd.read_csv(path)
+    except FileNotFoundError:
+        raise ResultsError(f"{path}: missing") from None
+    except pd.errors.EmptyDataError:
+        return pd.DataFrame()
+    except (pd.errors.ParserError, UnicodeDecodeError, ValueError) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ResultsError(f"{path}: not a readable CSV: {first}") from None
+
+
+def _require(summary: dict, keys: tuple[str, ...], where: Path) -> None:
+    for key in keys:
+        if key not in summary:
+            raise ResultsError(f"{where}: no {key!r} field (not a harness summary?)")
+
+
+@dataclass
+class RunResults:
+    """A run directory: its summary and the time history of each method that has one.
+
+    Attributes
+    ----------
+    path : pathlib.Path
+        The directory.
+    label : str
+        How the report names this result (the directory name unless given).
+    summary : dict
+        ``summary.json``.
+    histories : dict of str to pandas.DataFrame
+        Per method, its ``<method>.csv`` (absent for a method whose file is missing).
+    """
+
+    path: Path
+    label: str
+    summary: dict
+    histories: dict[str, pd.DataFrame] = field(default_factory=dict)
+
+    kind = "run"
+
+    @property
+    def runs(self) -> list[dict]:
+        """The per-method entries of the summary."""
+        return self.summary["runs"]
+
+    @property
+    def methods(self) -> list[str]:
+        """The methods, in run order."""
+        return [r["method"] for r in self.runs]
+
+
+@dataclass
+class CampaignResults:
+    """A campaign directory: its summary, the per-case results and the case table.
+
+    Attributes
+    ----------
+    path : pathlib.Path
+        The directory.
+    label : str
+        How the report names this result.
+    summary : dict
+        ``summary.json``.
+    results : pandas.DataFrame
+        ``results.csv``: one row per (case_id, method).
+    cases : pandas.DataFrame
+        The case table (``case_id``, the drawn values, the per-case seed); empty if absent.
+    """
+
+    path: Path
+    label: str
+    summary: dict
+    results: pd.DataFrame
+    cases: pd.DataFrame
+
+    kind = "campaign"
+
+    @property
+    def methods(self) -> list[str]:
+        """The methods, in the order of the summary (else of the results table)."""
+        per = self.summary.get("methods")
+        if isinstance(per, dict) and per:
+            return list(per)
+        if "method" in self.results:
+            return list(dict.fromkeys(self.results["method"]))
+        return []
+
+    def method_rows(self, method: str) -> pd.DataFrame:
+        """The rows of ``results`` for `method`."""
+        return self.results[self.results["method"] == method]
+
+
+def load_results(path: str | Path, label: str | None = None) -> RunResults | CampaignResults:
+    """Read the run or campaign results in directory `path`.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A directory written by ``harness run`` or ``harness campaign``.
+    label : str, optional
+        The name of this result in a comparison (default: the directory name).
+
+    Returns
+    -------
+    RunResults or CampaignResults
+        According to the summary's ``kind``.
+
+    Raises
+    ------
+    ResultsError
+        `path` is not a results directory, or a file in it is missing or malformed.
+    """
+    path = Path(path)
+    if not path.is_dir():
+        raise ResultsError(f"{path}: not a directory (expected a run or campaign results dir)")
+    summary = read_summary(path)
+    where = path / "summary.json"
+    if not isinstance(summary, dict):
+        raise ResultsError(f"{where}: expected a JSON object")
+    label = label if label is not None else (path.resolve().name or str(path))
+    kind = summary.get("kind", "run")
+    if kind == "run":
+        _require(summary, ("scenario", "bounds", "runs"), where)
+        for i, run in enumerate(summary["runs"]):
+            missing = [k for k in _RUN_FIELDS if k not in run]
+            if missing:
+                raise ResultsError(f"{where}: runs[{i}]: no {missing[0]!r} field")
+        histories = {}
+        for run in summary["runs"]:
+            csv = path / f"{run['method']}.csv"
+            if csv.exists():
+                histories[run["method"]] = _read_csv(csv)
+        return RunResults(path, label, summary, histories)
+    if kind == "campaign":
+        _require(summary, ("scenario", "bounds"), where)
+        results = _read_csv(path / CAMPAIGN_RESULTS)
+        for column in ("case_id", "method", "status"):
+            if len(results) and column not in results:
+                raise ResultsError(f"{path / CAMPAIGN_RESULTS}: no {column!r} column")
+        cases = pd.DataFrame()
+        for name in CASE_TABLE_NAMES:
+            if (path / name).exists():
+                cases = _read_csv(path / name)
+                break
+        return CampaignResults(path, label, summary, results, cases)
+    raise ResultsError(f"{where}: unknown kind {kind!r} (expected 'run' or 'campaign')")
