@@ -384,6 +384,7 @@ def campaign_scatter(results: Sequence[CampaignResults], method: str) -> Figure 
     ax3.set_ylabel(TERMINAL[1][2], labelpad=2)
     ax3.set_zlabel(TERMINAL[2][2], labelpad=2)
     ax3.tick_params(labelsize=7)
+    ax3.set_box_aspect(None, zoom=0.82)  # keep the z label clear of the next panel
     for slot, (a, c) in zip((2, 3, 4), ((0, 1), (0, 2), (1, 2)), strict=True):
         ax = fig.add_subplot(2, 2, slot)
         ax.add_patch(
