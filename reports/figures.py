@@ -295,7 +295,7 @@ def ekf_estimates(results: Sequence[RunResults]) -> Figure | None:
             if truth is not None and truth not in truths:
                 ax.axhline(truth, **REFERENCE_STYLE)
                 truths.add(truth)
-        ax.set_ylabel(mpl_text(label).replace(r"\$", "$"))
+        ax.set_ylabel(label)
     axes[-1].set_xlabel("time t (s)")
     extra = [
         Line2D([], [], label="truth", **REFERENCE_STYLE),
