@@ -135,6 +135,7 @@ class RunResult:
     wall_s: float = 0.0
     beta_true: np.ndarray | None = None
     plant_summary: dict = field(default_factory=dict)
+    plant_history: list = field(default_factory=list)
 
     def to_pandas(self) -> pd.DataFrame:
         """Time history, one row per guidance step, SI columns with angles in degrees."""
@@ -181,6 +182,9 @@ class RunResult:
                     "dcd_std": bs[:, 3],
                 }
             )
+        if self.plant_history:
+            for key in self.plant_history[0]:
+                data[key] = [row[key] for row in self.plant_history[:n]]
         return pd.DataFrame(data)
 
     def summary(self, bounds: Bounds) -> dict:
@@ -276,6 +280,9 @@ def run_method(
             stage = "plant"
             y = sensors.measure(plant.true_measurement())
             x_truth = plant.state
+            history_row = getattr(plant, "history_row", None)
+            if history_row is not None:  # before the new command: how the last one was flown
+                res.plant_history.append(history_row())
             u_applied_prev = plant.u.copy()
             stage = "guidance"
             tic = time.perf_counter()

@@ -6,13 +6,13 @@ import datetime as _dt
 import math
 import sys
 from collections.abc import Callable, Iterable
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
 
 from guidance.reference import Reference
 from guidance.vehicle import GhameModel
+from harness.provenance import environment
 from harness.reference_io import read_reference
 from harness.results import atomic_write_text, write_json
 from harness.runner import RunResult, run_method
@@ -48,15 +48,9 @@ def bounds_dict(b: Bounds) -> dict:
     }
 
 
-def _version() -> str:
-    try:
-        return metadata.version("tmpsp-harness")
-    except metadata.PackageNotFoundError:
-        return "unknown"
-
-
 def summary_header(scenario: Scenario) -> dict:
     """The run-independent part of ``summary.json``."""
+    env = environment()
     return {
         "kind": "run",
         "scenario": {
@@ -68,9 +62,10 @@ def summary_header(scenario: Scenario) -> dict:
         "plant": scenario.plant.type,
         "seed": scenario.seed,
         "bounds": bounds_dict(scenario.bounds),
-        "harness_version": _version(),
+        "harness_version": env["harness_version"],
         "created_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "command": " ".join(sys.argv),
+        "provenance": env,
         "runs": [],
     }
 

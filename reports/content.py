@@ -13,11 +13,11 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from harness.errors import ResultsError
+from harness.provenance import PACKAGES, environment
 from harness.study import PAPER_TABLE2
 from reports import figures
 from reports.document import Cell, Facts, Figure, Paragraph, Report, Section, Table
 from reports.load import CampaignResults, RunResults
-from reports.provenance import PACKAGES, environment
 from reports.style import figure_style
 
 __all__ = ["MAX_LISTED", "build_document", "fmt"]

@@ -10,6 +10,7 @@ A plant provides:
 ``command(u_cmd, hold_s)``   limit and apply a command for the next ``hold_s``; returns it
 ``advance(duration_s)``      integrate; returns the largest q met on the way
 ``extra_summary()``          optional: plant-specific summary fields (dict)
+``history_row()``            optional: plant-specific time-history columns now (dict)
 """
 
 from __future__ import annotations

@@ -529,6 +529,16 @@ class JsbsimPlant:
         self._de_max_deg = de_max
         return q_max * PSF_TO_PA
 
+    def history_row(self) -> dict:
+        """Plant columns of the time history at this instant: the alpha the vehicle flies,
+        its error against the command in effect, and the elevator deflection."""
+        alpha = self._alpha.get_double_value()
+        return {
+            "alpha_true_deg": math.degrees(alpha),
+            "alpha_error_deg": math.degrees(float(self.u[0]) - alpha),
+            "elevator_deg": self._de_pos.get_double_value(),
+        }
+
     def extra_summary(self) -> dict:
         """Plant fields of the run summary: alpha-tracking RMS and the largest elevator."""
         rms = math.sqrt(self._alpha_err_sq / self._n_steps) if self._n_steps else 0.0
