@@ -102,13 +102,8 @@ def force_terms(
     mach = v_mps / a
     alpha_deg = alpha_rad * _DEG_PER_RAD
 
-    cd0, cd0_m = model.cd0.value_slope(mach)
-    cl0, cl0_m = model.cl0.value_slope(mach)
-    ckk, ckk_m = model.ckk.value_slope(mach)
-    cla, cla_m = model.cla.value_slope(mach)
-    cla0, cla0_m = model.cla0.value_slope(mach)
-    ct, ct_ad, ct_m = model.ca.value_gradient(alpha_deg, mach)
-    isp, isp_p, isp_m = model.spi.value_gradient(throttle, mach)
+    (cd0, cd0_m, cl0, cl0_m, ckk, ckk_m, cla, cla_m, cla0, cla0_m, ct, ct_ad, ct_m, isp, isp_p,
+     isp_m) = model.coefficients(mach, alpha_deg, throttle)  # fmt: skip
 
     cl_star = cla0 + cla * alpha_deg
     dcl = cl_star - cl0

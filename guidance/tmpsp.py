@@ -136,7 +136,12 @@ def rollout(
 
 
 def sensitivity_matrix(f_x: list[np.ndarray], f_u: list[np.ndarray]) -> np.ndarray:
-    """Stacked output sensitivities B^k_j of (32), built by the recursion (33).
+    """Stacked output sensitivities B^k_j of (32), the products of the recursion (33).
+
+    (33) builds each B^k_j backwards from node k. The same products are formed here forwards,
+    one node at a time for all controls at once: with S_k = dX_k/dU (4 x 2(Ny-1)),
+    S_{k+1} = dF_k/dX S_k + [0 .. dF_k/dU_k .. 0], and B^k_j = [I_3 0] S_k[:, j]. That is Ny-1
+    matrix products instead of (Ny-1)^2; the unit tests check both against finite differences.
 
     Returns
     -------
@@ -145,14 +150,13 @@ def sensitivity_matrix(f_x: list[np.ndarray], f_u: list[np.ndarray]) -> np.ndarr
         stacked ``dY = G dU`` is (31).
     """
     n = len(f_u)
-    big_g = np.zeros((_N_OUT * n, 2 * n))
-    for k in range(2, n + 2):  # output node k (1-based)
-        a_kj = np.eye(4)  # A^k_k = I
-        row = slice(_N_OUT * (k - 2), _N_OUT * (k - 1))
-        for j in range(k - 1, 0, -1):
-            # B^k_j = dY/dX A^k_{j+1} dF_j/dU_j with dY/dX = [I_3 0]
-            big_g[row, 2 * (j - 1) : 2 * j] = (a_kj @ f_u[j - 1])[:_N_OUT]
-            a_kj = a_kj @ f_x[j - 1]  # A^k_j = A^k_{j+1} dF_j/dX_j
+    big_g = np.empty((_N_OUT * n, 2 * n))
+    sens = np.zeros((4, 2 * n))
+    for k in range(n):
+        if k:
+            sens = f_x[k] @ sens
+        sens[:, 2 * k : 2 * k + 2] = f_u[k]
+        big_g[_N_OUT * k : _N_OUT * (k + 1)] = sens[:_N_OUT]
     return big_g
 
 

@@ -8,8 +8,10 @@ alpha in degrees inside the tables.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from bisect import bisect_right
+from dataclasses import dataclass, field
 
+from guidance.errors import TableRangeError
 from guidance.tables import Table1D, Table2D, parse_deck
 
 S_REF_M2 = 557.42
@@ -47,6 +49,54 @@ class GhameModel:
     spi: Table2D
     s_ref_m2: float = S_REF_M2
     capture_area_m2: float = CAPTURE_AREA_M2
+    _fast: tuple | None = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        # All seven GHAME3 tables share one set of Mach breakpoints: locate Mach once per
+        # evaluation instead of seven times (the lookups dominate the closed loop's cost).
+        mach_tables = (self.cd0, self.cl0, self.ckk, self.cla, self.cla0)
+        bp = self.cd0.x
+        if all(t.x == bp for t in mach_tables) and self.ca.x2 == bp and self.spi.x2 == bp:
+            fast = (bp, tuple(t.y for t in mach_tables))
+            object.__setattr__(self, "_fast", fast)
+
+    def coefficients(self, mach: float, alpha_deg: float, throttle: float) -> tuple[float, ...]:
+        """All table values and slopes at one flight condition.
+
+        Returns
+        -------
+        tuple of float
+            ``(cd0, cd0_M, cl0, cl0_M, ckk, ckk_M, cla, cla_M, cla0, cla0_M,
+            ct, dct/dalpha_deg, dct/dM, isp, disp/dthrottle, disp/dM)``.
+        """
+        if self._fast is None:
+            return (
+                *self.cd0.value_slope(mach),
+                *self.cl0.value_slope(mach),
+                *self.ckk.value_slope(mach),
+                *self.cla.value_slope(mach),
+                *self.cla0.value_slope(mach),
+                *self.ca.value_gradient(alpha_deg, mach),
+                *self.spi.value_gradient(throttle, mach),
+            )
+        bp, ys = self._fast
+        j, t = _segment(bp, mach, "GHAME3 (Mach tables)", "Mach")
+        dm = bp[j + 1] - bp[j]
+        out: list[float] = []
+        for y in ys:
+            y0, y1 = y[j], y[j + 1]
+            out.append(y0 + t * (y1 - y0))
+            out.append((y1 - y0) / dm)
+        for table, x1 in ((self.ca, alpha_deg), (self.spi, throttle)):
+            i, s = _segment(table.x1, x1, table.name, table.variables[0])
+            z = table.z
+            z00, z01, z10, z11 = z[i][j], z[i][j + 1], z[i + 1][j], z[i + 1][j + 1]
+            za = z00 + t * (z01 - z00)
+            zb = z10 + t * (z11 - z10)
+            out.append(za + s * (zb - za))
+            out.append((zb - za) / (table.x1[i + 1] - table.x1[i]))
+            out.append(((1.0 - s) * (z01 - z00) + s * (z11 - z10)) / dm)
+        return tuple(out)
 
     @classmethod
     def from_decks(cls, aero_deck_text: str, prop_deck_text: str) -> GhameModel:
@@ -71,3 +121,15 @@ class GhameModel:
             ca=two("ca_vs_alpha_mach", "alpha_deg"),
             spi=two("spi_vs_throttle_mach", "throttle"),
         )
+
+
+def _segment(bp: tuple[float, ...], x: float, table: str, variable: str) -> tuple[int, float]:
+    """Segment index and fraction of ``x`` in ``bp``, as guidance.tables does it."""
+    lo, hi = bp[0], bp[-1]
+    slack = 1e-9 * max(1.0, abs(lo), abs(hi))
+    if not (lo - slack <= x <= hi + slack):  # also rejects NaN
+        raise TableRangeError(
+            f"table {table}: {variable} = {x:.6g} outside the data range [{lo:g}, {hi:g}]"
+        )
+    i = min(max(bisect_right(bp, x) - 1, 0), len(bp) - 2)
+    return i, (x - bp[i]) / (bp[i + 1] - bp[i])

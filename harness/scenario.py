@@ -827,8 +827,9 @@ class PlantConfig:
     """Truth plant (file table ``[plant]``)."""
 
     type: str = _key("point_mass", _Choice(PLANT_TYPES), doc="Plant model.")
+    # 0.1 s: RK4 at 0.1 s and at 0.05 s agree to 0.1 mm in h after the 250 s ascent.
     rk4_step_s: float = _key(
-        0.05, _Number(gt=0.0), doc="RK4 step; divides the guidance period into whole steps."
+        0.1, _Number(gt=0.0), doc="RK4 step; divides the guidance period into whole steps."
     )
     # JSBSim plant (type = "jsbsim"); ignored by the point-mass plant.
     aircraft: Path = _key(

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from guidance.dynamics import force_terms, measurement
+from guidance.atmosphere import us76_density_sound
+from guidance.dynamics import measurement
 from guidance.reference import rk4_step
 from guidance.tmpsp import ControlBounds
 from guidance.vehicle import GhameModel
@@ -54,8 +55,9 @@ class PointMassPlant:
         return self.x.copy()
 
     def dynamic_pressure_pa(self) -> float:
-        """Truth dynamic pressure at the current state."""
-        return force_terms(self.model, self.x[0], self.x[1], self.u[0], self.u[1], self.beta).q_pa
+        """Truth dynamic pressure at the current state, on the truth density (7)."""
+        rho = us76_density_sound(float(self.x[0]))[0] * (1.0 + self.beta[0])
+        return 0.5 * rho * float(self.x[1]) ** 2
 
     def true_measurement(self) -> np.ndarray:
         """Noise-free measurement (13) of the truth vehicle, shape (7,)."""

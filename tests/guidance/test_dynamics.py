@@ -113,3 +113,26 @@ def test_leaving_the_table_is_detected(ghame):
         state_derivative(ghame, x, np.array([math.radians(25.0), 1.0]), np.zeros(4))
     with pytest.raises(EnvelopeError, match="throttle"):
         state_derivative(ghame, x, np.array([0.05, 2.5]), np.zeros(4))
+
+
+def test_shared_mach_lookup_equals_the_tables_one_by_one(ghame):
+    """GhameModel.coefficients locates Mach once for all tables; it must equal each table."""
+    rng = np.random.default_rng(5)
+    for mach, alpha_deg, throttle in zip(
+        rng.uniform(0.4, 24.0, 200),
+        rng.uniform(-3.0, 21.0, 200),
+        rng.uniform(0.0, 2.0, 200),
+        strict=True,
+    ):
+        one_by_one = (
+            *ghame.cd0.value_slope(mach),
+            *ghame.cl0.value_slope(mach),
+            *ghame.ckk.value_slope(mach),
+            *ghame.cla.value_slope(mach),
+            *ghame.cla0.value_slope(mach),
+            *ghame.ca.value_gradient(alpha_deg, mach),
+            *ghame.spi.value_gradient(throttle, mach),
+        )
+        np.testing.assert_allclose(
+            ghame.coefficients(mach, alpha_deg, throttle), one_by_one, rtol=1e-13, atol=1e-15
+        )

@@ -28,8 +28,11 @@ def test_terminal_sensitivity_matches_finite_differences_of_the_last_node(ghame,
     _, f_x, f_u = rollout(ghame, X1, u, beta, 1.0)
     g_n = terminal_sensitivity(f_x, f_u)
     assert g_n.shape == (3, 2 * n)
-    # identical to the last block row of the window sensitivity matrix (same recursion (33))
-    np.testing.assert_allclose(g_n, sensitivity_matrix(f_x, f_u)[-3:], rtol=1e-14, atol=0)
+    # the last block row of the window sensitivity matrix: the same products of (33), formed
+    # in another order, so equal to round-off
+    np.testing.assert_allclose(
+        g_n, sensitivity_matrix(f_x, f_u)[-3:], rtol=1e-12, atol=0
+    )  # same products, other order
     num = np.zeros_like(g_n)
     for j in range(n):
         for c in range(2):

@@ -49,7 +49,7 @@ def test_empty_file_gives_all_defaults(tmp_scenario):
     assert g.sigma == (1000.0,) * 4
     assert (g.active_set_sigma, g.active_set_max_passes, g.mpsp_nodes) == (1e8, 10, 25)
     assert s.plant.type == "point_mass"
-    assert s.plant.rk4_step_s == 0.05
+    assert s.plant.rk4_step_s == 0.1
     assert s.sensors.enabled is True
     np.testing.assert_allclose(s.deviations.as_array(), np.zeros(4), atol=0)
     assert s.reference.generator.n_knots == 8
