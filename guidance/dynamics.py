@@ -194,10 +194,13 @@ def state_derivative(
     h, v, gam, m = float(x[0]), float(x[1]), float(x[2]), float(x[3])
     alpha = float(u[0])
     ft = force_terms(model, h, v, alpha, float(u[1]), beta)
-    return np.array(_rhs(ft, h, v, gam, m, alpha))
+    return np.array(equations_of_motion(ft, h, v, gam, m, alpha))
 
 
-def _rhs(ft: ForceTerms, h: float, v: float, gam: float, m: float, alpha: float) -> tuple:
+def equations_of_motion(
+    ft: ForceTerms, h: float, v: float, gam: float, m: float, alpha: float
+) -> tuple[float, float, float, float]:
+    """Right-hand side of (1) from precomputed forces, as floats: (dh, dv, dgamma, dm)/dt."""
     sg, cg = math.sin(gam), math.cos(gam)
     sa, ca = math.sin(alpha), math.cos(alpha)
     r = EARTH_RADIUS_M + h
@@ -225,7 +228,7 @@ def state_derivative_jacobians(
     h, v, gam, m = float(x[0]), float(x[1]), float(x[2]), float(x[3])
     alpha = float(u[0])
     ft = force_terms(model, h, v, alpha, float(u[1]), beta, partials=True)
-    f = _rhs(ft, h, v, gam, m, alpha)
+    f = equations_of_motion(ft, h, v, gam, m, alpha)
     sg, cg = math.sin(gam), math.cos(gam)
     sa, ca = math.sin(alpha), math.cos(alpha)
     r = EARTH_RADIUS_M + h

@@ -29,7 +29,7 @@ from scipy.interpolate import CubicSpline
 from scipy.optimize import minimize
 
 from guidance.atmosphere import us76
-from guidance.dynamics import state_derivative
+from guidance.dynamics import equations_of_motion, force_terms
 from guidance.vehicle import GhameModel
 
 _ZERO_BETA = np.zeros(4)
@@ -118,12 +118,31 @@ def initial_state(model: GhameModel, s: ReferenceSettings) -> np.ndarray:
 
 
 def rk4_step(model: GhameModel, x: np.ndarray, u: np.ndarray, beta: np.ndarray, dt: float):
-    """One classical Runge-Kutta step of (10) with the control held over the step."""
-    k1 = state_derivative(model, x, u, beta)
-    k2 = state_derivative(model, x + 0.5 * dt * k1, u, beta)
-    k3 = state_derivative(model, x + 0.5 * dt * k2, u, beta)
-    k4 = state_derivative(model, x + dt * k3, u, beta)
-    return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    """One classical Runge-Kutta step of (10) with the control held over the step.
+
+    Written on floats (not small arrays): it is the truth plant's inner loop.
+    """
+    alpha, throttle = float(u[0]), float(u[1])
+    b = tuple(float(v) for v in beta)
+    h, v, g, m = (float(c) for c in x)
+
+    def rate(h: float, v: float, g: float, m: float) -> tuple[float, float, float, float]:
+        return equations_of_motion(force_terms(model, h, v, alpha, throttle, b), h, v, g, m, alpha)
+
+    k1 = rate(h, v, g, m)
+    hd = 0.5 * dt
+    k2 = rate(h + hd * k1[0], v + hd * k1[1], g + hd * k1[2], m + hd * k1[3])
+    k3 = rate(h + hd * k2[0], v + hd * k2[1], g + hd * k2[2], m + hd * k2[3])
+    k4 = rate(h + dt * k3[0], v + dt * k3[1], g + dt * k3[2], m + dt * k3[3])
+    w = dt / 6.0
+    return np.array(
+        [
+            h + w * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+            v + w * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+            g + w * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+            m + w * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
+        ]
+    )
 
 
 def _splines(knots: np.ndarray, s: ReferenceSettings) -> tuple[CubicSpline, CubicSpline]:

@@ -79,24 +79,39 @@ class GhameModel:
                 *self.ca.value_gradient(alpha_deg, mach),
                 *self.spi.value_gradient(throttle, mach),
             )
-        bp, ys = self._fast
+        bp, (y_cd0, y_cl0, y_ckk, y_cla, y_cla0) = self._fast
         j, t = _segment(bp, mach, "GHAME3 (Mach tables)", "Mach")
-        dm = bp[j + 1] - bp[j]
-        out: list[float] = []
-        for y in ys:
-            y0, y1 = y[j], y[j + 1]
-            out.append(y0 + t * (y1 - y0))
-            out.append((y1 - y0) / dm)
-        for table, x1 in ((self.ca, alpha_deg), (self.spi, throttle)):
-            i, s = _segment(table.x1, x1, table.name, table.variables[0])
-            z = table.z
-            z00, z01, z10, z11 = z[i][j], z[i][j + 1], z[i + 1][j], z[i + 1][j + 1]
-            za = z00 + t * (z01 - z00)
-            zb = z10 + t * (z11 - z10)
-            out.append(za + s * (zb - za))
-            out.append((zb - za) / (table.x1[i + 1] - table.x1[i]))
-            out.append(((1.0 - s) * (z01 - z00) + s * (z11 - z10)) / dm)
-        return tuple(out)
+        j1 = j + 1
+        dm = bp[j1] - bp[j]
+        ca, spi = self.ca, self.spi
+        i, s = _segment(ca.x1, alpha_deg, ca.name, "alpha_deg")
+        z0, z1 = ca.z[i], ca.z[i + 1]
+        a00, a01, a10, a11 = z0[j], z0[j1], z1[j], z1[j1]
+        aa, ab = a00 + t * (a01 - a00), a10 + t * (a11 - a10)
+        k, r = _segment(spi.x1, throttle, spi.name, "throttle")
+        w0, w1 = spi.z[k], spi.z[k + 1]
+        b00, b01, b10, b11 = w0[j], w0[j1], w1[j], w1[j1]
+        ba, bb = b00 + t * (b01 - b00), b10 + t * (b11 - b10)
+        d_cd0, d_cl0, d_ckk = y_cd0[j1] - y_cd0[j], y_cl0[j1] - y_cl0[j], y_ckk[j1] - y_ckk[j]
+        d_cla, d_cla0 = y_cla[j1] - y_cla[j], y_cla0[j1] - y_cla0[j]
+        return (
+            y_cd0[j] + t * d_cd0,
+            d_cd0 / dm,
+            y_cl0[j] + t * d_cl0,
+            d_cl0 / dm,
+            y_ckk[j] + t * d_ckk,
+            d_ckk / dm,
+            y_cla[j] + t * d_cla,
+            d_cla / dm,
+            y_cla0[j] + t * d_cla0,
+            d_cla0 / dm,
+            aa + s * (ab - aa),
+            (ab - aa) / (ca.x1[i + 1] - ca.x1[i]),
+            ((1.0 - s) * (a01 - a00) + s * (a11 - a10)) / dm,
+            ba + r * (bb - ba),
+            (bb - ba) / (spi.x1[k + 1] - spi.x1[k]),
+            ((1.0 - r) * (b01 - b00) + r * (b11 - b10)) / dm,
+        )
 
     @classmethod
     def from_decks(cls, aero_deck_text: str, prop_deck_text: str) -> GhameModel:
