@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
+from threadpoolctl import threadpool_limits
 
 from guidance.errors import EnvelopeError
 from guidance.laws import (
@@ -252,11 +253,27 @@ def run_method(
     ref: Reference,
     rng: np.random.Generator,
 ) -> RunResult:
-    """Fly one method closed-loop on the point-mass plant.
+    """Fly one method closed-loop on the scenario's plant.
 
     A failure of the numerics (leaving a table or the atmosphere, NaN, a singular solve) ends
     the run with ``status = "failed"`` and the reason; it does not raise.
+
+    BLAS runs single-threaded inside: OpenBLAS's result for the window's small products
+    depends on its thread count (in the last bits, which the closed loop amplifies), and
+    results must not depend on what runs them (a Dask worker has one BLAS thread, a serial
+    run as many as cores). For matrices this small one thread is also the fastest.
     """
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _run_method(method, scenario, model, ref, rng)
+
+
+def _run_method(
+    method: str,
+    scenario: Scenario,
+    model: GhameModel,
+    ref: Reference,
+    rng: np.random.Generator,
+) -> RunResult:
     period = scenario.guidance.period_s
     n_steps = round(ref.t_final_s / period)
     bounds = control_bounds(scenario.bounds)

@@ -65,7 +65,8 @@ def summary_header(scenario: Scenario) -> dict:
         "harness_version": env["harness_version"],
         "created_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "command": " ".join(sys.argv),
-        "provenance": env,
+        # created_utc is the time; provenance holds only what makes results reproducible.
+        "provenance": {k: v for k, v in env.items() if k != "built_utc"},
         "runs": [],
     }
 
