@@ -853,6 +853,13 @@ class PlantConfig:
     autopilot_damping: float = _key(
         0.8, _Number(gt=0.0, le=2.0), doc="Alpha autopilot closed-loop damping ratio."
     )
+    alpha_command_rate_radps: float = _key(
+        5.0,
+        _Number(ge=0.0, le=100.0),
+        _DPS,
+        doc="Slew rate of the autopilot's alpha command towards each new guidance command "
+        "(0: a step). The default is Table 1's alpha-rate bound.",
+    )
     latitude_rad: float = _key(0.0, _Number(ge=-89.0, le=89.0), _DEG, doc="Start latitude.")
     longitude_rad: float = _key(0.0, _Number(ge=-180.0, le=180.0), _DEG, doc="Start longitude.")
     heading_rad: float = _key(90.0, _Number(ge=0.0, le=360.0), _DEG, doc="True heading.")

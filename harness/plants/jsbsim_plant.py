@@ -184,6 +184,10 @@ class JsbsimPlant:
         self._alpha_err_sq = 0.0
         self._de_max_deg = abs(self._de_pos.get_double_value())
         self._y_lag = self._raw_measurement() if mis.sensor_lag_s > 0.0 else None
+        # alpha command shaping: each guidance command is approached at this rate
+        self.alpha_command_rate_radps = cfg.alpha_command_rate_radps
+        self._alpha_from: float | None = None
+        self._t_in_cmd = 0.0
 
     # ---------------------------------------------------------------------------------------
     # set-up
@@ -473,17 +477,29 @@ class JsbsimPlant:
         u = np.clip(np.asarray(u_cmd, dtype=float), lim.u_min, lim.u_max)
         step = lim.alpha_rate_max_radps * hold_s
         u[0] = min(max(u[0], self.u[0] - step), self.u[0] + step)
+        self._alpha_from = self._alpha_cmd_now(self._t_in_cmd)
+        self._t_in_cmd = 0.0
         self.u = u
         self._throttle.set_double_value(float(u[1]))
         self._update_inertia_scale()
         self._schedule()
         return u.copy()
 
+    def _alpha_cmd_now(self, t_in_cmd: float) -> float:
+        """The autopilot's alpha command ``t_in_cmd`` after the last guidance command: a ramp
+        at ``alpha_command_rate`` from where the previous ramp stood (a step when 0)."""
+        target = float(self.u[0])
+        rate = self.alpha_command_rate_radps
+        if rate <= 0.0 or self._alpha_from is None:
+            return target
+        room = rate * t_in_cmd
+        return min(max(target, self._alpha_from - room), self._alpha_from + room)
+
     def advance(self, duration_s: float) -> float:
         """Fly ``duration_s`` at the JSBSim rate with the autopilot; return the largest q [Pa]."""
         n = max(1, round(duration_s / self.dt_s))
         fdm, ap = self.fdm, self.autopilot
-        alpha_c = float(self.u[0])
+        alpha_target = float(self.u[0])  # the guidance's command, for the tracking statistics
         h_node, a_node, q_node, rho_node = self._h, self._alpha, self._q, self._rho
         de_cmd, da_cmd, dr_cmd, de_pos, qbar = (
             self._de_cmd,
@@ -507,6 +523,7 @@ class JsbsimPlant:
                 rho_node.set_double_value(self._density(h))
             except EnvelopeError as exc:
                 raise PlantError(f"t = {t0 + k * self.dt_s:.2f} s: {exc}") from None
+            alpha_c = self._alpha_cmd_now(self._t_in_cmd)
             de_cmd.set_double_value(
                 ap.elevator(alpha_c, a_node.get_double_value(), q_node.get_double_value())
             )
@@ -514,8 +531,9 @@ class JsbsimPlant:
             dr_cmd.set_double_value(ap.rudder(beta.get_double_value(), r.get_double_value()))
             if not fdm.run():
                 raise PlantError(f"JSBSim run() failed at t = {t0 + k * self.dt_s:.2f} s")
+            self._t_in_cmd += self.dt_s
             q_max = max(q_max, qbar.get_double_value())
-            e = alpha_c - a_node.get_double_value()
+            e = alpha_target - a_node.get_double_value()
             err_sq += e * e
             de_max = max(de_max, abs(de_pos.get_double_value()))
             if lag > 0.0:

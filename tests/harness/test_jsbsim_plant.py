@@ -133,7 +133,7 @@ def test_alpha_step_response(loaded, t_s):
     zero); the elevator saturates at 20 deg on a 1 deg step (cmde is 1/7 of cma), which the
     limits allow for: rise <= 0.8 s, overshoot <= 25 %, steady-state error over the last second
     <= 0.01 deg (1 % of the step), elevator within its stop."""
-    p = build(loaded, t_s=t_s)
+    p = build(loaded, t_s=t_s, plant={"alpha_command_rate_dps": 0.0})  # a true step
     alpha0 = p.u[0]
     p.command(p.u + np.array([math.radians(1.0), 0.0]), 1.0)
     dt = p.dt_s
