@@ -5,10 +5,10 @@ US76 density (the plant writes the harness's), no engine lag, a fast alpha loop 
 Table 2 deviations on both plants; the reference open loop replayed on each, sensors off.
 
 Residual sources, all small: the alpha loop lags each 1 s command step (RMS ~0.001 deg), JSBSim
-integrates with Adams-Bashforth / Euler at 100 Hz against RK4 at 20 Hz, the tank lags the fuel
+integrates with Adams-Bashforth / Euler at 100 Hz against RK4 at 10 Hz, the tank lags the fuel
 flow by one frame (~1.7 kg at the start), JSBSim's USSA1976 speed of sound (Mach) differs from
 the harness's by ~2e-6, and the 6-DoF vehicle flies its pitch rotation. Measured (JSBSim 1.3.3):
-|dh| 2.3 m, |dV| 0.23 m/s, |dgamma| 0.0023 deg, |dm| 0.0024 %. Tolerances are ~4x those, well
+|dh| 2.7 m, |dV| 0.24 m/s, |dgamma| 0.0030 deg, |dm| 0.0021 %. Tolerances are ~4x those, well
 inside the issue's suggestion (100 m, 5 m/s, 0.1 deg, 0.5 %): a later difference on the full
 plant comes from the mismatch, not the wiring.
 """
