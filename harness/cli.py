@@ -117,7 +117,7 @@ def add_run_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
     return parser
 
 
-def _methods_arg(value: str | None, scenario_path: str) -> tuple[str, ...] | None:
+def _methods_arg(value: str | None) -> tuple[str, ...] | None:
     if not value:
         return None
     from harness.scenario import METHODS
@@ -141,7 +141,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     from harness.study import format_table, prepare, run_and_store
 
-    methods = _methods_arg(args.methods, args.scenario)
+    methods = _methods_arg(args.methods)
     scenario, model, ref = prepare(args.scenario)
     out = Path(args.out) if args.out else Path("results") / scenario.name
     todo = methods or scenario.methods
@@ -250,7 +250,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if args.repeat < 1:
         raise HarnessError(f"--repeat: expected an integer >= 1, got {args.repeat}")
     scenario, model, ref = prepare(args.scenario)
-    methods = _methods_arg(args.methods, args.scenario) or scenario.methods
+    methods = _methods_arg(args.methods) or scenario.methods
     if "tmpsp_classic" not in methods:
         methods = ("tmpsp_classic", *methods)
     rows = {}
@@ -332,7 +332,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
 
     if args.samples is not None and args.samples < 1:
         raise HarnessError(f"--samples: expected an integer >= 1, got {args.samples}")
-    methods = _methods_arg(args.methods, args.scenario)
+    methods = _methods_arg(args.methods)
     scenario = load_scenario(args.scenario)
     out = Path(args.out) if args.out else Path("results") / scenario.name
     bar = None

@@ -30,7 +30,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from guidance.laws import METHODS as LAW_NAMES
 from guidance.reference import ReferenceSettings
+from guidance.tmpsp import TREATMENTS as TMPSP_TREATMENTS
 from guidance.tmpsp import TmpspSettings
 from harness.dispersions import DISTRIBUTIONS, SAMPLERS, Dispersion, parse_dispersion
 from harness.errors import ScenarioError
@@ -58,16 +60,11 @@ __all__ = [
     "scenario_from_dict",
 ]
 
-#: Guidance methods a scenario can run, in the default order.
-METHODS: tuple[str, ...] = (
-    "open_loop",
-    "tmpsp_classic",
-    "mpsp",
-    "proposed",
-    "proposed_paper_penalty",
-)
-#: Constraint treatments of the improved T-MPSP that ``proposed`` can use.
-TREATMENTS: tuple[str, ...] = ("paper", "active_set", "qp")
+#: Guidance methods a scenario can run, in the default order (the laws' own names).
+METHODS: tuple[str, ...] = LAW_NAMES
+#: Constraint treatments of the improved T-MPSP that ``proposed`` can use ("none" is the
+#: classic law's, not a choice for ``proposed``).
+TREATMENTS: tuple[str, ...] = tuple(t for t in TMPSP_TREATMENTS if t != "none")
 #: Truth-plant types.
 PLANT_TYPES: tuple[str, ...] = ("point_mass", "jsbsim")
 #: Aerodynamic decks of the JSBSim plant and its Earth models.
