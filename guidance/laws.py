@@ -80,16 +80,6 @@ class EkfEstimator:
         self.ekf.predict(u, dt_s)
 
 
-def limit_command(
-    u: np.ndarray, u_prev: np.ndarray, bounds: ControlBounds, dt_s: float
-) -> np.ndarray:
-    """Command limited to the box and to the alpha rate over ``dt_s`` (actuator model)."""
-    out = np.clip(u, bounds.u_min, bounds.u_max)
-    step = bounds.alpha_rate_max_radps * dt_s
-    out[0] = min(max(out[0], u_prev[0] - step), u_prev[0] + step)
-    return out
-
-
 class OpenLoop:
     """Replay the reference control, sampled at mid-period like the reference's own hold."""
 
@@ -235,7 +225,7 @@ class GuidanceLaw:
         x_hat, beta_hat = self.estimator.update(y, u_prev)
         self.x_hat, self.beta_hat = x_hat, beta_hat
         u_cmd = np.asarray(self.controller.command(t_s, x_hat, beta_hat, u_prev), dtype=float)
-        self.u_expected = limit_command(u_cmd, u_prev, self.bounds, self.period_s)
+        self.u_expected = self.bounds.limit(u_cmd, u_prev, self.period_s)
         self.estimator.predict(self.u_expected, self.period_s)
         return u_cmd
 

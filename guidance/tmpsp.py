@@ -58,6 +58,16 @@ class ControlBounds:
     def u_max(self) -> np.ndarray:
         return np.array([self.alpha_max_rad, self.throttle_max])
 
+    def limit(self, u: np.ndarray, u_prev: np.ndarray, hold_s: float) -> np.ndarray:
+        """``u`` clipped to the box (5) and to the alpha rate (6) from ``u_prev`` over ``hold_s``.
+
+        Returns a new array, shape (2,).
+        """
+        out = np.clip(np.asarray(u, dtype=float), self.u_min, self.u_max)
+        step = self.alpha_rate_max_radps * hold_s
+        out[0] = min(max(out[0], u_prev[0] - step), u_prev[0] + step)
+        return out
+
 
 @dataclass(frozen=True)
 class TmpspSettings:

@@ -65,10 +65,7 @@ class PointMassPlant:
 
     def command(self, u_cmd: np.ndarray, hold_s: float) -> np.ndarray:
         """Apply a command for the next ``hold_s``: clip to the box and the alpha rate."""
-        lim = self.limits
-        u = np.clip(np.asarray(u_cmd, dtype=float), lim.u_min, lim.u_max)
-        step = lim.alpha_rate_max_radps * hold_s
-        u[0] = min(max(u[0], self.u[0] - step), self.u[0] + step)
+        u = self.limits.limit(u_cmd, self.u, hold_s)
         self.u = u
         return u.copy()
 
