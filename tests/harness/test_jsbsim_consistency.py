@@ -8,9 +8,10 @@ Residual sources, all small: the alpha loop lags each 1 s command step (RMS ~0.0
 integrates with Adams-Bashforth / Euler at 100 Hz against RK4 at 10 Hz, the tank lags the fuel
 flow by one frame (~1.7 kg at the start), JSBSim's USSA1976 speed of sound (Mach) differs from
 the harness's by ~2e-6, and the 6-DoF vehicle flies its pitch rotation. Measured (JSBSim 1.3.3):
-|dh| 2.7 m, |dV| 0.24 m/s, |dgamma| 0.0030 deg, |dm| 0.0021 %. Tolerances are ~4x those, well
-inside the issue's suggestion (100 m, 5 m/s, 0.1 deg, 0.5 %): a later difference on the full
-plant comes from the mismatch, not the wiring.
+|dh| 2.7 m, |dV| 0.24 m/s, |dgamma| 0.0030 deg, |dm| 0.0021 %. The tolerances (10 m, 1 m/s,
+0.01 deg, 0.01 %) are the error budget of those residual sources, a tenth of the issue's example
+(100 m, 5 m/s, 0.1 deg, 0.5 %): any wiring error (a unit, a frame, a sign) shows at the 100 m
+level, so a later difference on the full plant comes from the mismatch, not the wiring.
 """
 
 from __future__ import annotations
