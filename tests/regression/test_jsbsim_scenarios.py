@@ -26,24 +26,9 @@ def _fly(name: str, method: str):
 
 
 @pytest.mark.parametrize("name", ["jsbsim_nominal", "jsbsim_mismatch"])
-def test_proposed_meets_table1(name):
+def test_proposed_meets_table1(name, meets_table1):
     r, b, result = _fly(name, "proposed")
-    assert r["status"] == "ok", f"{name}: expected the proposed run to finish, got {r['reason']}"
-    t = r["terminal"]
-    assert abs(t["dh_m"]) <= b.dh_m, f"{name}: expected |dh| <= {b.dh_m} m, got {t['dh_m']:.2f}"
-    assert abs(t["dv_mps"]) <= b.dv_mps, (
-        f"{name}: expected |dv| <= {b.dv_mps} m/s, got {t['dv_mps']:.2f}"
-    )
-    gmax = np.degrees(b.dgamma_rad)
-    assert abs(t["dgamma_deg"]) <= gmax, (
-        f"{name}: expected |dgamma| <= {gmax} deg, got {t['dgamma_deg']:.3f}"
-    )
-    qmax = b.q_max_pa / 1000.0
-    assert r["q_max_kpa"] <= qmax, f"{name}: expected q_max <= {qmax} kPa, got {r['q_max_kpa']:.1f}"
-    assert r["violations"]["commanded"] == {"alpha": 0, "throttle": 0, "alpha_rate": 0}, (
-        f"{name}: expected no commanded violation, got {r['violations']['commanded']}"
-    )
-    assert r["within_bounds"]
+    meets_table1(r, b, f"{name} proposed")
     for key in ("alpha_tracking_rms_deg", "elevator_max_deg"):
         assert key in r, f"{name}: expected {key} in the summary, got {sorted(r)}"
     assert r["elevator_max_deg"] <= 20.0 + 1e-9, "elevator beyond its stop"

@@ -32,23 +32,8 @@ def runs(loaded):
     }
 
 
-def test_proposed_meets_table1(runs, loaded):
-    b = loaded[0].bounds
-    r = runs["proposed"]
-    assert r["status"] == "ok", f"expected the proposed run to finish, got {r['reason']}"
-    t = r["terminal"]
-    assert abs(t["dh_m"]) <= b.dh_m, f"expected |dh| <= {b.dh_m} m, got {t['dh_m']:.2f} m"
-    assert abs(t["dv_mps"]) <= b.dv_mps, f"expected |dv| <= {b.dv_mps} m/s, got {t['dv_mps']:.2f}"
-    gmax = np.degrees(b.dgamma_rad)
-    assert abs(t["dgamma_deg"]) <= gmax, (
-        f"expected |dgamma| <= {gmax} deg, got {t['dgamma_deg']:.3f}"
-    )
-    qmax = b.q_max_pa / 1000.0
-    assert r["q_max_kpa"] <= qmax, f"expected q_max <= {qmax} kPa, got {r['q_max_kpa']:.1f}"
-    assert r["violations"]["commanded"] == {"alpha": 0, "throttle": 0, "alpha_rate": 0}, (
-        f"expected no commanded violation, got {r['violations']['commanded']}"
-    )
-    assert r["within_bounds"]
+def test_proposed_meets_table1(runs, loaded, meets_table1):
+    meets_table1(runs["proposed"], loaded[0].bounds, "paper_comparison proposed")
 
 
 def test_proposed_identifies_the_deviations(runs, loaded):
