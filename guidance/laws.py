@@ -25,7 +25,7 @@ import numpy as np
 
 from guidance.ekf import ParameterEKF
 from guidance.mpsp import solve_terminal
-from guidance.reference import Reference
+from guidance.reference import Reference, interp_columns
 from guidance.tmpsp import ControlBounds, TmpspSettings, solve_window
 from guidance.vehicle import GhameModel
 
@@ -115,7 +115,7 @@ class Tmpsp:
         # Shift the previous window: keep its offset from the reference, hold the last one.
         t_prev = self._prev_t + self._node_offsets[:-1]
         t_new = t_s + self._node_offsets[:-1]
-        du = np.column_stack([np.interp(t_new, t_prev, self._prev_du[:, j]) for j in range(2)])
+        du = interp_columns(t_new, t_prev, self._prev_du)
         return u_ref + du
 
     def command(self, t_s, x, beta, u_prev):
@@ -172,9 +172,7 @@ class Mpsp:
         u_init = u_ref.copy()
         if self._prev is not None:
             t_prev, du_prev = self._prev
-            u_init += np.column_stack(
-                [np.interp(seg_start, t_prev, du_prev[:, j]) for j in range(2)]
-            )
+            u_init += interp_columns(seg_start, t_prev, du_prev)
         y_final = self.reference.final_state[:3]
         u = solve_terminal(
             self.model,

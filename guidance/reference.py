@@ -87,11 +87,11 @@ class Reference:
 
     def state_at(self, t_s: float | np.ndarray) -> np.ndarray:
         """Linearly interpolated state(s), shape (4,) or (len(t), 4)."""
-        return _interp_columns(t_s, self.t_s, self.x)
+        return interp_columns(t_s, self.t_s, self.x)
 
     def control_at(self, t_s: float | np.ndarray) -> np.ndarray:
         """Linearly interpolated control(s), shape (2,) or (len(t), 2)."""
-        return _interp_columns(t_s, self.t_s, self.u)
+        return interp_columns(t_s, self.t_s, self.u)
 
     @property
     def final_state(self) -> np.ndarray:
@@ -106,7 +106,8 @@ class Reference:
         return self.x[:, 1] / a, 0.5 * rho * self.x[:, 1] ** 2
 
 
-def _interp_columns(t: float | np.ndarray, grid: np.ndarray, values: np.ndarray) -> np.ndarray:
+def interp_columns(t: float | np.ndarray, grid: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Linear interpolation of every column of ``values`` (shape (N, k)) on ``grid`` at ``t``."""
     if np.ndim(t) == 0:
         return np.array([np.interp(t, grid, values[:, j]) for j in range(values.shape[1])])
     return np.column_stack([np.interp(t, grid, values[:, j]) for j in range(values.shape[1])])

@@ -170,6 +170,20 @@ def sensitivity_matrix(f_x: list[np.ndarray], f_u: list[np.ndarray]) -> np.ndarr
     return big_g
 
 
+def _alpha_rate_rows(
+    u: np.ndarray, bounds: ControlBounds, step_s: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """P of the corrected (42), on the alpha columns, with C3 and C4: P dU <= C3, -P dU <= C4."""
+    n = u.shape[0]
+    p = np.zeros((n - 1, 2 * n))
+    idx = np.arange(n - 1)
+    p[idx, 2 * idx] = -1.0
+    p[idx, 2 * idx + 2] = 1.0
+    du_alpha = np.diff(u[:, 0])
+    lim = step_s * bounds.alpha_rate_max_radps
+    return p, lim - du_alpha, lim + du_alpha
+
+
 def constraint_rows(
     u: np.ndarray,
     bounds: ControlBounds,
@@ -198,13 +212,9 @@ def constraint_rows(
     blocks_b = [u_max - uf, uf - u_min]
     rate = bounds.alpha_rate_max_radps
     if n >= 2:
-        p = np.zeros((n - 1, nv))  # P of (42), alpha columns only
-        idx = np.arange(n - 1)
-        p[idx, 2 * idx] = -1.0
-        p[idx, 2 * idx + 2] = 1.0
-        du_alpha = np.diff(u[:, 0])
+        p, c3, c4 = _alpha_rate_rows(u, bounds, step_s)
         blocks_a += [p, -p]
-        blocks_b += [step_s * rate - du_alpha, step_s * rate + du_alpha]
+        blocks_b += [c3, c4]
     if alpha_prev_rad is not None:
         first = np.zeros((1, nv))
         first[0, 0] = 1.0
@@ -230,13 +240,7 @@ def _paper_penalty(
     hess = (s1 + s2) * np.eye(nv)
     lin = -s1 * c1 + s2 * c2
     if n >= 2:
-        p = np.zeros((n - 1, nv))
-        idx = np.arange(n - 1)
-        p[idx, 2 * idx] = -1.0
-        p[idx, 2 * idx + 2] = 1.0
-        du_alpha = np.diff(u[:, 0])
-        c3 = step_s * bounds.alpha_rate_max_radps - du_alpha
-        c4 = step_s * bounds.alpha_rate_max_radps + du_alpha
+        p, c3, c4 = _alpha_rate_rows(u, bounds, step_s)
         hess += (s3 + s4) * p.T @ p
         lin += p.T @ (-s3 * c3 + s4 * c4)
     return hess, lin

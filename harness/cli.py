@@ -26,26 +26,18 @@ import argparse
 import logging
 import sys
 from collections.abc import Callable, Sequence
-from importlib import metadata
 
 from harness.errors import HarnessError, ScenarioError
+from harness.provenance import harness_version
 
 __all__ = ["SUBCOMMANDS", "build_parser", "main"]
 
 _LOG = logging.getLogger(__name__)
-_DISTRIBUTION = "tmpsp-harness"
 
 #: Exit code for a user error (bad scenario, missing file, bad arguments), as argparse uses.
 EXIT_USAGE = 2
 #: Exit code after Ctrl-C.
 EXIT_INTERRUPTED = 130
-
-
-def _version() -> str:
-    try:
-        return metadata.version(_DISTRIBUTION)
-    except metadata.PackageNotFoundError:
-        return "unknown"
 
 
 def _error(message: str) -> None:
@@ -525,7 +517,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Verification harness for the adaptive EKF + improved T-MPSP ascent "
         "guidance of Ou et al. 2023 on the GHAME vehicle.",
     )
-    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {harness_version()}")
     parser.add_argument(
         "-v",
         "--verbose",

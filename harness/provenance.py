@@ -8,7 +8,7 @@ import subprocess
 from importlib import metadata
 from pathlib import Path
 
-__all__ = ["PACKAGES", "environment"]
+__all__ = ["PACKAGES", "environment", "harness_version"]
 
 #: The packages whose versions a report records.
 PACKAGES = ("numpy", "scipy", "pandas", "filterpy", "jsbsim", "matplotlib")
@@ -36,6 +36,14 @@ def _git_commit(root: Path) -> str | None:
     return f"{head}+dirty" if dirty else head or None
 
 
+def harness_version() -> str:
+    """The installed version of the harness, or "unknown" when it runs from a bare checkout."""
+    try:
+        return metadata.version("tmpsp-harness")
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
 def environment() -> dict[str, str]:
     """What this process runs on: time, harness version and commit, Python and package versions.
 
@@ -45,13 +53,9 @@ def environment() -> dict[str, str]:
         ``built_utc``, ``harness_version``, ``git_commit`` ("unknown" outside a git checkout),
         ``python``, and one entry per package of :data:`PACKAGES` ("not installed" if absent).
     """
-    try:
-        version = metadata.version("tmpsp-harness")
-    except metadata.PackageNotFoundError:
-        version = "unknown"
     out = {
         "built_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
-        "harness_version": version,
+        "harness_version": harness_version(),
         "git_commit": _git_commit(Path(__file__).resolve().parents[1]) or "unknown",
         "python": platform.python_version(),
     }
