@@ -152,8 +152,10 @@ class Mpsp:
         max_iterations: int,
         tolerance: float,
         period_s: float,
+        trust_fraction: float | None = None,
     ):
         self.model, self.reference, self.bounds = model, reference, bounds
+        self.trust_fraction = trust_fraction
         self.n_nodes, self.r_weights = n_nodes, r_weights
         self.max_iterations, self.tolerance, self.period_s = max_iterations, tolerance, period_s
         self._prev: tuple[np.ndarray, np.ndarray] | None = None
@@ -187,6 +189,7 @@ class Mpsp:
             self.bounds,
             self.max_iterations,
             self.tolerance,
+            trust_fraction=self.trust_fraction,
         )
         self._prev = (seg_start, u - u_ref)
         return u[0].copy()

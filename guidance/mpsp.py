@@ -8,6 +8,13 @@ B^N_j). Only the terminal output is constrained,
 the controls close to the reference controls, ``1/2 sum (U_j + dU_j - U*_j)' R (...)``, which
 has the closed-form solution used below. Controls are clipped to the box afterwards, and an
 update whose predicted flight leaves the model's envelope is halved until it does not.
+
+Trust region (an addition to Padhi's update, see the README's *Methods*): the closed-form step
+is the minimum-norm solution of a linearisation over the whole remaining flight, so far from
+the solution it can be many degrees of alpha, and the nonlinear flight it predicts leaves the
+atmosphere. With ``trust_fraction`` set, each iteration's control change is scaled down (its
+direction kept) so that no component moves by more than ``trust_fraction`` times that
+control's range ``u_max - u_min``: the step stays where the linearisation means something.
 """
 
 from __future__ import annotations
@@ -45,6 +52,7 @@ def solve_terminal(
     bounds: ControlBounds,
     max_iterations: int,
     tolerance: float,
+    trust_fraction: float | None = None,
 ) -> np.ndarray:
     """Iterate the MPSP update until ``max |dU| < tolerance`` or the iteration limit.
 
@@ -59,6 +67,9 @@ def solve_terminal(
         Euler step of the fine grid.
     segment_of_step : numpy.ndarray of int, shape (n_steps,)
         Segment index of every fine step (non-decreasing, covering 0..S-1).
+    trust_fraction : float, optional
+        Trust region: largest change of a control per iteration, as a fraction of its range
+        (``None``: Padhi's full step).
 
     Returns
     -------
@@ -67,7 +78,15 @@ def solve_terminal(
     u = np.clip(np.array(u_init, dtype=float), bounds.u_min, bounds.u_max)
     n_seg = u.shape[0]
     r_inv = 1.0 / np.tile(np.asarray(r_weights, float), n_seg)
-    lin = rollout(model, x1, u[segment_of_step], beta, step_s)
+    try:
+        lin = rollout(model, x1, u[segment_of_step], beta, step_s)
+    except EnvelopeError:
+        if trust_fraction is None:
+            raise
+        # The warm start (last step's solution) predicts a flight out of the envelope from
+        # today's state: start again from the reference controls.
+        u = np.clip(np.array(u_ref, dtype=float), bounds.u_min, bounds.u_max)
+        lin = rollout(model, x1, u[segment_of_step], beta, step_s)
     for _ in range(max_iterations):
         x, f_x, f_u = lin
         g_fine = terminal_sensitivity(f_x, f_u).reshape(_N_OUT, -1, 2)
@@ -79,6 +98,8 @@ def solve_terminal(
         gr = g * r_inv
         lam = np.linalg.solve(gr @ g.T, err - g @ a)
         du = a + gr.T @ lam
+        if trust_fraction is not None:
+            du = _trust_scaled(du, bounds, n_seg, trust_fraction)
         u_new = np.clip(u + du.reshape(u.shape), bounds.u_min, bounds.u_max)
         # Backtrack when the linearised update predicts a flight outside the model's
         # envelope (the remaining-time horizon is long, so a full step can overshoot wildly).
@@ -95,3 +116,12 @@ def solve_terminal(
         if step < tolerance:
             break
     return u
+
+
+def _trust_scaled(
+    du: np.ndarray, bounds: ControlBounds, n_seg: int, trust_fraction: float
+) -> np.ndarray:
+    """``du`` scaled so that every |du_i| <= trust_fraction (u_max - u_min)_i, direction kept."""
+    radius = trust_fraction * np.tile(bounds.u_max - bounds.u_min, n_seg)
+    ratio = float(np.max(np.abs(du) / radius))
+    return du / ratio if ratio > 1.0 else du

@@ -84,6 +84,7 @@ def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference
             g.max_iterations,
             g.tolerance,
             period,
+            trust_fraction=g.mpsp_trust_fraction or None,
         )
         return GuidanceLaw(method, MeasuredState(), ctrl, bounds, period)
     settings = tmpsp_settings_for(method, tmpsp_settings(scenario))

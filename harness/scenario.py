@@ -816,6 +816,12 @@ class GuidanceConfig:
     mpsp_nodes: int = _key(
         25, _Integer(ge=2), doc="Nodes of Padhi's terminal MPSP over the remaining time."
     )
+    mpsp_trust_fraction: float = _key(
+        0.1,
+        _Number(ge=0.0, le=1.0),
+        doc="MPSP trust region: largest control change per iteration, fraction of its range "
+        "(0: Padhi's full step).",
+    )
 
 
 @_schema_table

@@ -1,7 +1,7 @@
 """Real small results for the report tests, made once per session.
 
-- ``run_dir``: ``paper_comparison`` with open_loop, proposed and mpsp (mpsp fails by leaving the
-  atmosphere model: a real failed method);
+- ``run_dir``: ``paper_comparison`` with open_loop, proposed and mpsp with Padhi's full step
+  (no trust region: it fails by leaving the atmosphere model, a real failed method);
 - ``run_dir_b``: the same with 5 % denser air instead of 10 % (the "other result" of a compare);
 - ``campaign_dir``: a 3-case LHS campaign of open_loop and proposed over drho, run serially;
 - ``hostile_dir``: open_loop on a scenario whose name and description are HTML and mathtext.
@@ -40,7 +40,11 @@ def _run(out: Path, methods: tuple[str, ...], **changes: dict) -> Path:
 @pytest.fixture(scope="session")
 def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A run directory of paper_comparison: open_loop, proposed, mpsp (mpsp fails)."""
-    return _run(tmp_path_factory.mktemp("run") / "nominal", ("open_loop", "proposed", "mpsp"))
+    return _run(
+        tmp_path_factory.mktemp("run") / "nominal",
+        ("open_loop", "proposed", "mpsp"),
+        guidance={"mpsp_trust_fraction": 0.0},
+    )
 
 
 @pytest.fixture(scope="session")

@@ -398,8 +398,9 @@ def test_run_with_report_flag(tmp_path, capsys):
 
 
 def test_campaign_report_lists_failed_cases_with_their_reasons(tmp_path):
-    """mpsp fails on the Table 2 deviations (its own prediction leaves the atmosphere): a real
-    failure, so the failures table is built from real rows, not from the empty branch."""
+    """mpsp with Padhi's full step (no trust region) fails on the Table 2 deviations (its own
+    prediction leaves the atmosphere): a real failure, so the failures table is built from real
+    rows, not from the empty branch."""
     import copy
 
     from harness.campaign import run_campaign
@@ -409,6 +410,7 @@ def test_campaign_report_lists_failed_cases_with_their_reasons(tmp_path):
     scenario_path = Path(__file__).resolve().parents[2] / "scenarios" / "paper_comparison.toml"
     scenario, _, _ = prepare(scenario_path)
     data = copy.deepcopy(scenario.to_dict())
+    data["guidance"]["mpsp_trust_fraction"] = 0.0
     data["campaign"] = {
         "samples": 2,
         "seed": 3,
