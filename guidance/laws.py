@@ -18,6 +18,7 @@ Law names used in results and the CLI:
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, replace
 from typing import Protocol
 
@@ -31,8 +32,10 @@ from guidance.vehicle import GhameModel
 
 METHODS = ("open_loop", "tmpsp_classic", "mpsp", "proposed", "proposed_paper_penalty")
 # The EKF's beta is clipped before it enters the guidance model: a transient estimate of, say,
-# -100 % density would put the model outside any meaningful range.
+# -100 % density would put the model outside any meaningful range. Default of [ekf] beta_limit.
 BETA_LIMIT = 0.5
+BETA_NAMES = ("drho", "dct", "dcl", "dcd")
+log = logging.getLogger(__name__)
 
 
 class Estimator(Protocol):
@@ -58,13 +61,25 @@ class MeasuredState:
 
 
 class EkfEstimator:
-    """The EKF of Section 3.1, initialised from the first measurement with beta = 0."""
+    """The EKF of Section 3.1, initialised from the first measurement with beta = 0.
+
+    The beta handed to the controller is the filter's clipped to ``+-beta_limit``; the guidance
+    steps at the clip are counted per parameter (``clipped_steps``) and logged as a warning
+    the first time each parameter reaches it: an estimate at the clip is not an estimate.
+    """
 
     def __init__(
-        self, model: GhameModel, p0: np.ndarray, process_cov: np.ndarray, meas_cov: np.ndarray
+        self,
+        model: GhameModel,
+        p0: np.ndarray,
+        process_cov: np.ndarray,
+        meas_cov: np.ndarray,
+        beta_limit: float = BETA_LIMIT,
     ):
         self._args = (model, p0, process_cov, meas_cov)
         self.ekf: ParameterEKF | None = None
+        self.beta_limit = beta_limit
+        self.clipped_steps = np.zeros(4, dtype=int)
 
     def update(self, y: np.ndarray, u_prev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if self.ekf is None:
@@ -74,7 +89,24 @@ class EkfEstimator:
             self.ekf.update_measurement(y, u_prev)
         xa = self.ekf.x
         self.beta_std = np.sqrt(np.diag(self.ekf.P)[4:])
-        return xa[:4].copy(), np.clip(xa[4:], -BETA_LIMIT, BETA_LIMIT)
+        clipped = np.abs(xa[4:]) >= self.beta_limit
+        for i in np.flatnonzero(clipped & (self.clipped_steps == 0)):
+            log.warning(
+                "EKF %s estimate %+.3f is at the clip +-%g: the guidance flies the clip, "
+                "not an estimate",
+                BETA_NAMES[i],
+                xa[4 + i],
+                self.beta_limit,
+            )
+        self.clipped_steps += clipped
+        return xa[:4].copy(), np.clip(xa[4:], -self.beta_limit, self.beta_limit)
+
+    def extra_summary(self) -> dict:
+        """Estimator fields of the run summary: the clip and the steps spent at it."""
+        return {
+            "beta_limit": self.beta_limit,
+            "beta_clipped_steps": dict(zip(BETA_NAMES, self.clipped_steps.tolist(), strict=True)),
+        }
 
     def predict(self, u: np.ndarray, dt_s: float) -> None:
         self.ekf.predict(u, dt_s)

@@ -35,6 +35,11 @@ from harness.sensors import Sensors, sensor_std
 
 log = logging.getLogger(__name__)
 
+# The 95 % two-sided chi-square band of a 4-dof NEES (one run, one instant):
+# scipy.stats.chi2.ppf([0.025, 0.975], 4).
+NEES_BAND_95 = (0.4844, 11.1433)
+BETA_NAMES = ("drho", "dct", "dcl", "dcd")
+
 # Tolerance on counting a constraint violation: well below any physical significance
 # (1e-6 rad = 6e-5 deg), above the round-off of the QP and active-set solutions.
 VIOLATION_TOL = 1e-6
@@ -102,7 +107,8 @@ def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference
     )
     # The filter's R is the sensor model's; floor it so S stays invertible with noise off.
     rc = np.diag(np.maximum(sensor_std(scenario.sensors), 1e-6) ** 2)
-    return GuidanceLaw(method, EkfEstimator(model, p0, qc, rc), ctrl, bounds, period)
+    est = EkfEstimator(model, p0, qc, rc, beta_limit=e.beta_limit)
+    return GuidanceLaw(method, est, ctrl, bounds, period)
 
 
 def initial_truth_state(scenario: Scenario, ref: Reference) -> np.ndarray:
@@ -136,7 +142,10 @@ class RunResult:
     violations: dict = field(default_factory=dict)
     wall_s: float = 0.0
     beta_true: np.ndarray | None = None
+    beta_truth: str = "scenario"
+    beta_nees: list = field(default_factory=list)
     plant_summary: dict = field(default_factory=dict)
+    law_summary: dict = field(default_factory=dict)
     plant_history: list = field(default_factory=list)
 
     def to_pandas(self) -> pd.DataFrame:
@@ -184,6 +193,8 @@ class RunResult:
                     "dcd_std": bs[:, 3],
                 }
             )
+        if self.beta_nees:
+            data["beta_nees"] = self.beta_nees[:n]
         if self.plant_history:
             for key in self.plant_history[0]:
                 data[key] = [row[key] for row in self.plant_history[:n]]
@@ -217,13 +228,19 @@ class RunResult:
             },
         }
         out.update(self.plant_summary)
-        if self.beta_hat and self.beta_true is not None:
+        out.update(self.law_summary)
+        if self.beta_hat:
             final = np.array(self.beta_hat[-1])
             out["beta_estimate"] = dict(
                 zip(("drho", "dct", "dcl", "dcd"), final.tolist(), strict=True)
             )
-            out["beta_error"] = dict(
-                zip(("drho", "dct", "dcl", "dcd"), (final - self.beta_true).tolist(), strict=True)
+            # Against the deviations the plant flies at the final time (drifts, local density),
+            # or null where no four numbers describe the plant (beta_truth "none").
+            out["beta_truth"] = self.beta_truth
+            out["beta_error"] = (
+                None
+                if self.beta_true is None
+                else dict(zip(BETA_NAMES, (final - self.beta_true).tolist(), strict=True))
             )
             out["beta_std"] = dict(
                 zip(
@@ -232,6 +249,9 @@ class RunResult:
                     strict=True,
                 )
             )
+        if self.beta_nees:
+            out["beta_nees_mean"] = float(np.mean(self.beta_nees))
+            out["beta_nees_band_95"] = list(NEES_BAND_95)
         return out
 
 
@@ -245,6 +265,12 @@ def _count_violations(u: np.ndarray, u_prev: np.ndarray, b: ControlBounds, dt: f
         ),
         "alpha_rate": int(abs(u[0] - u_prev[0]) > b.alpha_rate_max_radps * dt + VIOLATION_TOL),
     }
+
+
+def _beta_nees(est: EkfEstimator, beta_true: np.ndarray) -> float:
+    """NEES of the filter's (unclipped) beta against the truth, with its own covariance."""
+    err = est.ekf.x[4:] - beta_true
+    return float(err @ np.linalg.solve(est.ekf.P[4:, 4:], err))
 
 
 def run_method(
@@ -323,6 +349,8 @@ def _run_method(
                 res.x_hat.append(law.x_hat)
                 res.beta_hat.append(law.beta_hat)
                 res.beta_std.append(law.estimator.beta_std)
+                if plant.name == "point_mass":  # truth known exactly: filter consistency
+                    res.beta_nees.append(_beta_nees(law.estimator, plant.effective_beta()))
             q_max = max(q_max, plant.advance(period))
             u_law_prev = law.u_expected
         x_f = plant.state
@@ -341,6 +369,14 @@ def _run_method(
     res.violations = counts
     extra = getattr(plant, "extra_summary", None)
     res.plant_summary = extra() if extra is not None else {}
+    for part in (law.estimator, law.controller):
+        extra = getattr(part, "extra_summary", None)
+        if extra is not None:
+            res.law_summary.update(extra())
+    effective = getattr(plant, "effective_beta", None)
+    if effective is not None and res.status == "ok":
+        res.beta_true = effective()
+        res.beta_truth = "effective" if res.beta_true is not None else "none"
     res.wall_s = time.perf_counter() - start
     return res
 

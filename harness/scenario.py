@@ -775,6 +775,11 @@ class EkfConfig:
     )
     process_std_m_kg: float = _key(1.0, _Number(ge=0.0), doc="Mass process noise per step.")
     process_std_beta: float = _key(0.002, _Number(ge=0.0), doc="Beta process noise per step.")
+    beta_limit: float = _key(
+        0.5,
+        _Number(gt=0.0, le=0.9),
+        doc="Clip of the beta estimate before it enters the guidance model.",
+    )
 
 
 @_schema_table

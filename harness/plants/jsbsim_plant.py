@@ -554,6 +554,21 @@ class JsbsimPlant:
             "elevator_deg": self._de_pos.get_double_value(),
         }
 
+    def effective_beta(self) -> np.ndarray | None:
+        """The deviations of (7) the vehicle flies now, or None when none exist.
+
+        drho is the local density factor (drift, gradient and wave at the current altitude),
+        the others the drifting coefficients. On the GHAME6 deck (not the guidance's polar) or
+        with an Isp scale (thrust scales, fuel flow does not) no four numbers describe the
+        plant, so there is no effective truth.
+        """
+        if self.cfg.aero_deck != "ghame3" or self.mis.isp_scale != 1.0:
+            return None
+        h_m = float(self.state[0])
+        d = self.beta + self.drift * self.t_s
+        d[0] = self._density(h_m) * SLUGFT3_TO_KGM3 / us76_density_sound(h_m)[0] - 1.0
+        return d
+
     def extra_summary(self) -> dict:
         """Plant fields of the run summary: alpha-tracking RMS and the largest elevator."""
         rms = math.sqrt(self._alpha_err_sq / self._n_steps) if self._n_steps else 0.0

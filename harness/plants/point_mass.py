@@ -59,6 +59,10 @@ class PointMassPlant:
         rho = us76_density_sound(float(self.x[0]))[0] * (1.0 + self.beta[0])
         return 0.5 * rho * float(self.x[1]) ** 2
 
+    def effective_beta(self) -> np.ndarray:
+        """The deviations the vehicle flies now, shape (4,): the constant truth ``beta``."""
+        return self.beta.copy()
+
     def true_measurement(self) -> np.ndarray:
         """Noise-free measurement (13) of the truth vehicle, shape (7,)."""
         return measurement(self.model, self.x, self.u, self.beta)

@@ -1,0 +1,105 @@
+"""Estimator health in closed loop: steps at the beta clip, NEES on the point-mass plant, and
+beta_error against the effective truth (or none) on the JSBSim plant."""
+
+from __future__ import annotations
+
+import copy
+import logging
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from harness.plants import make_plant
+from harness.runner import NEES_BAND_95, control_bounds, run_method
+from harness.scenario import scenario_from_dict
+from harness.study import prepare
+
+SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "paper_comparison.toml"
+
+
+@pytest.fixture(scope="module")
+def loaded():
+    return prepare(SCENARIO)
+
+
+def _variant(scenario, **tables):
+    data = copy.deepcopy(scenario.to_dict())
+    for table, values in tables.items():
+        data[table].update(values)
+    return scenario_from_dict(data, SCENARIO)
+
+
+def test_nees_band_is_the_chi_square_95_percent_band_of_4_dof():
+    np.testing.assert_allclose(
+        NEES_BAND_95, stats.chi2.ppf([0.025, 0.975], df=4), rtol=0, atol=1e-4
+    )
+
+
+def test_a_deviation_beyond_the_clip_is_counted_and_warned(loaded, caplog):
+    scenario, model, ref = loaded
+    # drag 70 % above the model: the filter's dcd runs into the 0.5 clip and sits there
+    s = _variant(scenario, deviations={"dcd": 0.7})
+    with caplog.at_level(logging.WARNING, logger="guidance.laws"):
+        r = run_method("proposed", s, model, ref, np.random.default_rng(s.seed))
+    assert r.status == "ok", r.reason
+    entry = r.summary(s.bounds)
+    clipped = entry["beta_clipped_steps"]
+    beta = np.array(r.beta_hat)
+    # independent count from the history: steps whose estimate equals the clip
+    at_clip = int(np.sum(np.isclose(np.abs(beta[:, 3]), 0.5, rtol=0, atol=1e-12)))
+    assert clipped["dcd"] == at_clip, f"expected {at_clip} dcd steps at the clip, got {clipped}"
+    assert clipped["dcd"] > 100, f"expected dcd at the clip for most of the flight: {clipped}"
+    assert clipped["drho"] == 0, f"drho should not reach the clip: {clipped}"
+    assert any("dcd" in m and "clip" in m for m in caplog.messages), caplog.messages
+    # the limit is a scenario key: at 0.9 the filter is free to find 0.7 (its first updates
+    # overshoot to about 0.87, linearised around beta = 0, then it settles)
+    s9 = _variant(scenario, deviations={"dcd": 0.7}, ekf={"beta_limit": 0.9})
+    r9 = run_method("proposed", s9, model, ref, np.random.default_rng(s9.seed)).summary(s9.bounds)
+    assert r9["beta_clipped_steps"]["dcd"] < 10, r9["beta_clipped_steps"]
+    assert abs(r9["beta_error"]["dcd"]) < 0.05, f"expected dcd found: {r9['beta_error']}"
+
+
+def test_nees_history_is_the_filters_error_against_its_covariance(loaded):
+    scenario, model, ref = loaded
+    r = run_method("proposed", scenario, model, ref, np.random.default_rng(scenario.seed))
+    entry = r.summary(scenario.bounds)
+    hist = r.to_pandas()
+    assert "beta_nees" in hist and len(hist) == 250
+    # last step, recomputed from the recorded estimate and 1-sigma: the covariance's diagonal
+    # part bounds the NEES from neither side, but with the estimate inside the clip the
+    # per-axis terms must be of the recorded sizes
+    err = np.array(r.beta_hat[-1]) - np.array([0.1, -0.05, -0.1, 0.1])
+    diag_nees = float(np.sum((err / np.array(r.beta_std[-1])) ** 2))
+    assert 0.0 < hist.beta_nees.iloc[-1] < 50.0 * max(diag_nees, 1.0)
+    np.testing.assert_allclose(entry["beta_nees_mean"], hist.beta_nees.mean(), rtol=1e-12)
+    assert entry["beta_nees_band_95"] == list(NEES_BAND_95)
+
+
+def test_effective_truth_on_jsbsim_follows_density_and_drifts(loaded):
+    scenario, model, ref = loaded
+    data = copy.deepcopy(scenario.to_dict())
+    data["plant"].update({"type": "jsbsim", "aero_deck": "ghame3"})
+    data["mismatch"].update({"density_gradient_per_km": 0.02, "dcl_drift_per_100s": 0.05})
+    data["sensors"]["enabled"] = False
+    s = scenario_from_dict(data, SCENARIO)
+    x0, u0 = ref.state_at(0.0), ref.control_at(0.5)
+    p = make_plant(s, model, ref, x0, u0, control_bounds(s.bounds), np.random.default_rng(0))
+    p.command(u0, 1.0)
+    for _ in range(20):
+        p.advance(1.0)
+    eff = p.effective_beta()
+    dh_km = (p.state[0] - x0[0]) / 1000.0
+    assert abs(dh_km) > 0.05, "the test needs an altitude change"
+    np.testing.assert_allclose(eff[0], 0.1 + 0.02 * dh_km, rtol=1e-6, err_msg="local drho")
+    np.testing.assert_allclose(eff[2], -0.1 + 0.05 * 20.0 / 100.0, rtol=1e-9, err_msg="dcl(t)")
+    np.testing.assert_allclose(eff[[1, 3]], [-0.05, 0.1], rtol=1e-12)
+    # GHAME6 deck: no four numbers describe the plant
+    data["plant"]["aero_deck"] = "ghame6"
+    s6 = scenario_from_dict(data, SCENARIO)
+    r = run_method("proposed", s6, model, ref, np.random.default_rng(0))
+    entry = r.summary(s6.bounds)
+    assert entry["beta_truth"] == "none" and entry["beta_error"] is None, entry
+    assert "beta_nees_mean" not in entry and not math.isnan(entry["beta_estimate"]["drho"])
