@@ -14,11 +14,14 @@ Law names used in results and the CLI:
 ``mpsp``                    terminal MPSP over the remaining time, nominal model, measured state
 ``proposed``                EKF + improved T-MPSP with a treatment that honours the bounds
 ``proposed_paper_penalty``  EKF + improved T-MPSP with the literal penalties of (44)
+``proposed_q``              ``proposed`` (QP treatment) plus q <= q_max - margin at every window
+                            node (guidance/path_constraint.py; an extension beyond the paper)
+``nmpc``                    EKF + the window problem of ``proposed`` solved to convergence by
+                            IPOPT (guidance/nmpc.py; CasADi, the ``[nmpc]`` extra)
 """
 
 from __future__ import annotations
 
-import logging
 from dataclasses import dataclass, replace
 from typing import Protocol
 
@@ -26,16 +29,23 @@ import numpy as np
 
 from guidance.ekf import ParameterEKF
 from guidance.mpsp import solve_terminal
+from guidance.path_constraint import DynamicPressureLimit
 from guidance.reference import Reference, interp_columns
 from guidance.tmpsp import ControlBounds, TmpspSettings, solve_window
 from guidance.vehicle import GhameModel
 
-METHODS = ("open_loop", "tmpsp_classic", "mpsp", "proposed", "proposed_paper_penalty")
+METHODS = (
+    "open_loop",
+    "tmpsp_classic",
+    "mpsp",
+    "proposed",
+    "proposed_paper_penalty",
+    "proposed_q",
+)
 # The EKF's beta is clipped before it enters the guidance model: a transient estimate of, say,
 # -100 % density would put the model outside any meaningful range. Default of [ekf] beta_limit.
 BETA_LIMIT = 0.5
 BETA_NAMES = ("drho", "dct", "dcl", "dcd")
-log = logging.getLogger(__name__)
 
 
 class Estimator(Protocol):
@@ -64,8 +74,8 @@ class EkfEstimator:
     """The EKF of Section 3.1, initialised from the first measurement with beta = 0.
 
     The beta handed to the controller is the filter's clipped to ``+-beta_limit``; the guidance
-    steps at the clip are counted per parameter (``clipped_steps``) and logged as a warning
-    the first time each parameter reaches it: an estimate at the clip is not an estimate.
+    steps at the clip are counted per parameter (``clipped_steps``; the runner warns about
+    them): an estimate at the clip is not an estimate.
     """
 
     def __init__(
@@ -90,14 +100,6 @@ class EkfEstimator:
         xa = self.ekf.x
         self.beta_std = np.sqrt(np.diag(self.ekf.P)[4:])
         clipped = np.abs(xa[4:]) >= self.beta_limit
-        for i in np.flatnonzero(clipped & (self.clipped_steps == 0)):
-            log.warning(
-                "EKF %s estimate %+.3f is at the clip +-%g: the guidance flies the clip, "
-                "not an estimate",
-                BETA_NAMES[i],
-                xa[4 + i],
-                self.beta_limit,
-            )
         self.clipped_steps += clipped
         return xa[:4].copy(), np.clip(xa[4:], -self.beta_limit, self.beta_limit)
 
@@ -132,9 +134,11 @@ class Tmpsp:
         bounds: ControlBounds,
         settings: TmpspSettings,
         period_s: float,
+        path: DynamicPressureLimit | None = None,
     ):
         self.model, self.reference, self.bounds = model, reference, bounds
         self.settings, self.period_s = settings, period_s
+        self.path = path
         n = settings.horizon
         self._node_offsets = np.arange(n) * settings.step_s
         self._prev_t: float | None = None
@@ -155,6 +159,8 @@ class Tmpsp:
         mid = t_nodes[:-1] + 0.5 * self.settings.step_s
         u_ref = self.reference.control_at(mid)
         y_ref = self.reference.state_at(t_nodes[1:])[:, :3]
+        if self.path is not None:
+            self.path.begin_step()
         sol = solve_window(
             self.model,
             x,
@@ -165,10 +171,19 @@ class Tmpsp:
             self.settings,
             alpha_prev_rad=None if u_prev is None else float(u_prev[0]),
             period_s=self.period_s,
+            path=self.path,
         )
+        if self.path is not None:
+            self.path.end_step()
         self._prev_t, self._prev_du = t_s, sol.u - u_ref
         self.last_solution = sol
         return sol.u[0].copy()
+
+    def extra_summary(self) -> dict:
+        """Controller fields of the run summary: with q rows, the steps that needed the slack."""
+        if self.path is None:
+            return {}
+        return {"q_slack_steps": self.path.slack_steps}
 
 
 class Mpsp:
@@ -269,4 +284,6 @@ def tmpsp_settings_for(method: str, base: TmpspSettings) -> TmpspSettings:
         return replace(base, treatment="none")
     if method == "proposed_paper_penalty":
         return replace(base, treatment="paper")
+    if method in ("proposed_q", "nmpc"):  # the q rows are QP rows; nmpc's start is the QP's
+        return replace(base, treatment="qp")
     return base

@@ -337,6 +337,7 @@ def solve_window(
     settings: TmpspSettings,
     alpha_prev_rad: float | None = None,
     period_s: float | None = None,
+    path=None,
 ) -> WindowSolution:
     """Iterate the T-MPSP update (49) on one window.
 
@@ -358,6 +359,9 @@ def solve_window(
         Alpha applied last, for the start-of-window rate row.
     period_s : float, optional
         Time between the last applied alpha and the window's first (default ``settings.step_s``).
+    path : guidance.path_constraint.DynamicPressureLimit, optional
+        Path-constraint rows solved with the QP instead of :func:`solve_increment`
+        (``proposed_q``); it needs the rollout and the sensitivities of each iteration.
 
     Returns
     -------
@@ -384,7 +388,12 @@ def solve_window(
         gq = big_g.T * q_bar
         hess = gq @ big_g + np.diag(r_bar)
         grad = -gq @ err
-        du, npass = solve_increment(hess, grad, u, bounds, settings, alpha_prev_rad, period)
+        if path is None:
+            du, npass = solve_increment(hess, grad, u, bounds, settings, alpha_prev_rad, period)
+        else:
+            du, npass = path.solve_increment(
+                hess, grad, u, x, big_g, beta, bounds, settings, alpha_prev_rad, period
+            )
         passes.append(npass)
         u = u + du.reshape(u.shape)
         if np.max(np.abs(du)) < settings.tolerance:

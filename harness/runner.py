@@ -25,6 +25,7 @@ from guidance.laws import (
     Tmpsp,
     tmpsp_settings_for,
 )
+from guidance.path_constraint import DynamicPressureLimit
 from guidance.reference import Reference
 from guidance.tmpsp import ControlBounds, TmpspSettings
 from guidance.vehicle import GhameModel
@@ -93,7 +94,10 @@ def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference
         )
         return GuidanceLaw(method, MeasuredState(), ctrl, bounds, period)
     settings = tmpsp_settings_for(method, tmpsp_settings(scenario))
-    ctrl = Tmpsp(model, ref, bounds, settings, period)
+    path = None
+    if method == "proposed_q":
+        path = DynamicPressureLimit(scenario.bounds.q_max_pa - g.q_margin_pa)
+    ctrl = Tmpsp(model, ref, bounds, settings, period, path=path)
     if method == "tmpsp_classic":
         return GuidanceLaw(method, MeasuredState(), ctrl, bounds, period)
     e = scenario.ekf
@@ -373,6 +377,16 @@ def _run_method(
         extra = getattr(part, "extra_summary", None)
         if extra is not None:
             res.law_summary.update(extra())
+    clipped = res.law_summary.get("beta_clipped_steps", {})
+    if any(clipped.values()):
+        log.warning(
+            "%s: EKF beta at the clip +-%g (the guidance flew the clip, not an estimate) for %s "
+            "of %d guidance steps",
+            method,
+            res.law_summary["beta_limit"],
+            ", ".join(f"{k} {n}" for k, n in clipped.items() if n),
+            len(res.t_s),
+        )
     effective = getattr(plant, "effective_beta", None)
     if effective is not None and res.status == "ok":
         res.beta_true = effective()

@@ -821,6 +821,12 @@ class GuidanceConfig:
     mpsp_nodes: int = _key(
         25, _Integer(ge=2), doc="Nodes of Padhi's terminal MPSP over the remaining time."
     )
+    q_margin_pa: float = _key(
+        2.0,
+        _Number(ge=0.0),
+        _KPA,
+        doc="proposed_q: window nodes are held to q <= q_max - margin.",
+    )
     mpsp_trust_fraction: float = _key(
         0.1,
         _Number(ge=0.0, le=1.0),

@@ -42,7 +42,7 @@ def test_a_deviation_beyond_the_clip_is_counted_and_warned(loaded, caplog):
     scenario, model, ref = loaded
     # drag 70 % above the model: the filter's dcd runs into the 0.5 clip and sits there
     s = _variant(scenario, deviations={"dcd": 0.7})
-    with caplog.at_level(logging.WARNING, logger="guidance.laws"):
+    with caplog.at_level(logging.WARNING, logger="harness.runner"):
         r = run_method("proposed", s, model, ref, np.random.default_rng(s.seed))
     assert r.status == "ok", r.reason
     entry = r.summary(s.bounds)
@@ -53,7 +53,7 @@ def test_a_deviation_beyond_the_clip_is_counted_and_warned(loaded, caplog):
     assert clipped["dcd"] == at_clip, f"expected {at_clip} dcd steps at the clip, got {clipped}"
     assert clipped["dcd"] > 100, f"expected dcd at the clip for most of the flight: {clipped}"
     assert clipped["drho"] == 0, f"drho should not reach the clip: {clipped}"
-    assert any("dcd" in m and "clip" in m for m in caplog.messages), caplog.messages
+    assert any(f"dcd {at_clip}" in m and "clip" in m for m in caplog.messages), caplog.messages
     # the limit is a scenario key: at 0.9 the filter is free to find 0.7 (its first updates
     # overshoot to about 0.87, linearised around beta = 0, then it settles)
     s9 = _variant(scenario, deviations={"dcd": 0.7}, ekf={"beta_limit": 0.9})
