@@ -41,7 +41,11 @@ METHODS = (
     "proposed",
     "proposed_paper_penalty",
     "proposed_q",
+    "nmpc",
 )
+# What a scenario runs when it names no methods: all but nmpc, the optimality and speed
+# reference, which needs the optional CasADi extra and is an order of magnitude slower.
+DEFAULT_METHODS = tuple(m for m in METHODS if m != "nmpc")
 # The EKF's beta is clipped before it enters the guidance model: a transient estimate of, say,
 # -100 % density would put the model outside any meaningful range. Default of [ekf] beta_limit.
 BETA_LIMIT = 0.5

@@ -245,7 +245,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
     methods = _methods_arg(args.methods) or scenario.methods
     if "tmpsp_classic" not in methods:
         methods = ("tmpsp_classic", *methods)
-    rows = {}
+    if "nmpc" in methods and "proposed" not in methods:  # nmpc is read against proposed
+        methods = (*methods, "proposed")
+    rows, terminal = {}, {}
     for method in methods:
         steps, walls = [], []
         for _ in range(args.repeat):
@@ -253,16 +255,31 @@ def cmd_bench(args: argparse.Namespace) -> int:
             steps.extend(r.step_ms)
             walls.append(r.wall_s)
         rows[method] = (np.median(steps), np.percentile(steps, 95), np.median(walls))
+        terminal[method] = (r.status, r.terminal, r.q_max_pa / 1000.0)
     base = rows["tmpsp_classic"]
     print(f"{scenario.name}: {args.repeat} run(s) per method, ratios against tmpsp_classic")
     print(
         f"{'method':24s} {'step_med_ms':>11s} {'step_p95_ms':>11s} {'run_wall_s':>10s}"
         f" {'x med':>7s} {'x p95':>7s} {'x wall':>7s}"
+        f" {'dh_m':>9s} {'dv_mps':>9s} {'dgamma_deg':>10s} {'q_max_kpa':>9s}"
     )
     for method, (med, p95, wall) in rows.items():
+        status, t, q = terminal[method]
+        acc = (
+            f" {t['dh_m']:9.3f} {t['dv_mps']:9.3f} {t['dgamma_deg']:10.4f} {q:9.2f}"
+            if status == "ok"
+            else f" {'failed':>9s}"
+        )
         print(
             f"{method:24s} {med:11.3f} {p95:11.3f} {wall:10.3f} "
-            f"{med / base[0]:7.2f} {p95 / base[1]:7.2f} {wall / base[2]:7.2f}"
+            f"{med / base[0]:7.2f} {p95 / base[1]:7.2f} {wall / base[2]:7.2f}" + acc
+        )
+    if "nmpc" in rows:
+        (nm, np95, _), (pm, pp95, _) = rows["nmpc"], rows["proposed"]
+        print(
+            f"\nnmpc (IPOPT to convergence) vs proposed (T-MPSP), same process: "
+            f"median step {nm:.2f} vs {pm:.2f} ms ({nm / pm:.1f}x), "
+            f"p95 {np95:.2f} vs {pp95:.2f} ms ({np95 / pp95:.1f}x)"
         )
     return 0
 

@@ -97,3 +97,7 @@ class PlantError(HarnessError):
 
 class ResultsError(HarnessError):
     """Results that cannot be written or read (missing or malformed ``summary.json``)."""
+
+
+class MissingExtraError(HarnessError):
+    """A method needs an optional dependency that is not installed (names the pip extra)."""

@@ -29,7 +29,7 @@ from guidance.path_constraint import DynamicPressureLimit
 from guidance.reference import Reference
 from guidance.tmpsp import ControlBounds, TmpspSettings
 from guidance.vehicle import GhameModel
-from harness.errors import HarnessError
+from harness.errors import HarnessError, MissingExtraError
 from harness.plants import make_plant
 from harness.scenario import Bounds, Scenario
 from harness.sensors import Sensors, sensor_std
@@ -94,12 +94,21 @@ def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference
         )
         return GuidanceLaw(method, MeasuredState(), ctrl, bounds, period)
     settings = tmpsp_settings_for(method, tmpsp_settings(scenario))
+    if method == "nmpc":
+        ctrl = _nmpc_controller(model, ref, bounds, settings, period)
+        return GuidanceLaw(method, _ekf_estimator(scenario, model), ctrl, bounds, period)
     path = None
     if method == "proposed_q":
         path = DynamicPressureLimit(scenario.bounds.q_max_pa - g.q_margin_pa)
     ctrl = Tmpsp(model, ref, bounds, settings, period, path=path)
     if method == "tmpsp_classic":
         return GuidanceLaw(method, MeasuredState(), ctrl, bounds, period)
+    est = _ekf_estimator(scenario, model)
+    return GuidanceLaw(method, est, ctrl, bounds, period)
+
+
+def _ekf_estimator(scenario: Scenario, model: GhameModel) -> EkfEstimator:
+    """The EKF of the adaptive laws, tuned from ``[ekf]`` and the sensor model."""
     e = scenario.ekf
     p0 = np.diag(np.array([e.p0_h_m, e.p0_v_mps, e.p0_gamma_rad, e.p0_m_kg] + [e.p0_beta] * 4) ** 2)
     qc = np.diag(
@@ -111,8 +120,18 @@ def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference
     )
     # The filter's R is the sensor model's; floor it so S stays invertible with noise off.
     rc = np.diag(np.maximum(sensor_std(scenario.sensors), 1e-6) ** 2)
-    est = EkfEstimator(model, p0, qc, rc, beta_limit=e.beta_limit)
-    return GuidanceLaw(method, est, ctrl, bounds, period)
+    return EkfEstimator(model, p0, qc, rc, beta_limit=e.beta_limit)
+
+
+def _nmpc_controller(model, ref, bounds, settings, period):
+    """The ``nmpc`` controller; CasADi is the optional ``[nmpc]`` extra."""
+    try:
+        from guidance.nmpc import NmpcController
+    except ImportError as exc:
+        raise MissingExtraError(
+            f"method nmpc needs CasADi ({exc}): pip install 'tmpsp-harness[nmpc]'"
+        ) from None
+    return NmpcController(model, ref, bounds, settings, period)
 
 
 def initial_truth_state(scenario: Scenario, ref: Reference) -> np.ndarray:

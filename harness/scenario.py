@@ -30,6 +30,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from guidance.laws import DEFAULT_METHODS
 from guidance.laws import METHODS as LAW_NAMES
 from guidance.reference import ReferenceSettings
 from guidance.tmpsp import TREATMENTS as TMPSP_TREATMENTS
@@ -1011,7 +1012,9 @@ class Scenario:
     description: str = _key("", _String(), doc="Free text.")
     seed: int = _key(0, _Integer(ge=0), doc="Seed of the run's random generator.")
     methods: tuple[str, ...] = _key(
-        METHODS, _ChoiceList(METHODS, what="method"), doc="Guidance methods to run, in order."
+        DEFAULT_METHODS,
+        _ChoiceList(METHODS, what="method"),
+        doc="Guidance methods to run, in order (default: all but nmpc).",
     )
     reference: ReferenceConfig = _table(ReferenceConfig, doc="Reference trajectory.")
     initial: InitialOffsets = _table(InitialOffsets, doc="Initial-state offsets.")

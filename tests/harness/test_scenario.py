@@ -36,7 +36,8 @@ def test_empty_file_gives_all_defaults(tmp_scenario):
     assert s.name == "my_case", f"expected name from file stem 'my_case', got {s.name!r}"
     assert s.description == ""
     assert s.seed == 0
-    assert s.methods == METHODS
+    # every method but nmpc (the optional CasADi extra, opt-in)
+    assert s.methods == tuple(m for m in METHODS if m != "nmpc")
     assert s.reference.file == (path.parent / "paper_reference.csv").resolve()
     assert s.reference.file.is_absolute()
     assert s.path == path
@@ -149,7 +150,7 @@ def test_to_dict_is_file_units_and_round_trips(tmp_scenario):
     assert d["guidance"]["sigma"] == [1.0, 2.0, 3.0, 4.0]
     assert d["reference"]["file"] == "paper_reference.csv"
     assert d["reference"]["generator"]["alpha_rate_limit_dps"] == 2.5
-    assert d["methods"] == list(METHODS)
+    assert d["methods"] == [m for m in METHODS if m != "nmpc"]
     assert scenario_from_dict(d, path) == s, "to_dict -> scenario_from_dict is not lossless"
 
 
