@@ -83,6 +83,25 @@ class ParameterEKF(ExtendedKalmanFilter):
         y_pred, big_h = measurement_jacobian(self.model, self.x[:4], u, self.x[4:])
         self.update(y, HJacobian=lambda _x: big_h, Hx=lambda _x: y_pred)
 
+    def update_measurement_iterated(self, y: np.ndarray, u: np.ndarray, iterations: int) -> None:
+        """Iterated EKF update: (17)-(20) relinearised ``iterations`` times about the new estimate.
+
+        Gauss-Newton on the measurement (the IEKF): ``x_{i+1} = x- + K_i (y - h(x_i) -
+        H_i (x- - x_i))`` with ``K_i`` from ``H_i = dh/dx_a(x_i)``, then the Joseph covariance
+        (18) with the last ``K, H``. One iteration is :meth:`update_measurement`. A remedy for
+        the first updates, linearised about beta = 0 far from the truth.
+        """
+        x_prior = self.x.copy()
+        xi = x_prior
+        for _ in range(max(1, iterations)):
+            y_pred, big_h = measurement_jacobian(self.model, xi[:4], u, xi[4:])
+            s = big_h @ self.P @ big_h.T + self.R
+            gain = np.linalg.solve(s, big_h @ self.P).T
+            xi = x_prior + gain @ (y - y_pred - big_h @ (x_prior - xi))
+        i_kh = np.eye(N_AUG) - gain @ big_h
+        self.P = i_kh @ self.P @ i_kh.T + gain @ self.R @ gain.T
+        self.x = xi
+
     @property
     def beta(self) -> np.ndarray:
         """Current estimate of beta, shape (4,)."""

@@ -89,8 +89,11 @@ class EkfEstimator:
         process_cov: np.ndarray,
         meas_cov: np.ndarray,
         beta_limit: float = BETA_LIMIT,
+        first_update_iterations: int = 1,
     ):
         self._args = (model, p0, process_cov, meas_cov)
+        self.first_update_iterations = first_update_iterations
+        self._n_updates = 0
         self.ekf: ParameterEKF | None = None
         self.beta_limit = beta_limit
         self.clipped_steps = np.zeros(4, dtype=int)
@@ -99,8 +102,12 @@ class EkfEstimator:
         if self.ekf is None:
             model, p0, qc, rc = self._args
             self.ekf = ParameterEKF(model, np.concatenate([y[:4], np.zeros(4)]), p0, qc, rc)
+        elif self._n_updates == 0 and self.first_update_iterations > 1:
+            self.ekf.update_measurement_iterated(y, u_prev, self.first_update_iterations)
+            self._n_updates += 1
         else:
             self.ekf.update_measurement(y, u_prev)
+            self._n_updates += 1
         xa = self.ekf.x
         self.beta_std = np.sqrt(np.diag(self.ekf.P)[4:])
         clipped = np.abs(xa[4:]) >= self.beta_limit

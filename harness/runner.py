@@ -120,7 +120,14 @@ def _ekf_estimator(scenario: Scenario, model: GhameModel) -> EkfEstimator:
     )
     # The filter's R is the sensor model's; floor it so S stays invertible with noise off.
     rc = np.diag(np.maximum(sensor_std(scenario.sensors), 1e-6) ** 2)
-    return EkfEstimator(model, p0, qc, rc, beta_limit=e.beta_limit)
+    return EkfEstimator(
+        model,
+        p0,
+        qc,
+        rc,
+        beta_limit=e.beta_limit,
+        first_update_iterations=e.first_update_iterations,
+    )
 
 
 def _nmpc_controller(model, ref, bounds, settings, period):

@@ -776,6 +776,11 @@ class EkfConfig:
     )
     process_std_m_kg: float = _key(1.0, _Number(ge=0.0), doc="Mass process noise per step.")
     process_std_beta: float = _key(0.002, _Number(ge=0.0), doc="Beta process noise per step.")
+    first_update_iterations: int = _key(
+        1,
+        _Integer(ge=1),
+        doc="Iterations of the first measurement update (1: the paper's EKF; more: IEKF).",
+    )
     beta_limit: float = _key(
         0.5,
         _Number(gt=0.0, le=0.9),
