@@ -67,7 +67,8 @@ def main() -> None:
         inside = np.mean((mean >= lo) & (mean <= hi))
         print(
             f"{label:28s} {at1:10.1f} {early:8.2f} {mean.mean():8.2f} {inside:8.0%}"
-            f" {a[:, 0].mean():7.2f}/{a[:, 0].max():7.2f} {a[:, 1].mean():6.2f}/{a[:, 1].max():6.2f}"
+            f" {a[:, 0].mean():7.2f}/{a[:, 0].max():7.2f}"
+            f" {a[:, 1].mean():6.2f}/{a[:, 1].max():6.2f}"
             f" {a[:, 2].mean():9.4f}/{a[:, 2].max():8.4f}"
         )
 
