@@ -41,6 +41,12 @@ _KNOWN_RUN_FIELDS = {
     "guidance_step_ms",
     "beta_estimate",
     "beta_error",
+    "beta_std",
+    "beta_truth",
+    "beta_limit",
+    "beta_clipped_steps",
+    "beta_nees_mean",
+    "beta_nees_band_95",
 }
 _BOUND_ROWS = (
     ("dh_m", "terminal |Δh|", "m", "≤"),
@@ -433,16 +439,19 @@ def _beta_table(results: Sequence[RunResults]) -> Table | None:
         est, err = r.get("beta_estimate"), r.get("beta_error")
         if not isinstance(est, dict):
             continue
+        clipped = r.get("beta_clipped_steps") or {}
         for name in figures.BETA_NAMES:
             e = _num(est.get(name))
             d = _num(err.get(name)) if isinstance(err, dict) else math.nan
             row = [Cell(r["method"])] + ([Cell(res.label)] if compare else [])
-            row += [
-                Cell(name),
-                _plain(e - d if math.isfinite(d) else math.nan, 4),
-                _plain(e, 4),
-                _plain(d, 4),
-            ]
+            # the effective deviation at the final time; "none" where no four numbers
+            # describe the plant (e.g. the GHAME6 deck)
+            truth = (
+                Cell("none")
+                if r.get("beta_truth") == "none"
+                else _plain(e - d if math.isfinite(d) else math.nan, 4)
+            )
+            row += [Cell(name), truth, _plain(e, 4), _plain(d, 4), _plain(clipped.get(name), 0)]
             rows.append(row)
     if not rows:
         return None
@@ -453,8 +462,41 @@ def _beta_table(results: Sequence[RunResults]) -> Table | None:
         "truth",
         "final estimate",
         "error",
+        "steps at clip",
     ]
-    return Table("EKF: final estimates of the deviations (7)", columns, rows)
+    return Table(
+        "EKF: final estimates of the deviations (7) against the effective truth at the final "
+        "time, and the guidance steps spent at the estimate's clip",
+        columns,
+        rows,
+    )
+
+
+def _estimator_warnings(results: Sequence[RunResults]) -> list[Paragraph]:
+    """A warning per run whose beta estimate sat at its clip (then it is the clip, not an
+    estimate), and the filter's NEES against its band where the truth is known."""
+    out = []
+    for res, r in _run_rows(results):
+        who = f"{r['method']} ({res.label})" if len(results) > 1 else r["method"]
+        clipped = {k: n for k, n in (r.get("beta_clipped_steps") or {}).items() if n}
+        if clipped:
+            steps = ", ".join(f"{k} {n}" for k, n in clipped.items())
+            out.append(
+                Paragraph(
+                    f"Warning: {who}: the EKF estimate sat at its clip ±{r.get('beta_limit')} "
+                    f"for {steps} guidance steps; there the guidance flew the clip, "
+                    "not an estimate."
+                )
+            )
+        if isinstance(r.get("beta_nees_mean"), int | float):
+            lo, hi = r.get("beta_nees_band_95", (math.nan, math.nan))
+            out.append(
+                Paragraph(
+                    f"{who}: mean NEES of β over the flight {r['beta_nees_mean']:.2f} "
+                    f"(95 % band of one instant, 4 dof: [{lo:.2f}, {hi:.2f}])."
+                )
+            )
+    return out
 
 
 def _plant_table(results: Sequence[RunResults]) -> Table | None:
@@ -479,7 +521,9 @@ def _plant_table(results: Sequence[RunResults]) -> Table | None:
             + [_plain(r.get(k), 4) for k in fields]
         )
     return Table(
-        "Plant-specific results", ["method", *(["result"] if compare else []), *fields], rows
+        "Plant- and law-specific results",
+        ["method", *(["result"] if compare else []), *fields],
+        rows,
     )
 
 
@@ -497,6 +541,7 @@ def _run_sections(results: Sequence[RunResults]) -> list[Section]:
     for extra in (_beta_table(results), _plant_table(results)):
         if extra is not None:
             blocks.append(extra)
+    blocks += _estimator_warnings(results)
     tables = Section("run", "Run: terminal accuracy and constraints", blocks)
     figs = Section("figures", "Run: time histories (in the style of the paper's Fig. 2)")
     captions = {
@@ -519,7 +564,13 @@ def _run_sections(results: Sequence[RunResults]) -> list[Section]:
         figures.ekf_estimates: (
             "EKF estimates",
             "The EKF's estimate of each deviation with its ±2σ band, against "
-            "the truth of the scenario's [deviations] (dashed).",
+            "the effective truth at the final time (dashed; none where no effective truth "
+            "exists).",
+        ),
+        figures.ekf_nees: (
+            "EKF consistency",
+            "Normalised estimation error squared of β (point-mass plant, truth known) "
+            "against the 95 % χ² band of 4 degrees of freedom.",
         ),
         figures.jsbsim_tracking: (
             "JSBSim autopilot tracking",

@@ -35,6 +35,7 @@ __all__ = [
     "campaign_scatter",
     "controls",
     "ekf_estimates",
+    "ekf_nees",
     "jsbsim_tracking",
     "rate_and_q",
     "tracking_errors",
@@ -266,7 +267,18 @@ def rate_and_q(results: Sequence[RunResults]) -> Figure | None:
     return fig
 
 
-def _beta_truth(res: RunResults) -> dict[str, float]:
+def _beta_truth(res: RunResults, run: dict) -> dict[str, float]:
+    """The truth line of each deviation: the run's effective truth at the final time (final
+    estimate minus error), none where the run has no effective truth."""
+    if run.get("beta_truth") == "none":
+        return {}
+    est, err = run.get("beta_estimate"), run.get("beta_error")
+    if isinstance(est, dict) and isinstance(err, dict):
+        return {
+            k: float(est[k]) - float(err[k])
+            for k in BETA_NAMES
+            if isinstance(est.get(k), int | float) and isinstance(err.get(k), int | float)
+        }
     settings = res.summary.get("scenario", {}).get("settings", {})
     dev = settings.get("deviations", {}) if isinstance(settings, dict) else {}
     return {k: float(dev[k]) for k in BETA_NAMES if isinstance(dev.get(k), int | float)}
@@ -274,7 +286,7 @@ def _beta_truth(res: RunResults) -> dict[str, float]:
 
 def ekf_estimates(results: Sequence[RunResults]) -> Figure | None:
     """The EKF's estimate of each deviation against the truth, with +/-2 sigma bands (Fig. 2)."""
-    ekf = [(i, res, m, h) for i, res, m, _, h in _histories(results) if "drho_est" in h]
+    ekf = [(i, res, m, run, h) for i, res, m, run, h in _histories(results) if "drho_est" in h]
     if not ekf:
         return None
     fig, axes = _panels(
@@ -282,7 +294,7 @@ def ekf_estimates(results: Sequence[RunResults]) -> Figure | None:
     )
     for ax, (name, label) in zip(axes, BETA_NAMES.items(), strict=True):
         truths: set[float] = set()
-        for i, res, method, hist in ekf:
+        for i, res, method, run, hist in ekf:
             t, est = hist["t_s"], hist[f"{name}_est"]
             colour = method_colour(method)
             if f"{name}_std" in hist:
@@ -291,17 +303,38 @@ def ekf_estimates(results: Sequence[RunResults]) -> Figure | None:
                     t, est - two, est + two, color=colour, alpha=0.13, lw=0, step="post"
                 )
             _line(ax, i, method, t, est, drawstyle="steps-post")
-            truth = _beta_truth(res).get(name)
-            if truth is not None and truth not in truths:
+            truth = _beta_truth(res, run).get(name)
+            if truth is not None and round(truth, 9) not in truths:
                 ax.axhline(truth, **REFERENCE_STYLE)
-                truths.add(truth)
+                truths.add(round(truth, 9))
         ax.set_ylabel(label)
     axes[-1].set_xlabel("time t (s)")
     extra = [
         Line2D([], [], label="truth", **REFERENCE_STYLE),
         Patch(color="0.5", alpha=0.25, label="±2σ (EKF)"),
     ]
-    _legend(fig, list(dict.fromkeys(m for _, _, m, _ in ekf)), [r.label for r in results], extra)
+    _legend(fig, list(dict.fromkeys(m for _, _, m, _, _ in ekf)), [r.label for r in results], extra)
+    return fig
+
+
+def ekf_nees(results: Sequence[RunResults]) -> Figure | None:
+    """NEES of the EKF's beta over time against the 95 % chi-square band of 4 dof."""
+    runs = [(i, m, run, h) for i, _, m, run, h in _histories(results) if "beta_nees" in h]
+    if not runs:
+        return None
+    fig, axes = _panels(1, "EKF consistency: NEES of β against its 95 % χ² band (4 dof)")
+    ax = axes[0]
+    band = None
+    for i, method, run, hist in runs:
+        _line(ax, i, method, hist["t_s"], hist["beta_nees"], drawstyle="steps-post")
+        band = band or run.get("beta_nees_band_95")
+    if band:
+        ax.axhspan(band[0], band[1], color="0.5", alpha=0.18, lw=0)
+    ax.set_yscale("log")
+    ax.set_ylabel("NEES of β")
+    ax.set_xlabel("time t (s)")
+    extra = [Patch(color="0.5", alpha=0.3, label="95 % χ² band (4 dof)")]
+    _legend(fig, list(dict.fromkeys(m for _, m, _, _ in runs)), [r.label for r in results], extra)
     return fig
 
 

@@ -103,3 +103,24 @@ def test_effective_truth_on_jsbsim_follows_density_and_drifts(loaded):
     entry = r.summary(s6.bounds)
     assert entry["beta_truth"] == "none" and entry["beta_error"] is None, entry
     assert "beta_nees_mean" not in entry and not math.isnan(entry["beta_estimate"]["drho"])
+
+
+def test_report_says_none_for_no_truth_and_warns_about_the_clip(loaded, tmp_path):
+    """JSBSim's GHAME6 deck: the report's truth column says none; drag 70 % above the model on
+    the point-mass plant: the report warns that the estimate sat at the clip."""
+    from reports.build import write_report
+    from harness.study import run_and_store
+
+    scenario, model, ref = loaded
+    data = copy.deepcopy(scenario.to_dict())
+    data["plant"]["type"] = "jsbsim"
+    run_and_store(scenario_from_dict(data, SCENARIO), model, ref, tmp_path / "j", ("proposed",))
+    html = write_report([tmp_path / "j"], tmp_path / "j" / "r", formats=("html",))["html"]
+    text = html.read_text()
+    assert ">none<" in text, "expected the truth column to say none"
+    s = _variant(scenario, deviations={"dcd": 0.7})
+    run_and_store(s, model, ref, tmp_path / "c", ("proposed",))
+    html = write_report([tmp_path / "c"], tmp_path / "c" / "r", formats=("html",))["html"]
+    text = html.read_text()
+    assert "sat at its clip" in text and "dcd" in text, "expected the clip warning"
+    assert "mean NEES" in text, "expected the NEES line on the point-mass plant"

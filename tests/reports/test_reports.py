@@ -125,9 +125,11 @@ def _summary(d: Path) -> dict:
 
 def _expected_run_figures(summary: dict, histories: dict) -> int:
     """Trajectory, tracking error, controls, rate and q; plus the EKF figure when a law has
-    one; plus the JSBSim figure when a history has its columns."""
+    one, and the NEES figure when a history has NEES (point-mass plant); plus the JSBSim
+    figure when a history has its columns."""
     ekf = any("drho_est" in h for h in histories.values())
-    return 4 + int(ekf)
+    nees = any("beta_nees" in h for h in histories.values())
+    return 4 + int(ekf) + int(nees)
 
 
 # --------------------------------------------------------------------------------------------
