@@ -108,8 +108,8 @@ def test_effective_truth_on_jsbsim_follows_density_and_drifts(loaded):
 def test_report_says_none_for_no_truth_and_warns_about_the_clip(loaded, tmp_path):
     """JSBSim's GHAME6 deck: the report's truth column says none; drag 70 % above the model on
     the point-mass plant: the report warns that the estimate sat at the clip."""
-    from reports.build import write_report
     from harness.study import run_and_store
+    from reports.build import write_report
 
     scenario, model, ref = loaded
     data = copy.deepcopy(scenario.to_dict())
