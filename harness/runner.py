@@ -17,6 +17,7 @@ from threadpoolctl import threadpool_limits
 
 from guidance.errors import EnvelopeError
 from guidance.laws import (
+    BETA_NAMES,
     EkfEstimator,
     GuidanceLaw,
     MeasuredState,
@@ -39,7 +40,6 @@ log = logging.getLogger(__name__)
 # The 95 % two-sided chi-square band of a 4-dof NEES (one run, one instant):
 # scipy.stats.chi2.ppf([0.025, 0.975], 4).
 NEES_BAND_95 = (0.4844, 11.1433)
-BETA_NAMES = ("drho", "dct", "dcl", "dcd")
 
 # Tolerance on counting a constraint violation: well below any physical significance
 # (1e-6 rad = 6e-5 deg), above the round-off of the QP and active-set solutions.
