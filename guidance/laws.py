@@ -25,11 +25,11 @@ import numpy as np
 
 from guidance.ekf import ParameterEKF
 from guidance.mpsp import solve_terminal
+from guidance.names import METHODS
 from guidance.reference import Reference, interp_columns
 from guidance.tmpsp import ControlBounds, TmpspSettings, solve_window
 from guidance.vehicle import GhameModel
 
-METHODS = ("open_loop", "tmpsp_classic", "mpsp", "proposed", "proposed_paper_penalty")
 # The EKF's beta is clipped before it enters the guidance model: a transient estimate of, say,
 # -100 % density would put the model outside any meaningful range.
 BETA_LIMIT = 0.5

@@ -31,12 +31,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import qpsolvers
 
 from guidance.dynamics import state_derivative_jacobians
+from guidance.names import TREATMENTS
 from guidance.vehicle import GhameModel
 
-TREATMENTS = ("none", "paper", "active_set", "qp")
 _N_OUT = 3  # Y = [h, v, gamma]
 
 
@@ -280,6 +279,8 @@ def solve_increment(
         return du, 1
     a, b = constraint_rows(u, bounds, settings.step_s, alpha_prev_rad, period_s)
     if treatment == "qp":
+        import qpsolvers  # deferred: the scenario schema imports this module for its settings
+
         du = qpsolvers.solve_qp(hess, grad, a, b, solver="daqp")
         if du is None:  # infeasible: only possible with an inconsistent start row
             raise FloatingPointError("T-MPSP window QP (43) is infeasible")

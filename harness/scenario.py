@@ -30,9 +30,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from guidance.laws import METHODS as LAW_NAMES
+from guidance.names import METHODS as LAW_NAMES
+from guidance.names import TREATMENTS as TMPSP_TREATMENTS
 from guidance.reference import ReferenceSettings
-from guidance.tmpsp import TREATMENTS as TMPSP_TREATMENTS
 from guidance.tmpsp import TmpspSettings
 from harness.dispersions import DISTRIBUTIONS, SAMPLERS, Dispersion, parse_dispersion
 from harness.errors import ScenarioError
