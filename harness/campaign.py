@@ -43,7 +43,6 @@ import ctypes
 import io
 import json
 import logging
-import math
 import os
 import threading
 import time
@@ -58,8 +57,17 @@ import numpy as np
 from harness.dispersions import case_seed, draw
 from harness.errors import HarnessError, ScenarioError
 from harness.executors import make_executor
-from harness.results import _jsonable, atomic_write_text, atomic_writer, write_json
+from harness.results import _jsonable, atomic_write_text, write_json
 from harness.scenario import Scenario, scenario_from_dict
+from harness.summary import (
+    SUMMARY,
+    MethodStats,
+    failed_row,
+    flatten,
+    judged_row,
+    write_results_csv,
+    write_summary,
+)
 
 __all__ = [
     "CampaignError",
@@ -78,11 +86,8 @@ log = logging.getLogger(__name__)
 CASES = "cases.csv"
 MANIFEST = "manifest.jsonl"
 RESULTS = "results.csv"
-SUMMARY = "summary.json"
 SETTINGS = "campaign.json"
 HISTORIES = "histories"
-PERCENTILES = (50, 95, 99)
-_TERMINAL = ("dh_m", "dv_mps", "dgamma_deg")
 
 #: Progress callback: ``progress(done, failed, total)``, after the start and after each case.
 Progress = Callable[[int, int, int], None]
@@ -254,23 +259,6 @@ def _reference(path: str):
     return read_reference(Path(path))
 
 
-def _failed_row(method: str, reason: str, wall_s: float = 0.0) -> dict[str, Any]:
-    """The summary row of a method that did not produce a run result."""
-    nan = float("nan")
-    none = dict.fromkeys(("alpha", "throttle", "alpha_rate"))
-    return {
-        "method": method,
-        "status": "failed",
-        "reason": reason,
-        "terminal": dict.fromkeys(_TERMINAL, nan),
-        "q_max_kpa": nan,
-        "within_bounds": False,
-        "violations": {"commanded": dict(none), "applied": dict(none)},
-        "wall_s": wall_s,
-        "guidance_step_ms": {"median": nan, "p95": nan},
-    }
-
-
 def run_case(task: dict[str, Any]) -> dict[str, Any]:
     """Run every method of one case; never raises for a failure of the case itself.
 
@@ -294,6 +282,7 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
     start = time.perf_counter()
     methods = list(task["methods"])
     timeout = float(task["timeout_s"])
+    bounds = task.get("bounds")
     rows: dict[str, dict[str, Any]] = {}
     try:
         scenario = scenario_from_dict(task["scenario"], task["path"])
@@ -301,7 +290,7 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
         ref = _reference(str(scenario.reference.file))
     except HarnessError as exc:
         reason = f"{type(exc).__name__}: {exc}"
-        rows = {m: _failed_row(m, reason) for m in methods}
+        rows = {m: failed_row(m, reason, bounds) for m in methods}
         scenario = None
     if scenario is not None:
         try:
@@ -321,13 +310,15 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
                     except Exception as exc:  # noqa: BLE001 - any bug of one case is its failure
                         log.warning("case %s %s raised", task["case_id"], method, exc_info=True)
                         reason = f"{type(exc).__name__}: {exc}"
-                        rows[method] = _failed_row(method, reason, time.perf_counter() - tic)
+                        rows[method] = failed_row(method, reason, bounds, time.perf_counter() - tic)
         except CaseTimeout:
             log.warning("case %s: timeout after %g s", task["case_id"], timeout)
         for method in methods:
             if method not in rows:
-                rows[method] = _failed_row(
-                    method, f"CaseTimeout: the case exceeded [campaign] timeout_s = {timeout:g} s"
+                rows[method] = failed_row(
+                    method,
+                    f"CaseTimeout: the case exceeded [campaign] timeout_s = {timeout:g} s",
+                    bounds,
                 )
     return {
         "case_id": int(task["case_id"]),
@@ -389,75 +380,14 @@ def _append(fh: Any, record: dict[str, Any]) -> None:
 # --------------------------------------------------------------------------------------------
 
 
-def flatten(row: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    """Flatten a nested run-summary dict to dotted keys (``terminal.dh_m``)."""
-    out: dict[str, Any] = {}
-    for key, value in row.items():
-        if isinstance(value, dict):
-            out.update(flatten(value, f"{prefix}{key}."))
-        else:
-            out[prefix + key] = value
-    return out
-
-
-def _number(x: Any) -> float:
-    return float(x) if isinstance(x, int | float) and not isinstance(x, bool) else math.nan
-
-
-class _MethodStats:
-    """Running aggregates of one method over the cases (a few floats per case)."""
-
-    def __init__(self) -> None:
-        self.n = self.ok = self.within = 0
-        self.failed: list[int] = []
-        self.case_ids: list[int] = []
-        self.cols: dict[str, list[float]] = {k: [] for k in (*_TERMINAL, "q_max_kpa")}
-
-    def add(self, case_id: int, row: dict[str, Any]) -> None:
-        self.n += 1
-        self.within += bool(row.get("within_bounds"))
-        if row.get("status") != "ok":
-            self.failed.append(case_id)
-            return
-        self.ok += 1
-        self.case_ids.append(case_id)
-        for k in _TERMINAL:
-            self.cols[k].append(abs(_number(row["terminal"].get(k))))
-        self.cols["q_max_kpa"].append(_number(row.get("q_max_kpa")))
-
-    def summary(self) -> dict[str, Any]:
-        out: dict[str, Any] = {
-            "n_cases": self.n,
-            "n_ok": self.ok,
-            "n_failed": len(self.failed),
-            "n_within_bounds": self.within,
-        }
-        arrays = {k: np.array(v, dtype=float) for k, v in self.cols.items()}
-        ids = np.array(self.case_ids, dtype=np.int64)
-
-        def worst(a: np.ndarray) -> tuple[float | None, int | None]:
-            if not a.size or np.all(np.isnan(a)):
-                return None, None
-            i = int(np.nanargmax(a))
-            return float(a[i]), int(ids[i])
-
-        out["max_abs"] = {k: worst(arrays[k])[0] for k in _TERMINAL}
-        out["q_max_kpa"] = worst(arrays["q_max_kpa"])[0]
-        out["worst_case_id"] = {k: worst(a)[1] for k, a in arrays.items()}
-        out["percentiles"] = {
-            f"p{p}": {
-                k: (float(np.nanpercentile(a, p)) if a.size and not np.all(np.isnan(a)) else None)
-                for k, a in arrays.items()
-            }
-            for p in PERCENTILES
-        }
-        out["percentiles_of"] = "|dh_m|, |dv_mps|, |dgamma_deg| and q_max_kpa over the ok cases"
-        out["failed_case_ids"] = self.failed
-        return out
-
-
 def rebuild(
-    out_dir: Path, cases: CaseTable, methods: Sequence[str], header: dict[str, Any]
+    out_dir: Path,
+    cases: CaseTable,
+    methods: Sequence[str],
+    header: dict[str, Any],
+    *,
+    probability: float = 0.99,
+    confidence: float = 0.95,
 ) -> dict[str, Any]:
     """Write ``results.csv`` and ``summary.json`` from the manifest, streaming.
 
@@ -471,6 +401,8 @@ def rebuild(
         Method order within a case.
     header : dict
         The case-independent part of the summary (scenario, bounds, campaign, execution).
+    probability, confidence : float
+        The levels of the confidence statistics (``[campaign] probability``, ``confidence``).
 
     Returns
     -------
@@ -480,50 +412,43 @@ def rebuild(
     manifest = out_dir / MANIFEST
     index = _scan_manifest(manifest)
     order = sorted(index)
-    stats = {m: _MethodStats() for m in methods}
+    bounds = header["bounds"]
+    stats = {m: MethodStats() for m in methods}
     columns: dict[str, None] = {}
     rank = {m: i for i, m in enumerate(methods)}
 
-    def records() -> Iterator[tuple[int, dict[str, Any]]]:
+    def records() -> Iterator[tuple[int, list[dict[str, Any]]]]:
         with open(manifest, "rb") as fh:
             for case_id in order:
                 rec = _read_record(fh, index[case_id])
                 rows = sorted(rec["rows"], key=lambda r: rank.get(r["method"], len(rank)))
-                yield case_id, rows
+                # judged again here: one verdict, whatever code wrote the manifest line
+                yield case_id, [judged_row(r, bounds) for r in rows]
 
     if order:
         for case_id, rows in records():  # pass 1: columns and statistics
             for row in rows:
-                stats.setdefault(row["method"], _MethodStats()).add(case_id, row)
+                stats.setdefault(row["method"], MethodStats()).add(case_id, row, bounds)
                 columns.update(dict.fromkeys(k for k in flatten(row) if k != "method"))
     head = ["case_id", "seed", *cases.keys, "method", *columns]
-    with atomic_writer(out_dir / RESULTS) as fh:  # pass 2: the table, one case at a time
-        writer = csv.writer(fh, lineterminator="\n")
-        writer.writerow(head)
-        if order:
-            for case_id, rows in records():
-                drawn = [repr(float(v)) for v in cases.values[case_id]]
-                for row in rows:
-                    flat = flatten(row)
-                    writer.writerow(
-                        [case_id, int(cases.seeds[case_id]), *drawn, row["method"]]
-                        + [_cell(flat.get(k)) for k in columns]
-                    )
+
+    def table() -> Iterator[list[Any]]:  # pass 2: the table, one case at a time
+        for case_id, rows in records():
+            drawn = [repr(float(v)) for v in cases.values[case_id]]
+            for row in rows:
+                flat = flatten(row)
+                yield [case_id, int(cases.seeds[case_id]), *drawn, row["method"]] + [
+                    flat.get(k) for k in columns
+                ]
+
+    write_results_csv(out_dir / RESULTS, head, table() if order else ())
     summary = dict(header)
     summary["n_cases"] = len(cases)
     summary["n_cases_done"] = len(order)
     summary["complete"] = len(order) == len(cases)
-    summary["methods"] = {m: s.summary() for m, s in stats.items()}
-    write_json(out_dir / SUMMARY, summary)
+    summary["methods"] = {m: s.summary(probability, confidence) for m, s in stats.items()}
+    write_summary(out_dir, summary)
     return summary
-
-
-def _cell(value: Any) -> Any:
-    if value is None:
-        return ""
-    if isinstance(value, float):
-        return repr(value)
-    return value
 
 
 # --------------------------------------------------------------------------------------------
@@ -689,6 +614,7 @@ def run_campaign(
                 "methods": list(methods),
                 "timeout_s": scenario.campaign.timeout_s,
                 "histories": str(hist) if hist is not None else None,
+                "bounds": header["bounds"],
             }
             dispatch_s += time.perf_counter() - tic
             yield task
@@ -715,7 +641,7 @@ def run_campaign(
                         "seed": task["seed"],
                         "case_wall_s": None,
                         "pid": None,
-                        "rows": [_failed_row(m, reason) for m in methods],
+                        "rows": [failed_row(m, reason, header["bounds"]) for m in methods],
                     }
                 _append(fh, result)
                 manifest_s += time.perf_counter() - tic
@@ -744,7 +670,14 @@ def run_campaign(
             "manifest_s": manifest_s,
         }
         tic = time.perf_counter()
-        summary = rebuild(out, cases, methods, header)
+        summary = rebuild(
+            out,
+            cases,
+            methods,
+            header,
+            probability=scenario.campaign.probability,
+            confidence=scenario.campaign.confidence,
+        )
         rebuild_s = time.perf_counter() - tic
         overhead = t_setup + dispatch_s + manifest_s + rebuild_s
         header["wall_s"] = wall + rebuild_s
@@ -753,7 +686,7 @@ def run_campaign(
         header["execution"]["overhead_s"] = overhead
         header["execution"]["overhead_fraction"] = overhead / header["wall_s"]
         summary.update(header)
-        write_json(out / SUMMARY, summary)
+        write_summary(out, summary)
     return summary
 
 

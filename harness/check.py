@@ -10,73 +10,83 @@ violations are the counts made during the run, against the run's own control bou
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from harness.campaign import flatten
 from harness.errors import ResultsError
-from harness.results import read_summary
+from harness.summary import (
+    BOUND_KEYS,
+    COMMANDED,
+    JUDGED,
+    RESULTS,
+    SUMMARY,
+    clopper_pearson_upper,
+    flatten,
+    judge,
+    number,
+    read_results_csv,
+    read_summary,
+    value,
+)
 
 __all__ = ["MethodCheck", "check_results", "format_check", "load_bounds"]
-
-_CRITERIA = (
-    ("dh_m", "terminal.dh_m"),
-    ("dv_mps", "terminal.dv_mps"),
-    ("dgamma_deg", "terminal.dgamma_deg"),
-    ("q_max_kpa", "q_max_kpa"),
-)
-_COMMANDED = tuple(f"violations.commanded.{k}" for k in ("alpha", "throttle", "alpha_rate"))
 
 
 @dataclass
 class MethodCheck:
-    """The check of one method over its cases (one case for a run)."""
+    """The check of one method over its cases (one case for a run).
+
+    Each row is judged by :func:`harness.summary.judge`. Without a probabilistic requirement
+    the method passes when every case is within the bounds; with ``probability`` P and
+    ``confidence`` C it passes when the one-sided Clopper-Pearson upper bound on its failure
+    probability, at confidence C, is at most 1 - P.
+    """
 
     method: str
     n: int = 0
     failed: int = 0
     commanded_violations: int = 0
-    over: dict[str, int] = field(default_factory=lambda: {k: 0 for k, _ in _CRITERIA})
-    worst: dict[str, float] = field(default_factory=lambda: {k: math.nan for k, _ in _CRITERIA})
+    over: dict[str, int] = field(default_factory=lambda: dict.fromkeys(BOUND_KEYS, 0))
+    worst: dict[str, float] = field(default_factory=lambda: dict.fromkeys(BOUND_KEYS, math.nan))
     failing_cases: list[Any] = field(default_factory=list)
+    probability: float | None = None
+    confidence: float | None = None
+
+    @property
+    def p_fail_upper(self) -> float | None:
+        """The Clopper-Pearson bound at `confidence` (None without a requirement or cases)."""
+        if self.confidence is None or not self.n:
+            return None
+        return clopper_pearson_upper(len(self.failing_cases), self.n, self.confidence)
 
     @property
     def passed(self) -> bool:
-        return self.n > 0 and not self.failing_cases
+        """Whether the method meets the requirement (see the class docstring)."""
+        if self.n == 0:
+            return False
+        if self.probability is None:
+            return not self.failing_cases
+        return self.p_fail_upper <= 1.0 - self.probability
 
     def add(self, case: Any, row: dict[str, Any], bounds: dict[str, float]) -> None:
+        """Judge one row and fold it into the counts and worst values."""
         self.n += 1
-        bad = row.get("status") != "ok"
-        self.failed += bad
-        for key, column in _CRITERIA:
-            x = _float(row.get(column))
+        self.failed += row.get("status") != "ok"
+        for key, column in JUDGED:
+            x = abs(number(value(row, column)))
             if math.isnan(x):
                 continue
-            x = abs(x)
             if math.isnan(self.worst[key]) or x > self.worst[key]:
                 self.worst[key] = x
-            if x > bounds[key]:
+            if not x <= bounds[key]:
                 self.over[key] += 1
-                bad = True
-        counts = [_float(row.get(c)) for c in _COMMANDED]
-        n_cmd = int(sum(x for x in counts if not math.isnan(x)))
-        self.commanded_violations += n_cmd
-        bad = bad or n_cmd > 0
-        if bad:
+        counts = [number(value(row, c)) for c in COMMANDED]
+        self.commanded_violations += int(sum(x for x in counts if math.isfinite(x)))
+        if not judge(row, bounds):
             self.failing_cases.append(case)
-
-
-def _float(x: Any) -> float:
-    if x is None or x == "":
-        return math.nan
-    try:
-        return float(x)
-    except (TypeError, ValueError):
-        return math.nan
 
 
 def load_bounds(path: str | Path) -> dict[str, float]:
@@ -88,24 +98,20 @@ def load_bounds(path: str | Path) -> dict[str, float]:
 
 
 def _rows(results_dir: Path, summary: dict[str, Any]) -> Iterator[tuple[Any, dict[str, Any]]]:
-    kind = summary.get("kind", "run")
-    if kind == "run":
+    if summary.get("kind", "run") == "run":
         for run in summary.get("runs", []):
             yield "-", flatten(run)
         return
-    if kind != "campaign":
-        raise ResultsError(f"{results_dir / 'summary.json'}: unknown kind {kind!r}")
-    path = results_dir / "results.csv"
-    try:
-        with open(path, newline="") as fh:
-            for row in csv.DictReader(fh):
-                yield row.get("case_id"), row
-    except FileNotFoundError:
-        raise ResultsError(f"{path}: missing (the campaign's per-case results)") from None
+    for row in read_results_csv(results_dir / RESULTS):
+        yield row.get("case_id"), row
 
 
 def check_results(
-    results_dir: str | Path, bounds_file: str | Path | None = None
+    results_dir: str | Path,
+    bounds_file: str | Path | None = None,
+    *,
+    probability: float | None = None,
+    confidence: float | None = None,
 ) -> tuple[dict[str, float], list[MethodCheck], dict[str, Any]]:
     """Check every row of a run or campaign against the bounds.
 
@@ -115,6 +121,9 @@ def check_results(
         A ``harness run`` or ``harness campaign`` directory.
     bounds_file : str or pathlib.Path, optional
         A TOML file whose ``[bounds]`` replace those stored in the summary.
+    probability, confidence : float, optional
+        A probabilistic requirement: "a fraction `probability` of cases within the bounds,
+        shown with `confidence`". Given together; without them every case must pass.
 
     Returns
     -------
@@ -139,12 +148,16 @@ def check_results(
         bounds = load_bounds(bounds_file)
     else:
         bounds = summary.get("bounds")
-        if not isinstance(bounds, dict) or not all(k in bounds for k, _ in _CRITERIA):
-            raise ResultsError(f"{results_dir / 'summary.json'}: bounds: missing or incomplete")
+        if not isinstance(bounds, dict) or not all(
+            math.isfinite(number(bounds.get(k))) for k in BOUND_KEYS
+        ):
+            raise ResultsError(f"{results_dir / SUMMARY}: bounds: missing or incomplete")
     checks: dict[str, MethodCheck] = {}
     for case, row in _rows(results_dir, summary):
         method = row.get("method") or "?"
-        checks.setdefault(method, MethodCheck(method)).add(case, row, bounds)
+        if method not in checks:
+            checks[method] = MethodCheck(method, probability=probability, confidence=confidence)
+        checks[method].add(case, row, bounds)
     if not checks:
         raise ResultsError(f"{results_dir}: no results to check")
     return bounds, list(checks.values()), summary
@@ -164,9 +177,10 @@ def format_check(
         f"{'|dgamma|_deg':>14s} {'q_max_kpa':>14s} {'viol_cmd':>8s}  result"
     )
     lines += [head, "-" * len(head)]
+    checks = list(checks)
     for c in checks:
         cells = []
-        for key, _ in _CRITERIA:
+        for key in BOUND_KEYS:
             w = c.worst[key]
             text = "n/a" if math.isnan(w) else f"{w:.4g}"
             cells.append(f"{text + (f' ({c.over[key]}!)' if c.over[key] else ''):>14s}")
@@ -179,4 +193,12 @@ def format_check(
             more = f" and {len(c.failing_cases) - 10} more" if len(c.failing_cases) > 10 else ""
             lines.append(f"{'':24s} failing cases: {shown}{more}")
     lines.append("(worst absolute values; '(n!)': n cases over the bound)")
+    for c in checks:
+        if c.probability is not None:
+            lines.append(
+                f"{c.method}: {len(c.failing_cases)} of {c.n} cases outside the bounds; "
+                f"p_fail <= {100 * c.p_fail_upper:.3g} % at {100 * c.confidence:g} % confidence "
+                f"(requirement: <= {100 * (1 - c.probability):.3g} %) -> "
+                f"{'PASS' if c.passed else 'FAIL'}"
+            )
     return "\n".join(lines)

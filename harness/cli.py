@@ -16,7 +16,7 @@ and registering it is one line: append ``add_<name>_parser`` to :data:`SUBCOMMAN
 
 A :class:`~harness.errors.HarnessError` raised by a subcommand is printed as one line,
 ``error: <message>``, on stderr with exit code 2 and no traceback; the message itself starts
-with the offending file (see ``STYLE.md``). Ctrl-C exits with 130. Any other exception is a
+with the offending file (or the offending option). Ctrl-C exits with 130. Any other exception is a
 bug and propagates with its traceback.
 """
 
@@ -381,18 +381,32 @@ def cmd_campaign(args: argparse.Namespace) -> int:
 
 
 def add_check_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    """Register ``harness check RESULTS_DIR [--bounds FILE]``."""
+    """Register ``harness check RESULTS_DIR [--bounds FILE] [--probability P --confidence C]``."""
     parser = subparsers.add_parser(
         "check",
         help="pass/fail of a run or campaign against its bounds (for CI)",
         description="Check every method (every case of a campaign) against the terminal "
         "tolerances, the q limit and the control bounds: the scenario's [bounds] stored in "
         "the result, or FILE's [bounds]. Exit code 0 when all pass, 1 on any violation or "
-        "failed run, 2 on bad input.",
+        "failed run, 2 on bad input. With --probability P and --confidence C a method passes "
+        "when the Clopper-Pearson upper bound on its failure probability at confidence C is "
+        "at most 1 - P, instead of when every case passes.",
     )
     parser.add_argument("results", metavar="RESULTS_DIR", help="a run or campaign directory")
     parser.add_argument(
         "--bounds", metavar="FILE", help="TOML file whose [bounds] replace the stored ones"
+    )
+    parser.add_argument(
+        "--probability",
+        type=float,
+        metavar="P",
+        help="required fraction of cases within the bounds, in (0, 1) (e.g. 0.99)",
+    )
+    parser.add_argument(
+        "--confidence",
+        type=float,
+        metavar="C",
+        help="confidence level of the requirement, in (0, 1) (default 0.95 with --probability)",
     )
     parser.set_defaults(func=cmd_check)
     return parser
@@ -402,7 +416,17 @@ def cmd_check(args: argparse.Namespace) -> int:
     """Print the pass/fail table; 0 if everything passes, 1 otherwise."""
     from harness.check import check_results, format_check
 
-    bounds, checks, summary = check_results(args.results, args.bounds)
+    probability, confidence = args.probability, args.confidence
+    if confidence is not None and probability is None:
+        raise HarnessError("--confidence: needs --probability (the requirement it qualifies)")
+    if probability is not None and confidence is None:
+        confidence = 0.95
+    for name, level in (("--probability", probability), ("--confidence", confidence)):
+        if level is not None and not 0.0 < level < 1.0:
+            raise HarnessError(f"{name}: expected a number in (0, 1), got {level:g}")
+    bounds, checks, summary = check_results(
+        args.results, args.bounds, probability=probability, confidence=confidence
+    )
     source = args.bounds or "summary.json"
     print(format_check(bounds, checks, source, summary.get("kind") == "campaign"))
     return 0 if all(c.passed for c in checks) else 1

@@ -71,13 +71,7 @@ def write_json(path: Path, data: dict) -> None:
 
 
 def read_summary(results_dir: Path) -> dict:
-    """Read ``results_dir/summary.json``."""
-    from harness.errors import ResultsError
+    """Read and check ``results_dir/summary.json`` (see :func:`harness.summary.read_summary`)."""
+    from harness.summary import read_summary as _read
 
-    path = Path(results_dir) / "summary.json"
-    try:
-        return json.loads(path.read_text())
-    except FileNotFoundError:
-        raise ResultsError(f"{path}: no summary.json (is this a results directory?)") from None
-    except ValueError as exc:
-        raise ResultsError(f"{path}: not valid JSON: {exc}") from None
+    return _read(results_dir)

@@ -32,6 +32,7 @@ from harness.errors import HarnessError
 from harness.plants import make_plant
 from harness.scenario import Bounds, Scenario
 from harness.sensors import Sensors, sensor_std
+from harness.summary import run_row
 
 log = logging.getLogger(__name__)
 
@@ -190,48 +191,36 @@ class RunResult:
 
     def summary(self, bounds: Bounds) -> dict:
         """The per-method entry of ``summary.json`` (file units: degrees, kPa)."""
-        term = self.terminal
-        ok = self.status == "ok"
-        within = bool(
-            ok
-            and abs(term["dh_m"]) <= bounds.dh_m
-            and abs(term["dv_mps"]) <= bounds.dv_mps
-            and abs(np.radians(term["dgamma_deg"])) <= bounds.dgamma_rad
-            and self.q_max_pa <= bounds.q_max_pa
-            and sum(self.violations["commanded"].values()) == 0
-        )
-        steps = np.array(self.step_ms) if self.step_ms else np.array([np.nan])
-        out = {
-            "method": self.method,
-            "status": self.status,
-            "reason": self.reason,
-            "terminal": term,
-            "q_max_kpa": self.q_max_pa / 1000.0,
-            "within_bounds": within,
-            "violations": self.violations,
-            "wall_s": self.wall_s,
-            "guidance_step_ms": {
-                "median": float(np.median(steps)),
-                "p95": float(np.percentile(steps, 95)),
-            },
-        }
-        out.update(self.plant_summary)
+        from harness.study import bounds_dict
+
+        extra = dict(self.plant_summary)
         if self.beta_hat and self.beta_true is not None:
             final = np.array(self.beta_hat[-1])
-            out["beta_estimate"] = dict(
+            extra["beta_estimate"] = dict(
                 zip(("drho", "dct", "dcl", "dcd"), final.tolist(), strict=True)
             )
-            out["beta_error"] = dict(
+            extra["beta_error"] = dict(
                 zip(("drho", "dct", "dcl", "dcd"), (final - self.beta_true).tolist(), strict=True)
             )
-            out["beta_std"] = dict(
+            extra["beta_std"] = dict(
                 zip(
                     ("drho", "dct", "dcl", "dcd"),
                     np.asarray(self.beta_std[-1]).tolist(),
                     strict=True,
                 )
             )
-        return out
+        return run_row(
+            self.method,
+            self.status,
+            self.reason,
+            self.terminal,
+            self.q_max_pa / 1000.0,
+            self.violations,
+            self.wall_s,
+            self.step_ms,
+            bounds_dict(bounds),
+            extra,
+        )
 
 
 def _count_violations(u: np.ndarray, u_prev: np.ndarray, b: ControlBounds, dt: float) -> dict:
@@ -342,17 +331,3 @@ def _run_method(
     res.plant_summary = extra() if extra is not None else {}
     res.wall_s = time.perf_counter() - start
     return res
-
-
-def run_scenario(
-    scenario: Scenario,
-    model: GhameModel,
-    ref: Reference,
-    methods: tuple[str, ...] | None = None,
-) -> list[RunResult]:
-    """Run every method of the scenario (or ``methods``), each with the same noise sequence."""
-    results = []
-    for method in methods or scenario.methods:
-        rng = np.random.default_rng(scenario.seed)
-        results.append(run_method(method, scenario, model, ref, rng))
-    return results

@@ -947,6 +947,19 @@ class Bounds:
 
 
 @_schema_table
+@dataclass(frozen=True)
+class _OpenUnit(_Kind):
+    """A level in the open interval (0, 1) (a probability or a confidence)."""
+
+    def describe(self) -> str:
+        return "a number in (0, 1)"
+
+    def check(self, value: Any) -> float:
+        if not _is_number(value) or not 0.0 < float(value) < 1.0:
+            raise self.fail(value)
+        return float(value)
+
+
 @dataclass(frozen=True, kw_only=True)
 class CampaignConfig:
     """Monte Carlo campaign: how cases are drawn and what runs on each (file table
@@ -967,6 +980,16 @@ class CampaignConfig:
         doc="Methods run on each case (empty: the scenario's ``methods``).",
     )
     timeout_s: float = _key(600.0, _Number(gt=0.0), doc="Wall-time limit of one case.")
+    confidence: float = _key(
+        0.95,
+        _OpenUnit(),
+        doc="Confidence level of the campaign's failure-probability and order-statistic bounds.",
+    )
+    probability: float = _key(
+        0.99,
+        _OpenUnit(),
+        doc="Fraction of cases the order-statistic bounds cover (the requirement's P).",
+    )
     dispersions: tuple[Dispersion, ...] = _key(
         (),
         _Dispersions(),

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import datetime as _dt
+import functools
+import json
 import math
 import sys
 from collections.abc import Callable, Iterable
@@ -14,17 +16,11 @@ from guidance.reference import Reference
 from guidance.vehicle import GhameModel
 from harness.provenance import environment
 from harness.reference_io import read_reference
-from harness.results import atomic_write_text, write_json
+from harness.results import atomic_write_text
 from harness.runner import RunResult, run_method
-from harness.scenario import Bounds, Scenario, load_scenario
+from harness.scenario import Bounds, Scenario, load_scenario, scenario_from_dict
+from harness.summary import PAPER_TABLE2, write_summary
 from harness.vehicle_data import load_ghame3
-
-# The paper's Table 2 (another vehicle and scenario), for side-by-side display only.
-PAPER_TABLE2 = {
-    "proposed": (32.95, -12.53, 0.279),
-    "open_loop": (-444.49, 272.40, 1.124),
-    "tmpsp_classic": (-242.36, -15.48, 0.025),
-}
 
 
 def prepare(path: str | Path) -> tuple[Scenario, GhameModel, Reference]:
@@ -48,6 +44,18 @@ def bounds_dict(b: Bounds) -> dict:
     }
 
 
+@functools.cache
+def _defaults_json() -> str:
+    return json.dumps(
+        scenario_from_dict({}, "defaults.toml", require_reference=False).to_dict(), default=str
+    )
+
+
+def scenario_defaults() -> dict:
+    """Every scenario key at its default, in file units (as ``Scenario.to_dict`` writes)."""
+    return json.loads(_defaults_json())
+
+
 def summary_header(scenario: Scenario) -> dict:
     """The run-independent part of ``summary.json``."""
     env = environment()
@@ -58,6 +66,8 @@ def summary_header(scenario: Scenario) -> dict:
             "description": scenario.description,
             "path": str(scenario.path),
             "settings": scenario.to_dict(),
+            # what the reports compare the settings with (they do not import the schema)
+            "defaults": scenario_defaults(),
         },
         "plant": scenario.plant.type,
         "seed": scenario.seed,
@@ -93,7 +103,7 @@ def run_and_store(
             out_dir / f"{method}.csv", result.to_pandas().to_csv(index=False, float_format="%.9g")
         )
         summary["runs"].append(result.summary(scenario.bounds))
-        write_json(out_dir / "summary.json", summary)
+        write_summary(out_dir, summary)
         if on_done is not None:
             on_done(result)
     return summary
@@ -101,7 +111,7 @@ def run_and_store(
 
 def _mark(value: float, limit: float) -> str:
     if value is None or not math.isfinite(value):
-        return "   n/a  "
+        return f"{'n/a':>9s} "
     return f"{value:9.3f}{' ' if abs(value) <= limit else '!'}"
 
 

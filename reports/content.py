@@ -7,14 +7,13 @@ own result (``pass``/``fail`` cells); numbers keep the precision the CLI prints.
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
 from harness.errors import ResultsError
 from harness.provenance import PACKAGES, environment
-from harness.study import PAPER_TABLE2
+from harness.summary import PAPER_TABLE2, flatten, judge, number, within
 from reports import figures
 from reports.document import Cell, Facts, Figure, Paragraph, Report, Section, Table
 from reports.load import CampaignResults, RunResults
@@ -70,18 +69,15 @@ def fmt(value: Any, digits: int = 3) -> str:
     return str(value)
 
 
-def _num(value: Any) -> float:
-    if isinstance(value, int | float) and not isinstance(value, bool):
-        return float(value)
-    return math.nan
+_num = number
 
 
 def _judged(value: Any, limit: float, digits: int) -> Cell:
-    """A number judged |value| <= limit: pass, fail, or unjudged when missing."""
-    v = _num(value)
-    if not math.isfinite(v):
+    """A number judged by :func:`harness.summary.within`: pass, fail, or unjudged when missing."""
+    ok = within(value, limit)
+    if ok is None:
         return Cell("n/a", None, numeric=True)
-    return Cell(fmt(v, digits), "pass" if abs(v) <= limit else "fail", numeric=True)
+    return Cell(fmt(number(value), digits), "pass" if ok else "fail", numeric=True)
 
 
 def _plain(value: Any, digits: int = 3) -> Cell:
@@ -103,12 +99,7 @@ def _settings(res: Results) -> dict:
 
 
 def _flat(d: Any, prefix: str = "") -> list[tuple[str, Any]]:
-    if not isinstance(d, dict):
-        return [(prefix.rstrip("."), d)]
-    out: list[tuple[str, Any]] = []
-    for k, v in d.items():
-        out += _flat(v, f"{prefix}{k}.") if isinstance(v, dict) else [(f"{prefix}{k}", v)]
-    return out
+    return list(flatten(d, prefix).items())
 
 
 def _value_text(v: Any) -> str:
@@ -119,12 +110,10 @@ def _value_text(v: Any) -> str:
     return fmt(v)
 
 
-@functools.cache
-def _defaults() -> dict:
-    """Every scenario key at its default, in file units (as ``Scenario.to_dict`` writes)."""
-    from harness.scenario import scenario_from_dict
-
-    return scenario_from_dict({}, "defaults.toml", require_reference=False).to_dict()
+def _defaults(res: Results) -> dict:
+    """Every scenario key at its default, in file units, as the summary recorded them."""
+    d = res.summary.get("scenario", {}).get("defaults", {})
+    return d if isinstance(d, dict) else {}
 
 
 # Keys that identify a scenario rather than configure it, and tables shown on their own.
@@ -135,7 +124,7 @@ _OWN_TABLES = ("deviations", "initial", "mismatch", "bounds")
 def _deviation_items(res: Results) -> list[tuple[str, str]]:
     """The truth plant's departures from the law's model: deviations, offsets, mismatches."""
     s = _settings(res)
-    defaults = _defaults()
+    defaults = _defaults(res)
     plant = str(res.summary.get("plant", "unknown"))
     items: list[tuple[str, str]] = [("plant", plant)]
     items += [
@@ -162,7 +151,7 @@ def _shown_key(dotted: str) -> str:
 
 def _changed_keys(res: Results) -> list[str]:
     """Dotted keys of every other setting that differs from its default (guidance, EKF...)."""
-    defaults = dict(_flat(_defaults()))
+    defaults = dict(_flat(_defaults(res)))
     out = []
     for key, value in _flat(_settings(res)):
         table = key.split(".")[0]
@@ -177,7 +166,7 @@ def _changed_keys(res: Results) -> list[str]:
 
 
 def _changed_items(res: Results) -> list[tuple[str, str]]:
-    defaults, flat = dict(_flat(_defaults())), dict(_flat(_settings(res)))
+    defaults, flat = dict(_flat(_defaults(res))), dict(_flat(_settings(res)))
     return [
         (_shown_key(k), f"{_value_text(flat[k])} (default {_value_text(defaults.get(k))})")
         for k in _changed_keys(res)
@@ -394,7 +383,7 @@ def _table2(results: Sequence[RunResults]) -> Table:
             _plain(r.get("wall_s"), 2),
             _plain(step.get("median"), 3),
             _plain(step.get("p95"), 3),
-            _verdict(bool(r["within_bounds"])),
+            _verdict(judge(r, b)),
         ]
         rows.append(row)
     note = (

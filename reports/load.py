@@ -15,14 +15,14 @@ from pathlib import Path
 import pandas as pd
 
 from harness.errors import ResultsError
-from harness.results import read_summary
+from harness.summary import RESULTS, SUMMARY, read_summary
 
 __all__ = ["CampaignResults", "RunResults", "load_results"]
 
-#: Names the campaign's case table may have (first found wins).
-CASE_TABLE_NAMES = ("cases.csv", "case_table.csv")
+#: The campaign's case table.
+CASE_TABLE = "cases.csv"
 #: The campaign's per-(case, method) results table.
-CAMPAIGN_RESULTS = "results.csv"
+CAMPAIGN_RESULTS = RESULTS
 #: Result fields a run entry must have for the report.
 _RUN_FIELDS = ("method", "status", "terminal", "q_max_kpa", "within_bounds", "violations")
 
@@ -144,7 +144,7 @@ def load_results(path: str | Path, label: str | None = None) -> RunResults | Cam
     if not path.is_dir():
         raise ResultsError(f"{path}: not a directory (expected a run or campaign results dir)")
     summary = read_summary(path)
-    where = path / "summary.json"
+    where = path / SUMMARY
     if not isinstance(summary, dict):
         raise ResultsError(f"{where}: expected a JSON object")
     label = label if label is not None else (path.resolve().name or str(path))
@@ -167,10 +167,6 @@ def load_results(path: str | Path, label: str | None = None) -> RunResults | Cam
         for column in ("case_id", "method", "status"):
             if len(results) and column not in results:
                 raise ResultsError(f"{path / CAMPAIGN_RESULTS}: no {column!r} column")
-        cases = pd.DataFrame()
-        for name in CASE_TABLE_NAMES:
-            if (path / name).exists():
-                cases = _read_csv(path / name)
-                break
+        cases = _read_csv(path / CASE_TABLE) if (path / CASE_TABLE).exists() else pd.DataFrame()
         return CampaignResults(path, label, summary, results, cases)
     raise ResultsError(f"{where}: unknown kind {kind!r} (expected 'run' or 'campaign')")
