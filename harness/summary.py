@@ -50,6 +50,7 @@ __all__ = [
     "judged_row",
     "number",
     "order_statistic_bound",
+    "percentile",
     "read_results_csv",
     "read_summary",
     "robustness",
@@ -497,6 +498,29 @@ def order_statistic_bound(
 # --------------------------------------------------------------------------------------------
 
 
+def percentile(a: np.ndarray, p: float) -> float:
+    """numpy's linear percentile, with +inf values ordered last (numpy's gives NaN near them).
+
+    Equal to :func:`numpy.percentile` on finite data; inf when the percentile touches an
+    infinite value; NaN for an empty array.
+    """
+    a = np.asarray(a, dtype=float)
+    if not a.size:
+        return math.nan
+    if np.all(np.isfinite(a)):
+        return float(np.percentile(a, p))
+    s = np.sort(a)
+    pos = p / 100.0 * (s.size - 1)
+    lo = math.floor(pos)
+    t = pos - lo
+    if t == 0.0 or not math.isfinite(s[lo]):
+        return float(s[lo])
+    x, y = float(s[lo]), float(s[lo + 1])
+    if not math.isfinite(y):
+        return math.inf
+    return x + (y - x) * t if t < 0.5 else y - (y - x) * (1.0 - t)
+
+
 class MethodStats:
     """Running aggregates of one method over a campaign's cases (a few floats per case).
 
@@ -555,7 +579,7 @@ class MethodStats:
         out["worst_case_id"] = {k: worst(a)[1] for k, a in arrays.items()}
         out["percentiles"] = {
             f"p{p}": {
-                k: (finite(np.percentile(a, p)) if a.size else None) for k, a in arrays.items()
+                k: (finite(percentile(a, p)) if a.size else None) for k, a in arrays.items()
             }
             for p in PERCENTILES
         }
