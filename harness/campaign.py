@@ -62,6 +62,7 @@ from harness.scenario import Scenario, scenario_from_dict
 from harness.summary import (
     SUMMARY,
     MethodStats,
+    confidence_text,
     failed_row,
     flatten,
     judged_row,
@@ -716,6 +717,8 @@ def format_campaign(summary: dict[str, Any]) -> str:
             f"{f(m['dh_m'])} {f(m['dv_mps'])} {f(m['dgamma_deg'], 4)} {f(s['q_max_kpa'])} "
             f"{f(p['dh_m'])} {f(p['dv_mps'])} {f(p['dgamma_deg'], 4)}"
         )
+    lines.append("")
+    lines += [confidence_text(method, s) for method, s in summary["methods"].items()]
     ex = summary["execution"]
     lines.append(
         f"\nwall {summary['wall_s']:.1f} s on {ex['executor']} x{ex['workers']}: "

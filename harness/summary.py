@@ -43,6 +43,7 @@ __all__ = [
     "MethodStats",
     "SummaryError",
     "clopper_pearson_upper",
+    "confidence_text",
     "csv_cell",
     "failed_row",
     "flatten",
@@ -578,9 +579,7 @@ class MethodStats:
         out["q_max_kpa"] = worst(arrays["q_max_kpa"])[0]
         out["worst_case_id"] = {k: worst(a)[1] for k, a in arrays.items()}
         out["percentiles"] = {
-            f"p{p}": {
-                k: (finite(percentile(a, p)) if a.size else None) for k, a in arrays.items()
-            }
+            f"p{p}": {k: (finite(percentile(a, p)) if a.size else None) for k, a in arrays.items()}
             for p in PERCENTILES
         }
         out["percentiles_of"] = (
@@ -598,6 +597,29 @@ class MethodStats:
             },
         }
         return out
+
+
+def confidence_text(method: str, stats: Mapping[str, Any]) -> str:
+    """One line stating a method's confidence statistics (from its campaign summary entry)."""
+    c = stats.get("confidence") or {}
+    conf, prob = c.get("confidence"), c.get("probability")
+    if conf is None or prob is None:
+        return f"{method}: no confidence statistics in this summary"
+    head = (
+        f"{method}: {c.get('failures')} of {stats.get('n_cases')} cases outside the bounds; "
+        f"p_fail <= {100 * number(c.get('p_fail_upper')):.3g} % at {100 * conf:g} % confidence"
+    )
+    parts = []
+    for key, o in (c.get("order_statistics") or {}).items():
+        if o.get("too_small"):
+            return (
+                f"{head}; {o['n']} cases are too few for a {100 * prob:g} % / {100 * conf:g} % "
+                f"order-statistic bound (needs {o['n_needed']})"
+            )
+        parts.append(f"{key} <= {o['bound']:.4g}" if o.get("bound") is not None else f"{key}: inf")
+    return f"{head}; with {100 * conf:g} % confidence {100 * prob:g} % of cases have " + ", ".join(
+        parts
+    )
 
 
 # --------------------------------------------------------------------------------------------
