@@ -33,6 +33,7 @@ __all__ = [
     "JUDGED",
     "PAPER_TABLE2",
     "PERCENTILES",
+    "REQUIRED_RUN_FIELDS",
     "RESULTS",
     "ROBUSTNESS_FLOOR",
     "RUN_FIELDS",
@@ -95,6 +96,8 @@ RUN_FIELDS = (
     "wall_s",
     "guidance_step_ms",
 )
+#: The fields a reader requires of a run row (rows written before robustness existed qualify).
+REQUIRED_RUN_FIELDS = ("method", "status", "terminal", "q_max_kpa", "within_bounds", "violations")
 #: Flat fields that measure time, not the numerics (they differ between identical runs).
 TIMING_FIELDS = ("wall_s", "guidance_step_ms.median", "guidance_step_ms.p95")
 #: Percentiles of the campaign statistics.

@@ -15,7 +15,7 @@ from pathlib import Path
 import pandas as pd
 
 from harness.errors import ResultsError
-from harness.summary import RESULTS, SUMMARY, read_summary
+from harness.summary import REQUIRED_RUN_FIELDS, RESULTS, SUMMARY, read_summary
 
 __all__ = ["CampaignResults", "RunResults", "load_results"]
 
@@ -23,8 +23,7 @@ __all__ = ["CampaignResults", "RunResults", "load_results"]
 CASE_TABLE = "cases.csv"
 #: The campaign's per-(case, method) results table.
 CAMPAIGN_RESULTS = RESULTS
-#: Result fields a run entry must have for the report.
-_RUN_FIELDS = ("method", "status", "terminal", "q_max_kpa", "within_bounds", "violations")
+_RUN_FIELDS = REQUIRED_RUN_FIELDS
 
 
 def _read_csv(path: Path) -> pd.DataFrame:

@@ -334,9 +334,14 @@ def test_a_crashing_case_is_recorded_and_the_others_complete(small, tmp_path, mo
     assert np.isnan(table["terminal.dh_m"][1])
     prop = summary["methods"]["proposed"]
     assert (prop["n_ok"], prop["n_failed"], prop["failed_case_ids"]) == (3, 1, [1])
-    assert prop["max_abs"]["dh_m"] == pytest.approx(
-        table["terminal.dh_m"].abs().max(), rel=1e-12
-    ), "expected the statistics over the cases that finished"
+    assert (prop["n_cases"], prop["n_finished"]) == (4, 3)
+    # the statistics cover every case, the failed one as +inf (written as null)
+    assert prop["max_abs"]["dh_m"] is None, "a failed case must make the maximum unbounded"
+    assert prop["worst_case_id"]["dh_m"] == 1
+    finished = sorted(table["terminal.dh_m"].abs().dropna())
+    assert prop["percentiles"]["p50"]["dh_m"] == pytest.approx(
+        0.5 * (finished[1] + finished[2]), rel=1e-12
+    ), "median of three finite values and +inf: the mean of the 2nd and 3rd smallest"
 
 
 def test_a_case_over_its_timeout_is_cut_and_recorded(small, tmp_path):
