@@ -104,7 +104,7 @@ class Tmpsp:
         self.model, self.reference, self.bounds = model, reference, bounds
         self.settings, self.period_s = settings, period_s
         n = settings.horizon
-        self._node_offsets = np.arange(n) * settings.step_s
+        self._node_offsets = np.arange(n) * settings.window_step_s
         self._prev_t: float | None = None
         self._prev_du: np.ndarray | None = None
         self.last_solution = None
@@ -120,7 +120,7 @@ class Tmpsp:
 
     def command(self, t_s, x, beta, u_prev):
         t_nodes = t_s + self._node_offsets
-        mid = t_nodes[:-1] + 0.5 * self.settings.step_s
+        mid = t_nodes[:-1] + 0.5 * self.settings.window_step_s
         u_ref = self.reference.control_at(mid)
         y_ref = self.reference.state_at(t_nodes[1:])[:, :3]
         sol = solve_window(

@@ -77,7 +77,7 @@ class TmpspSettings:
     # h is not given in the paper. 2 s (a 12 s window) rather than 1 s: with 1 s the
     # alpha -> gamma -> h chain is only two Euler steps deep and the law turns sensor noise
     # into period-2 alpha chatter (+-0.1 deg of gamma at the final time).
-    step_s: float = 2.0
+    window_step_s: float = 2.0
     q_weights: tuple[float, float, float] = (1.11, 1.96, 5000.0)
     r_weights: tuple[float, float] = (1000.0, 90000.0)
     max_iterations: int = 3
@@ -266,7 +266,7 @@ def solve_increment(
     treatment = settings.treatment
     if treatment in ("none", "paper"):
         if treatment == "paper":
-            h_pen, g_pen = _paper_penalty(u, bounds, settings.step_s, settings.sigma)
+            h_pen, g_pen = _paper_penalty(u, bounds, settings.window_step_s, settings.sigma)
             hess, grad = hess + h_pen, grad + g_pen
         du = np.linalg.solve(hess, -grad)
         if treatment == "none":
@@ -278,7 +278,7 @@ def solve_increment(
                 - uf
             )
         return du, 1
-    a, b = constraint_rows(u, bounds, settings.step_s, alpha_prev_rad, period_s)
+    a, b = constraint_rows(u, bounds, settings.window_step_s, alpha_prev_rad, period_s)
     if treatment == "qp":
         du = qpsolvers.solve_qp(hess, grad, a, b, solver="daqp")
         if du is None:  # infeasible: only possible with an inconsistent start row
@@ -357,13 +357,14 @@ def solve_window(
     alpha_prev_rad : float, optional
         Alpha applied last, for the start-of-window rate row.
     period_s : float, optional
-        Time between the last applied alpha and the window's first (default ``settings.step_s``).
+        Time between the last applied alpha and the window's first (default
+        ``settings.window_step_s``).
 
     Returns
     -------
     WindowSolution
     """
-    period = settings.step_s if period_s is None else period_s
+    period = settings.window_step_s if period_s is None else period_s
     q_bar = np.tile(np.asarray(settings.q_weights, float), y_ref.shape[0])
     r_bar = np.tile(np.asarray(settings.r_weights, float), u_init.shape[0])
     # The model's tables end at the box, so a warm start outside it is brought back first.
@@ -378,7 +379,7 @@ def solve_window(
     iterations = 0
     for iterations in range(1, settings.max_iterations + 1):  # noqa: B007
         u_fly = np.clip(u, bounds.u_min, bounds.u_max) if limit_rollout else u
-        x, f_x, f_u = rollout(model, x1, u_fly, beta, settings.step_s)
+        x, f_x, f_u = rollout(model, x1, u_fly, beta, settings.window_step_s)
         big_g = sensitivity_matrix(f_x, f_u)
         err = (y_ref - x[1:, :_N_OUT]).reshape(-1)  # Delta Y*_k of (34)
         gq = big_g.T * q_bar

@@ -26,7 +26,7 @@ from guidance.laws import (
     tmpsp_settings_for,
 )
 from guidance.reference import Reference
-from guidance.tmpsp import ControlBounds, TmpspSettings
+from guidance.tmpsp import ControlBounds
 from guidance.vehicle import GhameModel
 from harness.errors import HarnessError
 from harness.plants import make_plant
@@ -40,36 +40,13 @@ log = logging.getLogger(__name__)
 VIOLATION_TOL = 1e-6
 
 
-def control_bounds(b: Bounds) -> ControlBounds:
-    """Table 1 control bounds of a scenario."""
-    return ControlBounds(
-        alpha_min_rad=b.alpha_min_rad,
-        alpha_max_rad=b.alpha_max_rad,
-        throttle_min=b.throttle_min,
-        throttle_max=b.throttle_max,
-        alpha_rate_max_radps=b.alpha_rate_max_radps,
-    )
-
-
-def tmpsp_settings(scenario: Scenario) -> TmpspSettings:
-    g = scenario.guidance
-    return TmpspSettings(
-        horizon=g.horizon,
-        step_s=g.window_step_s,
-        q_weights=tuple(g.q_weights),
-        r_weights=tuple(g.r_weights),
-        max_iterations=g.max_iterations,
-        tolerance=g.tolerance,
-        treatment=g.treatment,
-        sigma=tuple(g.sigma),
-        active_set_sigma=g.active_set_sigma,
-        active_set_max_passes=g.active_set_max_passes,
-    )
-
-
 def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference) -> GuidanceLaw:
-    """The guidance law named ``method``, configured from the scenario."""
-    bounds = control_bounds(scenario.bounds)
+    """The guidance law named ``method``, configured from the scenario.
+
+    The scenario's ``bounds`` is a :class:`~guidance.tmpsp.ControlBounds` and its ``guidance``
+    a :class:`~guidance.tmpsp.TmpspSettings`, so both go to the law as they are.
+    """
+    bounds = scenario.bounds
     period = scenario.guidance.period_s
     g = scenario.guidance
     if method == "open_loop":
@@ -86,7 +63,7 @@ def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference
             period,
         )
         return GuidanceLaw(method, MeasuredState(), ctrl, bounds, period)
-    settings = tmpsp_settings_for(method, tmpsp_settings(scenario))
+    settings = tmpsp_settings_for(method, scenario.guidance)
     ctrl = Tmpsp(model, ref, bounds, settings, period)
     if method == "tmpsp_classic":
         return GuidanceLaw(method, MeasuredState(), ctrl, bounds, period)
@@ -276,7 +253,7 @@ def _run_method(
 ) -> RunResult:
     period = scenario.guidance.period_s
     n_steps = round(ref.t_final_s / period)
-    bounds = control_bounds(scenario.bounds)
+    bounds = scenario.bounds
     beta_true = scenario.deviations.as_array()
     u0 = ref.control_at(0.5 * period)
     plant = make_plant(

@@ -34,7 +34,7 @@ STEP_S = 1.0
 
 
 def _settings(**kw) -> TmpspSettings:
-    return TmpspSettings(**{"step_s": STEP_S, **kw})
+    return TmpspSettings(**{"window_step_s": STEP_S, **kw})
 
 
 def _trim_window(n=N_CTRL):
@@ -72,7 +72,7 @@ def _window_qp(model, u, y_offset, settings=None):
     """
     settings = _settings() if settings is None else settings
     n = u.shape[0]
-    x, f_x, f_u = rollout(model, X1, u, np.zeros(4), settings.step_s)
+    x, f_x, f_u = rollout(model, X1, u, np.zeros(4), settings.window_step_s)
     big_g = sensitivity_matrix(f_x, f_u)
     err = np.tile(np.asarray(y_offset, float), n)
     q_bar = np.tile(settings.q_weights, n)

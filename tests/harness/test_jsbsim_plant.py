@@ -18,7 +18,6 @@ from guidance.dynamics import measurement
 from harness.errors import PlantError
 from harness.plants import make_plant
 from harness.plants.jsbsim_plant import EMPTY_MASS_KG
-from harness.runner import control_bounds
 from harness.scenario import scenario_from_dict
 from harness.study import prepare
 from harness.units import (
@@ -56,7 +55,7 @@ def build(loaded, t_s=0.0, seed=0, **kw):
     model, ref = loaded
     s = scenario(**kw)
     x0, u0 = ref.state_at(t_s), ref.control_at(t_s + 0.5)
-    return make_plant(s, model, ref, x0, u0, control_bounds(s.bounds), np.random.default_rng(seed))
+    return make_plant(s, model, ref, x0, u0, s.bounds, np.random.default_rng(seed))
 
 
 # --------------------------------------------------------------------------------------------
@@ -116,7 +115,7 @@ def test_bad_aircraft_layout_and_mass_are_plant_errors(loaded, tmp_path):
     x0 = ref.state_at(0.0)
     x0[3] = EMPTY_MASS_KG - 1.0
     with pytest.raises(PlantError, match=r"initial mass"):
-        make_plant(s, model, ref, x0, ref.control_at(0.5), control_bounds(s.bounds))
+        make_plant(s, model, ref, x0, ref.control_at(0.5), s.bounds)
 
 
 # --------------------------------------------------------------------------------------------
