@@ -55,9 +55,14 @@ def fdm():
 
 
 def test_lengths_and_speeds_agree_with_jsbsim(fdm):
+    """The start was set through harness.units; JSBSim reports it in metres and knots, which
+    it converts with its own constants, and the knot is exactly 1852/3600 m/s (NIST SP 811)."""
     np.testing.assert_allclose(fdm["position/h-sl-meters"], 20000.0, rtol=1e-9, err_msg="h")
     np.testing.assert_allclose(
-        fdm["velocities/vt-fps"] * units.FTPS_TO_MPS, 1500.0, rtol=1e-9, err_msg="V"
+        fdm["velocities/vtrue-kts"] * (1852.0 / 3600.0), 1500.0, rtol=1e-9, err_msg="V [kn]"
+    )
+    np.testing.assert_allclose(
+        fdm["velocities/vt-fps"], 1500.0 / 0.3048, rtol=1e-12, err_msg="V [ft/s]: 1 ft = 0.3048 m"
     )
 
 
@@ -82,16 +87,31 @@ def test_atmosphere_state_agrees_with_the_harness_us76(fdm):
         np.testing.assert_allclose(got, want, rtol=1e-5, err_msg=f"{name}: JSBSim vs harness")
 
 
-def test_forces_and_moments_use_the_same_factors(fdm):
-    """qbar S in lbf from JSBSim's own properties equals q [Pa] S [m^2] in newtons."""
-    qs_lbf = fdm["aero/qbar-psf"] * fdm["metrics/Sw-sqft"]
-    q_pa = fdm["aero/qbar-psf"] * units.PSF_TO_PA
-    s_m2 = fdm["metrics/Sw-sqft"] * units.FT2_TO_M2
-    np.testing.assert_allclose(qs_lbf * units.LBF_TO_N, q_pa * s_m2, rtol=1e-12)
+def test_pressure_force_and_moment_factors_against_published_values(fdm):
+    """JSBSim's qbar [psf] and the forces and moments built from it, converted by
+    harness.units, against q = rho V^2 / 2 from JSBSim's own density and speed converted with
+    NIST SP 811's published factors: 1 slug/ft^3 = 515.378818 kg/m^3, 1 ft = 0.3048 m."""
+    rho_kgm3 = fdm["atmosphere/rho-slugs_ft3"] * 515.378818
+    v_mps = fdm["velocities/vt-fps"] * 0.3048
+    q_pa = 0.5 * rho_kgm3 * v_mps**2
+    s_m2 = fdm["metrics/Sw-sqft"] * 0.3048**2
+    c_m = fdm["metrics/cbarw-ft"] * 0.3048
+    qbar_psf = fdm["aero/qbar-psf"]
+    # 515.378818 is published to 9 digits, so 1e-8 is the comparison's own precision.
+    np.testing.assert_allclose(qbar_psf * units.PSF_TO_PA, q_pa, rtol=1e-8, err_msg="q [Pa]")
+    qs_lbf = qbar_psf * fdm["metrics/Sw-sqft"]
+    np.testing.assert_allclose(qs_lbf * units.LBF_TO_N, q_pa * s_m2, rtol=1e-8, err_msg="qS [N]")
     qsc_lbsft = qs_lbf * fdm["metrics/cbarw-ft"]
     np.testing.assert_allclose(
-        qsc_lbsft * units.LBSFT_TO_NM,
-        q_pa * s_m2 * fdm["metrics/cbarw-ft"] * units.FT_TO_M,
-        rtol=1e-12,
+        qsc_lbsft * units.LBSFT_TO_NM, q_pa * s_m2 * c_m, rtol=1e-8, err_msg="qSc [N m]"
     )
-    np.testing.assert_allclose(fdm["metrics/Sw-sqft"] * units.FT2_TO_M2, 557.42, rtol=1e-6)
+    np.testing.assert_allclose(s_m2, 557.42, rtol=1e-6, err_msg="GHAME S_ref [m^2]")
+
+
+def test_weight_against_published_slug_and_standard_gravity(fdm):
+    """JSBSim's weight [lbf] through harness.units equals its mass [slug] times the published
+    slug (14.593902937 kg, NIST SP 811) and standard gravity (9.80665 m/s^2, exact); JSBSim's
+    slug -> lb constant 32.174049 is 1.4e-8 off the exact 32.17404856."""
+    weight_n = fdm["inertia/weight-lbs"] * units.LBF_TO_N
+    mass_kg = fdm["inertia/mass-slugs"] * 14.593902937
+    np.testing.assert_allclose(weight_n, mass_kg * 9.80665, rtol=3e-8, err_msg="W = m g0 [N]")
