@@ -40,7 +40,7 @@ mass, CG      exact       exact       exact
 
 The residual is JSBSim's own KG*M2 -> SLUG*FT2 factor (1/1.35594 instead of 1/1.3558179) on the
 unit-attributed XML values; the point-mass Ixz part goes through JSBSim's exact lb, ft
-conversions. ``tests/aircraft/test_ghame_aircraft.py`` checks all three fill levels to 2e-4.
+conversions. ``tests/integration/test_ghame_aircraft.py`` checks all three fill levels to 2e-4.
 Products of inertia: ``negated_crossproduct_inertia="false"``, so the XML gives
 Ixz = +integral(x z dm) (the README's positive 0.38e6 / 0.24e6 kg m^2, standard aerospace sign,
 body axes x forward, z down) and JSBSim's tensor element ``J[0, 2]`` (also the property

@@ -6,7 +6,7 @@ deviations ``beta = [d_rho, d_CT, d_CL, d_CD]`` of (7)-(8). The EKF's augmented 
 S_ref restored (NOTES.md point 1): a_x = (q S_ref C_x + T) / m, a_z = q S_ref C_z / m.
 
 All functions take and return plain floats and small arrays. The Jacobians are analytic (chain
-rule through the atmosphere and the piecewise-linear tables); ``tests/guidance/test_dynamics.py``
+rule through the atmosphere and the piecewise-linear tables); ``tests/unit/test_dynamics.py``
 checks them against central finite differences.
 """
 

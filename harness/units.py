@@ -3,7 +3,7 @@
 The harness is SI inside; JSBSim properties are imperial. Every conversion the JSBSim adapter
 makes goes through one of these factors, defined from the exact international definitions
 (1 ft = 0.3048 m, 1 lb = 0.45359237 kg, g0 = 9.80665 m/s^2), so that each is exercised by
-``tests/harness/test_units.py``. Multiply an imperial value by ``X_TO_SI`` to get SI; divide an SI
+``tests/unit/test_units.py``. Multiply an imperial value by ``X_TO_SI`` to get SI; divide an SI
 value by it to get imperial.
 """
 

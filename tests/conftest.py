@@ -1,44 +1,31 @@
-"""Shared fixtures; also makes ``import harness`` work from a checkout without installing."""
+"""Shared test configuration: fixtures registered by topic, ``import harness`` from a checkout.
+
+The tiers are folders: ``unit/`` (one module, fast), ``integration/`` (JSBSim, executors, the
+CLI end to end, reports) and ``acceptance/`` (Table 1 on the shipped scenarios). Fixtures live
+in ``fixtures/`` by topic and are registered here, so every tier can use them:
+
+- ``fixtures/scenarios.py``: ``repo_root``, ``tmp_scenario``;
+- ``fixtures/vehicle.py``: ``ghame`` (the GHAME3 guidance model);
+- ``fixtures/acceptance.py``: ``meets_table1`` (the shared Table 1 check);
+- ``fixtures/results.py``: ``run_dir``, ``run_dir_b``, ``hostile_dir``, ``campaign_dir`` (real
+  small results, made once per session, for the report tests).
+
+Markers (registered in ``pyproject.toml``): ``jsbsim`` on every test that runs JSBSim,
+``slow`` on long studies, left out of the default run (``pytest -m slow`` runs them).
+"""
 
 from __future__ import annotations
 
 import sys
-import textwrap
-from collections.abc import Callable
 from pathlib import Path
-
-import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 if str(REPO_ROOT) not in sys.path:
     sys.path.insert(0, str(REPO_ROOT))
 
-
-@pytest.fixture
-def repo_root() -> Path:
-    """The repository root (where ``harness/`` lives)."""
-    return REPO_ROOT
-
-
-@pytest.fixture
-def tmp_scenario(tmp_path: Path) -> Callable[..., Path]:
-    """Factory writing a scenario TOML into ``tmp_path`` and returning its path.
-
-    ``tmp_scenario(text, name="scenario.toml", reference="paper_reference.csv")``: `text` is
-    dedented; unless `reference` is None, a dummy reference CSV of that name is created next
-    to the file so that ``load_scenario(..., require_reference=True)`` passes.
-    """
-
-    def make(
-        text: str = "",
-        name: str = "scenario.toml",
-        reference: str | None = "paper_reference.csv",
-    ) -> Path:
-        path = tmp_path / name
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(textwrap.dedent(text), encoding="utf-8")
-        if reference is not None:
-            (path.parent / reference).write_text("t_s,h_m,v_mps,gamma_deg\n0,20000,1500,0\n")
-        return path
-
-    return make
+pytest_plugins = [
+    "tests.fixtures.scenarios",
+    "tests.fixtures.vehicle",
+    "tests.fixtures.acceptance",
+    "tests.fixtures.results",
+]

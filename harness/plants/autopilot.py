@@ -24,7 +24,7 @@ Lateral-directional. ``da = -(K_phi phi + K_p p)`` on the roll subsidence
 ``phi'' = L_p p + L_da da`` and ``dr = K_r r + K_b beta`` on the Dutch roll
 ``beta' = -r, r' = N_b beta + N_r r + N_dr dr``, each placed at ``w_lat``, ``zeta_lat``
 (Ixz and the cross derivatives are left out of the design model). Sign conventions of the
-lateral derivatives are CADAC's (see ``tests/aircraft``).
+lateral derivatives are CADAC's (see ``tests/integration/test_ghame_aircraft.py``).
 """
 
 from __future__ import annotations

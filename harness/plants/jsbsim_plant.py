@@ -2,7 +2,7 @@
 autopilot (``harness/plants/autopilot.py``), behind the point-mass plant's interface.
 
 Boundary. JSBSim is imperial; the harness is SI. Every conversion happens here, with the
-factors of :mod:`harness.units` (each tested in ``tests/harness/test_units.py``).
+factors of :mod:`harness.units` (each tested in ``tests/unit/test_units.py``).
 
 Set-up (JSBSim pitfalls, issues #92 and #515 and the initial-condition order): the banner is
 silenced before the executive exists (``FGJSBBase().debug_lvl = 0``), the integration step is set

@@ -7,10 +7,14 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
+
 from harness.campaign import run_campaign
 from harness.scenario import load_scenario
 
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "jsbsim_montecarlo.toml"
+
+pytestmark = pytest.mark.jsbsim
 
 
 def test_small_jsbsim_campaign_completes(tmp_path):

@@ -25,6 +25,8 @@ AIRCRAFT_DIR = REPO_ROOT / "aircraft"
 XML_PATH = AIRCRAFT_DIR / "ghame" / "ghame.xml"
 DECK_DIR = REPO_ROOT / "harness" / "data" / "ghame"
 
+pytestmark = pytest.mark.jsbsim
+
 # exact conversions
 FT = 0.3048  # m
 LBF = 4.4482216152605  # N

@@ -1,7 +1,8 @@
-"""The imperial <-> SI factors of the JSBSim boundary (harness.units).
+"""The imperial <-> SI factors of the JSBSim boundary (harness.units) against JSBSim.
 
-Each factor is checked against its published value (NIST SP 811, exact where the definition is
-exact) and, where JSBSim exposes the same quantity in both systems, against JSBSim itself.
+Where JSBSim exposes a quantity in another unit, or one built from others (q = rho V^2 / 2, W =
+m g0), the harness's conversion is compared with JSBSim's own numbers converted with NIST SP
+811's published factors. Each factor against its published value alone: tests/unit/test_units.py.
 """
 
 from __future__ import annotations
@@ -15,28 +16,7 @@ from harness import units
 
 AIRCRAFT = __import__("pathlib").Path(__file__).resolve().parents[2] / "aircraft"
 
-
-@pytest.mark.parametrize(
-    ("factor", "published", "rtol"),
-    [
-        ("FT_TO_M", 0.3048, 0.0),
-        ("IN_TO_M", 0.0254, 1e-15),
-        ("FT2_TO_M2", 0.09290304, 1e-15),
-        ("FTPS_TO_MPS", 0.3048, 0.0),
-        ("LBM_TO_KG", 0.45359237, 0.0),
-        ("LBF_TO_N", 4.4482216152605, 1e-14),
-        ("SLUG_TO_KG", 14.593902937206, 1e-12),
-        ("SLUGFT2_TO_KGM2", 1.3558179483314, 1e-12),
-        ("SLUGFT3_TO_KGM3", 515.3788183932, 1e-12),
-        ("PSF_TO_PA", 47.88025898034, 1e-12),
-        ("LBSFT_TO_NM", 1.3558179483314, 1e-12),
-        ("RANKINE_TO_K", 5.0 / 9.0, 0.0),
-        ("DEG_TO_RAD", 0.017453292519943295, 1e-16),
-    ],
-)
-def test_factor_matches_the_published_value(factor, published, rtol):
-    got = getattr(units, factor)
-    np.testing.assert_allclose(got, published, rtol=rtol, err_msg=f"{factor}: expected vs got")
+pytestmark = pytest.mark.jsbsim
 
 
 @pytest.fixture(scope="module")

@@ -30,6 +30,8 @@ from harness.units import (
 
 REPO = Path(__file__).resolve().parents[2]
 SCENARIO_DIR = REPO / "scenarios"
+
+pytestmark = pytest.mark.jsbsim
 TABLE2 = {"drho": 0.1, "dct": -0.05, "dcl": -0.1, "dcd": 0.1}
 CONSISTENT = {"aero_deck": "ghame3", "earth": "spherical_fixed", "engine_tau_s": 0.0}
 

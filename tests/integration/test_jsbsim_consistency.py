@@ -27,6 +27,8 @@ from harness.scenario import scenario_from_dict
 from harness.study import prepare
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+
+pytestmark = pytest.mark.jsbsim
 CONSISTENCY = {
     "type": "jsbsim",
     "aero_deck": "ghame3",

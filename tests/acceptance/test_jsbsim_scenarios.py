@@ -14,6 +14,8 @@ from harness.study import prepare
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 
+pytestmark = pytest.mark.jsbsim
+
 
 def fly(name: str, method: str) -> tuple[dict, object]:
     return _fly(name, method)[:2]
