@@ -1,7 +1,7 @@
 """Parameter-identification EKF (11)-(20) on the augmented state x_a = [h, v, gamma, m, beta].
 
 Built on :class:`filterpy.kalman.ExtendedKalmanFilter`. The update step is filterpy's, which is
-already the Joseph form (18) with the measurement covariance written once (NOTES.md point 2).
+already the Joseph form (18) with the measurement covariance written once (docs/decisions.md D2).
 The predict step is the paper's and is overridden: the second-order Taylor prediction (15)
 ``x- = x + f dt + F f dt^2 / 2`` and ``P- = Phi P Phi' + Q`` (16) with ``Phi = I + F dt``.
 The deviations are modelled as constants driven by small process noise.

@@ -1,8 +1,8 @@
 """Reference-ascent generator: an optimised, smooth nominal control history on the nominal model.
 
-The paper gives no reference trajectory, initial or terminal conditions (NOTES.md). This module
-builds one: alpha(t) and throttle(t) are natural cubic splines through ``n_knots`` equally spaced
-knots; SLSQP chooses the knots to
+The paper gives no reference trajectory, initial or terminal conditions (docs/decisions.md
+D15). This module builds one: alpha(t) and throttle(t) are natural cubic splines through
+``n_knots`` equally spaced knots; SLSQP chooses the knots to
 
 * fly close to the design dynamic pressure ``q_peak_pa`` (the constant-q climb of an
   air-breathing ascent: most thrust per unit drag and heating budget) with smooth controls:

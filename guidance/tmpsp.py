@@ -5,7 +5,7 @@ over each interval and the model is discretised by Euler (50). Each iteration li
 rollout, forms the output sensitivities ``dY_k = sum_j B^k_j dU_j`` (31)-(33), solves for ``dU``
 and sets ``U <- U + dU`` (49), until ``|dU|`` is small or the iteration limit is reached.
 
-Constraint treatments (NOTES.md point 5):
+Constraint treatments (docs/decisions.md D5):
 
 ``none``
     Tracking law (35) only; ``U + dU`` is clipped to the box afterwards (classic T-MPSP).
@@ -21,9 +21,9 @@ Constraint treatments (NOTES.md point 5):
     The exact QP (43), solved by DAQP (dual active-set, exact to round-off) via ``qpsolvers``.
 
 The alpha-rate rows include the window's first control against the alpha applied last
-(NOTES.md point 7); the throttle has no rate bound in Table 1, so only alpha has rate rows. The
-rate inequalities are the corrected form of (42) (NOTES.md point 4), summed over k = 1..Ny-2
-(point 6).
+(docs/decisions.md D7); the throttle has no rate bound in Table 1, so only alpha has rate rows. The
+rate inequalities are the corrected form of (42) (docs/decisions.md D4), summed over k = 1..Ny-2
+(D6).
 """
 
 from __future__ import annotations
