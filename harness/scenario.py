@@ -37,34 +37,35 @@ from guidance.tmpsp import TREATMENTS as TMPSP_TREATMENTS
 from guidance.tmpsp import ControlBounds, TmpspSettings
 from harness.dispersions import DISTRIBUTIONS, SAMPLERS, Dispersion, parse_dispersion
 from harness.errors import ScenarioError
-from harness.schema import (
-    DEG,
-    DPS,
-    KPA,
-    Bool,
-    Choice,
-    ChoiceList,
-    Context,
-    FilePath,
-    Integer,
-    Invalid,
-    Key,
-    Kind,
-    Number,
-    NumberList,
-    String,
-    Sub,
-    did_you_mean,
-    fmt_num,
-    inherited_keys,
-    key,
-    parse_table,
-    schema_of,
-    schema_table,
-    show,
-    table,
-    to_file,
-)
+
+# The engine under the private names this module has always used, so that tables written
+# against them (here and in parallel branches) read unchanged.
+from harness.schema import DEG as _DEG
+from harness.schema import DPS as _DPS
+from harness.schema import KPA as _KPA
+from harness.schema import Bool as _Bool
+from harness.schema import Choice as _Choice
+from harness.schema import ChoiceList as _ChoiceList
+from harness.schema import Context as _Context
+from harness.schema import FilePath as _FilePath
+from harness.schema import Integer as _Integer
+from harness.schema import Invalid as _Invalid
+from harness.schema import Key as _Key
+from harness.schema import Kind as _Kind
+from harness.schema import Number as _Number
+from harness.schema import NumberList as _NumberList
+from harness.schema import String as _String
+from harness.schema import Sub as _Sub
+from harness.schema import did_you_mean as _did_you_mean
+from harness.schema import fmt_num as _num
+from harness.schema import inherited_keys
+from harness.schema import key as _key
+from harness.schema import parse_table as _parse_table
+from harness.schema import schema_of as _schema
+from harness.schema import schema_table as _schema_table
+from harness.schema import show as _show
+from harness.schema import table as _table
+from harness.schema import to_file as _to_file
 
 _REF = ReferenceSettings()
 
@@ -100,21 +101,25 @@ AERO_DECKS: tuple[str, ...] = ("ghame6", "ghame3")
 EARTH_MODELS: tuple[str, ...] = ("wgs84_rotating", "spherical_fixed")
 
 
-def _scalar_target(dotted: str) -> Key:
+def _scalar_target(dotted: str) -> _Key:
     """The schema of the numeric scenario key at a dotted file path (``deviations.drho``)."""
-    schema = schema_of(Scenario)
+    schema = _schema(Scenario)
     parts = dotted.split(".")
     for i, part in enumerate(parts):
         spec = schema[part][1] if part in schema else None
         last = i == len(parts) - 1
-        if spec is None or (isinstance(spec, Sub) and last) or (isinstance(spec, Key) and not last):
+        if (
+            spec is None
+            or (isinstance(spec, _Sub) and last)
+            or (isinstance(spec, _Key) and not last)
+        ):
             known = _numeric_paths()
-            hint = did_you_mean(dotted, known) or " (e.g. deviations.drho, initial.dh_m)"
-            raise Invalid(f"{dotted}: not a numeric scenario key{hint}")
-        if isinstance(spec, Sub):
-            schema = schema_of(spec.cls)
-    if parts[0] in ("campaign", "reference") or not isinstance(spec.kind, Number):
-        raise Invalid(
+            hint = _did_you_mean(dotted, known) or " (e.g. deviations.drho, initial.dh_m)"
+            raise _Invalid(f"{dotted}: not a numeric scenario key{hint}")
+        if isinstance(spec, _Sub):
+            schema = _schema(spec.cls)
+    if parts[0] in ("campaign", "reference") or not isinstance(spec.kind, _Number):
+        raise _Invalid(
             f"{dotted}: cannot be dispersed (only numbers outside [reference] and [campaign])"
         )
     return spec
@@ -124,11 +129,11 @@ def _numeric_paths() -> list[str]:
     out: list[str] = []
 
     def walk(cls: type, prefix: str) -> None:
-        for file_key, (_, spec) in schema_of(cls).items():
-            if isinstance(spec, Sub):
+        for file_key, (_, spec) in _schema(cls).items():
+            if isinstance(spec, _Sub):
                 if file_key not in ("campaign", "reference"):
                     walk(spec.cls, f"{prefix}{file_key}.")
-            elif isinstance(spec.kind, Number):
+            elif isinstance(spec.kind, _Number):
                 out.append(prefix + file_key)
 
     walk(Scenario, "")
@@ -139,7 +144,7 @@ _DIST_PARAMS = {p for params in DISTRIBUTIONS.values() for p in params}
 
 
 @dataclass(frozen=True)
-class _Dispersions(Kind):
+class _Dispersions(_Kind):
     """``[campaign.dispersions]``: dotted scenario keys -> distribution tables (file units).
 
     TOML reads an unquoted ``deviations.drho = {...}`` as nested tables; both that and a quoted
@@ -165,31 +170,30 @@ class _Dispersions(Kind):
 
         walk(value, "")
         out: dict[str, dict[str, Any]] = {}
-        for path, dist in flat.items():
+        for path, table in flat.items():
             spec = _scalar_target(path)
             try:
-                disp = parse_dispersion(path, dist)
+                disp = parse_dispersion(path, table)
             except ValueError as exc:
-                raise Invalid(f"{path}: {exc}") from None
+                raise _Invalid(f"{path}: {exc}") from None
             for end in ("low", "high"):
                 x = getattr(disp, end)
                 if x is not None:
                     try:
                         spec.kind.check(x)
-                    except Invalid as exc:
-                        raise Invalid(
-                            f"{path}: {end} = {fmt_num(x)} is outside the key's range "
-                            f"({exc.message})"
+                    except _Invalid as exc:
+                        raise _Invalid(
+                            f"{path}: {end} = {_num(x)} is outside the key's range ({exc.message})"
                         ) from None
             out[path] = disp.to_file()
         return out
 
-    def to_si(self, value: Any, ctx: Context) -> tuple[Dispersion, ...]:
+    def to_si(self, value: Any, ctx: _Context) -> tuple[Dispersion, ...]:
         if not value:
             return ()
         return tuple(parse_dispersion(k, v) for k, v in value.items())
 
-    def to_file(self, value: Any, ctx: Context) -> dict[str, dict[str, Any]]:
+    def to_file(self, value: Any, ctx: _Context) -> dict[str, dict[str, Any]]:
         return {d.key: d.to_file() for d in value}
 
 
@@ -201,8 +205,8 @@ class _Dispersions(Kind):
 def _check_min_below_max(low: str, high: str) -> Callable[[Mapping[str, Any]], None]:
     def check(values: Mapping[str, Any]) -> None:
         if not values[low] < values[high]:
-            raise Invalid(
-                f"must be < {high} = {fmt_num(values[high])}, got {fmt_num(values[low])}", key=low
+            raise _Invalid(
+                f"must be < {high} = {_num(values[high])}, got {_num(values[low])}", key=low
             )
 
     return check
@@ -214,9 +218,9 @@ def _check_rk4_divides_period(values: Mapping[str, Any]) -> None:
     ratio = period / step
     n = round(ratio)
     if n < 1 or abs(ratio - n) > 1e-9 * max(1.0, ratio):
-        raise Invalid(
-            f"must divide [guidance] period_s = {fmt_num(period)} into an integer number of "
-            f"steps, got {fmt_num(step)} ({ratio:.6g} steps)",
+        raise _Invalid(
+            f"must divide [guidance] period_s = {_num(period)} into an integer number of "
+            f"steps, got {_num(step)} ({ratio:.6g} steps)",
             key="plant.rk4_step_s",
         )
 
@@ -227,9 +231,9 @@ def _check_jsbsim_step_divides_period(values: Mapping[str, Any]) -> None:
     step, period = values["plant"]["dt_s"], values["guidance"]["period_s"]
     ratio = period / step
     if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio):
-        raise Invalid(
-            f"must divide [guidance] period_s = {fmt_num(period)} into an integer number of "
-            f"steps, got {fmt_num(step)} ({ratio:.6g} steps)",
+        raise _Invalid(
+            f"must divide [guidance] period_s = {_num(period)} into an integer number of "
+            f"steps, got {_num(step)} ({ratio:.6g} steps)",
             key="plant.dt_s",
         )
 
@@ -237,16 +241,16 @@ def _check_jsbsim_step_divides_period(values: Mapping[str, Any]) -> None:
 def _check_mismatch_needs_jsbsim(values: Mapping[str, Any]) -> None:
     if values["plant"]["type"] == "jsbsim":
         return
-    for name, (_, spec) in schema_of(MismatchConfig).items():
-        if values["mismatch"][name] != spec.default:
-            raise Invalid(
+    for key, (_, spec) in _schema(MismatchConfig).items():
+        if values["mismatch"][key] != spec.default:
+            raise _Invalid(
                 f"is only flown by the JSBSim plant; [plant] type is "
-                f"{show(values['plant']['type'])}",
-                key=f"mismatch.{name}",
+                f"{_show(values['plant']['type'])}",
+                key=f"mismatch.{key}",
             )
 
 
-def _default_aircraft(ctx: Context) -> str:
+def _default_aircraft(ctx: _Context) -> str:
     """The repository's GHAME aircraft (``aircraft/ghame/ghame.xml``), absolute."""
     return str(Path(__file__).resolve().parents[1] / "aircraft" / "ghame" / "ghame.xml")
 
@@ -256,93 +260,93 @@ def _default_aircraft(ctx: Context) -> str:
 # --------------------------------------------------------------------------------------------
 
 
-@schema_table
+@_schema_table
 @dataclass(frozen=True, kw_only=True)
 class ReferenceGeneratorConfig:
     """Settings of the reference-trajectory generator (file table ``[reference.generator]``)."""
 
     # Defaults come from the generator itself, so there is one place that sets them.
-    h0_m: float = key(_REF.h0_m, Number(ge=0.0, le=80000.0), doc="Initial altitude.")
-    mach0: float = key(_REF.mach0, Number(ge=0.5, le=20.0), doc="Initial Mach number.")
-    gamma0_rad: float = key(
+    h0_m: float = _key(_REF.h0_m, _Number(ge=0.0, le=80000.0), doc="Initial altitude.")
+    mach0: float = _key(_REF.mach0, _Number(ge=0.5, le=20.0), doc="Initial Mach number.")
+    gamma0_rad: float = _key(
         math.degrees(_REF.gamma0_rad),
-        Number(ge=-10.0, le=10.0),
-        DEG,
+        _Number(ge=-10.0, le=10.0),
+        _DEG,
         doc="Initial flight-path angle.",
     )
-    m0_kg: float = key(_REF.m0_kg, Number(gt=0.0), doc="Initial mass.")
-    duration_s: float = key(
-        _REF.duration_s, Number(ge=10.0, le=2000.0), doc="Duration of the ascent."
+    m0_kg: float = _key(_REF.m0_kg, _Number(gt=0.0), doc="Initial mass.")
+    duration_s: float = _key(
+        _REF.duration_s, _Number(ge=10.0, le=2000.0), doc="Duration of the ascent."
     )
-    dt_s: float = key(_REF.dt_s, Number(gt=0.0), doc="Output step of the reference.")
-    n_knots: int = key(_REF.n_knots, Integer(ge=3), doc="Number of control knots.")
-    target_dh_m: float = key(_REF.target_dh_m, Number(), doc="Altitude gain to reach.")
-    target_dmach: float = key(_REF.target_dmach, Number(), doc="Mach gain to reach.")
-    target_gamma_f_rad: float = key(
-        math.degrees(_REF.target_gamma_f_rad), Number(), DEG, doc="Final flight-path angle."
+    dt_s: float = _key(_REF.dt_s, _Number(gt=0.0), doc="Output step of the reference.")
+    n_knots: int = _key(_REF.n_knots, _Integer(ge=3), doc="Number of control knots.")
+    target_dh_m: float = _key(_REF.target_dh_m, _Number(), doc="Altitude gain to reach.")
+    target_dmach: float = _key(_REF.target_dmach, _Number(), doc="Mach gain to reach.")
+    target_gamma_f_rad: float = _key(
+        math.degrees(_REF.target_gamma_f_rad), _Number(), _DEG, doc="Final flight-path angle."
     )
-    q_peak_pa: float = key(
-        _REF.q_peak_pa / 1000.0, Number(gt=0.0), KPA, doc="Design (peak) dynamic pressure."
+    q_peak_pa: float = _key(
+        _REF.q_peak_pa / 1000.0, _Number(gt=0.0), _KPA, doc="Design (peak) dynamic pressure."
     )
-    alpha_rate_limit_radps: float = key(
+    alpha_rate_limit_radps: float = _key(
         math.degrees(_REF.alpha_rate_limit_radps),
-        Number(gt=0.0),
-        DPS,
+        _Number(gt=0.0),
+        _DPS,
         doc="Angle-of-attack rate limit.",
     )
-    gamma_max_rad: float = key(
-        math.degrees(_REF.gamma_max_rad), Number(gt=0.0), DEG, doc="Flight-path angle limit."
+    gamma_max_rad: float = _key(
+        math.degrees(_REF.gamma_max_rad), _Number(gt=0.0), _DEG, doc="Flight-path angle limit."
     )
-    alpha_init_rad: float = key(
-        math.degrees(_REF.alpha_init_rad), Number(), DEG, doc="Initial guess of angle of attack."
+    alpha_init_rad: float = _key(
+        math.degrees(_REF.alpha_init_rad), _Number(), _DEG, doc="Initial guess of angle of attack."
     )
-    throttle_init: float = key(_REF.throttle_init, Number(), doc="Initial guess of throttle.")
-    pad_s: float = key(
-        _REF.pad_s, Number(ge=0.0), doc="Hold-control extension past the final time."
+    throttle_init: float = _key(_REF.throttle_init, _Number(), doc="Initial guess of throttle.")
+    pad_s: float = _key(
+        _REF.pad_s, _Number(ge=0.0), doc="Hold-control extension past the final time."
     )
-    optimiser_dt_s: float = key(
-        _REF.optimiser_dt_s, Number(gt=0.0), doc="RK4 step inside the optimiser."
+    optimiser_dt_s: float = _key(
+        _REF.optimiser_dt_s, _Number(gt=0.0), doc="RK4 step inside the optimiser."
     )
-    max_optimiser_iterations: int = key(
-        _REF.max_optimiser_iterations, Integer(ge=1), doc="SLSQP iteration limit."
+    max_optimiser_iterations: int = _key(
+        _REF.max_optimiser_iterations, _Integer(ge=1), doc="SLSQP iteration limit."
     )
 
 
-@schema_table
+@_schema_table
 @dataclass(frozen=True, kw_only=True)
 class ReferenceConfig:
     """The reference trajectory (file table ``[reference]``)."""
 
-    file: Path = key(
+    file: Path = _key(
         "paper_reference.csv",
-        FilePath(reference=True),
+        _FilePath(reference=True),
         doc="Reference CSV, absolute (relative to the scenario file in the file).",
     )
-    generator: ReferenceGeneratorConfig = table(
+    generator: ReferenceGeneratorConfig = _table(
         ReferenceGeneratorConfig, doc="Settings of the reference generator."
     )
 
 
-@schema_table
+@_schema_table
 @dataclass(frozen=True, kw_only=True)
 class InitialOffsets:
     """Offsets of the initial truth state from the reference start (file table ``[initial]``)."""
 
-    dh_m: float = key(0.0, Number(), doc="Altitude offset.")
-    dv_mps: float = key(0.0, Number(), doc="Speed offset.")
-    dgamma_rad: float = key(0.0, Number(), DEG, doc="Flight-path-angle offset.")
-    dm_kg: float = key(0.0, Number(), doc="Mass offset.")
+    dh_m: float = _key(0.0, _Number(), doc="Altitude offset.")
+    dv_mps: float = _key(0.0, _Number(), doc="Speed offset.")
+    dgamma_rad: float = _key(0.0, _Number(), _DEG, doc="Flight-path-angle offset.")
+    dm_kg: float = _key(0.0, _Number(), doc="Mass offset.")
 
 
-@schema_table
+@_schema_table
 @dataclass(frozen=True, kw_only=True)
 class Deviations:
     """Truth-plant parameter deviations beta of (7), as fractions (file table ``[deviations]``)."""
 
-    drho: float = key(0.0, Number(ge=-0.9, le=1.0), doc="Air-density deviation.")
-    dct: float = key(0.0, Number(ge=-0.9, le=1.0), doc="Thrust-coefficient deviation.")
-    dcl: float = key(0.0, Number(ge=-0.9, le=1.0), doc="Lift-coefficient deviation.")
-    dcd: float = key(0.0, Number(ge=-0.9, le=1.0), doc="Drag-coefficient deviation.")
+    drho: float = _key(0.0, _Number(ge=-0.9, le=1.0), doc="Air-density deviation.")
+    dct: float = _key(0.0, _Number(ge=-0.9, le=1.0), doc="Thrust-coefficient deviation.")
+    dcl: float = _key(0.0, _Number(ge=-0.9, le=1.0), doc="Lift-coefficient deviation.")
+    dcd: float = _key(0.0, _Number(ge=-0.9, le=1.0), doc="Drag-coefficient deviation.")
 
     def as_array(self) -> np.ndarray:
         """Return beta of (7) as an array.
@@ -355,41 +359,41 @@ class Deviations:
         return np.array([self.drho, self.dct, self.dcl, self.dcd], dtype=float)
 
 
-@schema_table
+@_schema_table
 @dataclass(frozen=True, kw_only=True)
 class SensorConfig:
     """1-sigma white noise of each measurement (file table ``[sensors]``)."""
 
-    enabled: bool = key(True, Bool(), doc="Add measurement noise at all.")
-    h_std_m: float = key(5.0, Number(ge=0.0), doc="Altitude noise.")
-    v_std_mps: float = key(0.1, Number(ge=0.0), doc="Speed noise.")
-    gamma_std_rad: float = key(0.01, Number(ge=0.0), DEG, doc="Flight-path-angle noise.")
-    m_std_kg: float = key(100.0, Number(ge=0.0), doc="Mass noise.")
-    ax_std_mps2: float = key(0.01, Number(ge=0.0), doc="Axial-acceleration noise.")
-    az_std_mps2: float = key(0.01, Number(ge=0.0), doc="Normal-acceleration noise.")
-    q_std_pa: float = key(0.5, Number(ge=0.0), KPA, doc="Dynamic-pressure noise.")
+    enabled: bool = _key(True, _Bool(), doc="Add measurement noise at all.")
+    h_std_m: float = _key(5.0, _Number(ge=0.0), doc="Altitude noise.")
+    v_std_mps: float = _key(0.1, _Number(ge=0.0), doc="Speed noise.")
+    gamma_std_rad: float = _key(0.01, _Number(ge=0.0), _DEG, doc="Flight-path-angle noise.")
+    m_std_kg: float = _key(100.0, _Number(ge=0.0), doc="Mass noise.")
+    ax_std_mps2: float = _key(0.01, _Number(ge=0.0), doc="Axial-acceleration noise.")
+    az_std_mps2: float = _key(0.01, _Number(ge=0.0), doc="Normal-acceleration noise.")
+    q_std_pa: float = _key(0.5, _Number(ge=0.0), _KPA, doc="Dynamic-pressure noise.")
 
 
-@schema_table
+@_schema_table
 @dataclass(frozen=True, kw_only=True)
 class EkfConfig:
     """Adaptive EKF tuning: initial and process-noise 1-sigma (file table ``[ekf]``)."""
 
-    p0_h_m: float = key(10.0, Number(gt=0.0), doc="Initial altitude 1-sigma.")
-    p0_v_mps: float = key(1.0, Number(gt=0.0), doc="Initial speed 1-sigma.")
-    p0_gamma_rad: float = key(0.05, Number(gt=0.0), DEG, doc="Initial gamma 1-sigma.")
-    p0_m_kg: float = key(200.0, Number(gt=0.0), doc="Initial mass 1-sigma.")
-    p0_beta: float = key(0.15, Number(gt=0.0), doc="Initial 1-sigma of each beta.")
-    process_std_h_m: float = key(0.5, Number(ge=0.0), doc="Altitude process noise per step.")
-    process_std_v_mps: float = key(0.05, Number(ge=0.0), doc="Speed process noise per step.")
-    process_std_gamma_rad: float = key(
-        0.002, Number(ge=0.0), DEG, doc="Gamma process noise per step."
+    p0_h_m: float = _key(10.0, _Number(gt=0.0), doc="Initial altitude 1-sigma.")
+    p0_v_mps: float = _key(1.0, _Number(gt=0.0), doc="Initial speed 1-sigma.")
+    p0_gamma_rad: float = _key(0.05, _Number(gt=0.0), _DEG, doc="Initial gamma 1-sigma.")
+    p0_m_kg: float = _key(200.0, _Number(gt=0.0), doc="Initial mass 1-sigma.")
+    p0_beta: float = _key(0.15, _Number(gt=0.0), doc="Initial 1-sigma of each beta.")
+    process_std_h_m: float = _key(0.5, _Number(ge=0.0), doc="Altitude process noise per step.")
+    process_std_v_mps: float = _key(0.05, _Number(ge=0.0), doc="Speed process noise per step.")
+    process_std_gamma_rad: float = _key(
+        0.002, _Number(ge=0.0), _DEG, doc="Gamma process noise per step."
     )
-    process_std_m_kg: float = key(1.0, Number(ge=0.0), doc="Mass process noise per step.")
-    process_std_beta: float = key(0.002, Number(ge=0.0), doc="Beta process noise per step.")
+    process_std_m_kg: float = _key(1.0, _Number(ge=0.0), doc="Mass process noise per step.")
+    process_std_beta: float = _key(0.002, _Number(ge=0.0), doc="Beta process noise per step.")
 
 
-@schema_table
+@_schema_table
 @dataclass(frozen=True, kw_only=True)
 class GuidanceConfig(TmpspSettings):
     """Guidance settings of the T-MPSP family (file table ``[guidance]``).
@@ -398,73 +402,73 @@ class GuidanceConfig(TmpspSettings):
     this table adds the guidance period and the MPSP node count.
     """
 
-    period_s: float = key(1.0, Number(gt=0.0), doc="Guidance update period.")
+    period_s: float = _key(1.0, _Number(gt=0.0), doc="Guidance update period.")
 
-    _inherited_keys: ClassVar[dict[str, Key]] = inherited_keys(
+    _inherited_keys: ClassVar[dict[str, _Key]] = inherited_keys(
         TmpspSettings,
-        horizon=Key(Integer(ge=2), doc="Prediction horizon N_y of (51)."),
-        window_step_s=Key(Number(gt=0.0), doc="Sampling step h inside the prediction window."),
-        q_weights=Key(
-            NumberList(3, gt=0.0), doc="Q of (51) on h [m], v [m/s], gamma [rad] (no conversion)."
+        horizon=_Key(_Integer(ge=2), doc="Prediction horizon N_y of (51)."),
+        window_step_s=_Key(_Number(gt=0.0), doc="Sampling step h inside the prediction window."),
+        q_weights=_Key(
+            _NumberList(3, gt=0.0), doc="Q of (51) on h [m], v [m/s], gamma [rad] (no conversion)."
         ),
-        r_weights=Key(NumberList(2, gt=0.0), doc="R of (51) on alpha [rad], throttle."),
-        max_iterations=Key(Integer(ge=1), doc="Iterations per guidance update."),
-        tolerance=Key(Number(gt=0.0), doc="Convergence tolerance."),
-        treatment=Key(Choice(TREATMENTS), doc="Constraint treatment used by ``proposed``."),
-        sigma=Key(NumberList(4, ge=0.0), doc="Penalty factors sigma1..sigma4 of (44)."),
-        active_set_sigma=Key(Number(gt=0.0), doc="Active-set penalty factor."),
-        active_set_max_passes=Key(Integer(ge=1), doc="Active-set passes at most."),
+        r_weights=_Key(_NumberList(2, gt=0.0), doc="R of (51) on alpha [rad], throttle."),
+        max_iterations=_Key(_Integer(ge=1), doc="Iterations per guidance update."),
+        tolerance=_Key(_Number(gt=0.0), doc="Convergence tolerance."),
+        treatment=_Key(_Choice(TREATMENTS), doc="Constraint treatment used by ``proposed``."),
+        sigma=_Key(_NumberList(4, ge=0.0), doc="Penalty factors sigma1..sigma4 of (44)."),
+        active_set_sigma=_Key(_Number(gt=0.0), doc="Active-set penalty factor."),
+        active_set_max_passes=_Key(_Integer(ge=1), doc="Active-set passes at most."),
     )
-    mpsp_nodes: int = key(
-        25, Integer(ge=2), doc="Nodes of Padhi's terminal MPSP over the remaining time."
+    mpsp_nodes: int = _key(
+        25, _Integer(ge=2), doc="Nodes of Padhi's terminal MPSP over the remaining time."
     )
 
 
-@schema_table
+@_schema_table
 @dataclass(frozen=True, kw_only=True)
 class PlantConfig:
     """Truth plant (file table ``[plant]``)."""
 
-    type: str = key("point_mass", Choice(PLANT_TYPES), doc="Plant model.")
+    type: str = _key("point_mass", _Choice(PLANT_TYPES), doc="Plant model.")
     # 0.1 s: RK4 at 0.1 s and at 0.05 s agree to 0.1 mm in h after the 250 s ascent.
-    rk4_step_s: float = key(
-        0.1, Number(gt=0.0), doc="RK4 step; divides the guidance period into whole steps."
+    rk4_step_s: float = _key(
+        0.1, _Number(gt=0.0), doc="RK4 step; divides the guidance period into whole steps."
     )
     # JSBSim plant (type = "jsbsim"); ignored by the point-mass plant.
-    aircraft: Path = key(
-        _default_aircraft, FilePath(), doc="JSBSim aircraft file <dir>/<name>/<name>.xml."
+    aircraft: Path = _key(
+        _default_aircraft, _FilePath(), doc="JSBSim aircraft file <dir>/<name>/<name>.xml."
     )
-    dt_s: float = key(
+    dt_s: float = _key(
         0.01,
-        Number(ge=0.005, le=0.01),
+        _Number(ge=0.005, le=0.01),
         doc="JSBSim integration step (1/200 to 1/100 s); divides the guidance period.",
     )
-    aero_deck: str = key(
-        "ghame6", Choice(AERO_DECKS), doc="Lift/drag: GHAME6 6-DoF tables or GHAME3 polar."
+    aero_deck: str = _key(
+        "ghame6", _Choice(AERO_DECKS), doc="Lift/drag: GHAME6 6-DoF tables or GHAME3 polar."
     )
-    earth: str = key(
-        "wgs84_rotating", Choice(EARTH_MODELS), doc="JSBSim Earth: WGS84 rotating or sphere."
+    earth: str = _key(
+        "wgs84_rotating", _Choice(EARTH_MODELS), doc="JSBSim Earth: WGS84 rotating or sphere."
     )
-    engine_tau_s: float = key(0.1, Number(ge=0.0), doc="Engine lag time constant (0: none).")
-    autopilot_bandwidth_radps: float = key(
-        4.0, Number(gt=0.0, le=20.0), doc="Alpha autopilot closed-loop natural frequency."
+    engine_tau_s: float = _key(0.1, _Number(ge=0.0), doc="Engine lag time constant (0: none).")
+    autopilot_bandwidth_radps: float = _key(
+        4.0, _Number(gt=0.0, le=20.0), doc="Alpha autopilot closed-loop natural frequency."
     )
-    autopilot_damping: float = key(
-        0.8, Number(gt=0.0, le=2.0), doc="Alpha autopilot closed-loop damping ratio."
+    autopilot_damping: float = _key(
+        0.8, _Number(gt=0.0, le=2.0), doc="Alpha autopilot closed-loop damping ratio."
     )
-    alpha_command_rate_radps: float = key(
+    alpha_command_rate_radps: float = _key(
         5.0,
-        Number(ge=0.0, le=100.0),
-        DPS,
+        _Number(ge=0.0, le=100.0),
+        _DPS,
         doc="Slew rate of the autopilot's alpha command towards each new guidance command "
         "(0: a step). The default is Table 1's alpha-rate bound.",
     )
-    latitude_rad: float = key(0.0, Number(ge=-89.0, le=89.0), DEG, doc="Start latitude.")
-    longitude_rad: float = key(0.0, Number(ge=-180.0, le=180.0), DEG, doc="Start longitude.")
-    heading_rad: float = key(90.0, Number(ge=0.0, le=360.0), DEG, doc="True heading.")
+    latitude_rad: float = _key(0.0, _Number(ge=-89.0, le=89.0), _DEG, doc="Start latitude.")
+    longitude_rad: float = _key(0.0, _Number(ge=-180.0, le=180.0), _DEG, doc="Start longitude.")
+    heading_rad: float = _key(90.0, _Number(ge=0.0, le=360.0), _DEG, doc="True heading.")
 
 
-@schema_table
+@_schema_table
 @dataclass(frozen=True, kw_only=True)
 class MismatchConfig:
     """Extra truth-plant mismatch of the JSBSim plant (file table ``[mismatch]``).
@@ -473,59 +477,59 @@ class MismatchConfig:
     disperse it. Only the JSBSim plant flies them; ``harness/plants/jsbsim_plant.py`` says how.
     """
 
-    wind_north_mps: float = key(0.0, Number(), doc="Constant wind towards north.")
-    wind_east_mps: float = key(0.0, Number(), doc="Constant wind towards east.")
-    wind_down_mps: float = key(0.0, Number(), doc="Constant wind downwards.")
-    turbulence_severity: float = key(
+    wind_north_mps: float = _key(0.0, _Number(), doc="Constant wind towards north.")
+    wind_east_mps: float = _key(0.0, _Number(), doc="Constant wind towards east.")
+    wind_down_mps: float = _key(0.0, _Number(), doc="Constant wind downwards.")
+    turbulence_severity: float = _key(
         0.0,
-        Number(ge=0.0, le=7.0),
+        _Number(ge=0.0, le=7.0),
         doc="JSBSim MIL-F-8785C turbulence exceedance index (rounded; 0 off, 3 moderate).",
     )
-    density_gradient_per_km: float = key(
-        0.0, Number(ge=-0.2, le=0.2), doc="Density deviation added per km above the start."
+    density_gradient_per_km: float = _key(
+        0.0, _Number(ge=-0.2, le=0.2), doc="Density deviation added per km above the start."
     )
-    density_wave_amplitude: float = key(
-        0.0, Number(ge=0.0, le=0.3), doc="Amplitude of a density deviation sine in altitude."
+    density_wave_amplitude: float = _key(
+        0.0, _Number(ge=0.0, le=0.3), doc="Amplitude of a density deviation sine in altitude."
     )
-    density_wavelength_km: float = key(
-        5.0, Number(gt=0.0), doc="Altitude wavelength of the density sine."
+    density_wavelength_km: float = _key(
+        5.0, _Number(gt=0.0), doc="Altitude wavelength of the density sine."
     )
-    drho_drift_per_100s: float = key(0.0, Number(), doc="Time drift of drho per 100 s.")
-    dct_drift_per_100s: float = key(0.0, Number(), doc="Time drift of dct per 100 s.")
-    dcl_drift_per_100s: float = key(0.0, Number(), doc="Time drift of dcl per 100 s.")
-    dcd_drift_per_100s: float = key(0.0, Number(), doc="Time drift of dcd per 100 s.")
-    sensor_bias_h_m: float = key(0.0, Number(), doc="Altitude sensor bias.")
-    sensor_bias_v_mps: float = key(0.0, Number(), doc="Speed sensor bias.")
-    sensor_bias_gamma_rad: float = key(0.0, Number(), DEG, doc="Flight-path sensor bias.")
-    sensor_bias_m_kg: float = key(0.0, Number(), doc="Mass estimate bias.")
-    sensor_bias_ax_mps2: float = key(0.0, Number(), doc="Axial accelerometer bias.")
-    sensor_bias_az_mps2: float = key(0.0, Number(), doc="Normal accelerometer bias.")
-    sensor_bias_q_pa: float = key(0.0, Number(), KPA, doc="Dynamic-pressure sensor bias.")
-    sensor_noise_scale: float = key(
-        1.0, Number(ge=1.0, le=10.0), doc="True noise / the [sensors] noise the EKF assumes."
+    drho_drift_per_100s: float = _key(0.0, _Number(), doc="Time drift of drho per 100 s.")
+    dct_drift_per_100s: float = _key(0.0, _Number(), doc="Time drift of dct per 100 s.")
+    dcl_drift_per_100s: float = _key(0.0, _Number(), doc="Time drift of dcl per 100 s.")
+    dcd_drift_per_100s: float = _key(0.0, _Number(), doc="Time drift of dcd per 100 s.")
+    sensor_bias_h_m: float = _key(0.0, _Number(), doc="Altitude sensor bias.")
+    sensor_bias_v_mps: float = _key(0.0, _Number(), doc="Speed sensor bias.")
+    sensor_bias_gamma_rad: float = _key(0.0, _Number(), _DEG, doc="Flight-path sensor bias.")
+    sensor_bias_m_kg: float = _key(0.0, _Number(), doc="Mass estimate bias.")
+    sensor_bias_ax_mps2: float = _key(0.0, _Number(), doc="Axial accelerometer bias.")
+    sensor_bias_az_mps2: float = _key(0.0, _Number(), doc="Normal accelerometer bias.")
+    sensor_bias_q_pa: float = _key(0.0, _Number(), _KPA, doc="Dynamic-pressure sensor bias.")
+    sensor_noise_scale: float = _key(
+        1.0, _Number(ge=1.0, le=10.0), doc="True noise / the [sensors] noise the EKF assumes."
     )
-    sensor_lag_s: float = key(0.0, Number(ge=0.0, le=2.0), doc="First-order sensor lag.")
-    cg_offset_x_m: float = key(
-        0.0, Number(ge=-2.0, le=2.0), doc="CG ahead of the aero/thrust reference point."
+    sensor_lag_s: float = _key(0.0, _Number(ge=0.0, le=2.0), doc="First-order sensor lag.")
+    cg_offset_x_m: float = _key(
+        0.0, _Number(ge=-2.0, le=2.0), doc="CG ahead of the aero/thrust reference point."
     )
-    cg_offset_z_m: float = key(
-        0.0, Number(ge=-2.0, le=2.0), doc="CG below the aero/thrust reference point."
+    cg_offset_z_m: float = _key(
+        0.0, _Number(ge=-2.0, le=2.0), doc="CG below the aero/thrust reference point."
     )
-    inertia_scale: float = key(
-        1.0, Number(ge=0.5, le=2.0), doc="Factor on Ixx, Iyy, Izz (Ixz unchanged)."
+    inertia_scale: float = _key(
+        1.0, _Number(ge=0.5, le=2.0), doc="Factor on Ixx, Iyy, Izz (Ixz unchanged)."
     )
-    elevator_effectiveness: float = key(
-        1.0, Number(ge=0.2, le=2.0), doc="Factor on the elevator's moment and lift."
+    elevator_effectiveness: float = _key(
+        1.0, _Number(ge=0.2, le=2.0), doc="Factor on the elevator's moment and lift."
     )
-    thrust_misalignment_rad: float = key(
-        0.0, Number(ge=-5.0, le=5.0), DEG, doc="Thrust line pitched nose-up from body x."
+    thrust_misalignment_rad: float = _key(
+        0.0, _Number(ge=-5.0, le=5.0), _DEG, doc="Thrust line pitched nose-up from body x."
     )
-    isp_scale: float = key(
-        1.0, Number(ge=0.5, le=1.5), doc="Factor on Isp (thrust; not the fuel flow)."
+    isp_scale: float = _key(
+        1.0, _Number(ge=0.5, le=1.5), doc="Factor on Isp (thrust; not the fuel flow)."
     )
 
 
-@schema_table
+@_schema_table
 @dataclass(frozen=True, kw_only=True)
 class Bounds(ControlBounds):
     """Terminal tolerances, path and control constraints of Table 1 (file table ``[bounds]``).
@@ -534,18 +538,18 @@ class Bounds(ControlBounds):
     its defaults, so a scenario's bounds are the guidance's and the plants' control bounds.
     """
 
-    dh_m: float = key(500.0, Number(gt=0.0), doc="Terminal altitude tolerance.")
-    dv_mps: float = key(50.0, Number(gt=0.0), doc="Terminal speed tolerance.")
-    dgamma_rad: float = key(0.5, Number(gt=0.0), DEG, doc="Terminal gamma tolerance.")
-    q_max_pa: float = key(150.0, Number(gt=0.0), KPA, doc="Dynamic-pressure limit.")
+    dh_m: float = _key(500.0, _Number(gt=0.0), doc="Terminal altitude tolerance.")
+    dv_mps: float = _key(50.0, _Number(gt=0.0), doc="Terminal speed tolerance.")
+    dgamma_rad: float = _key(0.5, _Number(gt=0.0), _DEG, doc="Terminal gamma tolerance.")
+    q_max_pa: float = _key(150.0, _Number(gt=0.0), _KPA, doc="Dynamic-pressure limit.")
 
-    _inherited_keys: ClassVar[dict[str, Key]] = inherited_keys(
+    _inherited_keys: ClassVar[dict[str, _Key]] = inherited_keys(
         ControlBounds,
-        alpha_min_rad=Key(Number(), unit=DEG, doc="Lower angle-of-attack limit."),
-        alpha_max_rad=Key(Number(gt=0.0), unit=DEG, doc="Upper angle-of-attack limit."),
-        throttle_min=Key(Number(), doc="Lower throttle limit."),
-        throttle_max=Key(Number(gt=0.0), doc="Upper throttle limit."),
-        alpha_rate_max_radps=Key(Number(gt=0.0), unit=DPS, doc="Angle-of-attack rate limit."),
+        alpha_min_rad=_Key(_Number(), unit=_DEG, doc="Lower angle-of-attack limit."),
+        alpha_max_rad=_Key(_Number(gt=0.0), unit=_DEG, doc="Upper angle-of-attack limit."),
+        throttle_min=_Key(_Number(), doc="Lower throttle limit."),
+        throttle_max=_Key(_Number(gt=0.0), doc="Upper throttle limit."),
+        alpha_rate_max_radps=_Key(_Number(gt=0.0), unit=_DPS, doc="Angle-of-attack rate limit."),
     )
     _checks: ClassVar[tuple[Callable[[Mapping[str, Any]], None], ...]] = (
         _check_min_below_max("alpha_min_deg", "alpha_max_deg"),
@@ -553,7 +557,7 @@ class Bounds(ControlBounds):
     )
 
 
-@schema_table
+@_schema_table
 @dataclass(frozen=True, kw_only=True)
 class CampaignConfig:
     """Monte Carlo campaign: how cases are drawn and what runs on each (file table
@@ -563,18 +567,18 @@ class CampaignConfig:
     replaced by the case's seed, derived from ``seed`` below and the case id.
     """
 
-    samples: int = key(
-        100, Integer(ge=1), doc="Number of cases (``corners`` ignores it: 2^n + 1 cases)."
+    samples: int = _key(
+        100, _Integer(ge=1), doc="Number of cases (``corners`` ignores it: 2^n + 1 cases)."
     )
-    seed: int = key(0, Integer(ge=0), doc="Root seed of the sampler and of every case seed.")
-    sampler: str = key("lhs", Choice(SAMPLERS), doc="Case sampler.")
-    methods: tuple[str, ...] = key(
+    seed: int = _key(0, _Integer(ge=0), doc="Root seed of the sampler and of every case seed.")
+    sampler: str = _key("lhs", _Choice(SAMPLERS), doc="Case sampler.")
+    methods: tuple[str, ...] = _key(
         (),
-        ChoiceList(METHODS, what="method", empty_ok=True),
+        _ChoiceList(METHODS, what="method", empty_ok=True),
         doc="Methods run on each case (empty: the scenario's ``methods``).",
     )
-    timeout_s: float = key(600.0, Number(gt=0.0), doc="Wall-time limit of one case.")
-    dispersions: tuple[Dispersion, ...] = key(
+    timeout_s: float = _key(600.0, _Number(gt=0.0), doc="Wall-time limit of one case.")
+    dispersions: tuple[Dispersion, ...] = _key(
         (),
         _Dispersions(),
         doc='Dispersed keys: ``deviations.drho = { dist = "uniform", low = -0.05, '
@@ -583,11 +587,11 @@ class CampaignConfig:
     )
 
 
-def _stem(ctx: Context) -> str:
+def _stem(ctx: _Context) -> str:
     return Path(ctx.path).stem
 
 
-@schema_table
+@_schema_table
 @dataclass(frozen=True, kw_only=True)
 class Scenario:
     """A validated scenario, in SI with radians.
@@ -597,22 +601,22 @@ class Scenario:
     relative paths were resolved.
     """
 
-    name: str = key(_stem, String(nonempty=True), doc="Scenario name.")
-    description: str = key("", String(), doc="Free text.")
-    seed: int = key(0, Integer(ge=0), doc="Seed of the run's random generator.")
-    methods: tuple[str, ...] = key(
-        METHODS, ChoiceList(METHODS, what="method"), doc="Guidance methods to run, in order."
+    name: str = _key(_stem, _String(nonempty=True), doc="Scenario name.")
+    description: str = _key("", _String(), doc="Free text.")
+    seed: int = _key(0, _Integer(ge=0), doc="Seed of the run's random generator.")
+    methods: tuple[str, ...] = _key(
+        METHODS, _ChoiceList(METHODS, what="method"), doc="Guidance methods to run, in order."
     )
-    reference: ReferenceConfig = table(ReferenceConfig, doc="Reference trajectory.")
-    initial: InitialOffsets = table(InitialOffsets, doc="Initial-state offsets.")
-    deviations: Deviations = table(Deviations, doc="Truth-plant deviations beta.")
-    sensors: SensorConfig = table(SensorConfig, doc="Measurement noise.")
-    ekf: EkfConfig = table(EkfConfig, doc="EKF tuning.")
-    guidance: GuidanceConfig = table(GuidanceConfig, doc="Guidance settings.")
-    plant: PlantConfig = table(PlantConfig, doc="Truth plant.")
-    mismatch: MismatchConfig = table(MismatchConfig, doc="JSBSim plant mismatch catalogue.")
-    bounds: Bounds = table(Bounds, doc="Table 1 bounds.")
-    campaign: CampaignConfig = table(CampaignConfig, doc="Monte Carlo campaign.")
+    reference: ReferenceConfig = _table(ReferenceConfig, doc="Reference trajectory.")
+    initial: InitialOffsets = _table(InitialOffsets, doc="Initial-state offsets.")
+    deviations: Deviations = _table(Deviations, doc="Truth-plant deviations beta.")
+    sensors: SensorConfig = _table(SensorConfig, doc="Measurement noise.")
+    ekf: EkfConfig = _table(EkfConfig, doc="EKF tuning.")
+    guidance: GuidanceConfig = _table(GuidanceConfig, doc="Guidance settings.")
+    plant: PlantConfig = _table(PlantConfig, doc="Truth plant.")
+    mismatch: MismatchConfig = _table(MismatchConfig, doc="JSBSim plant mismatch catalogue.")
+    bounds: Bounds = _table(Bounds, doc="Table 1 bounds.")
+    campaign: CampaignConfig = _table(CampaignConfig, doc="Monte Carlo campaign.")
     path: Path
     directory: Path
 
@@ -635,8 +639,8 @@ class Scenario:
         dict
             Nested plain dict of str, int, float, bool and lists (TOML- and JSON-ready).
         """
-        ctx = Context(path=str(self.path), directory=self.directory, require_reference=False)
-        return to_file(self, ctx)
+        ctx = _Context(path=str(self.path), directory=self.directory, require_reference=False)
+        return _to_file(self, ctx)
 
 
 # --------------------------------------------------------------------------------------------
@@ -673,12 +677,12 @@ def scenario_from_dict(
         cross-key check, or a missing referenced file.
     """
     given = Path(path)
-    ctx = Context(
+    ctx = _Context(
         path=str(path),
         directory=given.expanduser().resolve().parent,
         require_reference=require_reference,
     )
-    scenario, _ = parse_table(Scenario, data, "", ctx, path=given, directory=ctx.directory)
+    scenario, _ = _parse_table(Scenario, data, "", ctx, path=given, directory=ctx.directory)
     return scenario
 
 
