@@ -155,7 +155,7 @@ class Kind:
     """Accepted type and range of a key. `check` returns the value in file units."""
 
     def describe(self) -> str:
-        """What the key accepts, as it reads after "expected" (``a number > 0``)."""
+        """Return what the key accepts, as it reads after "expected" (``a number > 0``)."""
         raise NotImplementedError
 
     def check(self, value: Any) -> Any:
@@ -163,7 +163,7 @@ class Kind:
         raise NotImplementedError
 
     def fail(self, value: Any) -> Invalid:
-        """The standard "expected ..., got ..." error for `value`."""
+        """Return the standard "expected ..., got ..." error for `value`."""
         return Invalid(f"expected {self.describe()}, got {show(value)}")
 
     def to_si(self, value: Any, ctx: Context) -> Any:
@@ -367,11 +367,11 @@ class Unit:
     label: str
 
     def to_si(self, x: float) -> float:
-        """File value -> SI."""
+        """Convert a file value to SI."""
         return x * self.factor
 
     def to_file(self, x: float) -> float:
-        """SI value -> file, rounded to 15 significant digits."""
+        """Convert an SI value to file units, rounded to 15 significant digits."""
         # Round away the last-ulp noise of the round trip (0.5 deg -> rad -> 0.49999999999999994).
         return float(f"{x / self.factor:.15g}")
 
@@ -404,16 +404,16 @@ class Key:
     doc: str = ""
 
     def file_default(self, ctx: Context) -> Any:
-        """The default in file units."""
+        """Return the default in file units."""
         return self.default(ctx) if callable(self.default) else self.default
 
     def to_si(self, value: Any, ctx: Context) -> Any:
-        """Checked file value -> SI."""
+        """Convert a checked file value to SI."""
         value = self.kind.to_si(value, ctx)
         return self.unit.to_si(value) if self.unit is not None else value
 
     def to_file(self, value: Any, ctx: Context) -> Any:
-        """SI value -> file units."""
+        """Convert an SI value to file units."""
         if self.unit is not None:
             value = self.unit.to_file(value)
         return self.kind.to_file(value, ctx)
@@ -531,7 +531,7 @@ def _file_key(field_name: str, spec: Key | Sub) -> str:
 
 
 def _ordered_fields(cls: type) -> list[Any]:
-    """The table's fields in file order.
+    """Return the table's fields in file order.
 
     Its own fields in declaration order, with the inherited ones where ``_inherited_keys`` is
     declared among them.
