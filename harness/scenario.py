@@ -54,6 +54,7 @@ from harness.schema import Key as _Key
 from harness.schema import Kind as _Kind
 from harness.schema import Number as _Number
 from harness.schema import NumberList as _NumberList
+from harness.schema import OpenUnit as _OpenUnit
 from harness.schema import String as _String
 from harness.schema import Sub as _Sub
 from harness.schema import did_you_mean as _did_you_mean
@@ -558,19 +559,6 @@ class Bounds(ControlBounds):
 
 
 @_schema_table
-@dataclass(frozen=True)
-class _OpenUnit(_Kind):
-    """A level in the open interval (0, 1) (a probability or a confidence)."""
-
-    def describe(self) -> str:
-        return "a number in (0, 1)"
-
-    def check(self, value: Any) -> float:
-        if not _is_number(value) or not 0.0 < float(value) < 1.0:
-            raise self.fail(value)
-        return float(value)
-
-
 @dataclass(frozen=True, kw_only=True)
 class CampaignConfig:
     """Monte Carlo campaign: how cases are drawn and what runs on each (file table

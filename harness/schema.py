@@ -198,6 +198,19 @@ class Number(Kind):
 
 
 @dataclass(frozen=True)
+class OpenUnit(Kind):
+    """A level in the open interval (0, 1) (a probability or a confidence)."""
+
+    def describe(self) -> str:  # noqa: D102
+        return "a number in (0, 1)"
+
+    def check(self, value: Any) -> float:  # noqa: D102
+        if not _is_number(value) or not 0.0 < float(value) < 1.0:
+            raise self.fail(value)
+        return float(value)
+
+
+@dataclass(frozen=True)
 class Integer(Kind):
     """An integer (a TOML integer, not a float), optionally ``>= ge``."""
 
