@@ -1,8 +1,9 @@
 """``harness check``: pass/fail of a run or campaign result against terminal and path bounds.
 
-A result row passes when the method finished (``status = "ok"``), its terminal errors are
-within the ``dh_m``, ``dv_mps`` and ``dgamma_deg`` tolerances, ``q_max_kpa`` is within the
-limit, and it issued no command outside the control bounds. The bounds are those stored in
+A result row passes when :func:`harness.summary.judge` says so: the method finished
+(``status = "ok"``), its terminal errors are within the ``dh_m``, ``dv_mps`` and ``dgamma_deg``
+tolerances, ``q_max_kpa`` is within the limit, every one of these numbers is finite, and it
+issued no command outside the control bounds. The bounds are those stored in
 the result's ``summary.json`` (the scenario's ``[bounds]``), or a TOML file's ``[bounds]``
 validated by the scenario schema (a key it leaves out keeps its Table 1 default). Control-bound
 violations are the counts made during the run, against the run's own control bounds.
