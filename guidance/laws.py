@@ -25,7 +25,6 @@ import numpy as np
 
 from guidance.ekf import ParameterEKF
 from guidance.mpsp import solve_terminal
-from guidance.names import METHODS
 from guidance.reference import Reference, interp_columns
 from guidance.tmpsp import ControlBounds, TmpspSettings, solve_window
 from guidance.vehicle import GhameModel
