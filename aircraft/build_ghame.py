@@ -84,37 +84,35 @@ MODEL_NAME = "ghame"
 PLANET_DIR = AIRCRAFT_DIR / "planets"
 SPHERICAL_PLANET = "spherical_fixed"
 
-# --- vehicle constants (shared/vehicle/README.md), SI -------------------------------------
-GROSS_MASS_KG = 136077.0
-FUEL_MASS_KG = 81646.0
-EMPTY_MASS_KG = GROSS_MASS_KG - FUEL_MASS_KG
-S_REF_M2 = 557.42
-SPAN_M = 24.38
-CHORD_M = 22.86
-CAPTURE_AREA_M2 = 27.87
-G0_MPS2 = 9.80665
-FUEL_AIR_RATIO = 0.029
-THROTTLE_MAX = 2.0
-# inertia (kg m^2): Ixx, Iyy, Izz, Ixz with Ixz = +integral(x z dm), body axes
-INERTIA_FULL_KGM2 = (1.573e6, 31.6e6, 32.54e6, 0.38e6)
-INERTIA_EMPTY_KGM2 = (1.18e6, 19.25e6, 20.2e6, 0.24e6)
-# elevator actuator (CADAC): second order, limits
+from guidance.ghame_constants import (  # noqa: E402
+    CAPTURE_AREA_M2,
+    CHORD_M,
+    EARTH_RADIUS_M,
+    EMPTY_MASS_KG,
+    FUEL_AIR_RATIO,
+    FUEL_MASS_KG,
+    G0_MPS2,
+    INERTIA_ARM_M,
+    INERTIA_EMPTY_KGM2,
+    INERTIA_FULL_KGM2,
+    S_REF_M2,
+    SPAN_M,
+    SURFACE_LIMIT_DEG,
+    THROTTLE_MAX,
+)
+from harness.units import FT_TO_M, LBM_TO_KG  # noqa: E402
+
+# Actuators (CADAC GHAME6 ``mact 2``): second order on every surface, limits.
 ELEVATOR_WN_RPS = 50.0
 ELEVATOR_ZETA = 0.7
-SURFACE_LIMIT_DEG = 20.0
 ELEVATOR_RATE_LIMIT_DPS = 400.0
 ENGINE_TAU_S = 0.1
 # Ixz point-mass quadrupole arm (m): any value works; 5 m keeps the weights moderate.
 IXZ_ARM_M = 5.0
-# Inertia-scale point masses (mismatch catalogue): arm of the three axis pairs, m.
-INERTIA_ARM_M = 5.0
-# Spherical non-rotating planet of the point-mass model (guidance.atmosphere): radius and
-# g0 (R / (R + h))^2, i.e. GM = g0 R^2.
-EARTH_RADIUS_M = 6_371_000.0
 
-# --- exact unit conversions (only where JSBSim has no unit attribute: inside functions) ----
-M_TO_FT = 1.0 / 0.3048
-KG_TO_LB = 1.0 / 0.45359237
+# Exact unit factors (only where JSBSim has no unit attribute: inside functions).
+M_TO_FT = 1.0 / FT_TO_M
+KG_TO_LB = 1.0 / LBM_TO_KG
 G0_FTPS2 = G0_MPS2 * M_TO_FT
 CAPTURE_AREA_FT2 = CAPTURE_AREA_M2 * M_TO_FT**2
 

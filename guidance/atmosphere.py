@@ -17,6 +17,7 @@ from bisect import bisect_right
 from math import exp, sqrt
 
 from guidance.errors import EnvelopeError
+from guidance.ghame_constants import EARTH_RADIUS_M, G0_MPS2
 
 __all__ = [
     "EARTH_RADIUS_M",
@@ -26,12 +27,6 @@ __all__ = [
     "us76",
     "us76_density_sound",
 ]
-
-EARTH_RADIUS_M = 6_371_000.0
-"""Mean Earth radius used by :func:`gravity` [m]."""
-
-G0_MPS2 = 9.80665
-"""Standard gravitational acceleration [m/s^2]."""
 
 # USSA1976 defining constants.  r0 is the standard's geopotential radius, which
 # is deliberately not EARTH_RADIUS_M: the tables are defined with it.

@@ -30,6 +30,7 @@ from scipy.optimize import minimize
 
 from guidance.atmosphere import us76
 from guidance.dynamics import equations_of_motion, force_terms
+from guidance.ghame_constants import GROSS_MASS_KG
 from guidance.vehicle import GhameModel
 
 _ZERO_BETA = np.zeros(4)
@@ -45,7 +46,7 @@ class ReferenceSettings:
     h0_m: float = 20_000.0
     mach0: float = 5.0
     gamma0_rad: float = 0.0
-    m0_kg: float = 136_077.0
+    m0_kg: float = GROSS_MASS_KG
     duration_s: float = 250.0
     dt_s: float = 0.1
     n_knots: int = 8

@@ -12,16 +12,18 @@ from bisect import bisect_right
 from dataclasses import dataclass, field
 
 from guidance.errors import TableRangeError
+from guidance.ghame_constants import (  # noqa: F401  (re-exported)
+    CAPTURE_AREA_M2,
+    CHORD_M,
+    FUEL_AIR_RATIO,
+    FUEL_MASS_KG,
+    GROSS_MASS_KG,
+    S_REF_M2,
+    SPAN_M,
+)
 from guidance.tables import Table1D, Table2D, parse_deck
 
-S_REF_M2 = 557.42
-SPAN_M = 24.38
-CHORD_M = 22.86
-CAPTURE_AREA_M2 = 27.87
-GROSS_MASS_KG = 136_077.0
-FUEL_MASS_KG = 81_646.0
 THROTTLE_IDLE = 0.05
-FUEL_AIR_RATIO = 0.029  # stoichiometric H2/air, the 0.029 of eq. (2)
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import math
 
+from guidance.ghame_constants import G0_MPS2
+
 __all__ = [
     "DEG_TO_RAD",
     "FT_TO_M",
@@ -27,7 +29,6 @@ __all__ = [
     "SLUGFT3_TO_KGM3",
 ]
 
-G0_MPS2 = 9.80665
 FT_TO_M = 0.3048
 IN_TO_M = FT_TO_M / 12.0
 FT2_TO_M2 = FT_TO_M**2

@@ -32,14 +32,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from guidance.ghame_constants import CHORD_M, S_REF_M2, SPAN_M, SURFACE_LIMIT_DEG
 from guidance.tables import Table2D, parse_deck
 from harness.vehicle_data import deck_text
 
 RAD_TO_DEG = 180.0 / math.pi
-SURFACE_LIMIT_DEG = 20.0
-S_REF_M2 = 557.42
-SPAN_M = 24.38
-CHORD_M = 22.86
 
 _TABLES = (
     "cm0", "cma", "cmde", "cmq", "cl0", "cla",

@@ -73,8 +73,9 @@ import numpy as np
 from guidance.atmosphere import us76_density_sound
 from guidance.dynamics import state_derivative
 from guidance.errors import EnvelopeError
+from guidance.ghame_constants import EMPTY_MASS_KG, GROSS_MASS_KG, INERTIA_ARM_M
 from guidance.tmpsp import ControlBounds
-from guidance.vehicle import FUEL_MASS_KG, GROSS_MASS_KG, GhameModel
+from guidance.vehicle import GhameModel
 from harness.errors import PlantError
 from harness.plants.autopilot import AttitudeAutopilot, FlightCondition, NominalTables
 from harness.sensors import sensor_std
@@ -92,9 +93,7 @@ from harness.units import (
 
 log = logging.getLogger(__name__)
 
-EMPTY_MASS_KG = GROSS_MASS_KG - FUEL_MASS_KG
 PLANET_FILE = Path("planets") / "spherical_fixed.xml"
-INERTIA_ARM_M = 5.0  # aircraft/build_ghame.py INERTIA_ARM_M
 _ISCALE_POINTS = range(4, 11)  # xp, xm, yp, ym, zp, zm, cg
 _TURBULENCE_MILSPEC = 3
 _NOMINAL_TABLES: NominalTables | None = None
