@@ -92,6 +92,7 @@ from guidance.ghame_constants import (  # noqa: E402
     FUEL_AIR_RATIO,
     FUEL_MASS_KG,
     G0_MPS2,
+    GROSS_MASS_KG,
     INERTIA_ARM_M,
     INERTIA_EMPTY_KGM2,
     INERTIA_FULL_KGM2,
@@ -908,6 +909,288 @@ def _aerodynamics(aero: dict[str, DeckTable], polar: dict[str, DeckTable]) -> st
 """
 
 
+# ============================================================================================
+# Autopilot system (systems/autopilot.xml)
+# ============================================================================================
+
+AP = "ghame/ap"
+AUTOPILOT_FILE = "autopilot"
+# Gains and commands the harness (or a JSBSim script) writes once per guidance step.
+AP_INPUTS = (
+    ("engage", "1: the autopilot drives fcs/{elevator,aileron,rudder}-cmd-deg; 0 (default): free"),
+    ("alpha-target-rad", "alpha command of the guidance step, rad"),
+    ("alpha-rate-rps", "slew rate of the alpha command toward the target, rad/s (<= 0: a step)"),
+    ("de-ff-deg", "elevator feedforward: nominal trim at the commanded alpha, deg"),
+    ("k-alpha", "proportional gain on the alpha error, deg/rad"),
+    ("k-q", "pitch-rate damping gain, deg/(rad/s)"),
+    ("k-i", "integral gain, deg/(rad s)"),
+    ("integral-init-rad-s", "integrator state on the initialisation frame (run_ic), rad s"),
+    ("k-phi", "roll-angle gain, deg/rad"),
+    ("k-p", "roll-rate gain, deg/(rad/s)"),
+    ("k-r", "yaw-rate gain, deg/(rad/s)"),
+    ("k-beta", "sideslip gain, deg/rad"),
+)
+
+
+def _gain(name: str, input_: str, gain: str) -> str:
+    return f"""\
+      <pure_gain name="{AP}/{name}">
+        <input>{input_}</input>
+        <gain>{gain}</gain>
+      </pure_gain>"""
+
+
+def _engage(name: str, ap_value: str, free: str) -> str:
+    """A switch writing ``ap_value`` to ``free`` when engaged, else ``free`` back to itself."""
+    return f"""\
+      <switch name="{AP}/{name}">
+        <default value="{free}"/>
+        <test value="{ap_value}">
+          {AP}/engage == 1
+        </test>
+        <output>{free}</output>
+      </switch>"""
+
+
+def generate_autopilot_xml() -> str:
+    """Return the text of ``ghame/systems/autopilot.xml``: the attitude autopilot.
+
+    The control law of ``harness/plants/autopilot.py`` (its docstring derives the gains)::
+
+        alpha_c <- alpha_target approached at alpha-rate-rps (a step when <= 0)
+        de = de_ff + K_a (alpha_c - alpha) - K_q q + K_i I,
+        I  <- I + (alpha_c - alpha) dt unless |de| >= 20 deg and the error drives it further
+        da = -(K_phi phi + K_p p),   dr = K_r r + K_beta beta
+
+    JSBSim runs ``<system>`` channels before ``<flight_control>`` in each frame, so the
+    commands reach the actuators in the frame they are computed, from the state at the end of
+    the previous frame (alpha and beta) or after this frame's integration (rates, angles).
+    The integrator is an explicit state (``fcs_function`` reading its own previous value) and
+    not JSBSim's ``pid``: the design multiplies the integral of the error (rad s) by the
+    scheduled ``K_i`` and freezes it at the elevator stop, and the harness sets the state to
+    the trim at the start; ``pid`` integrates ``K_i`` times the error and has no such start.
+    """
+    lim = _num(SURFACE_LIMIT_DEG)
+    dt = _prop("simulation/dt")
+    decl = "\n".join(
+        f'  <property value="0">{AP}/{n}</property> <!-- {d} -->' for n, d in AP_INPUTS
+    )
+    target, rate = _prop(f"{AP}/alpha-target-rad"), _prop(f"{AP}/alpha-rate-rps")
+    cmd, err = _prop(f"{AP}/alpha-cmd-rad"), _prop(f"{AP}/alpha-error-rad")
+    step = f"<product> {rate} {dt} </product>"
+    de, integral = _prop(f"{AP}/elevator-deg"), _prop(f"{AP}/integral-rad-s")
+    return f"""\
+<?xml version="1.0"?>
+<!--
+  GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+  Attitude autopilot of the GHAME aircraft: alpha tracking with the elevator (trim feedforward,
+  PI on alpha, pitch-rate damping, conditional integration), wings level with the aileron and
+  zero sideslip with the rudder. The gains are scheduled outside (harness/plants/autopilot.py,
+  once per guidance step) and written to the {AP}/k-* properties; the law itself runs here at
+  the JSBSim rate. Inputs (defaults in brackets):
+{chr(10).join(f"    {AP}/{n}: {d}" for n, d in AP_INPUTS)}
+  Outputs: {AP}/alpha-cmd-rad (the slewed command), {AP}/elevator-deg, {AP}/aileron-deg,
+  {AP}/rudder-deg, written to fcs/*-cmd-deg while engaged, and running statistics the harness
+  resets per guidance step: {AP}/qbar-max-psf, {AP}/elevator-max-deg (previous frame's values)
+  and {AP}/alpha-error-sq-sum (sum over frames of (alpha_target - alpha)^2, rad^2).
+-->
+<system name="GHAME attitude autopilot">
+{decl}
+
+  <channel name="Pitch autopilot">
+      <fcs_function name="{AP}/alpha-cmd-rad">
+        <function>
+          <ifthen>
+            <or> {INIT_CONDITION} <le> {rate} <value>0</value> </le> </or>
+            {target}
+            <max> <difference> {cmd} {step} </difference>
+                  <min> <sum> {cmd} {step} </sum> {target} </min> </max>
+          </ifthen>
+        </function>
+      </fcs_function>
+      <summer name="{AP}/alpha-error-rad">
+        <input>{AP}/alpha-cmd-rad</input>
+        <input>-aero/alpha-rad</input>
+      </summer>
+{_gain("elevator-p-deg", f"{AP}/alpha-error-rad", f"{AP}/k-alpha")}
+{_gain("elevator-q-deg", "velocities/q-rad_sec", f"{AP}/k-q")}
+{_gain("elevator-i-deg", f"{AP}/integral-rad-s", f"{AP}/k-i")}
+      <summer name="{AP}/elevator-deg">
+        <input>{AP}/de-ff-deg</input>
+        <input>{AP}/elevator-p-deg</input>
+        <input>-{AP}/elevator-q-deg</input>
+        <input>{AP}/elevator-i-deg</input>
+      </summer>
+      <!-- Conditional integration: hold the integral while the command is beyond the stop and
+           the error would push it further (sign of K_i times the error = sign of its effect). -->
+      <fcs_function name="{AP}/integral-rad-s">
+        <function>
+          <ifthen>
+            {INIT_CONDITION}
+            {_prop(f"{AP}/integral-init-rad-s")}
+            <ifthen>
+              <or>
+                <and> <lt> {de} <value>{lim}</value> </lt>
+                      <gt> {de} <value>-{lim}</value> </gt> </and>
+                <nq> <gt> {de} <value>0</value> </gt>
+                     <gt> <product> {err} {_prop(f"{AP}/k-i")} </product> <value>0</value> </gt>
+                </nq>
+              </or>
+              <sum> {integral} <product> {err} {dt} </product> </sum>
+              {integral}
+            </ifthen>
+          </ifthen>
+        </function>
+      </fcs_function>
+{_engage("elevator-out-deg", f"{AP}/elevator-deg", "fcs/elevator-cmd-deg")}
+  </channel>
+
+  <channel name="Lateral-directional autopilot">
+{_gain("aileron-phi-deg", "attitude/phi-rad", f"{AP}/k-phi")}
+{_gain("aileron-p-deg", "velocities/p-rad_sec", f"{AP}/k-p")}
+      <summer name="{AP}/aileron-deg">
+        <input>-{AP}/aileron-phi-deg</input>
+        <input>-{AP}/aileron-p-deg</input>
+      </summer>
+{_gain("rudder-r-deg", "velocities/r-rad_sec", f"{AP}/k-r")}
+{_gain("rudder-beta-deg", "aero/beta-rad", f"{AP}/k-beta")}
+      <summer name="{AP}/rudder-deg">
+        <input>{AP}/rudder-r-deg</input>
+        <input>{AP}/rudder-beta-deg</input>
+      </summer>
+{_engage("aileron-out-deg", f"{AP}/aileron-deg", "fcs/aileron-cmd-deg")}
+{_engage("rudder-out-deg", f"{AP}/rudder-deg", "fcs/rudder-cmd-deg")}
+  </channel>
+
+  <!-- Statistics of the harness, so that it needs no Python work per frame. -->
+  <channel name="Autopilot statistics">
+      <fcs_function name="{AP}/qbar-max-psf">
+        <function> <max> {_prop(f"{AP}/qbar-max-psf")} {_prop("aero/qbar-psf")} </max>
+        </function>
+      </fcs_function>
+      <fcs_function name="{AP}/elevator-max-deg">
+        <function> <max> {_prop(f"{AP}/elevator-max-deg")} <abs> {_prop(DE)} </abs> </max>
+        </function>
+      </fcs_function>
+      <fcs_function name="{AP}/alpha-error-sq-sum">
+        <function>
+          <sum> {_prop(f"{AP}/alpha-error-sq-sum")}
+                <pow> <difference> {target} {_prop("aero/alpha-rad")} </difference>
+                      <value>2</value> </pow> </sum>
+        </function>
+      </fcs_function>
+  </channel>
+</system>
+"""
+
+
+# ============================================================================================
+# Stock-JSBSim script: the autopilot holding alpha (scripts/alpha_hold.xml)
+# ============================================================================================
+
+# Trimmed start of CADAC's GHAME6 runs (shared/reference/cadac_ghame6/README.md): Mach 5 at
+# 20 km, level, full fuel; the script then steps the alpha command.
+HOLD_H_M = 20_000.0
+HOLD_V_MPS = 1475.348
+HOLD_ALPHA_DEG = 4.305896
+HOLD_THROTTLE = 0.674554
+HOLD_STEP_DEG = 1.0
+HOLD_STEP_T_S = 5.0
+HOLD_END_S = 15.0
+HOLD_DT_S = 0.01
+HOLD_BANDWIDTH_RADPS = 4.0  # the harness's default gains ([plant] autopilot_*)
+HOLD_DAMPING = 0.8
+
+
+def alpha_hold_gains(alpha_deg: float = HOLD_ALPHA_DEG) -> dict[str, float]:
+    """The harness's scheduled gains (``harness/plants/autopilot.py``) at the script's start,
+    full fuel, the README's full-fuel inertia and the deck's thrust, ``ghame/ap/*`` names."""
+    from guidance.atmosphere import us76_density_sound
+    from harness.plants.autopilot import AttitudeAutopilot, FlightCondition, NominalTables
+
+    rho, _, sound, _ = us76_density_sound(HOLD_H_M)
+    mach = HOLD_V_MPS / sound
+    prop = parse_tables(PROP_DECK.read_text(encoding="utf-8"), str(PROP_DECK))
+    ca = prop["ca_vs_alpha_mach"](alpha_deg, mach)
+    isp = prop["spi_vs_throttle_mach"](HOLD_THROTTLE, mach)
+    thrust = isp * FUEL_AIR_RATIO * HOLD_THROTTLE * G0_MPS2 * rho * HOLD_V_MPS * ca
+    thrust *= CAPTURE_AREA_M2
+    ixx, iyy, izz, _ = INERTIA_FULL_KGM2
+    fc = FlightCondition(
+        math.radians(alpha_deg), mach, 0.5 * rho * HOLD_V_MPS**2, HOLD_V_MPS, GROSS_MASS_KG,
+        ixx, iyy, izz, thrust,
+    )  # fmt: skip
+    ap = AttitudeAutopilot(NominalTables.load(), HOLD_BANDWIDTH_RADPS, HOLD_DAMPING, HOLD_DT_S)
+    g = ap.schedule(math.radians(alpha_deg), fc)
+    return {
+        "de-ff-deg": g.de_ff_deg, "k-alpha": g.k_alpha, "k-q": g.k_q, "k-i": g.k_i,
+        "k-phi": g.k_phi, "k-p": g.k_p, "k-r": g.k_r, "k-beta": g.k_beta,
+    }  # fmt: skip
+
+
+def generate_alpha_hold_xml() -> tuple[str, str]:
+    """Return ``(initialize file, script)`` texts of the stock-JSBSim alpha-hold script.
+
+    The aircraft starts at the CADAC runs' condition with the autopilot engaged from the
+    initialisation frame: the elevator starts at the feedforward trim ``de_ff`` (zero nominal pitching
+    moment), the integrator at 0. At ``HOLD_STEP_T_S`` the alpha command steps by
+    ``HOLD_STEP_DEG`` and is slewed at 5 deg/s (the harness's default).
+    """
+    gains = alpha_hold_gains()
+    gains = {
+        "alpha-target-rad": math.radians(HOLD_ALPHA_DEG),
+        "alpha-rate-rps": math.radians(5.0),
+        **gains,
+        "engage": 1.0,
+    }
+    sets = "\n".join(
+        f'    <property value="{value!r}"> {AP}/{name} </property>' for name, value in gains.items()
+    )
+    alpha1 = math.radians(HOLD_ALPHA_DEG + HOLD_STEP_DEG)
+    init = f"""\
+<?xml version="1.0"?>
+<!-- GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+     Start of scripts/alpha_hold.xml: CADAC GHAME6's trimmed start (Mach 5, 20 km, level,
+     heading east from 0 N 0 E), wings level, full fuel. -->
+<initialize name="alpha_hold_init">
+  <latitude unit="DEG"> 0 </latitude>
+  <longitude unit="DEG"> 0 </longitude>
+  <altitude unit="M"> {_num(HOLD_H_M)} </altitude>
+  <vt unit="FT/SEC"> {_num(HOLD_V_MPS * M_TO_FT)} </vt>
+  <alpha unit="DEG"> {_num(HOLD_ALPHA_DEG)} </alpha>
+  <beta unit="DEG"> 0 </beta>
+  <gamma unit="DEG"> 0 </gamma>
+  <phi unit="DEG"> 0 </phi>
+  <psi unit="DEG"> 90 </psi>
+</initialize>
+"""
+    script = f"""\
+<?xml version="1.0"?>
+<!-- GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+     The GHAME autopilot (ghame/systems/{AUTOPILOT_FILE}.xml) holding alpha in stock JSBSim:
+       JSBSim with root <repo>/aircraft and script ghame/scripts/alpha_hold.xml,
+     or from Python: FGFDMExec("<repo>/aircraft"), set_aircraft_path("."),
+     load_script("ghame/scripts/alpha_hold.xml"), then run() until it returns False.
+     Gains: the harness's schedule (w {_num(HOLD_BANDWIDTH_RADPS)} rad/s, zeta
+     {_num(HOLD_DAMPING)}) at the start, held constant. Alpha command
+     {_num(HOLD_ALPHA_DEG)} deg, stepped by {_num(HOLD_STEP_DEG)} deg at t = {_num(HOLD_STEP_T_S)} s. -->
+<runscript name="GHAME alpha hold">
+  <use aircraft="{MODEL_NAME}" initialize="alpha_hold_init"/>
+  <run start="0" end="{_num(HOLD_END_S)}" dt="{_num(HOLD_DT_S)}">
+    <!-- set when the script loads, so the initialisation frame (run_ic) already flies the
+         autopilot: alpha command, elevator at the feedforward trim -->
+    <property value="{_num(HOLD_THROTTLE)}"> ghame/throttle-cmd </property>
+{sets}
+    <event name="alpha step">
+      <condition> simulation/sim-time-sec ge {_num(HOLD_STEP_T_S)} </condition>
+      <set name="{AP}/alpha-target-rad" value="{alpha1!r}"/>
+    </event>
+  </run>
+</runscript>
+"""
+    return init, script
+
+
 def generate_planet_xml() -> str:
     """Return the text of ``planets/spherical_fixed.xml``: the point-mass model's Earth.
 
@@ -948,6 +1231,11 @@ def generate_xml(
         _ground_reactions(),
         _external_reactions(),
         _propulsion(prop),
+        f"""\
+  <!-- The attitude autopilot (systems/{AUTOPILOT_FILE}.xml): its channels run before the flight
+       control's in every frame and write fcs/*-cmd-deg while {AP}/engage = 1. -->
+  <system file="systems/{AUTOPILOT_FILE}"/>
+""",
         _flight_control(),
         _aerodynamics(aero, polar),
         "</fdm_config>\n",
@@ -956,7 +1244,9 @@ def generate_xml(
 
 
 def build(out_dir: Path | str = AIRCRAFT_DIR) -> Path:
-    """Write ``<out_dir>/ghame/ghame.xml`` and ``<out_dir>/planets/spherical_fixed.xml``.
+    """Write ``<out_dir>/ghame/ghame.xml``, its ``systems/autopilot.xml``, the stock-JSBSim
+    script ``scripts/alpha_hold.xml`` (with ``alpha_hold_init.xml``) and
+    ``<out_dir>/planets/spherical_fixed.xml``.
 
     Parameters
     ----------
@@ -969,8 +1259,17 @@ def build(out_dir: Path | str = AIRCRAFT_DIR) -> Path:
         The aircraft file written. Each write is atomic (temp file, then rename).
     """
     target = Path(out_dir) / MODEL_NAME / f"{MODEL_NAME}.xml"
+    system = Path(out_dir) / MODEL_NAME / "systems" / f"{AUTOPILOT_FILE}.xml"
     planet = Path(out_dir) / PLANET_DIR.name / f"{SPHERICAL_PLANET}.xml"
-    for path, text in ((target, generate_xml()), (planet, generate_planet_xml())):
+    init, script = generate_alpha_hold_xml()
+    scripts = Path(out_dir) / MODEL_NAME / "scripts" / "alpha_hold.xml"
+    for path, text in (
+        (target, generate_xml()),
+        (system, generate_autopilot_xml()),
+        (Path(out_dir) / MODEL_NAME / "alpha_hold_init.xml", init),
+        (scripts, script),
+        (planet, generate_planet_xml()),
+    ):
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(".xml.tmp")
         tmp.write_text(text, encoding="utf-8")

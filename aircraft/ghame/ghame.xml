@@ -301,6 +301,10 @@
     </function>
   </propulsion>
 
+  <!-- The attitude autopilot (systems/autopilot.xml): its channels run before the flight
+       control's in every frame and write fcs/*-cmd-deg while ghame/ap/engage = 1. -->
+  <system file="systems/autopilot"/>
+
   <flight_control name="GHAME FCS">
     <property>ghame/throttle-cmd</property>
     <property value="0.1" persistent="true">ghame/engine-tau-s</property>

@@ -1,5 +1,6 @@
-"""JSBSim truth plant: the GHAME 6-DoF aircraft (``aircraft/ghame``) flown through the attitude
-autopilot (``harness/plants/autopilot.py``), behind the point-mass plant's interface.
+"""JSBSim truth plant: the GHAME 6-DoF aircraft (``aircraft/ghame``) flown through its attitude
+autopilot (``aircraft/ghame/systems/autopilot.xml``, gains scheduled by
+``harness/plants/autopilot.py`` once per guidance step), behind the point-mass plant's interface.
 
 Boundary. JSBSim is imperial; the harness is SI. Every conversion happens here, with the
 factors of :mod:`harness.units` (each tested in ``tests/harness/test_units.py``).
@@ -18,7 +19,7 @@ equations (10) at (x0, u0) (so alpha stays put), fuel = m - empty mass, throttle
 elevator is solved so that JSBSim's total pitching moment about the CG is zero at that state
 (it is linear in the elevator: two ``run_ic`` evaluations give it exactly, including any CG
 offset, thrust misalignment or effectiveness mismatch), and the autopilot's integrator is
-initialised to hold it.
+initialised to hold it; then the autopilot is engaged (``ghame/ap/engage``).
 
 Sensors (``true_measurement``): h = altitude above sea level (``position/h-sl-meters``; geodetic
 on WGS84); V = Earth-relative (inertial-navigation) speed; gamma = Earth-relative flight-path
@@ -92,6 +93,13 @@ from harness.units import (
 )
 
 log = logging.getLogger(__name__)
+
+# ghame/ap/* properties of the aircraft's autopilot (aircraft/build_ghame.py) the plant uses
+AP_PROPERTIES = (
+    "engage", "alpha-target-rad", "alpha-rate-rps", "alpha-cmd-rad", "de-ff-deg", "k-alpha",
+    "k-q", "k-i", "integral-init-rad-s", "integral-rad-s", "k-phi", "k-p", "k-r", "k-beta",
+    "qbar-max-psf", "elevator-max-deg", "alpha-error-sq-sum",
+)  # fmt: skip
 
 PLANET_FILE = Path("planets") / "spherical_fixed.xml"
 _ISCALE_POINTS = range(4, 11)  # xp, xm, yp, ym, zp, zm, cg
@@ -177,16 +185,15 @@ class JsbsimPlant:
         self.autopilot = AttitudeAutopilot(
             _nominal_tables(), cfg.autopilot_bandwidth_radps, cfg.autopilot_damping, self.dt_s
         )
+        # alpha command shaping (in the aircraft's autopilot): each guidance command is
+        # approached at this rate
+        self.alpha_command_rate_radps = cfg.alpha_command_rate_radps
         self._initial_condition(model)
         # statistics for the summary
         self._n_steps = 0
         self._alpha_err_sq = 0.0
         self._de_max_deg = abs(self._de_pos.get_double_value())
         self._y_lag = self._raw_measurement() if mis.sensor_lag_s > 0.0 else None
-        # alpha command shaping: each guidance command is approached at this rate
-        self.alpha_command_rate_radps = cfg.alpha_command_rate_radps
-        self._alpha_from: float | None = None
-        self._t_in_cmd = 0.0
 
     # ---------------------------------------------------------------------------------------
     # set-up
@@ -241,6 +248,7 @@ class JsbsimPlant:
         self._de_pos = node("fcs/elevator-pos-deg")
         self._throttle = node("ghame/throttle-cmd")
         self._rho = node("atmosphere/override/density", True)
+        self._ap = {name: node(f"ghame/ap/{name}") for name in AP_PROPERTIES}
         self._dev = [node(f"ghame/deviation/{k}") for k in ("dct", "dcl", "dcd")]
         self._reads = [
             node(k)
@@ -331,6 +339,7 @@ class JsbsimPlant:
         self._da_cmd.set_double_value(0.0)
         self._dr_cmd.set_double_value(0.0)
         self._rho.set_double_value(self._density(h))
+        self._ap["engage"].set_double_value(0.0)  # the trim sets the elevator itself
         if not fdm.run_ic():
             raise PlantError("JSBSim run_ic failed")
 
@@ -364,7 +373,7 @@ class JsbsimPlant:
         for axis, value in zip(("north", "east", "down"), self._wind_ned, strict=True):
             self.fdm[f"atmosphere/wind-{axis}-fps"] = value / FTPS_TO_MPS
         self._schedule()
-        self.autopilot.initialise(de_trim)
+        self._engage_autopilot(de_trim, q0)
         self.de_trim_deg = de_trim
         got = self.state
         wind = float(np.abs(self._wind_ned).sum())  # with wind, V and gamma are the ground's
@@ -426,7 +435,31 @@ class JsbsimPlant:
             izz_kgm2=izz,
             thrust_n=fdm["ghame/propulsion/thrust-lbf"] * LBF_TO_N,
         )
-        self.autopilot.schedule(float(self.u[0]), fc)
+        g = self.autopilot.schedule(float(self.u[0]), fc)
+        ap = self._ap
+        ap["alpha-target-rad"].set_double_value(float(self.u[0]))
+        for name, value in (
+            ("de-ff-deg", g.de_ff_deg),
+            ("k-alpha", g.k_alpha),
+            ("k-q", g.k_q),
+            ("k-i", g.k_i),
+            ("k-phi", g.k_phi),
+            ("k-p", g.k_p),
+            ("k-r", g.k_r),
+            ("k-beta", g.k_beta),
+        ):
+            ap[name].set_double_value(value)
+
+    def _engage_autopilot(self, de_trim_deg: float, q0_radps: float) -> None:
+        """Hand the surfaces to the aircraft's autopilot, in equilibrium: the alpha command at
+        the trimmed alpha, the integrator holding ``de_trim`` (pitch-rate term included)."""
+        ap, g = self._ap, self.autopilot.gains
+        i0 = (de_trim_deg - g.de_ff_deg + g.k_q * q0_radps) / g.k_i if g.k_i else 0.0
+        ap["integral-init-rad-s"].set_double_value(i0)
+        ap["integral-rad-s"].set_double_value(i0)
+        ap["alpha-cmd-rad"].set_double_value(float(self.u[0]))
+        ap["alpha-rate-rps"].set_double_value(self.alpha_command_rate_radps)
+        ap["engage"].set_double_value(1.0)
 
     # ---------------------------------------------------------------------------------------
     # the plant interface
@@ -473,65 +506,42 @@ class JsbsimPlant:
     def command(self, u_cmd: np.ndarray, hold_s: float) -> np.ndarray:
         """Apply a command for the next ``hold_s``: clip to the box and the alpha rate."""
         u = self.limits.limit(u_cmd, self.u, hold_s)
-        self._alpha_from = self._alpha_cmd_now(self._t_in_cmd)
-        self._t_in_cmd = 0.0
         self.u = u
         self._throttle.set_double_value(float(u[1]))
         self._update_inertia_scale()
         self._schedule()
         return u.copy()
 
-    def _alpha_cmd_now(self, t_in_cmd: float) -> float:
-        """The autopilot's alpha command ``t_in_cmd`` after the last guidance command: a ramp
-        at ``alpha_command_rate`` from where the previous ramp stood (a step when 0)."""
-        target = float(self.u[0])
-        rate = self.alpha_command_rate_radps
-        if rate <= 0.0 or self._alpha_from is None:
-            return target
-        room = rate * t_in_cmd
-        return min(max(target, self._alpha_from - room), self._alpha_from + room)
-
     def advance(self, duration_s: float) -> float:
-        """Fly ``duration_s`` at the JSBSim rate with the autopilot; return the largest q [Pa]."""
+        """Fly ``duration_s`` at the JSBSim rate; return the largest q [Pa].
+
+        The autopilot and the statistics run inside the aircraft (``ghame/ap``): per JSBSim
+        step Python only writes the density override (and, with those mismatches, the drifting
+        deviations and the sensor lag) and calls ``run()``.
+        """
         n = max(1, round(duration_s / self.dt_s))
-        fdm, ap = self.fdm, self.autopilot
-        alpha_target = float(self.u[0])  # the guidance's command, for the tracking statistics
-        h_node, a_node, q_node, rho_node = self._h, self._alpha, self._q, self._rho
-        de_cmd, da_cmd, dr_cmd, de_pos, qbar = (
-            self._de_cmd,
-            self._da_cmd,
-            self._dr_cmd,
-            self._de_pos,
-            self._qbar,
-        )
-        phi, p, r, beta = self._phi, self._p, self._r, self._beta
+        fdm, ap = self.fdm, self._ap
+        h_node, a_node, rho_node, qbar = self._h, self._alpha, self._rho, self._qbar
         drifting = bool(np.any(self.drift))
         lag = self.mis.sensor_lag_s
         k_lag = 1.0 - math.exp(-self.dt_s / lag) if lag > 0.0 else 0.0
-        q_max = qbar.get_double_value()
-        err_sq, de_max = 0.0, self._de_max_deg
+        alpha_target = float(self.u[0])
+        q0 = qbar.get_double_value()
+        e0 = alpha_target - a_node.get_double_value()
+        ap["qbar-max-psf"].set_double_value(q0)
+        ap["elevator-max-deg"].set_double_value(self._de_max_deg)
+        ap["alpha-error-sq-sum"].set_double_value(0.0)
+        density, run = self._density, fdm.run
         t0 = self.t_s
         for k in range(n):
             if drifting:
                 self._set_deviations(t0 + k * self.dt_s)
-            h = h_node.get_double_value()
             try:
-                rho_node.set_double_value(self._density(h))
+                rho_node.set_double_value(density(h_node.get_double_value()))
             except EnvelopeError as exc:
                 raise PlantError(f"t = {t0 + k * self.dt_s:.2f} s: {exc}") from None
-            alpha_c = self._alpha_cmd_now(self._t_in_cmd)
-            de_cmd.set_double_value(
-                ap.elevator(alpha_c, a_node.get_double_value(), q_node.get_double_value())
-            )
-            da_cmd.set_double_value(ap.aileron(phi.get_double_value(), p.get_double_value()))
-            dr_cmd.set_double_value(ap.rudder(beta.get_double_value(), r.get_double_value()))
-            if not fdm.run():
+            if not run():
                 raise PlantError(f"JSBSim run() failed at t = {t0 + k * self.dt_s:.2f} s")
-            self._t_in_cmd += self.dt_s
-            q_max = max(q_max, qbar.get_double_value())
-            e = alpha_target - a_node.get_double_value()
-            err_sq += e * e
-            de_max = max(de_max, abs(de_pos.get_double_value()))
             if lag > 0.0:
                 self._y_lag += k_lag * (self._raw_measurement() - self._y_lag)
         x = self.state
@@ -539,9 +549,14 @@ class JsbsimPlant:
             raise FloatingPointError(f"JSBSim state is not valid at t = {t0 + duration_s:.1f} s")
         self.t_s = t0 + n * self.dt_s
         self._n_steps += n
-        self._alpha_err_sq += err_sq
-        self._de_max_deg = de_max
-        return q_max * PSF_TO_PA
+        # The aircraft's statistics see the previous frame's values (frames 0 .. n-1): add
+        # frame n, and drop frame 0 from the error sum (counted by the previous advance).
+        e_n = alpha_target - a_node.get_double_value()
+        self._alpha_err_sq += ap["alpha-error-sq-sum"].get_double_value() - e0 * e0 + e_n * e_n
+        self._de_max_deg = max(
+            ap["elevator-max-deg"].get_double_value(), abs(self._de_pos.get_double_value())
+        )
+        return max(ap["qbar-max-psf"].get_double_value(), qbar.get_double_value()) * PSF_TO_PA
 
     def history_row(self) -> dict:
         """Plant columns of the time history at this instant: the alpha the vehicle flies,

@@ -1,0 +1,162 @@
+<?xml version="1.0"?>
+<!--
+  GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+  Attitude autopilot of the GHAME aircraft: alpha tracking with the elevator (trim feedforward,
+  PI on alpha, pitch-rate damping, conditional integration), wings level with the aileron and
+  zero sideslip with the rudder. The gains are scheduled outside (harness/plants/autopilot.py,
+  once per guidance step) and written to the ghame/ap/k-* properties; the law itself runs here at
+  the JSBSim rate. Inputs (defaults in brackets):
+    ghame/ap/engage: 1: the autopilot drives fcs/{elevator,aileron,rudder}-cmd-deg; 0 (default): free
+    ghame/ap/alpha-target-rad: alpha command of the guidance step, rad
+    ghame/ap/alpha-rate-rps: slew rate of the alpha command toward the target, rad/s (<= 0: a step)
+    ghame/ap/de-ff-deg: elevator feedforward: nominal trim at the commanded alpha, deg
+    ghame/ap/k-alpha: proportional gain on the alpha error, deg/rad
+    ghame/ap/k-q: pitch-rate damping gain, deg/(rad/s)
+    ghame/ap/k-i: integral gain, deg/(rad s)
+    ghame/ap/integral-init-rad-s: integrator state on the initialisation frame (run_ic), rad s
+    ghame/ap/k-phi: roll-angle gain, deg/rad
+    ghame/ap/k-p: roll-rate gain, deg/(rad/s)
+    ghame/ap/k-r: yaw-rate gain, deg/(rad/s)
+    ghame/ap/k-beta: sideslip gain, deg/rad
+  Outputs: ghame/ap/alpha-cmd-rad (the slewed command), ghame/ap/elevator-deg, ghame/ap/aileron-deg,
+  ghame/ap/rudder-deg, written to fcs/*-cmd-deg while engaged, and running statistics the harness
+  resets per guidance step: ghame/ap/qbar-max-psf, ghame/ap/elevator-max-deg (previous frame's values)
+  and ghame/ap/alpha-error-sq-sum (sum over frames of (alpha_target - alpha)^2, rad^2).
+-->
+<system name="GHAME attitude autopilot">
+  <property value="0">ghame/ap/engage</property> <!-- 1: the autopilot drives fcs/{elevator,aileron,rudder}-cmd-deg; 0 (default): free -->
+  <property value="0">ghame/ap/alpha-target-rad</property> <!-- alpha command of the guidance step, rad -->
+  <property value="0">ghame/ap/alpha-rate-rps</property> <!-- slew rate of the alpha command toward the target, rad/s (<= 0: a step) -->
+  <property value="0">ghame/ap/de-ff-deg</property> <!-- elevator feedforward: nominal trim at the commanded alpha, deg -->
+  <property value="0">ghame/ap/k-alpha</property> <!-- proportional gain on the alpha error, deg/rad -->
+  <property value="0">ghame/ap/k-q</property> <!-- pitch-rate damping gain, deg/(rad/s) -->
+  <property value="0">ghame/ap/k-i</property> <!-- integral gain, deg/(rad s) -->
+  <property value="0">ghame/ap/integral-init-rad-s</property> <!-- integrator state on the initialisation frame (run_ic), rad s -->
+  <property value="0">ghame/ap/k-phi</property> <!-- roll-angle gain, deg/rad -->
+  <property value="0">ghame/ap/k-p</property> <!-- roll-rate gain, deg/(rad/s) -->
+  <property value="0">ghame/ap/k-r</property> <!-- yaw-rate gain, deg/(rad/s) -->
+  <property value="0">ghame/ap/k-beta</property> <!-- sideslip gain, deg/rad -->
+
+  <channel name="Pitch autopilot">
+      <fcs_function name="ghame/ap/alpha-cmd-rad">
+        <function>
+          <ifthen>
+            <or> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <le> <property>ghame/ap/alpha-rate-rps</property> <value>0</value> </le> </or>
+            <property>ghame/ap/alpha-target-rad</property>
+            <max> <difference> <property>ghame/ap/alpha-cmd-rad</property> <product> <property>ghame/ap/alpha-rate-rps</property> <property>simulation/dt</property> </product> </difference>
+                  <min> <sum> <property>ghame/ap/alpha-cmd-rad</property> <product> <property>ghame/ap/alpha-rate-rps</property> <property>simulation/dt</property> </product> </sum> <property>ghame/ap/alpha-target-rad</property> </min> </max>
+          </ifthen>
+        </function>
+      </fcs_function>
+      <summer name="ghame/ap/alpha-error-rad">
+        <input>ghame/ap/alpha-cmd-rad</input>
+        <input>-aero/alpha-rad</input>
+      </summer>
+      <pure_gain name="ghame/ap/elevator-p-deg">
+        <input>ghame/ap/alpha-error-rad</input>
+        <gain>ghame/ap/k-alpha</gain>
+      </pure_gain>
+      <pure_gain name="ghame/ap/elevator-q-deg">
+        <input>velocities/q-rad_sec</input>
+        <gain>ghame/ap/k-q</gain>
+      </pure_gain>
+      <pure_gain name="ghame/ap/elevator-i-deg">
+        <input>ghame/ap/integral-rad-s</input>
+        <gain>ghame/ap/k-i</gain>
+      </pure_gain>
+      <summer name="ghame/ap/elevator-deg">
+        <input>ghame/ap/de-ff-deg</input>
+        <input>ghame/ap/elevator-p-deg</input>
+        <input>-ghame/ap/elevator-q-deg</input>
+        <input>ghame/ap/elevator-i-deg</input>
+      </summer>
+      <!-- Conditional integration: hold the integral while the command is beyond the stop and
+           the error would push it further (sign of K_i times the error = sign of its effect). -->
+      <fcs_function name="ghame/ap/integral-rad-s">
+        <function>
+          <ifthen>
+            <le> <property>simulation/sim-time-sec</property> <value>0</value> </le>
+            <property>ghame/ap/integral-init-rad-s</property>
+            <ifthen>
+              <or>
+                <and> <lt> <property>ghame/ap/elevator-deg</property> <value>20</value> </lt>
+                      <gt> <property>ghame/ap/elevator-deg</property> <value>-20</value> </gt> </and>
+                <nq> <gt> <property>ghame/ap/elevator-deg</property> <value>0</value> </gt>
+                     <gt> <product> <property>ghame/ap/alpha-error-rad</property> <property>ghame/ap/k-i</property> </product> <value>0</value> </gt>
+                </nq>
+              </or>
+              <sum> <property>ghame/ap/integral-rad-s</property> <product> <property>ghame/ap/alpha-error-rad</property> <property>simulation/dt</property> </product> </sum>
+              <property>ghame/ap/integral-rad-s</property>
+            </ifthen>
+          </ifthen>
+        </function>
+      </fcs_function>
+      <switch name="ghame/ap/elevator-out-deg">
+        <default value="fcs/elevator-cmd-deg"/>
+        <test value="ghame/ap/elevator-deg">
+          ghame/ap/engage == 1
+        </test>
+        <output>fcs/elevator-cmd-deg</output>
+      </switch>
+  </channel>
+
+  <channel name="Lateral-directional autopilot">
+      <pure_gain name="ghame/ap/aileron-phi-deg">
+        <input>attitude/phi-rad</input>
+        <gain>ghame/ap/k-phi</gain>
+      </pure_gain>
+      <pure_gain name="ghame/ap/aileron-p-deg">
+        <input>velocities/p-rad_sec</input>
+        <gain>ghame/ap/k-p</gain>
+      </pure_gain>
+      <summer name="ghame/ap/aileron-deg">
+        <input>-ghame/ap/aileron-phi-deg</input>
+        <input>-ghame/ap/aileron-p-deg</input>
+      </summer>
+      <pure_gain name="ghame/ap/rudder-r-deg">
+        <input>velocities/r-rad_sec</input>
+        <gain>ghame/ap/k-r</gain>
+      </pure_gain>
+      <pure_gain name="ghame/ap/rudder-beta-deg">
+        <input>aero/beta-rad</input>
+        <gain>ghame/ap/k-beta</gain>
+      </pure_gain>
+      <summer name="ghame/ap/rudder-deg">
+        <input>ghame/ap/rudder-r-deg</input>
+        <input>ghame/ap/rudder-beta-deg</input>
+      </summer>
+      <switch name="ghame/ap/aileron-out-deg">
+        <default value="fcs/aileron-cmd-deg"/>
+        <test value="ghame/ap/aileron-deg">
+          ghame/ap/engage == 1
+        </test>
+        <output>fcs/aileron-cmd-deg</output>
+      </switch>
+      <switch name="ghame/ap/rudder-out-deg">
+        <default value="fcs/rudder-cmd-deg"/>
+        <test value="ghame/ap/rudder-deg">
+          ghame/ap/engage == 1
+        </test>
+        <output>fcs/rudder-cmd-deg</output>
+      </switch>
+  </channel>
+
+  <!-- Statistics of the harness, so that it needs no Python work per frame. -->
+  <channel name="Autopilot statistics">
+      <fcs_function name="ghame/ap/qbar-max-psf">
+        <function> <max> <property>ghame/ap/qbar-max-psf</property> <property>aero/qbar-psf</property> </max>
+        </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/elevator-max-deg">
+        <function> <max> <property>ghame/ap/elevator-max-deg</property> <abs> <property>fcs/elevator-pos-deg</property> </abs> </max>
+        </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/alpha-error-sq-sum">
+        <function>
+          <sum> <property>ghame/ap/alpha-error-sq-sum</property>
+                <pow> <difference> <property>ghame/ap/alpha-target-rad</property> <property>aero/alpha-rad</property> </difference>
+                      <value>2</value> </pow> </sum>
+        </function>
+      </fcs_function>
+  </channel>
+</system>
