@@ -21,11 +21,11 @@ the empty CG at the same point (the CG therefore never moves):
 * the single fuel tank (81646 kg) sits at the CG, so JSBSim's parallel-axis term for it is
   zero, and carries a ``grain_config type="FUNCTION"`` whose Ixx, Iyy, Izz are
   ``fill_fraction * (I_full - I_empty)``; JSBSim re-evaluates it whenever the contents change;
-* a tank cannot carry a product of inertia, so the Ixz increment comes from four point masses at
-  ``(+-a, 0, +-a)`` (a = 5 m) weighing ``+w, +w, -w, -w``: zero net mass and zero first moment
-  (mass and CG untouched), zero contribution to Ixx, Iyy, Izz, and ``4 w a^2`` to Ixz. The flight
-  control section sets ``w = fill_fraction * dIxz / (4 a^2)`` every frame (before JSBSim's mass
-  balance runs).
+* a tank cannot carry a product of inertia, so the J13 increment comes from four point masses
+  at ``(+-a, 0, +-a)`` (a = 5 m) weighing ``+w, +w, -w, -w``: zero net mass and zero first
+  moment (mass and CG untouched), zero contribution to Ixx, Iyy, Izz, and ``-4 w a^2`` to J13.
+  The flight control section sets ``w = -fill_fraction * dJ13 / (4 a^2)`` every frame (before
+  JSBSim's mass balance runs).
 
 How close JSBSim comes to the README's linear law (JSBSim 1.3.3, ``get_J()`` converted back
 with the exact 1 slug ft^2 = 1.3558179 kg m^2; relative error, JSBSim vs README):
@@ -41,10 +41,17 @@ mass, CG      exact       exact       exact
 The residual is JSBSim's own KG*M2 -> SLUG*FT2 factor (1/1.35594 instead of 1/1.3558179) on the
 unit-attributed XML values; the point-mass Ixz part goes through JSBSim's exact lb, ft
 conversions. ``tests/aircraft/test_ghame_aircraft.py`` checks all three fill levels to 2e-4.
-Products of inertia: ``negated_crossproduct_inertia="false"``, so the XML gives
-Ixz = +integral(x z dm) (the README's positive 0.38e6 / 0.24e6 kg m^2, standard aerospace sign,
-body axes x forward, z down) and JSBSim's tensor element ``J[0, 2]`` (also the property
-``inertia/ixz-slugs_ft2``) is -Ixz.
+Product of inertia
+------------------
+The README gives "Ixz 0.38e6 / 0.24e6 kg m^2" without a sign convention. CADAC's GHAME6, whose
+decks these are, puts +0.38e6 in its tensor element J13 (``IBBB0`` and ``IBBB1`` in
+``example/GHAME6/propulsion.cpp``) and integrates w' = I^-1 (M - w x I w) with that tensor, so
+its product integral(x z dm) is -0.38e6. The aircraft matches CADAC (its only flown reference:
+``shared/reference/cadac_ghame6``; ``tests/acceptance/test_cadac_ghame6.py``): JSBSim's tensor
+element ``J[0, 2]`` (the property ``inertia/ixz-slugs_ft2``) is +J13. With
+``negated_crossproduct_inertia="false"`` the XML's ``<ixz>`` is +integral(x z dm) and enters
+the tensor as -ixz (FGMassBalance), so the XML carries ixz = -J13 and the quadrupole weights
+w = -fill dJ13 / (4 a^2).
 
 Other modelling choices (details in the XML comments)
 -----------------------------------------------------
@@ -327,13 +334,16 @@ def _metrics() -> str:
 
 
 def ixz_pointmass_full_kg() -> float:
-    """Weight w (kg) of each quadrupole point mass at full fuel: 4 w a^2 = dIxz."""
-    d_ixz = INERTIA_FULL_KGM2[3] - INERTIA_EMPTY_KGM2[3]
-    return d_ixz / (4.0 * IXZ_ARM_M**2)
+    """Weight w (kg) of each quadrupole point mass at full fuel: -4 w a^2 = dJ13.
+
+    The quadrupole adds ``integral(x z dm) = 4 w a^2`` and so ``-4 w a^2`` to the tensor
+    element J13, which is what ``INERTIA_*_KGM2`` give (CADAC's sign)."""
+    d_j13 = INERTIA_FULL_KGM2[3] - INERTIA_EMPTY_KGM2[3]
+    return -d_j13 / (4.0 * IXZ_ARM_M**2)
 
 
 def _mass_balance() -> str:
-    ixx, iyy, izz, ixz = INERTIA_EMPTY_KGM2
+    ixx, iyy, izz, j13 = INERTIA_EMPTY_KGM2
     full = ", ".join(_num(v) for v in INERTIA_FULL_KGM2)
     a = _num(IXZ_ARM_M)
     corners = [("ixz-pp", a, a), ("ixz-mm", f"-{a}", f"-{a}"), ("ixz-pm", a, f"-{a}"),
@@ -359,21 +369,25 @@ def _mass_balance() -> str:
     mass and, through its FUNCTION grain, fill_fraction * (I_full - I_empty) to Ixx, Iyy, Izz.
     The four point masses below form a massless quadrupole at (+-{a}, 0, +-{a}) m: weights
     +w, +w (ixz-pp, ixz-mm) and -w, -w (ixz-pm, ixz-mp), set every frame by the flight control
-    section to w = fill_fraction * dIxz / (4 a^2) ({_num(ixz_pointmass_full_kg())} kg at full fuel).
-    They add nothing to the mass, the CG, Ixx, Iyy or Izz and exactly 4 w a^2 to Ixz, so the
-    total follows the README's linear law at every fill level (full: Ixx, Iyy, Izz, Ixz =
-    {full} kg m2). Match, JSBSim vs README (JSBSim converts KG*M2 with 1/1.35594 instead of
-    the exact 1/1.3558179): Ixx, Iyy, Izz -9.0e-5 at full, half and empty fuel; Ixz -5.7e-5,
+    section to w = -fill_fraction * dJ13 / (4 a^2) ({_num(ixz_pointmass_full_kg())} kg at full
+    fuel). They add nothing to the mass, the CG, Ixx, Iyy or Izz and exactly -4 w a^2 to the
+    tensor element J13, so the total follows the README's linear law at every fill level (full:
+    Ixx, Iyy, Izz, J13 = {full} kg m2). Match, JSBSim vs README (JSBSim converts KG*M2 with
+    1/1.35594 instead of the exact 1/1.3558179): Ixx, Iyy, Izz -9.0e-5 at full, half and empty
+    fuel; Ixz -5.7e-5,
     -7.0e-5, -9.0e-5; mass and CG exact.
-    negated_crossproduct_inertia="false": ixz = +integral(x z dm) (standard sign); JSBSim's
-    tensor element J(1,3) and the property inertia/ixz-slugs_ft2 are then -Ixz.
+    Product of inertia: CADAC's GHAME6 puts +{_num(INERTIA_FULL_KGM2[3])} kg m2 in its tensor
+    element J13 (IBBB0, propulsion.cpp) and uses the tensor as it is in w' = I^-1 (M - w x I w);
+    the aircraft matches it. negated_crossproduct_inertia="false": ixz = +integral(x z dm), which
+    JSBSim enters as J(1,3) = -ixz (also the property inertia/ixz-slugs_ft2 with the opposite
+    sign of ixz); so ixz = -J13 here.
   -->
   <mass_balance negated_crossproduct_inertia="false">
     <ixx unit="KG*M2"> {_num(ixx)} </ixx>
     <iyy unit="KG*M2"> {_num(iyy)} </iyy>
     <izz unit="KG*M2"> {_num(izz)} </izz>
     <ixy unit="KG*M2"> 0 </ixy>
-    <ixz unit="KG*M2"> {_num(ixz)} </ixz>
+    <ixz unit="KG*M2"> {_num(-j13)} </ixz>
     <iyz unit="KG*M2"> 0 </iyz>
     <emptywt unit="KG"> {_num(EMPTY_MASS_KG)} </emptywt>
     <location name="CG" unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
@@ -542,27 +556,110 @@ def _elevator_coefficients() -> dict[str, str]:
     }
 
 
-def _flight_control() -> str:
+SURFACES = (  # name, command property, position property
+    ("elevator", "fcs/elevator-cmd-deg", DE),
+    ("aileron", "fcs/aileron-cmd-deg", DA),
+    ("rudder", "fcs/rudder-cmd-deg", DR),
+)
+
+
+def _actuators() -> str:
+    """CADAC's second-order actuator (``mact 2``) on every surface, one channel each."""
     lim = _num(SURFACE_LIMIT_DEG)
     rate = _num(ELEVATOR_RATE_LIMIT_DPS)
+    wn, zeta = _num(ELEVATOR_WN_RPS), _num(ELEVATOR_ZETA)
     coeff = _elevator_coefficients()
     coeff_xml = "\n".join(
         f"""\
-      <fcs_function name="ghame/elevator/{name}">
+      <fcs_function name="ghame/actuator/{name}">
         <function> {expr} </function>
       </fcs_function>"""
         for name, expr in coeff.items()
     )
-    u = "<property>ghame/elevator/cmd-limited-deg</property>"
-    err = f"<difference> <property>{DE}</property> {u} </difference>"
-    rate_state = "<property>ghame/elevator/rate-dps</property>"
     step = f"<product> <value>{rate}</value> <property>simulation/dt</property> </product>"
+    channels = []
+    for i, (surface, cmd, pos) in enumerate(SURFACES):
+        g = f"ghame/{surface}"
+        u = f"<property>{g}/cmd-limited-deg</property>"
+        err = f"<difference> <property>{pos}</property> {u} </difference>"
+        rate_state = f"<property>{g}/rate-dps</property>"
+        pos_next, rate_next = _prop(f"{g}/pos-next-deg"), _prop(f"{g}/rate-next-dps")
+        phi = {k: _prop(f"ghame/actuator/{k}") for k in coeff}
+        channels.append(f"""\
+    <channel name="{surface.capitalize()} actuator">
+      <pure_gain name="{g}/cmd-limited-deg">
+        <input>{cmd}</input>
+        <gain>1</gain>
+        <clipto> <min>-{lim}</min> <max>{lim}</max> </clipto>
+      </pure_gain>
+{coeff_xml if i == 0 else ""}
+      <fcs_function name="{g}/pos-next-deg">
+        <function>
+          <ifthen>
+            {INIT_CONDITION}
+            {u}
+            <max>
+              <difference> <property>{pos}</property> {step} </difference>
+              <min>
+                <sum> <property>{pos}</property> {step} </sum>
+                <sum>
+                  {u}
+                  <product> {phi["phi11"]} {err} </product>
+                  <product> {phi["phi12"]} {rate_state} </product>
+                </sum>
+              </min>
+            </max>
+          </ifthen>
+        </function>
+        <clipto> <min>-{lim}</min> <max>{lim}</max> </clipto>
+      </fcs_function>
+      <fcs_function name="{g}/rate-next-dps">
+        <function>
+          <ifthen>
+            {INIT_CONDITION}
+            <value>0</value>
+            <sum>
+              <product> {phi["phi21"]} {err} </product>
+              <product> {phi["phi22"]} {rate_state} </product>
+            </sum>
+          </ifthen>
+        </function>
+        <clipto> <min>-{rate}</min> <max>{rate}</max> </clipto>
+      </fcs_function>
+      <fcs_function name="{g}/rate-dps">
+        <function>
+          <ifthen>
+            <or>
+              <and> <ge> {pos_next} <value>{lim}</value> </ge>
+                    <gt> {rate_next} <value>0</value> </gt> </and>
+              <and> <le> {pos_next} <value>-{lim}</value> </le>
+                    <lt> {rate_next} <value>0</value> </lt> </and>
+            </or>
+            <value>0</value>
+            {rate_next}
+          </ifthen>
+        </function>
+      </fcs_function>
+      <pure_gain name="{g}/pos-deg">
+        <input>{g}/pos-next-deg</input>
+        <gain>1</gain>
+        <output>{pos}</output>
+      </pure_gain>
+    </channel>""")
+    head = f"""\
+    <!-- Surface actuators (CADAC GHAME6 mact 2, the same on all three surfaces): second order,
+         wn {wn} rad/s, zeta {zeta}, +-{lim} deg, {rate} deg/s.
+         States delta (fcs/*-pos-deg) and delta_dot (ghame/<surface>/rate-dps) advance by the
+         exact zero-order-hold solution of the linear actuator over the frame (any dt), then
+         the limits act inside the loop: the position step is limited to {rate} deg/s * dt and
+         to +-{lim} deg, the rate to +-{rate} deg/s and to 0 when pushing against a position
+         stop. Every frame with simulation/sim-time-sec <= 0 starts them at the command. -->"""
+    return "\n".join([head, *channels])
+
+
+def _flight_control() -> str:
     w_full_lb = ixz_pointmass_full_kg() * KG_TO_LB
-    phi_max, wn, zeta = _num(THROTTLE_MAX), _num(ELEVATOR_WN_RPS), _num(ELEVATOR_ZETA)
-    pos_next, rate_next = (
-        _prop("ghame/elevator/pos-next-deg"),
-        _prop("ghame/elevator/rate-next-dps"),
-    )
+    phi_max = _num(THROTTLE_MAX)
     return f"""\
   <flight_control name="GHAME FCS">
     <property>ghame/throttle-cmd</property>
@@ -625,88 +722,7 @@ def _flight_control() -> str:
       </pure_gain>
     </channel>
 
-    <!-- Elevator actuator (CADAC): second order, wn {wn} rad/s, zeta {zeta}, +-{lim} deg,
-         {rate} deg/s.
-         States delta (fcs/elevator-pos-deg) and delta_dot (ghame/elevator/rate-dps) advance by
-         the exact zero-order-hold solution of the linear actuator over the frame (any dt), then
-         the limits act inside the loop: the position step is limited to {rate} deg/s * dt and to
-         +-{lim} deg, the rate to +-{rate} deg/s and to 0 when pushing against a position stop. -->
-    <channel name="Pitch">
-      <pure_gain name="ghame/elevator/cmd-limited-deg">
-        <input>fcs/elevator-cmd-deg</input>
-        <gain>1</gain>
-        <clipto> <min>-{lim}</min> <max>{lim}</max> </clipto>
-      </pure_gain>
-{coeff_xml}
-      <fcs_function name="ghame/elevator/pos-next-deg">
-        <function>
-          <ifthen>
-            {INIT_CONDITION}
-            {u}
-            <max>
-              <difference> <property>{DE}</property> {step} </difference>
-              <min>
-                <sum> <property>{DE}</property> {step} </sum>
-                <sum>
-                  {u}
-                  <product> <property>ghame/elevator/phi11</property> {err} </product>
-                  <product> <property>ghame/elevator/phi12</property> {rate_state} </product>
-                </sum>
-              </min>
-            </max>
-          </ifthen>
-        </function>
-        <clipto> <min>-{lim}</min> <max>{lim}</max> </clipto>
-      </fcs_function>
-      <fcs_function name="ghame/elevator/rate-next-dps">
-        <function>
-          <ifthen>
-            {INIT_CONDITION}
-            <value>0</value>
-            <sum>
-              <product> <property>ghame/elevator/phi21</property> {err} </product>
-              <product> <property>ghame/elevator/phi22</property> {rate_state} </product>
-            </sum>
-          </ifthen>
-        </function>
-        <clipto> <min>-{rate}</min> <max>{rate}</max> </clipto>
-      </fcs_function>
-      <fcs_function name="ghame/elevator/rate-dps">
-        <function>
-          <ifthen>
-            <or>
-              <and> <ge> {pos_next} <value>{lim}</value> </ge>
-                    <gt> {rate_next} <value>0</value> </gt> </and>
-              <and> <le> {pos_next} <value>-{lim}</value> </le>
-                    <lt> {rate_next} <value>0</value> </lt> </and>
-            </or>
-            <value>0</value>
-            {rate_next}
-          </ifthen>
-        </function>
-      </fcs_function>
-      <pure_gain name="ghame/elevator/pos-deg">
-        <input>ghame/elevator/pos-next-deg</input>
-        <gain>1</gain>
-        <output>{DE}</output>
-      </pure_gain>
-    </channel>
-
-    <!-- Aileron and rudder: position = command limited to +-{lim} deg (no dynamics). -->
-    <channel name="Roll">
-      <actuator name="ghame/aileron/pos-deg">
-        <input>fcs/aileron-cmd-deg</input>
-        <clipto> <min>-{lim}</min> <max>{lim}</max> </clipto>
-        <output>{DA}</output>
-      </actuator>
-    </channel>
-    <channel name="Yaw">
-      <actuator name="ghame/rudder/pos-deg">
-        <input>fcs/rudder-cmd-deg</input>
-        <clipto> <min>-{lim}</min> <max>{lim}</max> </clipto>
-        <output>{DR}</output>
-      </actuator>
-    </channel>
+{_actuators()}
   </flight_control>
 """
 
@@ -1132,8 +1148,8 @@ def generate_alpha_hold_xml() -> tuple[str, str]:
     """Return ``(initialize file, script)`` texts of the stock-JSBSim alpha-hold script.
 
     The aircraft starts at the CADAC runs' condition with the autopilot engaged from the
-    initialisation frame: the elevator starts at the feedforward trim ``de_ff`` (zero nominal pitching
-    moment), the integrator at 0. At ``HOLD_STEP_T_S`` the alpha command steps by
+    initialisation frame: the elevator starts at the feedforward trim ``de_ff`` (zero nominal
+    pitching moment), the integrator at 0. At ``HOLD_STEP_T_S`` the alpha command steps by
     ``HOLD_STEP_DEG`` and is slewed at 5 deg/s (the harness's default).
     """
     gains = alpha_hold_gains()
@@ -1173,7 +1189,8 @@ def generate_alpha_hold_xml() -> tuple[str, str]:
      load_script("ghame/scripts/alpha_hold.xml"), then run() until it returns False.
      Gains: the harness's schedule (w {_num(HOLD_BANDWIDTH_RADPS)} rad/s, zeta
      {_num(HOLD_DAMPING)}) at the start, held constant. Alpha command
-     {_num(HOLD_ALPHA_DEG)} deg, stepped by {_num(HOLD_STEP_DEG)} deg at t = {_num(HOLD_STEP_T_S)} s. -->
+     {_num(HOLD_ALPHA_DEG)} deg, stepped by {_num(HOLD_STEP_DEG)} deg
+     at t = {_num(HOLD_STEP_T_S)} s. -->
 <runscript name="GHAME alpha hold">
   <use aircraft="{MODEL_NAME}" initialize="alpha_hold_init"/>
   <run start="0" end="{_num(HOLD_END_S)}" dt="{_num(HOLD_DT_S)}">

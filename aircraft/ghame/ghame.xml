@@ -83,21 +83,25 @@
     mass and, through its FUNCTION grain, fill_fraction * (I_full - I_empty) to Ixx, Iyy, Izz.
     The four point masses below form a massless quadrupole at (+-5, 0, +-5) m: weights
     +w, +w (ixz-pp, ixz-mm) and -w, -w (ixz-pm, ixz-mp), set every frame by the flight control
-    section to w = fill_fraction * dIxz / (4 a^2) (1400 kg at full fuel).
-    They add nothing to the mass, the CG, Ixx, Iyy or Izz and exactly 4 w a^2 to Ixz, so the
-    total follows the README's linear law at every fill level (full: Ixx, Iyy, Izz, Ixz =
-    1573000, 31600000, 32540000, 380000 kg m2). Match, JSBSim vs README (JSBSim converts KG*M2 with 1/1.35594 instead of
-    the exact 1/1.3558179): Ixx, Iyy, Izz -9.0e-5 at full, half and empty fuel; Ixz -5.7e-5,
+    section to w = -fill_fraction * dJ13 / (4 a^2) (-1400 kg at full
+    fuel). They add nothing to the mass, the CG, Ixx, Iyy or Izz and exactly -4 w a^2 to the
+    tensor element J13, so the total follows the README's linear law at every fill level (full:
+    Ixx, Iyy, Izz, J13 = 1573000, 31600000, 32540000, 380000 kg m2). Match, JSBSim vs README (JSBSim converts KG*M2 with
+    1/1.35594 instead of the exact 1/1.3558179): Ixx, Iyy, Izz -9.0e-5 at full, half and empty
+    fuel; Ixz -5.7e-5,
     -7.0e-5, -9.0e-5; mass and CG exact.
-    negated_crossproduct_inertia="false": ixz = +integral(x z dm) (standard sign); JSBSim's
-    tensor element J(1,3) and the property inertia/ixz-slugs_ft2 are then -Ixz.
+    Product of inertia: CADAC's GHAME6 puts +380000 kg m2 in its tensor
+    element J13 (IBBB0, propulsion.cpp) and uses the tensor as it is in w' = I^-1 (M - w x I w);
+    the aircraft matches it. negated_crossproduct_inertia="false": ixz = +integral(x z dm), which
+    JSBSim enters as J(1,3) = -ixz (also the property inertia/ixz-slugs_ft2 with the opposite
+    sign of ixz); so ixz = -J13 here.
   -->
   <mass_balance negated_crossproduct_inertia="false">
     <ixx unit="KG*M2"> 1180000 </ixx>
     <iyy unit="KG*M2"> 19250000 </iyy>
     <izz unit="KG*M2"> 20200000 </izz>
     <ixy unit="KG*M2"> 0 </ixy>
-    <ixz unit="KG*M2"> 240000 </ixz>
+    <ixz unit="KG*M2"> -240000 </ixz>
     <iyz unit="KG*M2"> 0 </iyz>
     <emptywt unit="KG"> 54431 </emptywt>
     <location name="CG" unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
@@ -352,7 +356,7 @@
         <function>
           <product>
             <quotient> <property>propulsion/tank[0]/pct-full</property> <value>100</value> </quotient>
-            <value>3086.471670588286</value>
+            <value>-3086.471670588286</value>
           </product>
         </function>
         <output>inertia/pointmass-weight-lbs[0]</output>
@@ -366,28 +370,29 @@
       </pure_gain>
     </channel>
 
-    <!-- Elevator actuator (CADAC): second order, wn 50 rad/s, zeta 0.7, +-20 deg,
-         400 deg/s.
-         States delta (fcs/elevator-pos-deg) and delta_dot (ghame/elevator/rate-dps) advance by
-         the exact zero-order-hold solution of the linear actuator over the frame (any dt), then
-         the limits act inside the loop: the position step is limited to 400 deg/s * dt and to
-         +-20 deg, the rate to +-400 deg/s and to 0 when pushing against a position stop. -->
-    <channel name="Pitch">
+    <!-- Surface actuators (CADAC GHAME6 mact 2, the same on all three surfaces): second order,
+         wn 50 rad/s, zeta 0.7, +-20 deg, 400 deg/s.
+         States delta (fcs/*-pos-deg) and delta_dot (ghame/<surface>/rate-dps) advance by the
+         exact zero-order-hold solution of the linear actuator over the frame (any dt), then
+         the limits act inside the loop: the position step is limited to 400 deg/s * dt and
+         to +-20 deg, the rate to +-400 deg/s and to 0 when pushing against a position
+         stop. Every frame with simulation/sim-time-sec <= 0 starts them at the command. -->
+    <channel name="Elevator actuator">
       <pure_gain name="ghame/elevator/cmd-limited-deg">
         <input>fcs/elevator-cmd-deg</input>
         <gain>1</gain>
         <clipto> <min>-20</min> <max>20</max> </clipto>
       </pure_gain>
-      <fcs_function name="ghame/elevator/phi11">
+      <fcs_function name="ghame/actuator/phi11">
         <function> <product> <exp> <product> <value>-35</value> <property>simulation/dt</property> </product> </exp> <sum> <cos> <product> <value>35.70714214271425</value> <property>simulation/dt</property> </product> </cos> <product> <value>0.9801960588196069</value> <sin> <product> <value>35.70714214271425</value> <property>simulation/dt</property> </product> </sin> </product> </sum> </product> </function>
       </fcs_function>
-      <fcs_function name="ghame/elevator/phi12">
+      <fcs_function name="ghame/actuator/phi12">
         <function> <product> <exp> <product> <value>-35</value> <property>simulation/dt</property> </product> </exp> <product> <value>0.0280056016805602</value> <sin> <product> <value>35.70714214271425</value> <property>simulation/dt</property> </product> </sin> </product> </product> </function>
       </fcs_function>
-      <fcs_function name="ghame/elevator/phi21">
+      <fcs_function name="ghame/actuator/phi21">
         <function> <product> <exp> <product> <value>-35</value> <property>simulation/dt</property> </product> </exp> <product> <value>-70.0140042014005</value> <sin> <product> <value>35.70714214271425</value> <property>simulation/dt</property> </product> </sin> </product> </product> </function>
       </fcs_function>
-      <fcs_function name="ghame/elevator/phi22">
+      <fcs_function name="ghame/actuator/phi22">
         <function> <product> <exp> <product> <value>-35</value> <property>simulation/dt</property> </product> </exp> <difference> <cos> <product> <value>35.70714214271425</value> <property>simulation/dt</property> </product> </cos> <product> <value>0.9801960588196069</value> <sin> <product> <value>35.70714214271425</value> <property>simulation/dt</property> </product> </sin> </product> </difference> </product> </function>
       </fcs_function>
       <fcs_function name="ghame/elevator/pos-next-deg">
@@ -401,8 +406,8 @@
                 <sum> <property>fcs/elevator-pos-deg</property> <product> <value>400</value> <property>simulation/dt</property> </product> </sum>
                 <sum>
                   <property>ghame/elevator/cmd-limited-deg</property>
-                  <product> <property>ghame/elevator/phi11</property> <difference> <property>fcs/elevator-pos-deg</property> <property>ghame/elevator/cmd-limited-deg</property> </difference> </product>
-                  <product> <property>ghame/elevator/phi12</property> <property>ghame/elevator/rate-dps</property> </product>
+                  <product> <property>ghame/actuator/phi11</property> <difference> <property>fcs/elevator-pos-deg</property> <property>ghame/elevator/cmd-limited-deg</property> </difference> </product>
+                  <product> <property>ghame/actuator/phi12</property> <property>ghame/elevator/rate-dps</property> </product>
                 </sum>
               </min>
             </max>
@@ -416,8 +421,8 @@
             <le> <property>simulation/sim-time-sec</property> <value>0</value> </le>
             <value>0</value>
             <sum>
-              <product> <property>ghame/elevator/phi21</property> <difference> <property>fcs/elevator-pos-deg</property> <property>ghame/elevator/cmd-limited-deg</property> </difference> </product>
-              <product> <property>ghame/elevator/phi22</property> <property>ghame/elevator/rate-dps</property> </product>
+              <product> <property>ghame/actuator/phi21</property> <difference> <property>fcs/elevator-pos-deg</property> <property>ghame/elevator/cmd-limited-deg</property> </difference> </product>
+              <product> <property>ghame/actuator/phi22</property> <property>ghame/elevator/rate-dps</property> </product>
             </sum>
           </ifthen>
         </function>
@@ -443,21 +448,125 @@
         <output>fcs/elevator-pos-deg</output>
       </pure_gain>
     </channel>
-
-    <!-- Aileron and rudder: position = command limited to +-20 deg (no dynamics). -->
-    <channel name="Roll">
-      <actuator name="ghame/aileron/pos-deg">
+    <channel name="Aileron actuator">
+      <pure_gain name="ghame/aileron/cmd-limited-deg">
         <input>fcs/aileron-cmd-deg</input>
+        <gain>1</gain>
         <clipto> <min>-20</min> <max>20</max> </clipto>
+      </pure_gain>
+
+      <fcs_function name="ghame/aileron/pos-next-deg">
+        <function>
+          <ifthen>
+            <le> <property>simulation/sim-time-sec</property> <value>0</value> </le>
+            <property>ghame/aileron/cmd-limited-deg</property>
+            <max>
+              <difference> <property>fcs/left-aileron-pos-deg</property> <product> <value>400</value> <property>simulation/dt</property> </product> </difference>
+              <min>
+                <sum> <property>fcs/left-aileron-pos-deg</property> <product> <value>400</value> <property>simulation/dt</property> </product> </sum>
+                <sum>
+                  <property>ghame/aileron/cmd-limited-deg</property>
+                  <product> <property>ghame/actuator/phi11</property> <difference> <property>fcs/left-aileron-pos-deg</property> <property>ghame/aileron/cmd-limited-deg</property> </difference> </product>
+                  <product> <property>ghame/actuator/phi12</property> <property>ghame/aileron/rate-dps</property> </product>
+                </sum>
+              </min>
+            </max>
+          </ifthen>
+        </function>
+        <clipto> <min>-20</min> <max>20</max> </clipto>
+      </fcs_function>
+      <fcs_function name="ghame/aileron/rate-next-dps">
+        <function>
+          <ifthen>
+            <le> <property>simulation/sim-time-sec</property> <value>0</value> </le>
+            <value>0</value>
+            <sum>
+              <product> <property>ghame/actuator/phi21</property> <difference> <property>fcs/left-aileron-pos-deg</property> <property>ghame/aileron/cmd-limited-deg</property> </difference> </product>
+              <product> <property>ghame/actuator/phi22</property> <property>ghame/aileron/rate-dps</property> </product>
+            </sum>
+          </ifthen>
+        </function>
+        <clipto> <min>-400</min> <max>400</max> </clipto>
+      </fcs_function>
+      <fcs_function name="ghame/aileron/rate-dps">
+        <function>
+          <ifthen>
+            <or>
+              <and> <ge> <property>ghame/aileron/pos-next-deg</property> <value>20</value> </ge>
+                    <gt> <property>ghame/aileron/rate-next-dps</property> <value>0</value> </gt> </and>
+              <and> <le> <property>ghame/aileron/pos-next-deg</property> <value>-20</value> </le>
+                    <lt> <property>ghame/aileron/rate-next-dps</property> <value>0</value> </lt> </and>
+            </or>
+            <value>0</value>
+            <property>ghame/aileron/rate-next-dps</property>
+          </ifthen>
+        </function>
+      </fcs_function>
+      <pure_gain name="ghame/aileron/pos-deg">
+        <input>ghame/aileron/pos-next-deg</input>
+        <gain>1</gain>
         <output>fcs/left-aileron-pos-deg</output>
-      </actuator>
+      </pure_gain>
     </channel>
-    <channel name="Yaw">
-      <actuator name="ghame/rudder/pos-deg">
+    <channel name="Rudder actuator">
+      <pure_gain name="ghame/rudder/cmd-limited-deg">
         <input>fcs/rudder-cmd-deg</input>
+        <gain>1</gain>
         <clipto> <min>-20</min> <max>20</max> </clipto>
+      </pure_gain>
+
+      <fcs_function name="ghame/rudder/pos-next-deg">
+        <function>
+          <ifthen>
+            <le> <property>simulation/sim-time-sec</property> <value>0</value> </le>
+            <property>ghame/rudder/cmd-limited-deg</property>
+            <max>
+              <difference> <property>fcs/rudder-pos-deg</property> <product> <value>400</value> <property>simulation/dt</property> </product> </difference>
+              <min>
+                <sum> <property>fcs/rudder-pos-deg</property> <product> <value>400</value> <property>simulation/dt</property> </product> </sum>
+                <sum>
+                  <property>ghame/rudder/cmd-limited-deg</property>
+                  <product> <property>ghame/actuator/phi11</property> <difference> <property>fcs/rudder-pos-deg</property> <property>ghame/rudder/cmd-limited-deg</property> </difference> </product>
+                  <product> <property>ghame/actuator/phi12</property> <property>ghame/rudder/rate-dps</property> </product>
+                </sum>
+              </min>
+            </max>
+          </ifthen>
+        </function>
+        <clipto> <min>-20</min> <max>20</max> </clipto>
+      </fcs_function>
+      <fcs_function name="ghame/rudder/rate-next-dps">
+        <function>
+          <ifthen>
+            <le> <property>simulation/sim-time-sec</property> <value>0</value> </le>
+            <value>0</value>
+            <sum>
+              <product> <property>ghame/actuator/phi21</property> <difference> <property>fcs/rudder-pos-deg</property> <property>ghame/rudder/cmd-limited-deg</property> </difference> </product>
+              <product> <property>ghame/actuator/phi22</property> <property>ghame/rudder/rate-dps</property> </product>
+            </sum>
+          </ifthen>
+        </function>
+        <clipto> <min>-400</min> <max>400</max> </clipto>
+      </fcs_function>
+      <fcs_function name="ghame/rudder/rate-dps">
+        <function>
+          <ifthen>
+            <or>
+              <and> <ge> <property>ghame/rudder/pos-next-deg</property> <value>20</value> </ge>
+                    <gt> <property>ghame/rudder/rate-next-dps</property> <value>0</value> </gt> </and>
+              <and> <le> <property>ghame/rudder/pos-next-deg</property> <value>-20</value> </le>
+                    <lt> <property>ghame/rudder/rate-next-dps</property> <value>0</value> </lt> </and>
+            </or>
+            <value>0</value>
+            <property>ghame/rudder/rate-next-dps</property>
+          </ifthen>
+        </function>
+      </fcs_function>
+      <pure_gain name="ghame/rudder/pos-deg">
+        <input>ghame/rudder/pos-next-deg</input>
+        <gain>1</gain>
         <output>fcs/rudder-pos-deg</output>
-      </actuator>
+      </pure_gain>
     </channel>
   </flight_control>
 

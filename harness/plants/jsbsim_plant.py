@@ -32,7 +32,8 @@ at the start of the frame: 1 dt old).
 Atmosphere. JSBSim's own USSA1976 gives temperature and Mach. The density is written to
 ``atmosphere/override/density`` before every ``run()``: the harness's USSA1976 density
 (:func:`guidance.atmosphere.us76_density_sound`, the guidance model's law) at the current
-altitude times ``1 + drho(h, t)``. The two USSA1976 implementations differ by ~1e-6 (tested).
+altitude times ``1 + drho(h, t)``. The two USSA1976 implementations differ in density by
+3.9e-6 (11-25 km) to 3.5e-5 (86 km), relative (README, "Atmosphere").
 
 Mismatch catalogue (``[mismatch]``, each off at its default):
 

@@ -41,7 +41,8 @@ CHORD = 22.86
 A_C = 27.87
 M0 = 136077.0
 M_FUEL = 81646.0
-I_FULL = np.array([1.573e6, 31.6e6, 32.54e6, 0.38e6])  # Ixx, Iyy, Izz, Ixz (kg m^2)
+# Ixx, Iyy, Izz and the tensor element J13 (kg m^2): CADAC GHAME6's IBBB0 (propulsion.cpp)
+I_FULL = np.array([1.573e6, 31.6e6, 32.54e6, 0.38e6])
 I_EMPTY = np.array([1.18e6, 19.25e6, 20.2e6, 0.24e6])
 MACH_BREAKPOINTS = [0.4, 0.6, 0.8, 0.9, 0.95, 1.05, 1.2, 1.5, 2, 3, 6, 12, 24]
 
@@ -126,14 +127,13 @@ def expected_thrust(decks, fdm) -> tuple[float, float]:
 
 
 def inertia_kgm2(fdm) -> np.ndarray:
-    """JSBSim's (Ixx, Iyy, Izz, Ixz) in kg m^2, Ixz = +integral(x z dm).
+    """JSBSim's (Ixx, Iyy, Izz, J13) in kg m^2, J13 the tensor element (1, 3).
 
     The ``inertia/i..-slugs_ft2`` properties are the tensor elements (the same numbers as
-    ``get_mass_balance().get_J()``, which returns a deprecated numpy.matrix), so the product
-    of inertia is ``-inertia/ixz-slugs_ft2``.
+    ``get_mass_balance().get_J()``, which returns a deprecated numpy.matrix).
     """
-    ixx, iyy, izz, ixz = (fdm[f"inertia/{k}-slugs_ft2"] for k in ("ixx", "iyy", "izz", "ixz"))
-    return np.array([ixx, iyy, izz, -ixz]) * SLUG_FT2
+    ixx, iyy, izz, j13 = (fdm[f"inertia/{k}-slugs_ft2"] for k in ("ixx", "iyy", "izz", "ixz"))
+    return np.array([ixx, iyy, izz, j13]) * SLUG_FT2
 
 
 # --------------------------------------------------------------------------------------------
@@ -345,7 +345,7 @@ def test_inertia_is_linear_in_fuel_expended(fdm, fill):
 # --------------------------------------------------------------------------------------------
 
 
-def test_engine_lag_and_elevator_actuator_responses(fdm):
+def test_engine_lag_and_surface_actuator_responses(fdm):
     init(fdm, throttle=1.0, elevator_deg=0.0)
     dt = fdm.get_delta_t()
     fdm["ghame/throttle-cmd"] = 1.3
@@ -370,11 +370,21 @@ def test_engine_lag_and_elevator_actuator_responses(fdm):
     np.testing.assert_allclose(min(rates), -400.0, rtol=1e-9, err_msg="rate limit")
     np.testing.assert_allclose(fdm["fcs/elevator-pos-deg"], -20.0, err_msg="position limit")
 
+    # aileron and rudder: the same actuator as CADAC's (mact 2 on every surface)
+    fdm["fcs/aileron-cmd-deg"] = 3.0
+    fdm["fcs/rudder-cmd-deg"] = -2.0
+    got, expected = [], []
+    for n in range(1, 31):
+        assert fdm.run()
+        t = n * dt
+        step = 1 - math.exp(-zeta * wn * t) * (math.cos(wd * t) + zeta * wn / wd * math.sin(wd * t))
+        got.append((fdm["fcs/left-aileron-pos-deg"], fdm["fcs/rudder-pos-deg"]))
+        expected.append((3.0 * step, -2.0 * step))
+    np.testing.assert_allclose(got, expected, atol=1e-9, err_msg="(da, dr) expected vs got")
     fdm["fcs/aileron-cmd-deg"] = 25.0
-    fdm["fcs/rudder-cmd-deg"] = -7.0
-    fdm.run()
-    assert fdm["fcs/left-aileron-pos-deg"] == 20.0
-    assert fdm["fcs/rudder-pos-deg"] == -7.0
+    for _ in range(100):
+        fdm.run()
+    np.testing.assert_allclose(fdm["fcs/left-aileron-pos-deg"], 20.0, err_msg="aileron stop")
 
 
 # --------------------------------------------------------------------------------------------

@@ -6,7 +6,8 @@
      load_script("ghame/scripts/alpha_hold.xml"), then run() until it returns False.
      Gains: the harness's schedule (w 4 rad/s, zeta
      0.8) at the start, held constant. Alpha command
-     4.305896 deg, stepped by 1 deg at t = 5 s. -->
+     4.305896 deg, stepped by 1 deg
+     at t = 5 s. -->
 <runscript name="GHAME alpha hold">
   <use aircraft="ghame" initialize="alpha_hold_init"/>
   <run start="0" end="15" dt="0.01">
