@@ -25,6 +25,7 @@ import tomllib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import MISSING, dataclass, field, fields
 from datetime import date, datetime, time
+from importlib import resources
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -635,8 +636,8 @@ def _check_mismatch_needs_jsbsim(values: Mapping[str, Any]) -> None:
 
 
 def _default_aircraft(ctx: _Context) -> str:
-    """The repository's GHAME aircraft (``aircraft/ghame/ghame.xml``), absolute."""
-    return str(Path(__file__).resolve().parents[1] / "aircraft" / "ghame" / "ghame.xml")
+    """The shipped GHAME aircraft (``aircraft/ghame/ghame.xml``, package data), absolute."""
+    return str(resources.files("aircraft").joinpath("ghame", "ghame.xml"))
 
 
 # --------------------------------------------------------------------------------------------
