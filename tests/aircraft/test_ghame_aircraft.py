@@ -345,20 +345,32 @@ def test_inertia_is_linear_in_fuel_expended(fdm, fill):
 # --------------------------------------------------------------------------------------------
 
 
+def _actuator_step(t: float, wn: float = 50.0, zeta: float = 0.7) -> float:
+    """Unit-step response of CADAC's second-order actuator (50 rad/s, 0.7) at t [s]."""
+    wd = wn * math.sqrt(1 - zeta**2)
+    return 1 - math.exp(-zeta * wn * t) * (math.cos(wd * t) + zeta * wn / wd * math.sin(wd * t))
+
+
+def _step_history(fdm, props, expected_at, n=30):
+    """Run n frames; return the properties' values and ``expected_at(t)`` after each."""
+    got, expected = [], []
+    for k in range(1, n + 1):
+        assert fdm.run()
+        got.append([fdm[p] for p in props])
+        expected.append(expected_at(k * fdm.get_delta_t()))
+    return got, expected
+
+
 def test_engine_lag_and_surface_actuator_responses(fdm):
     init(fdm, throttle=1.0, elevator_deg=0.0)
     dt = fdm.get_delta_t()
     fdm["ghame/throttle-cmd"] = 1.3
     fdm["fcs/elevator-cmd-deg"] = 4.0
-    wn, zeta = 50.0, 0.7
-    wd = wn * math.sqrt(1 - zeta**2)
-    got, expected = [], []
-    for n in range(1, 31):
-        assert fdm.run()
-        t = n * dt
-        step = 1 - math.exp(-zeta * wn * t) * (math.cos(wd * t) + zeta * wn / wd * math.sin(wd * t))
-        got.append((fdm["ghame/throttle-pos"], fdm["fcs/elevator-pos-deg"]))
-        expected.append((1.3 - 0.3 * math.exp(-t / 0.1), 4.0 * step))
+    got, expected = _step_history(
+        fdm,
+        ("ghame/throttle-pos", "fcs/elevator-pos-deg"),
+        lambda t: (1.3 - 0.3 * math.exp(-t / 0.1), 4.0 * _actuator_step(t)),
+    )
     np.testing.assert_allclose(got, expected, atol=1e-9, err_msg="(phi, de) expected vs got")
 
     fdm["fcs/elevator-cmd-deg"] = -35.0  # beyond the stop: rate then position limited
@@ -373,13 +385,11 @@ def test_engine_lag_and_surface_actuator_responses(fdm):
     # aileron and rudder: the same actuator as CADAC's (mact 2 on every surface)
     fdm["fcs/aileron-cmd-deg"] = 3.0
     fdm["fcs/rudder-cmd-deg"] = -2.0
-    got, expected = [], []
-    for n in range(1, 31):
-        assert fdm.run()
-        t = n * dt
-        step = 1 - math.exp(-zeta * wn * t) * (math.cos(wd * t) + zeta * wn / wd * math.sin(wd * t))
-        got.append((fdm["fcs/left-aileron-pos-deg"], fdm["fcs/rudder-pos-deg"]))
-        expected.append((3.0 * step, -2.0 * step))
+    got, expected = _step_history(
+        fdm,
+        ("fcs/left-aileron-pos-deg", "fcs/rudder-pos-deg"),
+        lambda t: (3.0 * _actuator_step(t), -2.0 * _actuator_step(t)),
+    )
     np.testing.assert_allclose(got, expected, atol=1e-9, err_msg="(da, dr) expected vs got")
     fdm["fcs/aileron-cmd-deg"] = 25.0
     for _ in range(100):
