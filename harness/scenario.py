@@ -26,6 +26,7 @@ import math
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -252,8 +253,8 @@ def _check_mismatch_needs_jsbsim(values: Mapping[str, Any]) -> None:
 
 
 def _default_aircraft(ctx: _Context) -> str:
-    """The repository's GHAME aircraft (``aircraft/ghame/ghame.xml``), absolute."""
-    return str(Path(__file__).resolve().parents[1] / "aircraft" / "ghame" / "ghame.xml")
+    """The shipped GHAME aircraft (``aircraft/ghame/ghame.xml``, package data), absolute."""
+    return str(resources.files("aircraft").joinpath("ghame", "ghame.xml"))
 
 
 # --------------------------------------------------------------------------------------------
