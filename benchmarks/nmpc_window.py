@@ -18,7 +18,7 @@ import numpy as np
 
 import guidance.laws as laws
 from guidance.nmpc import WindowNmpc
-from harness.runner import control_bounds, run_method, tmpsp_settings
+from harness.runner import run_method
 from harness.study import prepare
 
 
@@ -29,8 +29,8 @@ def main() -> None:
     parser.add_argument("--steady-from-s", type=float, default=60.0)
     args = parser.parse_args()
     scenario, model, ref = prepare(args.scenario)
-    settings = tmpsp_settings(scenario)
-    nlp = WindowNmpc(model, control_bounds(scenario.bounds), settings, scenario.guidance.period_s)
+    g = scenario.guidance
+    nlp = WindowNmpc(model, scenario.bounds, g, g.period_s)
     rows = []
     original = laws.solve_window
 

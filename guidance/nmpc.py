@@ -181,7 +181,7 @@ class WindowNmpc:
         self.n = n
         f = casadi_dynamics(model)
         self.f = f
-        step = settings.step_s
+        step = settings.window_step_s
         u = ca.SX.sym("u", 2 * n)
         x1, beta = ca.SX.sym("x1", 4), ca.SX.sym("beta", 4)
         y_ref, u0 = ca.SX.sym("y_ref", 3 * n), ca.SX.sym("u0", 2 * n)
@@ -306,7 +306,7 @@ class NmpcController(Tmpsp):
 
     def command(self, t_s, x, beta, u_prev):
         t_nodes = t_s + self._node_offsets
-        u_ref = self.reference.control_at(t_nodes[:-1] + 0.5 * self.settings.step_s)
+        u_ref = self.reference.control_at(t_nodes[:-1] + 0.5 * self.settings.window_step_s)
         y_ref = self.reference.state_at(t_nodes[1:])[:, :3]
         warm = self._warm_start(t_s, u_ref)
         sol = self.nlp.solve(x, y_ref, warm, beta, None if u_prev is None else float(u_prev[0]))

@@ -110,7 +110,7 @@ class DynamicPressureLimit:
         beta : numpy.ndarray, shape (4,)
             Model deviations (beta[0] scales the density).
         """
-        a_box, b_box = constraint_rows(u, bounds, settings.step_s, alpha_prev_rad, period_s)
+        a_box, b_box = constraint_rows(u, bounds, settings.window_step_s, alpha_prev_rad, period_s)
         n_nodes = u.shape[0]
         nv = hess.shape[0]
         q, q_h, q_v = node_dynamic_pressure(x[1:], float(beta[0]))

@@ -13,7 +13,7 @@ import pytest
 from scipy import stats
 
 from harness.plants import make_plant
-from harness.runner import NEES_BAND_95, control_bounds, run_method
+from harness.runner import NEES_BAND_95, run_method
 from harness.scenario import scenario_from_dict
 from harness.study import prepare
 
@@ -86,7 +86,7 @@ def test_effective_truth_on_jsbsim_follows_density_and_drifts(loaded):
     data["sensors"]["enabled"] = False
     s = scenario_from_dict(data, SCENARIO)
     x0, u0 = ref.state_at(0.0), ref.control_at(0.5)
-    p = make_plant(s, model, ref, x0, u0, control_bounds(s.bounds), np.random.default_rng(0))
+    p = make_plant(s, model, ref, x0, u0, s.bounds, np.random.default_rng(0))
     p.command(u0, 1.0)
     for _ in range(20):
         p.advance(1.0)

@@ -16,7 +16,7 @@ BETA = np.array([0.25, -0.05, -0.1, 0.1])
 X1 = np.array([21_000.0, 1600.0, math.radians(-0.5), 130_000.0])
 N_CTRL = 6
 # The law's 3 iterations per window (51).
-SETTINGS = TmpspSettings(step_s=2.0, max_iterations=3, tolerance=1e-9)
+SETTINGS = TmpspSettings(window_step_s=2.0, max_iterations=3, tolerance=1e-9)
 
 
 @pytest.fixture(scope="module")
