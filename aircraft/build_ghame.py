@@ -931,6 +931,8 @@ def _aerodynamics(aero: dict[str, DeckTable], polar: dict[str, DeckTable]) -> st
 # ============================================================================================
 
 AP = "ghame/ap"
+# An elevator within this of its stop counts as at the stop (the actuator clips to it exactly).
+STOP_TOL_DEG = 1e-6
 AUTOPILOT_FILE = "autopilot"
 # Gains and commands the harness (or a JSBSim script) writes once per guidance step.
 AP_INPUTS = (
@@ -946,6 +948,8 @@ AP_INPUTS = (
     ("k-p", "roll-rate gain, deg/(rad/s)"),
     ("k-r", "yaw-rate gain, deg/(rad/s)"),
     ("k-beta", "sideslip gain, deg/rad"),
+    ("departure-alpha-rad", "departure limit on |alpha|, rad (<= 0, the default: off)"),
+    ("departure-rate-rps", "departure limit on |p|, |q|, |r|, rad/s (<= 0, the default: off)"),
 )
 
 
@@ -996,6 +1000,15 @@ def generate_autopilot_xml() -> str:
     cmd, err = _prop(f"{AP}/alpha-cmd-rad"), _prop(f"{AP}/alpha-error-rad")
     step = f"<product> {rate} {dt} </product>"
     de, integral = _prop(f"{AP}/elevator-deg"), _prop(f"{AP}/integral-rad-s")
+    alpha = _prop("aero/alpha-rad")
+    rate_abs = (
+        "<max> "
+        + " ".join(f"<abs> {_prop(f'velocities/{r}-rad_sec')} </abs>" for r in "pqr")
+        + " </max>"
+    )
+    alpha_lim, rate_lim = _prop(f"{AP}/departure-alpha-rad"), _prop(f"{AP}/departure-rate-rps")
+    departed = _prop(f"{AP}/departure-time-s")
+    stop = f"<value>{_num(SURFACE_LIMIT_DEG - STOP_TOL_DEG)}</value>"
     return f"""\
 <?xml version="1.0"?>
 <!--
@@ -1008,8 +1021,12 @@ def generate_autopilot_xml() -> str:
 {chr(10).join(f"    {AP}/{n}: {d}" for n, d in AP_INPUTS)}
   Outputs: {AP}/alpha-cmd-rad (the slewed command), {AP}/elevator-deg, {AP}/aileron-deg,
   {AP}/rudder-deg, written to fcs/*-cmd-deg while engaged, and running statistics the harness
-  resets per guidance step: {AP}/qbar-max-psf, {AP}/elevator-max-deg (previous frame's values)
-  and {AP}/alpha-error-sq-sum (sum over frames of (alpha_target - alpha)^2, rad^2).
+  resets per guidance step: {AP}/qbar-max-psf, {AP}/elevator-max-deg (previous frame's values),
+  {AP}/alpha-error-sq-sum (sum over frames of (alpha_target - alpha)^2, rad^2),
+  {AP}/elevator-stop-count (frames with the elevator at its {lim} deg stop),
+  {AP}/alpha-abs-max-rad and {AP}/rate-abs-max-rps (largest |alpha| and |p|, |q|, |r|); and
+  {AP}/departure-time-s, the first time |alpha| or a body rate exceeded its departure limit
+  (0: not yet; reset on the initialisation frame).
 -->
 <system name="GHAME attitude autopilot">
 {decl}
@@ -1094,6 +1111,36 @@ def generate_autopilot_xml() -> str:
           <sum> {_prop(f"{AP}/alpha-error-sq-sum")}
                 <pow> <difference> {target} {_prop("aero/alpha-rad")} </difference>
                       <value>2</value> </pow> </sum>
+        </function>
+      </fcs_function>
+      <fcs_function name="{AP}/elevator-stop-count">
+        <function>
+          <sum> {_prop(f"{AP}/elevator-stop-count")}
+                <ge> <abs> {_prop(DE)} </abs> {stop} </ge> </sum>
+        </function>
+      </fcs_function>
+      <fcs_function name="{AP}/alpha-abs-max-rad">
+        <function> <max> {_prop(f"{AP}/alpha-abs-max-rad")} <abs> {alpha} </abs> </max>
+        </function>
+      </fcs_function>
+      <fcs_function name="{AP}/rate-abs-max-rps">
+        <function> <max> {_prop(f"{AP}/rate-abs-max-rps")} {rate_abs} </max> </function>
+      </fcs_function>
+      <fcs_function name="{AP}/departure-time-s">
+        <function>
+          <ifthen>
+            <or> {INIT_CONDITION} <gt> {departed} <value>0</value> </gt> </or>
+            <ifthen> {INIT_CONDITION} <value>0</value> {departed} </ifthen>
+            <ifthen>
+              <or>
+                <and> <gt> {alpha_lim} <value>0</value> </gt>
+                      <gt> <abs> {alpha} </abs> {alpha_lim} </gt> </and>
+                <and> <gt> {rate_lim} <value>0</value> </gt> <gt> {rate_abs} {rate_lim} </gt> </and>
+              </or>
+              {_prop("simulation/sim-time-sec")}
+              <value>0</value>
+            </ifthen>
+          </ifthen>
         </function>
       </fcs_function>
   </channel>

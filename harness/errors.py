@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["HarnessError", "PlantError", "ResultsError", "ScenarioError"]
+__all__ = ["HarnessError", "PlantError", "PlantFailure", "ResultsError", "ScenarioError"]
 
 
 class HarnessError(Exception):
@@ -93,6 +93,14 @@ def _rebuild_scenario_error(path: str, key: str | None, message: str, table: str
 
 class PlantError(HarnessError):
     """A truth plant that cannot be built or cannot continue (e.g. missing aircraft data)."""
+
+
+class PlantFailure(PlantError):
+    """The truth vehicle failed physically: ground impact, departure, or no trim at the start.
+
+    Not a bad input: the runner records the run as failed with the reason ``plant: <message>``
+    (and a campaign the case), and goes on with the next method or case.
+    """
 
 
 class ResultsError(HarnessError):

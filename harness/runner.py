@@ -28,10 +28,10 @@ from guidance.laws import (
 from guidance.reference import Reference
 from guidance.tmpsp import ControlBounds
 from guidance.vehicle import GhameModel
-from harness.errors import HarnessError
+from harness.errors import HarnessError, PlantFailure
 from harness.plants import make_plant
 from harness.scenario import Bounds, Scenario
-from harness.sensors import Sensors, sensor_std
+from harness.sensors import SensorMismatch, Sensors, sensor_std
 from harness.summary import run_row
 
 log = logging.getLogger(__name__)
@@ -212,6 +212,21 @@ def _count_violations(u: np.ndarray, u_prev: np.ndarray, b: ControlBounds, dt: f
     }
 
 
+def failure_reason(stage: str, exc: Exception, plant) -> str:
+    """The reason of a failed run: the plant's physical failure first, then the numerics'.
+
+    ``plant: <message>`` for a :class:`~harness.errors.PlantFailure`; otherwise ``<stage>:
+    <type>: <message>``, preceded by ``plant: <failure>; `` when the guidance failed on a
+    vehicle that had failed physically in the same step (it then fails on what it measures).
+    """
+    if isinstance(exc, PlantFailure):
+        return f"plant: {exc}"
+    reason = f"{stage}: {type(exc).__name__}: {exc}"
+    probe = getattr(plant, "physical_failure", None)
+    physical = probe() if stage == "guidance" and probe is not None else None
+    return f"plant: {physical}; {reason}" if physical else reason
+
+
 def run_method(
     method: str,
     scenario: Scenario,
@@ -245,14 +260,22 @@ def _run_method(
     bounds = scenario.bounds
     beta_true = scenario.deviations.as_array()
     u0 = ref.control_at(0.5 * period)
-    plant = make_plant(
-        scenario, model, ref, initial_truth_state(scenario, ref), u0, bounds, rng.spawn(1)[0]
-    )
-    sensors = Sensors(scenario.sensors, rng)
-    law = build_law(method, scenario, model, ref)
     res = RunResult(method=method, beta_true=beta_true)
     counts = {"commanded": dict.fromkeys(("alpha", "throttle", "alpha_rate"), 0)}
     counts["applied"] = dict(counts["commanded"])
+    plant_rng = rng.spawn(1)[0]  # the plant's and the sensor mismatch's stream
+    try:
+        x0 = initial_truth_state(scenario, ref)
+        plant = make_plant(scenario, model, ref, x0, u0, bounds, plant_rng)
+    except PlantFailure as exc:  # no trim: a failed run, not a bad input
+        res.status, res.reason = "failed", f"plant: {exc}"
+        res.terminal = dict.fromkeys(("dh_m", "dv_mps", "dgamma_deg"), float("nan"))
+        res.violations = counts
+        return res
+    mismatch = SensorMismatch.from_mismatch(scenario.mismatch)
+    sensors = Sensors(scenario.sensors, rng, mismatch, plant_rng)
+    sensors.attach(plant)
+    law = build_law(method, scenario, model, ref)
     q_max = plant.dynamic_pressure_pa()
     u_law_prev = u0.copy()
     start = time.perf_counter()
@@ -299,7 +322,7 @@ def _run_method(
             "dgamma_deg": float(np.degrees(dx[2])),
         }
     except (EnvelopeError, FloatingPointError, np.linalg.LinAlgError, HarnessError) as exc:
-        res.status, res.reason = "failed", f"{stage}: {type(exc).__name__}: {exc}"
+        res.status, res.reason = "failed", failure_reason(stage, exc, plant)
         res.terminal = dict.fromkeys(("dh_m", "dv_mps", "dgamma_deg"), float("nan"))
         log.info("%s failed: %s", method, res.reason)
     res.q_max_pa = q_max

@@ -240,10 +240,16 @@ def _check_jsbsim_step_divides_period(values: Mapping[str, Any]) -> None:
         )
 
 
+#: Keys of ``[mismatch]`` that the sensor models fly on either plant.
+SENSOR_MISMATCH_PREFIX = "sensor_"
+
+
 def _check_mismatch_needs_jsbsim(values: Mapping[str, Any]) -> None:
     if values["plant"]["type"] == "jsbsim":
         return
     for key, (_, spec) in _schema(MismatchConfig).items():
+        if key.startswith(SENSOR_MISMATCH_PREFIX):
+            continue  # the sensor models (harness/sensors.py) fly on every plant
         if values["mismatch"][key] != spec.default:
             raise _Invalid(
                 f"is only flown by the JSBSim plant; [plant] type is "
@@ -473,10 +479,11 @@ class PlantConfig:
 @_schema_table
 @dataclass(frozen=True, kw_only=True)
 class MismatchConfig:
-    """Extra truth-plant mismatch of the JSBSim plant (file table ``[mismatch]``).
+    """Extra truth-plant mismatch (file table ``[mismatch]``).
 
     Every item is off at its default (0, or 1 for a scale) and is a number, so campaigns can
-    disperse it. Only the JSBSim plant flies them; ``harness/plants/jsbsim_plant.py`` says how.
+    disperse it. The sensor items (``sensor_*``, :mod:`harness.sensors`) fly on both plants;
+    the others only on the JSBSim plant, and ``harness/plants/jsbsim_plant.py`` says how.
     """
 
     wind_north_mps: float = _key(0.0, _Number(), doc="Constant wind towards north.")
@@ -626,7 +633,7 @@ class Scenario:
     ekf: EkfConfig = _table(EkfConfig, doc="EKF tuning.")
     guidance: GuidanceConfig = _table(GuidanceConfig, doc="Guidance settings.")
     plant: PlantConfig = _table(PlantConfig, doc="Truth plant.")
-    mismatch: MismatchConfig = _table(MismatchConfig, doc="JSBSim plant mismatch catalogue.")
+    mismatch: MismatchConfig = _table(MismatchConfig, doc="Truth-plant mismatch catalogue.")
     bounds: Bounds = _table(Bounds, doc="Table 1 bounds.")
     campaign: CampaignConfig = _table(CampaignConfig, doc="Monte Carlo campaign.")
     path: Path

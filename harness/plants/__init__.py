@@ -9,12 +9,22 @@ A plant provides:
 ``dynamic_pressure_pa()``    truth q now
 ``command(u_cmd, hold_s)``   limit and apply a command for the next ``hold_s``; returns it
 ``advance(duration_s)``      integrate; returns the largest q met on the way
+``physical_failure()``      why the vehicle has failed physically by now (str), or None
+``step_hook``                None, or a callable the plant calls with ``dt_s`` after every
+                             integration step (the sensor lag of :mod:`harness.sensors`)
 ``extra_summary()``          optional: plant-specific summary fields (dict)
 ``history_row()``            optional: plant-specific time-history columns now (dict)
+
+Each plant is built from its own frozen config (:class:`~harness.plants.point_mass.
+PointMassPlantConfig`, :class:`~harness.plants.jsbsim_plant.JsbsimPlantConfig`); this module's
+:func:`make_plant` is the one place that reads a scenario to make them. ``advance`` raises
+:class:`~harness.errors.PlantFailure` on ground impact (both plants) and departure (JSBSim).
+The sensor models, mismatch included, are not the plants' (:mod:`harness.sensors`).
 """
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Protocol
 
 import numpy as np
@@ -38,6 +48,8 @@ class Plant(Protocol):
 
     def advance(self, duration_s: float) -> float: ...
 
+    def physical_failure(self) -> str | None: ...
+
 
 def make_plant(
     scenario,
@@ -50,21 +62,72 @@ def make_plant(
 ) -> Plant:
     """Build the truth plant named by ``scenario.plant.type``, inside the calling process.
 
-    ``rng`` is the plant's own generator (turbulence seed, sensor-mismatch noise); the runner
-    passes a child of the run's generator, so the sensors' noise sequence does not depend on
-    the plant. Without one, the plant gets ``default_rng(scenario.seed)``.
+    ``rng`` is the plant's own generator (the turbulence seed); the runner passes a child of
+    the run's generator, so the sensors' noise sequence does not depend on the plant. Without
+    one, the plant gets ``default_rng(scenario.seed)``.
+
+    Raises
+    ------
+    PlantFailure
+        The JSBSim aircraft cannot be trimmed at the start.
+    PlantError
+        The plant cannot be built (aircraft files, initial mass).
     """
     kind = scenario.plant.type
     if kind == "point_mass":
-        from harness.plants.point_mass import PointMassPlant
+        from harness.plants.point_mass import PointMassPlant, PointMassPlantConfig
 
-        return PointMassPlant(
-            model, scenario.deviations.as_array(), x0, u0, limits, scenario.plant.rk4_step_s
+        config = PointMassPlantConfig(
+            beta=tuple(scenario.deviations.as_array().tolist()),
+            rk4_step_s=scenario.plant.rk4_step_s,
         )
+        return PointMassPlant(config, model, x0, u0, limits)
     if kind == "jsbsim":
         from harness.plants.jsbsim_plant import JsbsimPlant
 
         if rng is None:
             rng = np.random.default_rng(scenario.seed)
-        return JsbsimPlant(scenario, model, x0, u0, limits, rng)
+        return JsbsimPlant(jsbsim_config(scenario), model, x0, u0, limits, rng)
     raise ValueError(f"unknown plant type {kind!r}")  # the scenario loader rejects it first
+
+
+def jsbsim_config(scenario):
+    """The :class:`~harness.plants.jsbsim_plant.JsbsimPlantConfig` of a scenario.
+
+    ``[plant]``, ``[deviations]`` and the ``[mismatch]`` items other than the sensors' (those
+    are :class:`harness.sensors.SensorMismatch`).
+    """
+    from harness.plants.jsbsim_plant import JsbsimPlantConfig
+
+    p, m = scenario.plant, scenario.mismatch
+    return JsbsimPlantConfig(
+        aircraft=Path(p.aircraft),
+        dt_s=p.dt_s,
+        aero_deck=p.aero_deck,
+        earth=p.earth,
+        engine_tau_s=p.engine_tau_s,
+        autopilot_bandwidth_radps=p.autopilot_bandwidth_radps,
+        autopilot_damping=p.autopilot_damping,
+        alpha_command_rate_radps=p.alpha_command_rate_radps,
+        latitude_rad=p.latitude_rad,
+        longitude_rad=p.longitude_rad,
+        heading_rad=p.heading_rad,
+        beta=tuple(scenario.deviations.as_array().tolist()),
+        drift_per_100s=(
+            m.drho_drift_per_100s,
+            m.dct_drift_per_100s,
+            m.dcl_drift_per_100s,
+            m.dcd_drift_per_100s,
+        ),
+        wind_ned_mps=(m.wind_north_mps, m.wind_east_mps, m.wind_down_mps),
+        turbulence_severity=m.turbulence_severity,
+        density_gradient_per_km=m.density_gradient_per_km,
+        density_wave_amplitude=m.density_wave_amplitude,
+        density_wavelength_km=m.density_wavelength_km,
+        cg_offset_x_m=m.cg_offset_x_m,
+        cg_offset_z_m=m.cg_offset_z_m,
+        inertia_scale=m.inertia_scale,
+        elevator_effectiveness=m.elevator_effectiveness,
+        thrust_misalignment_rad=m.thrust_misalignment_rad,
+        isp_scale=m.isp_scale,
+    )

@@ -51,9 +51,8 @@ Mismatch catalogue (``[mismatch]``, each off at its default):
   JSBSim instance of a process (they decay within ~1 s);
 - density: ``drho + gradient (h - h0) + amplitude sin(2 pi (h - h0) / wavelength)``;
 - deviations drifting in time: ``d(t) = d + drift t / 100 s`` for drho, dct, dcl, dcd;
-- sensors: bias per channel, a first-order lag on every channel (at the JSBSim rate) and extra
-  white noise so that the total is ``sensor_noise_scale`` times the ``[sensors]`` noise the
-  EKF assumes (drawn from the run's generator);
+- sensors: not here. Bias, lag and extra noise are the sensor models' (:mod:`harness.sensors`),
+  on either plant; this plant feeds the lag at the JSBSim rate through ``step_hook``;
 - CG offset: the aerodynamic reference point and the thrust point are moved by minus the offset
   (``metrics/aero-rp-*-in``, ``external_reactions/thrust/location-*-in``);
 - inertia scale: seven zero-net-mass point masses (``aircraft/build_ghame.py``) add
@@ -61,12 +60,36 @@ Mismatch catalogue (``[mismatch]``, each off at its default):
 - elevator effectiveness (``ghame/mismatch/elevator-effectiveness``) on cmde and clde;
 - thrust misalignment: the thrust direction ``(cos e, 0, -sin e)`` in body axes;
 - Isp scale (``ghame/mismatch/isp-scale``): thrust scales, the fuel flow T / (g0 Isp) does not.
+
+Physical failures end the run (:class:`~harness.errors.PlantFailure`, reason ``plant: ...``):
+
+- ground impact: at the first JSBSim step with a force on the airframe's belly contact points
+  (``forces/fbz-gear-lbs``; they sit 3 m below the CG, so a dive touches with the CG a few
+  metres up), or with h <= 0 (the time then interpolated linearly over the step); checked per
+  step beside the altitude the density override reads anyway;
+- departure: |alpha| > ``DEPARTURE_ALPHA_DEG`` (40 deg) or any of |p|, |q|, |r| >
+  ``DEPARTURE_RATE_DPS`` (180 deg/s) at any JSBSim step (latched inside the aircraft,
+  ``ghame/ap/departure-time-s``, read once per guidance step). 40 deg is about twice the
+  GHAME6 decks' last alpha (21 deg, beyond which JSBSim's tables hold their edge values) and
+  19 deg above Table 1's alpha bound: no controlled flight of this aircraft gets there, and a
+  vehicle past it is tumbling (``jsbsim_mismatch`` with the CG 2 m aft, ``cg_offset_x_m = -2``:
+  |alpha| 30 deg at 13 s, 101 deg a second later, then 180 deg). The rate limit is set above the
+  roll limit cycle the lateral autopilot flies at high dynamic pressure with alpha held
+  (``jsbsim_mismatch``: |p| up to 99 deg/s on the open loop above 300 kPa, 142 deg/s on the
+  ``mpsp`` dive to 514 kPa, alpha within 7 deg, and the open loop settles back to 2 deg/s
+  when q falls), so it flags a roll or yaw divergence, not that oscillation: 180 deg/s, half
+  a turn per second (the tumble passes 280 deg/s). The point-mass plant cannot depart (alpha
+  is its input);
+- no trim at the start: the elevator for zero pitching moment beyond its stop, the reason
+  naming the ``[mismatch]`` keys that move the trim.
 """
 
 from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import jsbsim
@@ -75,12 +98,17 @@ import numpy as np
 from guidance.atmosphere import us76_density_sound
 from guidance.dynamics import state_derivative
 from guidance.errors import EnvelopeError
-from guidance.ghame_constants import EMPTY_MASS_KG, GROSS_MASS_KG, INERTIA_ARM_M
+from guidance.ghame_constants import (
+    EMPTY_MASS_KG,
+    GROSS_MASS_KG,
+    INERTIA_ARM_M,
+    SURFACE_LIMIT_DEG,
+)
 from guidance.tmpsp import ControlBounds
 from guidance.vehicle import GhameModel
-from harness.errors import PlantError
+from harness.errors import PlantError, PlantFailure
 from harness.plants.autopilot import AttitudeAutopilot, FlightCondition, NominalTables
-from harness.sensors import sensor_std
+from harness.plants.failures import ground_impact
 from harness.units import (
     FT_TO_M,
     FTPS_TO_MPS,
@@ -99,8 +127,16 @@ log = logging.getLogger(__name__)
 AP_PROPERTIES = (
     "engage", "alpha-target-rad", "alpha-rate-rps", "alpha-cmd-rad", "de-ff-deg", "k-alpha",
     "k-q", "k-i", "integral-init-rad-s", "integral-rad-s", "k-phi", "k-p", "k-r", "k-beta",
-    "qbar-max-psf", "elevator-max-deg", "alpha-error-sq-sum",
+    "qbar-max-psf", "elevator-max-deg", "alpha-error-sq-sum", "elevator-stop-count",
+    "alpha-abs-max-rad", "rate-abs-max-rps", "departure-alpha-rad", "departure-rate-rps",
+    "departure-time-s",
 )  # fmt: skip
+
+#: Departure limits (module docstring, "Physical failures").
+DEPARTURE_ALPHA_DEG = 40.0
+DEPARTURE_RATE_DPS = 180.0
+#: Within this of the stop the elevator counts as at its stop (the actuator clips to it).
+_STOP_TOL_DEG = 1e-6
 
 PLANET_FILE = Path("planets") / "spherical_fixed.xml"
 _ISCALE_POINTS = range(4, 11)  # xp, xm, yp, ym, zp, zm, cg
@@ -115,14 +151,50 @@ def _nominal_tables() -> NominalTables:
     return _NOMINAL_TABLES
 
 
+@dataclass(frozen=True, kw_only=True)
+class JsbsimPlantConfig:
+    """What the JSBSim plant flies: SI, angles in radians.
+
+    :func:`harness.plants.make_plant` builds it from a scenario's ``[plant]``, ``[deviations]``
+    and the non-sensor items of ``[mismatch]``; each field is the scenario key of that name
+    (the module docstring says what each mismatch does).
+    """
+
+    aircraft: Path
+    dt_s: float
+    aero_deck: str
+    earth: str
+    engine_tau_s: float
+    autopilot_bandwidth_radps: float
+    autopilot_damping: float
+    alpha_command_rate_radps: float
+    latitude_rad: float
+    longitude_rad: float
+    heading_rad: float
+    beta: tuple[float, float, float, float]
+    """Truth deviations ``(d_rho, d_CT, d_CL, d_CD)`` of (7) at t = 0."""
+    drift_per_100s: tuple[float, float, float, float]
+    """Time drift of each deviation per 100 s."""
+    wind_ned_mps: tuple[float, float, float]
+    turbulence_severity: float
+    density_gradient_per_km: float
+    density_wave_amplitude: float
+    density_wavelength_km: float
+    cg_offset_x_m: float
+    cg_offset_z_m: float
+    inertia_scale: float
+    elevator_effectiveness: float
+    thrust_misalignment_rad: float
+    isp_scale: float
+
+
 class JsbsimPlant:
     """The GHAME 6-DoF aircraft in JSBSim, commanded in alpha and throttle.
 
     Parameters
     ----------
-    scenario : harness.scenario.Scenario
-        Reads ``[plant]``, ``[mismatch]``, ``[deviations]``, ``[sensors]`` and the guidance
-        period.
+    config : JsbsimPlantConfig
+        The aircraft, its integration and autopilot, the truth deviations and the mismatch.
     model : GhameModel
         Nominal point-mass model: only for the pitch rate of the initial condition.
     x0 : numpy.ndarray, shape (4,)
@@ -132,57 +204,42 @@ class JsbsimPlant:
     limits : ControlBounds
         Physical limits the plant imposes on commands (as the point-mass plant).
     rng : numpy.random.Generator
-        The run's generator, for turbulence seeding and sensor-mismatch noise.
+        The plant's generator, for the turbulence seed.
+
+    Attributes
+    ----------
+    step_hook : callable or None
+        Called with ``dt_s`` after every JSBSim step (the sensor lag of
+        :class:`harness.sensors.Sensors`); None: nothing.
     """
 
     name = "jsbsim"
 
     def __init__(
         self,
-        scenario,
+        config: JsbsimPlantConfig,
         model: GhameModel,
         x0: np.ndarray,
         u0: np.ndarray,
         limits: ControlBounds,
         rng: np.random.Generator,
     ) -> None:
-        cfg, mis = scenario.plant, scenario.mismatch
-        self.cfg, self.mis = cfg, mis
+        cfg = config
+        self.cfg = cfg
         self.limits = limits
         self.rng = rng
-        self.beta = scenario.deviations.as_array()
-        self.drift = (
-            np.array(
-                [
-                    mis.drho_drift_per_100s,
-                    mis.dct_drift_per_100s,
-                    mis.dcl_drift_per_100s,
-                    mis.dcd_drift_per_100s,
-                ]
-            )
-            / 100.0
-        )
+        self.step_hook: Callable[[float], None] | None = None
+        self.beta = np.array(cfg.beta, dtype=float)
+        self.drift = np.array(cfg.drift_per_100s, dtype=float) / 100.0
         self.dt_s = cfg.dt_s
         self.t_s = 0.0
         self.x0 = np.array(x0, dtype=float)
         self.u = np.clip(np.array(u0, dtype=float), limits.u_min, limits.u_max)
-        self.sensor_std = sensor_std(scenario.sensors) if scenario.sensors.enabled else None
-        self._bias = np.array(
-            [
-                mis.sensor_bias_h_m,
-                mis.sensor_bias_v_mps,
-                mis.sensor_bias_gamma_rad,
-                mis.sensor_bias_m_kg,
-                mis.sensor_bias_ax_mps2,
-                mis.sensor_bias_az_mps2,
-                mis.sensor_bias_q_pa,
-            ]
-        )
         self._iscale_w = np.zeros(3)  # inertia-scale point-mass weights w_x, w_y, w_z [kg]
-        self._wind_ned = np.array([mis.wind_north_mps, mis.wind_east_mps, mis.wind_down_mps])
+        self._wind_ned = np.array(cfg.wind_ned_mps, dtype=float)
         self.fdm = self._load(cfg)
         self._bind()
-        self._configure(mis)
+        self._configure()
         self.autopilot = AttitudeAutopilot(
             _nominal_tables(), cfg.autopilot_bandwidth_radps, cfg.autopilot_damping, self.dt_s
         )
@@ -194,7 +251,7 @@ class JsbsimPlant:
         self._n_steps = 0
         self._alpha_err_sq = 0.0
         self._de_max_deg = abs(self._de_pos.get_double_value())
-        self._y_lag = self._raw_measurement() if mis.sensor_lag_s > 0.0 else None
+        self._de_stop_count = 0
 
     # ---------------------------------------------------------------------------------------
     # set-up
@@ -243,6 +300,7 @@ class JsbsimPlant:
         self._r = node("velocities/r-rad_sec")
         self._phi = node("attitude/phi-rad")
         self._qbar = node("aero/qbar-psf")
+        self._gear = node("forces/fbz-gear-lbs")
         self._de_cmd = node("fcs/elevator-cmd-deg")
         self._da_cmd = node("fcs/aileron-cmd-deg")
         self._dr_cmd = node("fcs/rudder-cmd-deg")
@@ -266,10 +324,13 @@ class JsbsimPlant:
             )
         ]
 
-    def _configure(self, mis) -> None:
+    def _configure(self) -> None:
         fdm, cfg = self.fdm, self.cfg
+        mis = cfg
         fdm["ghame/aero/ghame3-polar"] = 1.0 if cfg.aero_deck == "ghame3" else 0.0
         fdm["ghame/engine-tau-s"] = cfg.engine_tau_s
+        self._ap["departure-alpha-rad"].set_double_value(math.radians(DEPARTURE_ALPHA_DEG))
+        self._ap["departure-rate-rps"].set_double_value(math.radians(DEPARTURE_RATE_DPS))
         fdm["ghame/mismatch/elevator-effectiveness"] = mis.elevator_effectiveness
         fdm["ghame/mismatch/isp-scale"] = mis.isp_scale
         e = mis.thrust_misalignment_rad
@@ -296,7 +357,7 @@ class JsbsimPlant:
 
     def _density(self, h_m: float) -> float:
         """Override density [slug/ft^3]: US76 at h times 1 + drho(h, t)."""
-        mis = self.mis
+        mis = self.cfg
         dh_km = (h_m - self.x0[0]) / 1000.0
         drho = self._drho_t + mis.density_gradient_per_km * dh_km
         if mis.density_wave_amplitude:
@@ -364,10 +425,11 @@ class JsbsimPlant:
             moment.append(self.fdm["moments/m-total-lbsft"])
         slope = moment[1] - moment[0]
         de_trim = -moment[0] / slope if slope else float("nan")
-        if not abs(de_trim) <= 20.0:
-            raise PlantError(
+        if not abs(de_trim) <= SURFACE_LIMIT_DEG:
+            raise PlantFailure(
                 f"cannot trim: elevator {de_trim:.1f} deg for zero pitching moment at alpha "
-                f"{math.degrees(alpha):.2f} deg (limit 20 deg)"
+                f"{math.degrees(alpha):.2f} deg (limit {SURFACE_LIMIT_DEG:g} deg)"
+                + self._trim_keys()
             )
         self._update_inertia_scale()
         self._set_ic(alpha, q0, de_trim)  # run_ic also updates the mass properties
@@ -394,6 +456,23 @@ class JsbsimPlant:
                     f"got {value:.6g} {unit}"
                 )
 
+    def _trim_keys(self) -> str:
+        """The scenario keys off their neutral value that move the pitch trim, for the reason."""
+        c = self.cfg
+        moved = [
+            f"[mismatch] {key} = {value:g}"
+            for key, value, neutral in (
+                ("elevator_effectiveness", c.elevator_effectiveness, 1.0),
+                ("cg_offset_x_m", c.cg_offset_x_m, 0.0),
+                ("cg_offset_z_m", c.cg_offset_z_m, 0.0),
+                ("thrust_misalignment_deg", math.degrees(c.thrust_misalignment_rad), 0.0),
+            )
+            if value != neutral
+        ]
+        if not moved:
+            return f"; no trim-moving key is set ([plant] aero_deck = {c.aero_deck})"
+        return "; set by " + ", ".join(moved)
+
     def _nominal_inertia(self) -> np.ndarray:
         """Ixx, Iyy, Izz [kg m^2] without the inertia-scale point masses now in effect."""
         w = self._iscale_w
@@ -408,7 +487,7 @@ class JsbsimPlant:
         JSBSim applies new weights at its next frame (or ``run_ic``); the weights in effect are
         those of the previous call, which :meth:`_nominal_inertia` removes.
         """
-        k = self.mis.inertia_scale
+        k = self.cfg.inertia_scale
         if k == 1.0:
             return
         fdm = self.fdm
@@ -491,18 +570,8 @@ class JsbsimPlant:
         return self._qbar.get_double_value() * PSF_TO_PA
 
     def true_measurement(self) -> np.ndarray:
-        """Measurement (13) as the sensors see it, before the modelled noise, shape (7,).
-
-        Without sensor mismatch this is the noise-free truth. With it: lagged (first order,
-        ``sensor_lag_s``), biased, and with the noise beyond what ``[sensors]`` (and so the EKF)
-        assumes: std ``sqrt(scale^2 - 1)`` times the ``[sensors]`` std.
-        """
-        y = self._raw_measurement() if self._y_lag is None else self._y_lag.copy()
-        y = y + self._bias
-        scale = self.mis.sensor_noise_scale
-        if scale > 1.0 and self.sensor_std is not None:
-            y = y + math.sqrt(scale * scale - 1.0) * self.sensor_std * self.rng.standard_normal(7)
-        return y
+        """Noise-free measurement (13) of the aircraft now (module docstring), shape (7,)."""
+        return self._raw_measurement()
 
     def command(self, u_cmd: np.ndarray, hold_s: float) -> np.ndarray:
         """Apply a command for the next ``hold_s``: clip to the box and the alpha rate."""
@@ -518,46 +587,92 @@ class JsbsimPlant:
 
         The autopilot and the statistics run inside the aircraft (``ghame/ap``): per JSBSim
         step Python only writes the density override (and, with those mismatches, the drifting
-        deviations and the sensor lag) and calls ``run()``.
+        deviations; with a sensor lag, ``step_hook``), checks the altitude and calls ``run()``.
+
+        Raises
+        ------
+        PlantFailure
+            Ground impact or departure (module docstring, "Physical failures").
         """
         n = max(1, round(duration_s / self.dt_s))
         fdm, ap = self.fdm, self._ap
         h_node, a_node, rho_node, qbar = self._h, self._alpha, self._rho, self._qbar
+        gear_node = self._gear
         drifting = bool(np.any(self.drift))
-        lag = self.mis.sensor_lag_s
-        k_lag = 1.0 - math.exp(-self.dt_s / lag) if lag > 0.0 else 0.0
+        hook = self.step_hook
         alpha_target = float(self.u[0])
         q0 = qbar.get_double_value()
         e0 = alpha_target - a_node.get_double_value()
+        stop0 = abs(self._de_pos.get_double_value()) >= SURFACE_LIMIT_DEG - _STOP_TOL_DEG
         ap["qbar-max-psf"].set_double_value(q0)
         ap["elevator-max-deg"].set_double_value(self._de_max_deg)
-        ap["alpha-error-sq-sum"].set_double_value(0.0)
-        density, run = self._density, fdm.run
+        for name in ("alpha-error-sq-sum", "elevator-stop-count", "alpha-abs-max-rad",
+                     "rate-abs-max-rps"):  # fmt: skip
+            ap[name].set_double_value(0.0)
+        density, run, dt = self._density, fdm.run, self.dt_s
         t0 = self.t_s
+        h_prev = h_node.get_double_value()
         for k in range(n):
             if drifting:
-                self._set_deviations(t0 + k * self.dt_s)
+                self._set_deviations(t0 + k * dt)
+            h = h_node.get_double_value()
+            if h <= 0.0 or gear_node.get_double_value() != 0.0:
+                raise PlantFailure(ground_impact(t0 + k * dt, dt, h_prev, h))
+            h_prev = h
             try:
-                rho_node.set_double_value(density(h_node.get_double_value()))
+                rho_node.set_double_value(density(h))
             except EnvelopeError as exc:
-                raise PlantError(f"t = {t0 + k * self.dt_s:.2f} s: {exc}") from None
+                raise PlantError(f"t = {t0 + k * dt:.2f} s: {exc}") from None
             if not run():
-                raise PlantError(f"JSBSim run() failed at t = {t0 + k * self.dt_s:.2f} s")
-            if lag > 0.0:
-                self._y_lag += k_lag * (self._raw_measurement() - self._y_lag)
+                raise PlantError(f"JSBSim run() failed at t = {t0 + k * dt:.2f} s")
+            if hook is not None:
+                hook(dt)
         x = self.state
-        if not np.all(np.isfinite(x)) or x[0] < 0.0:
+        if not np.all(np.isfinite(x)):
             raise FloatingPointError(f"JSBSim state is not valid at t = {t0 + duration_s:.1f} s")
-        self.t_s = t0 + n * self.dt_s
+        if x[0] <= 0.0 or gear_node.get_double_value() != 0.0:
+            raise PlantFailure(ground_impact(t0 + n * dt, dt, h_prev, x[0]))
+        self.t_s = t0 + n * dt
         self._n_steps += n
         # The aircraft's statistics see the previous frame's values (frames 0 .. n-1): add
-        # frame n, and drop frame 0 from the error sum (counted by the previous advance).
+        # frame n, and drop frame 0 (counted by the previous advance).
         e_n = alpha_target - a_node.get_double_value()
         self._alpha_err_sq += ap["alpha-error-sq-sum"].get_double_value() - e0 * e0 + e_n * e_n
-        self._de_max_deg = max(
-            ap["elevator-max-deg"].get_double_value(), abs(self._de_pos.get_double_value())
+        de_n = abs(self._de_pos.get_double_value())
+        self._de_max_deg = max(ap["elevator-max-deg"].get_double_value(), de_n)
+        self._de_stop_count += (
+            round(ap["elevator-stop-count"].get_double_value())
+            - stop0
+            + (de_n >= SURFACE_LIMIT_DEG - _STOP_TOL_DEG)
         )
+        failure = self.physical_failure()
+        if failure is not None:
+            raise PlantFailure(failure)
         return max(ap["qbar-max-psf"].get_double_value(), qbar.get_double_value()) * PSF_TO_PA
+
+    def physical_failure(self) -> str | None:
+        """Why the aircraft has failed physically by now (ground impact, departure), or None.
+
+        Departure looks at every JSBSim step of the last :meth:`advance` (the aircraft's latch
+        and running maxima) and at the state now.
+        """
+        if self._h.get_double_value() <= 0.0 or self._gear.get_double_value() != 0.0:
+            return f"ground impact at t = {self.t_s:.2f} s"
+        ap = self._ap
+        alpha_now = abs(self._alpha.get_double_value())
+        rate_now = max(abs(n.get_double_value()) for n in (self._p, self._q, self._r))
+        t_departed = ap["departure-time-s"].get_double_value()
+        alpha_lim, rate_lim = math.radians(DEPARTURE_ALPHA_DEG), math.radians(DEPARTURE_RATE_DPS)
+        if t_departed <= 0.0 and alpha_now <= alpha_lim and rate_now <= rate_lim:
+            return None
+        alpha_max = max(alpha_now, ap["alpha-abs-max-rad"].get_double_value())
+        rate_max = max(rate_now, ap["rate-abs-max-rps"].get_double_value())
+        t = t_departed if t_departed > 0.0 else self.t_s
+        return (
+            f"departure at t = {t:.2f} s: |alpha| > {DEPARTURE_ALPHA_DEG:g} deg or a body rate > "
+            f"{DEPARTURE_RATE_DPS:g} deg/s (by t = {self.t_s:.2f} s |alpha| reached "
+            f"{math.degrees(alpha_max):.1f} deg, the body rates {math.degrees(rate_max):.1f} deg/s)"
+        )
 
     def history_row(self) -> dict:
         """Plant columns of the time history at this instant: the alpha the vehicle flies,
@@ -570,10 +685,13 @@ class JsbsimPlant:
         }
 
     def extra_summary(self) -> dict:
-        """Plant fields of the run summary: alpha-tracking RMS and the largest elevator."""
-        rms = math.sqrt(self._alpha_err_sq / self._n_steps) if self._n_steps else 0.0
+        """Plant fields of the run summary: alpha-tracking RMS, the largest elevator, the trim
+        and the fraction of JSBSim steps that ended with the elevator at its stop."""
+        n = self._n_steps
+        rms = math.sqrt(self._alpha_err_sq / n) if n else 0.0
         return {
             "alpha_tracking_rms_deg": math.degrees(rms),
             "elevator_max_deg": self._de_max_deg,
             "elevator_trim_deg": self.de_trim_deg,
+            "elevator_saturation_fraction": self._de_stop_count / n if n else 0.0,
         }

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import numpy as np
 
 from guidance.atmosphere import us76_density_sound
@@ -9,45 +12,64 @@ from guidance.dynamics import measurement
 from guidance.reference import rk4_step
 from guidance.tmpsp import ControlBounds
 from guidance.vehicle import GhameModel
+from harness.errors import PlantFailure
+from harness.plants.failures import ground_impact
+
+
+@dataclass(frozen=True, kw_only=True)
+class PointMassPlantConfig:
+    """What the point-mass plant flies (built from a scenario by ``make_plant``)."""
+
+    beta: tuple[float, float, float, float]
+    """Truth deviations ``(d_rho, d_CT, d_CL, d_CD)`` of (7)."""
+    rk4_step_s: float
+    """Integration step, finer than the guidance period [s]."""
 
 
 class PointMassPlant:
     """The GHAME point-mass vehicle flying the truth deviations ``beta``.
 
+    It cannot depart (alpha is its input); it fails on ground impact (h <= 0 after an RK4
+    step, :class:`~harness.errors.PlantFailure`, at the time interpolated over the step).
+
     Parameters
     ----------
+    config : PointMassPlantConfig
+        Truth deviations and the RK4 step.
     model : GhameModel
         Nominal tables; the truth deviations scale them as in (7).
-    beta : numpy.ndarray, shape (4,)
-        Truth deviations ``[d_rho, d_CT, d_CL, d_CD]``.
     x0 : numpy.ndarray, shape (4,)
         Initial state ``[h_m, v_mps, gamma_rad, m_kg]``.
     u0 : numpy.ndarray, shape (2,)
         Control in effect at the start (the trim control of the reference).
     limits : ControlBounds
         Physical limits the plant imposes on commands: alpha and throttle range, alpha rate.
-    rk4_step_s : float
-        Integration step, finer than the guidance period.
+
+    Attributes
+    ----------
+    step_hook : callable or None
+        Called with ``dt_s`` after every RK4 step (the sensor lag of
+        :class:`harness.sensors.Sensors`); None: nothing.
     """
 
     name = "point_mass"
 
     def __init__(
         self,
+        config: PointMassPlantConfig,
         model: GhameModel,
-        beta: np.ndarray,
         x0: np.ndarray,
         u0: np.ndarray,
         limits: ControlBounds,
-        rk4_step_s: float,
     ) -> None:
         self.model = model
-        self.beta = np.array(beta, dtype=float)
+        self.beta = np.array(config.beta, dtype=float)
         self.x = np.array(x0, dtype=float)
         self.u = np.clip(np.array(u0, dtype=float), limits.u_min, limits.u_max)
         self.limits = limits
-        self.rk4_step_s = rk4_step_s
+        self.rk4_step_s = config.rk4_step_s
         self.t_s = 0.0
+        self.step_hook: Callable[[float], None] | None = None
 
     @property
     def state(self) -> np.ndarray:
@@ -74,10 +96,21 @@ class PointMassPlant:
         n = max(1, round(duration_s / self.rk4_step_s))
         dt = duration_s / n
         q_max = self.dynamic_pressure_pa()
-        for _ in range(n):
+        for i in range(n):
+            h_prev = self.x[0]
             self.x = rk4_step(self.model, self.x, self.u, self.beta, dt)
             if not np.all(np.isfinite(self.x)):
                 raise FloatingPointError(f"plant state is not finite at t = {self.t_s:.1f} s")
+            if self.x[0] <= 0.0:
+                raise PlantFailure(ground_impact(self.t_s + (i + 1) * dt, dt, h_prev, self.x[0]))
             q_max = max(q_max, self.dynamic_pressure_pa())
+            if self.step_hook is not None:
+                self.step_hook(dt)
         self.t_s += duration_s
         return q_max
+
+    def physical_failure(self) -> str | None:
+        """Why the vehicle has failed physically by now (ground impact), or None."""
+        if self.x[0] <= 0.0:
+            return f"ground impact at t = {self.t_s:.2f} s"
+        return None

@@ -1,5 +1,6 @@
 """The JSBSim plant (harness/plants/jsbsim_plant.py): set-up, trim, sensors, the autopilot's
-step response and each item of the mismatch catalogue.
+step response and each item of the mismatch catalogue (the sensor mismatch, flown by both
+plants: tests/integration/test_sensor_mismatch.py).
 
 Tolerances come from what is being checked: exact wiring (unit conversions, property algebra)
 to 1e-6..1e-9; quantities where JSBSim's USSA1976 or its one-frame lags enter to 1e-4..1e-3.
@@ -274,26 +275,3 @@ def test_density_bias_varies_with_altitude_and_deviations_drift(loaded):
     np.testing.assert_allclose(
         p.fdm["ghame/deviation/dcl"], -0.1 - 0.02 * (10.0 - p.dt_s) / 100.0, rtol=1e-9
     )
-
-
-def test_sensor_bias_noise_and_lag(loaded):
-    bias = {"sensor_bias_h_m": 5.0, "sensor_bias_q_kpa": 0.3}
-    p = build(loaded, mismatch=bias)
-    y = p.true_measurement() - p._raw_measurement()
-    np.testing.assert_allclose(y, [5.0, 0, 0, 0, 0, 0, 300.0], atol=1e-9, err_msg="bias")
-
-    noisy = build(loaded, mismatch={"sensor_noise_scale": 2.0}, sensors={"enabled": True})
-    extra = np.array([noisy.true_measurement() - noisy._raw_measurement() for _ in range(4000)])
-    # extra noise std = sqrt(2^2 - 1) sigma; 4000 samples: std estimate within ~5 % (4 sigma)
-    np.testing.assert_allclose(
-        extra.std(axis=0), math.sqrt(3.0) * noisy.sensor_std, rtol=0.05, err_msg="noise"
-    )
-
-    lagged = build(loaded, mismatch={"sensor_lag_s": 0.5})
-    m0 = lagged.state[3]
-    lagged.command(lagged.u, 1.0)
-    lagged.advance(2.0)
-    mdot = (lagged.state[3] - m0) / 2.0  # the fuel flow is nearly constant over 2 s
-    lag_m = lagged.state[3] - lagged.true_measurement()[3]
-    # a first-order lag on a ramp trails by rate tau (1 - exp(-t / tau)) = 0.98 rate tau here
-    np.testing.assert_allclose(lag_m, mdot * 0.5 * (1 - math.exp(-4.0)), rtol=0.05, err_msg="lag")

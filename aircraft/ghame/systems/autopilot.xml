@@ -18,10 +18,16 @@
     ghame/ap/k-p: roll-rate gain, deg/(rad/s)
     ghame/ap/k-r: yaw-rate gain, deg/(rad/s)
     ghame/ap/k-beta: sideslip gain, deg/rad
+    ghame/ap/departure-alpha-rad: departure limit on |alpha|, rad (<= 0, the default: off)
+    ghame/ap/departure-rate-rps: departure limit on |p|, |q|, |r|, rad/s (<= 0, the default: off)
   Outputs: ghame/ap/alpha-cmd-rad (the slewed command), ghame/ap/elevator-deg, ghame/ap/aileron-deg,
   ghame/ap/rudder-deg, written to fcs/*-cmd-deg while engaged, and running statistics the harness
-  resets per guidance step: ghame/ap/qbar-max-psf, ghame/ap/elevator-max-deg (previous frame's values)
-  and ghame/ap/alpha-error-sq-sum (sum over frames of (alpha_target - alpha)^2, rad^2).
+  resets per guidance step: ghame/ap/qbar-max-psf, ghame/ap/elevator-max-deg (previous frame's values),
+  ghame/ap/alpha-error-sq-sum (sum over frames of (alpha_target - alpha)^2, rad^2),
+  ghame/ap/elevator-stop-count (frames with the elevator at its 20 deg stop),
+  ghame/ap/alpha-abs-max-rad and ghame/ap/rate-abs-max-rps (largest |alpha| and |p|, |q|, |r|); and
+  ghame/ap/departure-time-s, the first time |alpha| or a body rate exceeded its departure limit
+  (0: not yet; reset on the initialisation frame).
 -->
 <system name="GHAME attitude autopilot">
   <property value="0">ghame/ap/engage</property> <!-- 1: the autopilot drives fcs/{elevator,aileron,rudder}-cmd-deg; 0 (default): free -->
@@ -36,6 +42,8 @@
   <property value="0">ghame/ap/k-p</property> <!-- roll-rate gain, deg/(rad/s) -->
   <property value="0">ghame/ap/k-r</property> <!-- yaw-rate gain, deg/(rad/s) -->
   <property value="0">ghame/ap/k-beta</property> <!-- sideslip gain, deg/rad -->
+  <property value="0">ghame/ap/departure-alpha-rad</property> <!-- departure limit on |alpha|, rad (<= 0, the default: off) -->
+  <property value="0">ghame/ap/departure-rate-rps</property> <!-- departure limit on |p|, |q|, |r|, rad/s (<= 0, the default: off) -->
 
   <channel name="Pitch autopilot">
       <fcs_function name="ghame/ap/alpha-cmd-rad">
@@ -156,6 +164,36 @@
           <sum> <property>ghame/ap/alpha-error-sq-sum</property>
                 <pow> <difference> <property>ghame/ap/alpha-target-rad</property> <property>aero/alpha-rad</property> </difference>
                       <value>2</value> </pow> </sum>
+        </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/elevator-stop-count">
+        <function>
+          <sum> <property>ghame/ap/elevator-stop-count</property>
+                <ge> <abs> <property>fcs/elevator-pos-deg</property> </abs> <value>19.999999</value> </ge> </sum>
+        </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/alpha-abs-max-rad">
+        <function> <max> <property>ghame/ap/alpha-abs-max-rad</property> <abs> <property>aero/alpha-rad</property> </abs> </max>
+        </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/rate-abs-max-rps">
+        <function> <max> <property>ghame/ap/rate-abs-max-rps</property> <max> <abs> <property>velocities/p-rad_sec</property> </abs> <abs> <property>velocities/q-rad_sec</property> </abs> <abs> <property>velocities/r-rad_sec</property> </abs> </max> </max> </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/departure-time-s">
+        <function>
+          <ifthen>
+            <or> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <gt> <property>ghame/ap/departure-time-s</property> <value>0</value> </gt> </or>
+            <ifthen> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <value>0</value> <property>ghame/ap/departure-time-s</property> </ifthen>
+            <ifthen>
+              <or>
+                <and> <gt> <property>ghame/ap/departure-alpha-rad</property> <value>0</value> </gt>
+                      <gt> <abs> <property>aero/alpha-rad</property> </abs> <property>ghame/ap/departure-alpha-rad</property> </gt> </and>
+                <and> <gt> <property>ghame/ap/departure-rate-rps</property> <value>0</value> </gt> <gt> <max> <abs> <property>velocities/p-rad_sec</property> </abs> <abs> <property>velocities/q-rad_sec</property> </abs> <abs> <property>velocities/r-rad_sec</property> </abs> </max> <property>ghame/ap/departure-rate-rps</property> </gt> </and>
+              </or>
+              <property>simulation/sim-time-sec</property>
+              <value>0</value>
+            </ifthen>
+          </ifthen>
         </function>
       </fcs_function>
   </channel>
