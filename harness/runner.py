@@ -236,8 +236,10 @@ def run_method(
 ) -> RunResult:
     """Fly one method closed-loop on the scenario's plant.
 
-    A failure of the numerics (leaving a table or the atmosphere, NaN, a singular solve) ends
-    the run with ``status = "failed"`` and the reason; it does not raise.
+    A failure of the numerics (leaving a table or the atmosphere, NaN, a singular solve) or of
+    the vehicle (ground impact, departure, no trim: :class:`~harness.errors.PlantFailure`)
+    ends the run with ``status = "failed"`` and the reason (:func:`failure_reason`); it does
+    not raise.
 
     BLAS runs single-threaded inside: OpenBLAS's result for the window's small products
     depends on its thread count (in the last bits, which the closed loop amplifies), and
