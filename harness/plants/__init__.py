@@ -24,6 +24,7 @@ The sensor models, mismatch included, are not the plants' (:mod:`harness.sensors
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Protocol
 
@@ -36,6 +37,7 @@ from guidance.vehicle import GhameModel
 
 class Plant(Protocol):
     u: np.ndarray
+    step_hook: Callable[[float], None] | None
 
     @property
     def state(self) -> np.ndarray: ...
