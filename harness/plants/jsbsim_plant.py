@@ -692,7 +692,7 @@ class JsbsimPlant:
         with an Isp scale (thrust scales, fuel flow does not) no four numbers describe the
         plant, so there is no effective truth.
         """
-        if self.cfg.aero_deck != "ghame3" or self.mis.isp_scale != 1.0:
+        if self.cfg.aero_deck != "ghame3" or self.cfg.isp_scale != 1.0:
             return None
         h_m = float(self.state[0])
         d = self.beta + self.drift * self.t_s
