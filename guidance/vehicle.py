@@ -8,10 +8,12 @@ alpha in degrees inside the tables.
 
 from __future__ import annotations
 
-from bisect import bisect_right
 from dataclasses import dataclass, field
 
-from guidance.errors import TableRangeError
+import numpy as np
+
+from guidance.core import tables as _core
+from guidance.core.errors import raise_status
 from guidance.tables import Table1D, Table2D, parse_deck
 
 S_REF_M2 = 557.42
@@ -49,16 +51,25 @@ class GhameModel:
     spi: Table2D
     s_ref_m2: float = S_REF_M2
     capture_area_m2: float = CAPTURE_AREA_M2
-    _fast: tuple | None = field(default=None, init=False, repr=False, compare=False)
+    arrays: tuple = field(default=(), init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        # All seven GHAME3 tables share one set of Mach breakpoints: locate Mach once per
-        # evaluation instead of seven times (the lookups dominate the closed loop's cost).
+        # The compiled core (guidance.core.tables) holds the tables as arrays and locates Mach
+        # once per evaluation for all seven: they must share one set of Mach breakpoints.
         mach_tables = (self.cd0, self.cl0, self.ckk, self.cla, self.cla0)
         bp = self.cd0.x
-        if all(t.x == bp for t in mach_tables) and self.ca.x2 == bp and self.spi.x2 == bp:
-            fast = (bp, tuple(t.y for t in mach_tables))
-            object.__setattr__(self, "_fast", fast)
+        if not (all(t.x == bp for t in mach_tables) and self.ca.x2 == bp and self.spi.x2 == bp):
+            raise ValueError("GHAME3 tables must share one set of Mach breakpoints")
+        arrays = (
+            np.array(bp, dtype=float),
+            np.array([t.y for t in mach_tables], dtype=float),
+            np.array(self.ca.x1, dtype=float),
+            np.array(self.ca.z, dtype=float),
+            np.array(self.spi.x1, dtype=float),
+            np.array(self.spi.z, dtype=float),
+            np.array([self.s_ref_m2, self.capture_area_m2], dtype=float),
+        )
+        object.__setattr__(self, "arrays", arrays)
 
     def coefficients(self, mach: float, alpha_deg: float, throttle: float) -> tuple[float, ...]:
         """All table values and slopes at one flight condition.
@@ -68,50 +79,17 @@ class GhameModel:
         tuple of float
             ``(cd0, cd0_M, cl0, cl0_M, ckk, ckk_M, cla, cla_M, cla0, cla0_M,
             ct, dct/dalpha_deg, dct/dM, isp, disp/dthrottle, disp/dM)``.
+
+        Raises
+        ------
+        TableRangeError
+            If Mach, alpha or the throttle leaves its table.
         """
-        if self._fast is None:
-            return (
-                *self.cd0.value_slope(mach),
-                *self.cl0.value_slope(mach),
-                *self.ckk.value_slope(mach),
-                *self.cla.value_slope(mach),
-                *self.cla0.value_slope(mach),
-                *self.ca.value_gradient(alpha_deg, mach),
-                *self.spi.value_gradient(throttle, mach),
-            )
-        bp, (y_cd0, y_cl0, y_ckk, y_cla, y_cla0) = self._fast
-        j, t = _segment(bp, mach, "GHAME3 (Mach tables)", "Mach")
-        j1 = j + 1
-        dm = bp[j1] - bp[j]
-        ca, spi = self.ca, self.spi
-        i, s = _segment(ca.x1, alpha_deg, ca.name, "alpha_deg")
-        z0, z1 = ca.z[i], ca.z[i + 1]
-        a00, a01, a10, a11 = z0[j], z0[j1], z1[j], z1[j1]
-        aa, ab = a00 + t * (a01 - a00), a10 + t * (a11 - a10)
-        k, r = _segment(spi.x1, throttle, spi.name, "throttle")
-        w0, w1 = spi.z[k], spi.z[k + 1]
-        b00, b01, b10, b11 = w0[j], w0[j1], w1[j], w1[j1]
-        ba, bb = b00 + t * (b01 - b00), b10 + t * (b11 - b10)
-        d_cd0, d_cl0, d_ckk = y_cd0[j1] - y_cd0[j], y_cl0[j1] - y_cl0[j], y_ckk[j1] - y_ckk[j]
-        d_cla, d_cla0 = y_cla[j1] - y_cla[j], y_cla0[j1] - y_cla0[j]
-        return (
-            y_cd0[j] + t * d_cd0,
-            d_cd0 / dm,
-            y_cl0[j] + t * d_cl0,
-            d_cl0 / dm,
-            y_ckk[j] + t * d_ckk,
-            d_ckk / dm,
-            y_cla[j] + t * d_cla,
-            d_cla / dm,
-            y_cla0[j] + t * d_cla0,
-            d_cla0 / dm,
-            aa + s * (ab - aa),
-            (ab - aa) / (ca.x1[i + 1] - ca.x1[i]),
-            ((1.0 - s) * (a01 - a00) + s * (a11 - a10)) / dm,
-            ba + r * (bb - ba),
-            (bb - ba) / (spi.x1[k + 1] - spi.x1[k]),
-            ((1.0 - r) * (b01 - b00) + r * (b11 - b10)) / dm,
+        status, bad, c = _core.coefficients(
+            self.arrays, float(mach), float(alpha_deg), float(throttle)
         )
+        raise_status(status, bad, self)
+        return c
 
     @classmethod
     def from_decks(cls, aero_deck_text: str, prop_deck_text: str) -> GhameModel:
@@ -136,15 +114,3 @@ class GhameModel:
             ca=two("ca_vs_alpha_mach", "alpha_deg"),
             spi=two("spi_vs_throttle_mach", "throttle"),
         )
-
-
-def _segment(bp: tuple[float, ...], x: float, table: str, variable: str) -> tuple[int, float]:
-    """Segment index and fraction of ``x`` in ``bp``, as guidance.tables does it."""
-    lo, hi = bp[0], bp[-1]
-    slack = 1e-9 * max(1.0, abs(lo), abs(hi))
-    if not (lo - slack <= x <= hi + slack):  # also rejects NaN
-        raise TableRangeError(
-            f"table {table}: {variable} = {x:.6g} outside the data range [{lo:g}, {hi:g}]"
-        )
-    i = min(max(bisect_right(bp, x) - 1, 0), len(bp) - 2)
-    return i, (x - bp[i]) / (bp[i + 1] - bp[i])

@@ -1,0 +1,44 @@
+"""Status codes of the kernels, and the exceptions their wrappers raise from them."""
+
+from __future__ import annotations
+
+OK = 0
+ATMOSPHERE = 1  # geometric altitude outside the US76 range (value: h_m)
+MACH = 2  # Mach outside the shared Mach breakpoints (value: Mach)
+ALPHA = 3  # alpha_deg outside the capture-area table (value: alpha_deg)
+THROTTLE = 4  # throttle outside the specific-impulse table (value: throttle)
+NOT_FINITE = 5  # the plant state is not finite (value: unused)
+
+
+def raise_status(status: int, value: float, model=None) -> None:
+    """Raise the exception the pure-Python code raised for ``status`` (no-op for OK).
+
+    Parameters
+    ----------
+    status : int
+        A kernel's status code.
+    value : float
+        The offending value the kernel returned with it.
+    model : GhameModel, optional
+        Needed for the table codes (table names and ranges).
+    """
+    if status == OK:
+        return
+    if status == ATMOSPHERE:
+        from guidance.atmosphere import _range_error
+
+        raise _range_error(value)
+    if status in (MACH, ALPHA, THROTTLE):
+        from guidance.errors import TableRangeError
+
+        if status == MACH:
+            table, variable, bp = "GHAME3 (Mach tables)", "Mach", model.cd0.x
+        elif status == ALPHA:
+            table, variable, bp = model.ca.name, "alpha_deg", model.ca.x1
+        else:
+            table, variable, bp = model.spi.name, "throttle", model.spi.x1
+        raise TableRangeError(
+            f"table {table}: {variable} = {value:.6g} outside the data range "
+            f"[{bp[0]:g}, {bp[-1]:g}]"
+        )
+    raise FloatingPointError(f"kernel status {status}")

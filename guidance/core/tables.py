@@ -1,0 +1,94 @@
+"""GHAME3 point-mass tables as arrays, and their piecewise-(bi)linear lookups, compiled.
+
+The seven GHAME3 tables share one set of Mach breakpoints, so Mach is located once per
+evaluation. ``tab`` is the tuple built by :meth:`guidance.vehicle.GhameModel` (``model.arrays``):
+
+``mach_bp`` (nM,)          Mach breakpoints shared by all tables
+``mach_y`` (5, nM)         cd0, cl0, ckk, cla, cla0 of the drag polar, rows in that order
+``ca_bp`` (nA,)            alpha_deg breakpoints of the capture-area ratio ca(alpha, Mach)
+``ca_z`` (nA, nM)          ca, the thrust coefficient C_T of (2)
+``spi_bp`` (nT,)           throttle breakpoints of the specific impulse spi(throttle, Mach)
+``spi_z`` (nT, nM)         spi [s]
+``consts`` (2,)            S_ref [m^2], capture area [m^2]
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from guidance.core.errors import ALPHA, MACH, OK, THROTTLE
+
+# Relative slack at the table ends, so that a value equal to a breakpoint up to round-off
+# (e.g. alpha = -3 deg converted through radians) is not reported as leaving the table.
+END_SLACK = 1e-9
+_ZERO = (0.0,) * 16
+
+
+@njit(cache=True)
+def locate(bp, x: float) -> tuple[bool, int, float]:
+    """Segment ``i`` and fraction ``s`` with ``x = bp[i] + s (bp[i+1] - bp[i])``.
+
+    Returns ``(inside, i, s)``; ``inside`` is False outside the breakpoints (with the slack
+    ``END_SLACK``) or for NaN.
+    """
+    n = bp.shape[0]
+    lo, hi = bp[0], bp[n - 1]
+    slack = END_SLACK * max(1.0, abs(lo), abs(hi))
+    if not (lo - slack <= x <= hi + slack):
+        return False, 0, 0.0
+    i = 0  # bisect_right(bp, x) - 1, held to the end segments
+    while i < n and bp[i] <= x:
+        i += 1
+    i = min(max(i - 1, 0), n - 2)
+    return True, i, (x - bp[i]) / (bp[i + 1] - bp[i])
+
+
+@njit(cache=True)
+def coefficients(tab, mach: float, alpha_deg: float, throttle: float):
+    """All GHAME3 table values and slopes at one flight condition.
+
+    Returns ``(status, bad_value, c)`` with ``c`` the 16-tuple ``(cd0, cd0_M, cl0, cl0_M, ckk,
+    ckk_M, cla, cla_M, cla0, cla0_M, ct, dct/dalpha_deg, dct/dM, isp, disp/dthrottle,
+    disp/dM)``; status ``MACH``, ``ALPHA`` or ``THROTTLE`` names the variable that left its
+    table (checked in that order), ``bad_value`` its value.
+    """
+    bp, y, ca_bp, ca_z, spi_bp, spi_z = tab[0], tab[1], tab[2], tab[3], tab[4], tab[5]
+    ok, j, t = locate(bp, mach)
+    if not ok:
+        return MACH, mach, _ZERO
+    j1 = j + 1
+    dm = bp[j1] - bp[j]
+    ok, i, s = locate(ca_bp, alpha_deg)
+    if not ok:
+        return ALPHA, alpha_deg, _ZERO
+    a00, a01, a10, a11 = ca_z[i, j], ca_z[i, j1], ca_z[i + 1, j], ca_z[i + 1, j1]
+    aa, ab = a00 + t * (a01 - a00), a10 + t * (a11 - a10)
+    ok, k, r = locate(spi_bp, throttle)
+    if not ok:
+        return THROTTLE, throttle, _ZERO
+    b00, b01, b10, b11 = spi_z[k, j], spi_z[k, j1], spi_z[k + 1, j], spi_z[k + 1, j1]
+    ba, bb = b00 + t * (b01 - b00), b10 + t * (b11 - b10)
+    d_cd0, d_cl0, d_ckk = y[0, j1] - y[0, j], y[1, j1] - y[1, j], y[2, j1] - y[2, j]
+    d_cla, d_cla0 = y[3, j1] - y[3, j], y[4, j1] - y[4, j]
+    return (
+        OK,
+        0.0,
+        (
+            y[0, j] + t * d_cd0,
+            d_cd0 / dm,
+            y[1, j] + t * d_cl0,
+            d_cl0 / dm,
+            y[2, j] + t * d_ckk,
+            d_ckk / dm,
+            y[3, j] + t * d_cla,
+            d_cla / dm,
+            y[4, j] + t * d_cla0,
+            d_cla0 / dm,
+            aa + s * (ab - aa),
+            (ab - aa) / (ca_bp[i + 1] - ca_bp[i]),
+            ((1.0 - s) * (a01 - a00) + s * (a11 - a10)) / dm,
+            ba + r * (bb - ba),
+            (bb - ba) / (spi_bp[k + 1] - spi_bp[k]),
+            ((1.0 - r) * (b01 - b00) + r * (b11 - b10)) / dm,
+        ),
+    )
