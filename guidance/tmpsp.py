@@ -18,7 +18,8 @@ Constraint treatments (NOTES.md point 5):
     no longer changes; the small residual violation of a finite penalty (relative size about
     ``1 / active_set_sigma``) is removed from the box rows by a final projection.
 ``qp``
-    The exact QP (43), solved by DAQP (dual active-set, exact to round-off) via ``qpsolvers``.
+    The exact QP (43), solved by DAQP (dual active-set, exact to round-off), called directly:
+    the ``qpsolvers`` wrapper's checks cost more than the solve at this size.
 
 The alpha-rate rows include the window's first control against the alpha applied last
 (NOTES.md point 7); the throttle has no rate bound in Table 1, so only alpha has rate rows. The
@@ -28,12 +29,14 @@ rate inequalities are the corrected form of (42) (NOTES.md point 4), summed over
 
 from __future__ import annotations
 
+from ctypes import c_int
 from dataclasses import dataclass, field
 
+import daqp
 import numpy as np
-import qpsolvers
 
-from guidance.dynamics import state_derivative_jacobians
+from guidance.core import tmpsp as _core
+from guidance.core.errors import raise_status
 from guidance.vehicle import GhameModel
 
 TREATMENTS = ("none", "paper", "active_set", "qp")
@@ -132,17 +135,26 @@ def rollout(
     f_x : list of numpy.ndarray, shape (4, 4), one per interval
     f_u : list of numpy.ndarray, shape (4, 2), one per interval
     """
-    n = u.shape[0]
-    x = np.empty((n + 1, 4))
-    x[0] = x1
-    eye = np.eye(4)
-    fxs, fus = [], []
-    for j in range(n):
-        f, f_x, f_u, _ = state_derivative_jacobians(model, x[j], u[j], beta)
-        x[j + 1] = x[j] + step_s * f
-        fxs.append(eye + step_s * f_x)
-        fus.append(step_s * f_u)
-    return x, fxs, fus
+    status, bad, x, fxs, fus = _core.rollout(
+        model.arrays, _vec(x1), _vec(u), _vec(beta), float(step_s)
+    )
+    raise_status(status, bad, model)
+    return x, list(fxs), list(fus)
+
+
+def _vec(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=float)
+
+
+def _window_linearisation(
+    model: GhameModel, x1: np.ndarray, u: np.ndarray, beta: np.ndarray, step_s: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`rollout` and :func:`sensitivity_matrix` of one window in one compiled call."""
+    status, bad, x, big_g = _core.window_linearisation(
+        model.arrays, _vec(x1), _vec(u), _vec(beta), float(step_s)
+    )
+    raise_status(status, bad, model)
+    return x, big_g
 
 
 def sensitivity_matrix(f_x: list[np.ndarray], f_u: list[np.ndarray]) -> np.ndarray:
@@ -159,15 +171,7 @@ def sensitivity_matrix(f_x: list[np.ndarray], f_u: list[np.ndarray]) -> np.ndarr
         Block (k-2, j-1) is B^k_j for k = 2..Ny, j = 1..k-1 (zero for j >= k), so that the
         stacked ``dY = G dU`` is (31).
     """
-    n = len(f_u)
-    big_g = np.empty((_N_OUT * n, 2 * n))
-    sens = np.zeros((4, 2 * n))
-    for k in range(n):
-        if k:
-            sens = f_x[k] @ sens
-        sens[:, 2 * k : 2 * k + 2] = f_u[k]
-        big_g[_N_OUT * k : _N_OUT * (k + 1)] = sens[:_N_OUT]
-    return big_g
+    return _core.sensitivity_matrix(np.array(f_x, dtype=float), np.array(f_u, dtype=float))
 
 
 def _alpha_rate_rows(
@@ -202,29 +206,16 @@ def constraint_rows(
     A : numpy.ndarray, shape (n_rows, 2 (Ny-1))
     b : numpy.ndarray, shape (n_rows,)
     """
-    n = u.shape[0]
-    nv = 2 * n
-    uf = u.reshape(-1)
-    u_max = np.tile(bounds.u_max, n)
-    u_min = np.tile(bounds.u_min, n)
-    eye = np.eye(nv)
-    blocks_a = [eye, -eye]
-    blocks_b = [u_max - uf, uf - u_min]
-    rate = bounds.alpha_rate_max_radps
-    if n >= 2:
-        p, c3, c4 = _alpha_rate_rows(u, bounds, step_s)
-        blocks_a += [p, -p]
-        blocks_b += [c3, c4]
-    if alpha_prev_rad is not None:
-        first = np.zeros((1, nv))
-        first[0, 0] = 1.0
-        lim = period_s * rate
-        blocks_a += [first, -first]
-        blocks_b += [
-            np.array([alpha_prev_rad + lim - u[0, 0]]),
-            np.array([u[0, 0] - (alpha_prev_rad - lim)]),
-        ]
-    return np.vstack(blocks_a), np.concatenate(blocks_b)
+    return _core.constraint_rows(
+        _vec(u),
+        bounds.u_min,
+        bounds.u_max,
+        float(bounds.alpha_rate_max_radps),
+        float(step_s),
+        alpha_prev_rad is not None,
+        0.0 if alpha_prev_rad is None else float(alpha_prev_rad),
+        float(period_s),
+    )
 
 
 def _paper_penalty(
@@ -280,8 +271,11 @@ def solve_increment(
         return du, 1
     a, b = constraint_rows(u, bounds, settings.step_s, alpha_prev_rad, period_s)
     if treatment == "qp":
-        du = qpsolvers.solve_qp(hess, grad, a, b, solver="daqp")
-        if du is None:  # infeasible: only possible with an inconsistent start row
+        # The call qpsolvers.solve_qp(hess, grad, a, b, solver="daqp") makes, without its checks.
+        du, _, exitflag, _ = daqp.solve(
+            hess, grad, a, b, np.full(b.size, -1e30), np.zeros(b.size, dtype=c_int)
+        )
+        if exitflag <= 0:  # infeasible: only possible with an inconsistent start row
             raise FloatingPointError("T-MPSP window QP (43) is infeasible")
         return du, 1
     # active_set: minimise the exterior-penalty function
@@ -378,8 +372,7 @@ def solve_window(
     iterations = 0
     for iterations in range(1, settings.max_iterations + 1):  # noqa: B007
         u_fly = np.clip(u, bounds.u_min, bounds.u_max) if limit_rollout else u
-        x, f_x, f_u = rollout(model, x1, u_fly, beta, settings.step_s)
-        big_g = sensitivity_matrix(f_x, f_u)
+        x, big_g = _window_linearisation(model, x1, u_fly, beta, settings.step_s)
         err = (y_ref - x[1:, :_N_OUT]).reshape(-1)  # Delta Y*_k of (34)
         gq = big_g.T * q_bar
         hess = gq @ big_g + np.diag(r_bar)

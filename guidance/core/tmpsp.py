@@ -1,0 +1,164 @@
+"""Euler rollout (50), output sensitivities (32)-(33) and the constraint rows (38), (42), compiled.
+
+``tab`` is the GHAME3 array tuple of :mod:`guidance.core.tables`. See :mod:`guidance.tmpsp`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from guidance.core.dynamics import derivative_jacobians
+from guidance.core.errors import OK
+
+N_OUT = 3  # Y = [h, v, gamma]
+
+
+@njit(cache=True)
+def _dot4(a, i, b, c):
+    """``(a @ b)[i, c]`` for a 4-row ``b``, summed in index order (no BLAS: reproducible)."""
+    return a[i, 0] * b[0, c] + a[i, 1] * b[1, c] + a[i, 2] * b[2, c] + a[i, 3] * b[3, c]
+
+
+@njit(cache=True)
+def rollout(tab, x1, u, beta, step_s):
+    """Euler rollout (50) with the discrete Jacobians dF/dX = I + h df/dX, dF/dU = h df/dU.
+
+    ``x1`` (4,), ``u`` (n, 2), ``beta`` (4,). Returns ``(status, bad_value, x, f_x, f_u)`` with
+    ``x`` (n+1, 4), ``f_x`` (n, 4, 4), ``f_u`` (n, 4, 2); on a status the arrays are partial.
+    """
+    n = u.shape[0]
+    x = np.empty((n + 1, 4))
+    fxs = np.empty((n, 4, 4))
+    fus = np.empty((n, 4, 2))
+    f = np.empty(4)
+    f_beta = np.empty((4, 4))
+    x[0] = x1
+    for j in range(n):
+        st, bad = derivative_jacobians(tab, x[j], u[j], beta, f, fxs[j], fus[j], f_beta)
+        if st != OK:
+            return st, bad, x, fxs, fus
+        for i in range(4):
+            x[j + 1, i] = x[j, i] + step_s * f[i]
+            for c in range(4):
+                fxs[j, i, c] = (1.0 if i == c else 0.0) + step_s * fxs[j, i, c]
+            for c in range(2):
+                fus[j, i, c] = step_s * fus[j, i, c]
+    return OK, 0.0, x, fxs, fus
+
+
+@njit(cache=True)
+def sensitivity_matrix(f_x, f_u):
+    """Stacked B^k_j of (32) from the recursion (33), formed forwards (see guidance.tmpsp).
+
+    ``f_x`` (n, 4, 4), ``f_u`` (n, 4, 2). Returns G, shape (3 n, 2 n): block (k, j) is the
+    sensitivity of output node k+2 to control j+1 (zero for j > k).
+    """
+    n = f_u.shape[0]
+    nv = 2 * n
+    big_g = np.zeros((N_OUT * n, nv))
+    sens = np.zeros((4, nv))
+    new = np.empty((4, nv))
+    for k in range(n):
+        if k:
+            a = f_x[k]
+            for i in range(4):
+                for c in range(2 * k):  # columns of later controls are still zero
+                    new[i, c] = _dot4(a, i, sens, c)
+            for i in range(4):
+                for c in range(2 * k):
+                    sens[i, c] = new[i, c]
+        for i in range(4):
+            sens[i, 2 * k] = f_u[k, i, 0]
+            sens[i, 2 * k + 1] = f_u[k, i, 1]
+        for i in range(N_OUT):
+            for c in range(2 * k + 2):
+                big_g[N_OUT * k + i, c] = sens[i, c]
+    return big_g
+
+
+@njit(cache=True)
+def window_linearisation(tab, x1, u, beta, step_s):
+    """Rollout (50) and stacked sensitivities (32) of one window in one call.
+
+    Returns ``(status, bad_value, x, G)``, shapes (n+1, 4) and (3 n, 2 n).
+    """
+    st, bad, x, fxs, fus = rollout(tab, x1, u, beta, step_s)
+    if st != OK:
+        return st, bad, x, np.empty((0, 0))
+    return OK, 0.0, x, sensitivity_matrix(fxs, fus)
+
+
+@njit(cache=True)
+def terminal_sensitivity(f_x, f_u):
+    """B^N_j for j = 1..N-1 side by side, shape (3, 2 (N-1)), by the recursion (33) backwards."""
+    n = f_u.shape[0]
+    out = np.zeros((N_OUT, 2 * n))
+    a = np.eye(4)
+    tmp = np.empty((4, 4))
+    for j in range(n, 0, -1):
+        fu = f_u[j - 1]
+        for i in range(N_OUT):
+            for c in range(2):
+                out[i, 2 * (j - 1) + c] = (
+                    a[i, 0] * fu[0, c]
+                    + a[i, 1] * fu[1, c]
+                    + a[i, 2] * fu[2, c]
+                    + a[i, 3] * fu[3, c]
+                )
+        fx = f_x[j - 1]
+        for i in range(4):
+            for c in range(4):
+                tmp[i, c] = (
+                    a[i, 0] * fx[0, c]
+                    + a[i, 1] * fx[1, c]
+                    + a[i, 2] * fx[2, c]
+                    + a[i, 3] * fx[3, c]
+                )
+        a[:, :] = tmp
+    return out
+
+
+@njit(cache=True)
+def constraint_rows(u, u_min, u_max, rate_max, step_s, has_prev, alpha_prev, period_s):
+    """``A dU <= b`` of (38) and the corrected (42), plus the start-of-window alpha rows.
+
+    Rows: magnitude upper (C1) and lower (C2) for every control, alpha rate up (C3) and down
+    (C4) for k = 1..Ny-2, then (``has_prev``) the first alpha against ``alpha_prev`` over
+    ``period_s``. ``u`` (n, 2); returns A (rows, 2 n) and b (rows,).
+    """
+    n = u.shape[0]
+    nv = 2 * n
+    n_rate = n - 1 if n >= 2 else 0
+    rows = 2 * nv + 2 * n_rate + (2 if has_prev else 0)
+    a = np.zeros((rows, nv))
+    # The negated blocks hold -0.0 where the Python -eye/-P did, so A is the same to the bit.
+    a[nv : 2 * nv] = -0.0
+    a[2 * nv + n_rate : 2 * nv + 2 * n_rate] = -0.0
+    if has_prev:
+        a[rows - 1] = -0.0
+    b = np.empty(rows)
+    for i in range(nv):
+        a[i, i] = 1.0
+        a[nv + i, i] = -1.0
+        uf = u[i // 2, i % 2]
+        b[i] = u_max[i % 2] - uf
+        b[nv + i] = uf - u_min[i % 2]
+    lim = step_s * rate_max
+    r0 = 2 * nv
+    for k in range(n_rate):
+        du_alpha = u[k + 1, 0] - u[k, 0]
+        a[r0 + k, 2 * k] = -1.0
+        a[r0 + k, 2 * k + 2] = 1.0
+        a[r0 + n_rate + k, 2 * k] = 1.0
+        a[r0 + n_rate + k, 2 * k + 2] = -1.0
+        b[r0 + k] = lim - du_alpha
+        b[r0 + n_rate + k] = lim + du_alpha
+    if has_prev:
+        r1 = r0 + 2 * n_rate
+        lim0 = period_s * rate_max
+        a[r1, 0] = 1.0
+        a[r1 + 1, 0] = -1.0
+        b[r1] = alpha_prev + lim0 - u[0, 0]
+        b[r1 + 1] = u[0, 0] - (alpha_prev - lim0)
+    return a, b
