@@ -12,7 +12,9 @@ from __future__ import annotations
 import numpy as np
 from filterpy.kalman import ExtendedKalmanFilter
 
-from guidance.dynamics import measurement_jacobian, state_derivative_jacobians
+from guidance.core import ekf as _core
+from guidance.core.errors import raise_status
+from guidance.dynamics import measurement_jacobian
 from guidance.vehicle import GhameModel
 
 N_AUG = 8
@@ -53,20 +55,19 @@ class ParameterEKF(ExtendedKalmanFilter):
 
     def augmented_jacobian(self, xa: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """f_a(x_a, u) of (11) and F = d f_a / d x_a, shapes (8,) and (8, 8)."""
-        f, f_x, _, f_beta = state_derivative_jacobians(self.model, xa[:4], u, xa[4:])
-        fa = np.zeros(N_AUG)
-        fa[:4] = f
-        big_f = np.zeros((N_AUG, N_AUG))
-        big_f[:4, :4] = f_x
-        big_f[:4, 4:] = f_beta
+        status, bad, fa, big_f = _core.augmented_jacobian(
+            self.model.arrays, np.ascontiguousarray(xa, dtype=float), _vec2(u)
+        )
+        raise_status(status, bad, self.model)
         return fa, big_f
 
     def predict(self, u: np.ndarray, dt_s: float) -> None:  # type: ignore[override]
         """Second-order prediction (15) and covariance propagation (16) over ``dt_s``."""
-        fa, big_f = self.augmented_jacobian(self.x, u)
-        self.x = self.x + fa * dt_s + (big_f @ fa) * (0.5 * dt_s * dt_s)
-        phi = np.eye(N_AUG) + big_f * dt_s
-        self.P = phi @ self.P @ phi.T + self.Q
+        status, bad, x, p = _core.predict(
+            self.model.arrays, self.x, self.P, self.Q, _vec2(u), float(dt_s)
+        )
+        raise_status(status, bad, self.model)
+        self.x, self.P = x, p
         self.x_prior = self.x.copy()
         self.P_prior = self.P.copy()
 
@@ -87,3 +88,7 @@ class ParameterEKF(ExtendedKalmanFilter):
     def beta(self) -> np.ndarray:
         """Current estimate of beta, shape (4,)."""
         return self.x[4:].copy()
+
+
+def _vec2(u) -> np.ndarray:
+    return np.ascontiguousarray(u, dtype=float)

@@ -28,8 +28,10 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.optimize import minimize
 
-from guidance.atmosphere import us76
-from guidance.dynamics import equations_of_motion, force_terms
+from guidance.atmosphere import _range_error, us76
+from guidance.core import atmosphere as _core_atmosphere
+from guidance.core import plant as _core
+from guidance.core.errors import raise_status
 from guidance.vehicle import GhameModel
 
 _ZERO_BETA = np.zeros(4)
@@ -100,9 +102,7 @@ class Reference:
 
     def mach_q(self) -> tuple[np.ndarray, np.ndarray]:
         """Mach number and dynamic pressure [Pa] at every sample."""
-        atm = [us76(h) for h in self.x[:, 0]]
-        a = np.array([s[3] for s in atm])
-        rho = np.array([s[2] for s in atm])
+        rho, a = _density_sound_profile(self.x[:, 0])
         return self.x[:, 1] / a, 0.5 * rho * self.x[:, 1] ** 2
 
 
@@ -121,29 +121,18 @@ def initial_state(model: GhameModel, s: ReferenceSettings) -> np.ndarray:
 def rk4_step(model: GhameModel, x: np.ndarray, u: np.ndarray, beta: np.ndarray, dt: float):
     """One classical Runge-Kutta step of (10) with the control held over the step.
 
-    Written on floats (not small arrays): it is the truth plant's inner loop.
+    Computed by the compiled kernel :func:`guidance.core.plant.rk4_step`.
     """
-    alpha, throttle = float(u[0]), float(u[1])
-    b = tuple(float(v) for v in beta)
-    h, v, g, m = (float(c) for c in x)
-
-    def rate(h: float, v: float, g: float, m: float) -> tuple[float, float, float, float]:
-        return equations_of_motion(force_terms(model, h, v, alpha, throttle, b), h, v, g, m, alpha)
-
-    k1 = rate(h, v, g, m)
-    hd = 0.5 * dt
-    k2 = rate(h + hd * k1[0], v + hd * k1[1], g + hd * k1[2], m + hd * k1[3])
-    k3 = rate(h + hd * k2[0], v + hd * k2[1], g + hd * k2[2], m + hd * k2[3])
-    k4 = rate(h + dt * k3[0], v + dt * k3[1], g + dt * k3[2], m + dt * k3[3])
-    w = dt / 6.0
-    return np.array(
-        [
-            h + w * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
-            v + w * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
-            g + w * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
-            m + w * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
-        ]
+    status, bad, x_new = _core.rk4_step(
+        model.arrays,
+        *(float(c) for c in x[:4]),
+        float(u[0]),
+        float(u[1]),
+        *(float(c) for c in beta[:4]),
+        float(dt),
     )
+    raise_status(status, bad, model)
+    return np.array(x_new)
 
 
 def _splines(knots: np.ndarray, s: ReferenceSettings) -> tuple[CubicSpline, CubicSpline]:
@@ -170,11 +159,21 @@ def simulate(
     model: GhameModel, x0: np.ndarray, t: np.ndarray, u: np.ndarray, beta: np.ndarray = _ZERO_BETA
 ) -> np.ndarray:
     """RK4 on grid ``t`` with control ``u[k]`` held over [t[k], t[k+1]]; returns shape (N, 4)."""
-    xs = np.empty((len(t), 4))
-    xs[0] = x0
-    for k in range(len(t) - 1):
-        xs[k + 1] = rk4_step(model, xs[k], u[k], beta, t[k + 1] - t[k])
+    status, bad, xs = _core.simulate(model.arrays, _vec(x0), _vec(t), _vec(u), _vec(beta))
+    raise_status(status, bad, model)
     return xs
+
+
+def _vec(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=float)
+
+
+def _density_sound_profile(h_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """US76 density and speed of sound along ``h_m`` (one compiled call)."""
+    status, bad, rho, a = _core_atmosphere.density_profile(_vec(h_m))
+    if status:
+        raise _range_error(bad)
+    return rho, a
 
 
 class _Counter:
@@ -231,7 +230,7 @@ def generate_reference(
         curvature = np.sum(np.diff(knots[:n] / math.radians(1.0), 2) ** 2) + np.sum(
             np.diff(knots[n:], 2) ** 2
         )
-        q = np.array([0.5 * us76(h)[2] * v * v for h, v in xs[:, :2]])
+        q = 0.5 * _density_sound_profile(xs[:, 0])[0] * xs[:, 1] * xs[:, 1]
         shortfall = np.mean(((q - s.q_peak_pa) / s.q_peak_pa) ** 2)
         return float(100.0 * shortfall + 0.05 * curvature)
 
@@ -252,7 +251,7 @@ def generate_reference(
         xs, u = run(z)
         if not np.all(np.isfinite(xs)):
             return np.full(3 * len(t_opt) - 1, -1.0)
-        rho = np.array([us76(h)[2] for h in xs[:, 0]])
+        rho = _density_sound_profile(xs[:, 0])[0]
         q = 0.5 * rho * xs[:, 1] ** 2
         rate = np.diff(u[:, 0]) / np.diff(t_opt)
         return np.concatenate(

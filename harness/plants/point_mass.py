@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from guidance.atmosphere import us76_density_sound
+from guidance.core import plant as _core
+from guidance.core.errors import NOT_FINITE, raise_status
 from guidance.dynamics import measurement
-from guidance.reference import rk4_step
 from guidance.tmpsp import ControlBounds
 from guidance.vehicle import GhameModel
 
@@ -56,8 +56,9 @@ class PointMassPlant:
 
     def dynamic_pressure_pa(self) -> float:
         """Truth dynamic pressure at the current state, on the truth density (7)."""
-        rho = us76_density_sound(float(self.x[0]))[0] * (1.0 + self.beta[0])
-        return 0.5 * rho * float(self.x[1]) ** 2
+        status, q = _core.dynamic_pressure(float(self.x[0]), float(self.x[1]), float(self.beta[0]))
+        raise_status(status, float(self.x[0]))
+        return q
 
     def true_measurement(self) -> np.ndarray:
         """Noise-free measurement (13) of the truth vehicle, shape (7,)."""
@@ -73,11 +74,12 @@ class PointMassPlant:
         """Integrate with RK4 for ``duration_s``; return the largest q met on the way [Pa]."""
         n = max(1, round(duration_s / self.rk4_step_s))
         dt = duration_s / n
-        q_max = self.dynamic_pressure_pa()
-        for _ in range(n):
-            self.x = rk4_step(self.model, self.x, self.u, self.beta, dt)
-            if not np.all(np.isfinite(self.x)):
-                raise FloatingPointError(f"plant state is not finite at t = {self.t_s:.1f} s")
-            q_max = max(q_max, self.dynamic_pressure_pa())
+        # The RK4 loop is one compiled call (guidance.core.plant): the plant's inner loop.
+        status, bad, self.x, q_max = _core.advance(
+            self.model.arrays, self.x, self.u, self.beta, n, dt, self.dynamic_pressure_pa()
+        )
+        if status == NOT_FINITE:
+            raise FloatingPointError(f"plant state is not finite at t = {self.t_s:.1f} s")
+        raise_status(status, bad, self.model)
         self.t_s += duration_s
         return q_max

@@ -1,0 +1,94 @@
+"""EKF prediction (15)-(16) and the augmented Jacobian of (11), compiled.
+
+``tab`` is the GHAME3 array tuple of :mod:`guidance.core.tables`. See :mod:`guidance.ekf`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from guidance.core.dynamics import derivative_jacobians
+from guidance.core.errors import OK
+
+N_AUG = 8
+
+
+@njit(cache=True)
+def matmul(a, b):
+    """``a @ b`` summed in index order (no BLAS, so no thread-count dependence)."""
+    n, k = a.shape
+    m = b.shape[1]
+    out = np.zeros((n, m))
+    for i in range(n):
+        for j in range(m):
+            acc = 0.0
+            for c in range(k):
+                acc += a[i, c] * b[c, j]
+            out[i, j] = acc
+    return out
+
+
+@njit(cache=True)
+def augmented_jacobian(tab, xa, u):
+    """f_a(x_a, u) of (11) and F = d f_a / d x_a: ``(status, bad_value, fa (8,), F (8, 8))``."""
+    fa = np.zeros(N_AUG)
+    big_f = np.zeros((N_AUG, N_AUG))
+    f = np.empty(4)
+    f_x = np.empty((4, 4))
+    f_u = np.empty((4, 2))
+    f_beta = np.empty((4, 4))
+    st, bad = derivative_jacobians(tab, xa[:4], u, xa[4:], f, f_x, f_u, f_beta)
+    if st != OK:
+        return st, bad, fa, big_f
+    fa[:4] = f
+    big_f[:4, :4] = f_x
+    big_f[:4, 4:] = f_beta
+    return OK, 0.0, fa, big_f
+
+
+@njit(cache=True)
+def predict(tab, xa, p, q, u, dt_s):
+    """Second-order prediction (15) ``x + f dt + F f dt^2/2`` and (16) ``Phi P Phi' + Q``.
+
+    ``xa`` (8,), ``p``, ``q`` (8, 8), ``u`` (2,). Returns ``(status, bad_value, x-, P-)``.
+    """
+    st, bad, fa, big_f = augmented_jacobian(tab, xa, u)
+    if st != OK:
+        return st, bad, xa.copy(), p.copy()
+    half = 0.5 * dt_s * dt_s
+    x_new = np.empty(N_AUG)
+    for i in range(N_AUG):
+        ff = 0.0
+        for j in range(N_AUG):
+            ff += big_f[i, j] * fa[j]
+        x_new[i] = xa[i] + fa[i] * dt_s + ff * half
+    phi = np.empty((N_AUG, N_AUG))
+    for i in range(N_AUG):
+        for j in range(N_AUG):
+            phi[i, j] = (1.0 if i == j else 0.0) + big_f[i, j] * dt_s
+    p_new = matmul(matmul(phi, p), phi.T.copy()) + q
+    return OK, 0.0, x_new, p_new
+
+
+@njit(cache=True)
+def joseph_update(xa, p, r, z, y_pred, big_h):
+    """Gain (17), Joseph covariance update (18) and state update (19)-(20).
+
+    ``K = P H' S^-1`` with ``S = H P H' + R``; ``x+ = x + K (z - h)``;
+    ``P+ = (I - K H) P (I - K H)' + K R K'``. Returns ``(x+, P+, K, S)``.
+    """
+    n = xa.shape[0]
+    pht = matmul(p, big_h.T.copy())
+    s = matmul(big_h, pht) + r
+    k = matmul(pht, np.linalg.inv(s))
+    resid = z - y_pred
+    x_new = xa.copy()
+    for i in range(n):
+        acc = 0.0
+        for j in range(resid.shape[0]):
+            acc += k[i, j] * resid[j]
+        x_new[i] += acc
+    i_kh = np.eye(n) - matmul(k, big_h)
+    p_new = matmul(matmul(i_kh, p), i_kh.T.copy()) + matmul(matmul(k, r), k.T.copy())
+    return x_new, p_new, k, s
