@@ -1,7 +1,9 @@
 """Parameter-identification EKF (11)-(20) on the augmented state x_a = [h, v, gamma, m, beta].
 
-Built on :class:`filterpy.kalman.ExtendedKalmanFilter`. The update step is filterpy's, which is
-already the Joseph form (18) with the measurement covariance written once (NOTES.md point 2).
+Built on :class:`filterpy.kalman.ExtendedKalmanFilter` (its state and covariance attributes).
+The update step is filterpy's algorithm, the Joseph form (18) with the measurement covariance
+written once (NOTES.md point 2), computed by the compiled kernel :func:`guidance.core.ekf.update`
+(filterpy's numpy calls cost ten times the arithmetic at this size).
 The predict step is the paper's and is overridden: the second-order Taylor prediction (15)
 ``x- = x + f dt + F f dt^2 / 2`` and ``P- = Phi P Phi' + Q`` (16) with ``Phi = I + F dt``.
 The deviations are modelled as constants driven by small process noise.
@@ -14,7 +16,6 @@ from filterpy.kalman import ExtendedKalmanFilter
 
 from guidance.core import ekf as _core
 from guidance.core.errors import raise_status
-from guidance.dynamics import measurement_jacobian
 from guidance.vehicle import GhameModel
 
 N_AUG = 8
@@ -81,8 +82,12 @@ class ParameterEKF(ExtendedKalmanFilter):
         u : numpy.ndarray, shape (2,)
             Control in effect when ``y`` was taken (a_x, a_z depend on it).
         """
-        y_pred, big_h = measurement_jacobian(self.model, self.x[:4], u, self.x[4:])
-        self.update(y, HJacobian=lambda _x: big_h, Hx=lambda _x: y_pred)
+        z = np.array(y, dtype=float)
+        status, bad, x, p = _core.update(self.model.arrays, self.x, self.P, self.R, z, _vec2(u))
+        raise_status(status, bad, self.model)
+        self.x, self.P, self.z = x, p, z
+        self.x_post = self.x.copy()
+        self.P_post = self.P.copy()
 
     @property
     def beta(self) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""EKF prediction (15)-(16) and the augmented Jacobian of (11), compiled.
+"""EKF prediction (15)-(16), measurement update (17)-(20) and the Jacobian of (11), compiled.
 
 ``tab`` is the GHAME3 array tuple of :mod:`guidance.core.tables`. See :mod:`guidance.ekf`.
 """
@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from guidance.core.dynamics import derivative_jacobians
+from guidance.core.dynamics import derivative_jacobians, measurement_jacobian
 from guidance.core.errors import OK
 
 N_AUG = 8
@@ -72,16 +72,45 @@ def predict(tab, xa, p, q, u, dt_s):
 
 
 @njit(cache=True)
+def inverse(a):
+    """Inverse by Gauss-Jordan elimination with partial pivoting (no LAPACK: reproducible)."""
+    n = a.shape[0]
+    w = a.copy()
+    inv = np.eye(n)
+    for c in range(n):
+        piv = c
+        for r in range(c + 1, n):
+            if abs(w[r, c]) > abs(w[piv, c]):
+                piv = r
+        if piv != c:
+            for j in range(n):
+                w[c, j], w[piv, j] = w[piv, j], w[c, j]
+                inv[c, j], inv[piv, j] = inv[piv, j], inv[c, j]
+        d = w[c, c]
+        for j in range(n):
+            w[c, j] /= d
+            inv[c, j] /= d
+        for r in range(n):
+            if r != c:
+                f = w[r, c]
+                if f != 0.0:
+                    for j in range(n):
+                        w[r, j] -= f * w[c, j]
+                        inv[r, j] -= f * inv[c, j]
+    return inv
+
+
+@njit(cache=True)
 def joseph_update(xa, p, r, z, y_pred, big_h):
     """Gain (17), Joseph covariance update (18) and state update (19)-(20).
 
     ``K = P H' S^-1`` with ``S = H P H' + R``; ``x+ = x + K (z - h)``;
-    ``P+ = (I - K H) P (I - K H)' + K R K'``. Returns ``(x+, P+, K, S)``.
+    ``P+ = (I - K H) P (I - K H)' + K R K'``. Returns ``(x+, P+)``.
     """
     n = xa.shape[0]
     pht = matmul(p, big_h.T.copy())
     s = matmul(big_h, pht) + r
-    k = matmul(pht, np.linalg.inv(s))
+    k = matmul(pht, inverse(s))
     resid = z - y_pred
     x_new = xa.copy()
     for i in range(n):
@@ -91,4 +120,20 @@ def joseph_update(xa, p, r, z, y_pred, big_h):
         x_new[i] += acc
     i_kh = np.eye(n) - matmul(k, big_h)
     p_new = matmul(matmul(i_kh, p), i_kh.T.copy()) + matmul(matmul(k, r), k.T.copy())
-    return x_new, p_new, k, s
+    return x_new, p_new
+
+
+@njit(cache=True)
+def update(tab, xa, p, r, z, u):
+    """Measurement (13) at the estimate and the update (17)-(20) in one call.
+
+    ``xa`` (8,), ``p`` (8, 8), ``r`` (7, 7), ``z`` (7,) measured, ``u`` (2,) the control in
+    effect when ``z`` was taken. Returns ``(status, bad_value, x+, P+)``.
+    """
+    y_pred = np.empty(7)
+    big_h = np.empty((7, N_AUG))
+    st, bad = measurement_jacobian(tab, xa[:4], u, xa[4:], True, y_pred, big_h)
+    if st != OK:
+        return st, bad, xa.copy(), p.copy()
+    x_new, p_new = joseph_update(xa, p, r, z, y_pred, big_h)
+    return OK, 0.0, x_new, p_new
