@@ -1,0 +1,160 @@
+"""Before/after speed of the compiled core, side by side in one benchmark run.
+
+Runs each figure in a fresh subprocess for the old checkout and for this one (``PYTHONPATH`` set
+to each), alternating old/new figure by figure so that both see the same machine load, and
+prints the figures and their ratios::
+
+    python benchmarks/speed.py /path/to/old/checkout [--samples 300] [--repeat 5] [--skip mc,ref]
+
+Figures (issue 10's targets in brackets):
+
+``step_ms``    median guidance step of ``proposed`` on paper_comparison [<= 0.1 ms]
+``proposed_s`` wall of one ``proposed`` point-mass run [<= 30 ms]
+``open_s``     wall of one ``open_loop`` run, the plant alone [<= 5 ms]
+``mc_s``       ``paper_montecarlo``, its three methods, ``--samples`` cases, process executor with
+               2 workers, wall including the pool start [300 cases: <= 15 s]
+``ref_s``      ``harness reference`` on paper_comparison's generator settings [<= 15 s]
+
+Run walls are the best of ``--repeat`` runs after one warm-up run in the same process (the first
+call of the new code also loads the compiled kernels from numba's on-disk cache; the warm-up
+takes that out, and ``--cold`` reports it separately). Nothing is asserted: timings on a shared
+machine are noisy, so quote the load (printed) and prefer the ratios. Old and new must give the
+same figures within round-off; the script prints the proposed run's terminal dh of both.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+FIGURES = ("step_ms", "proposed_s", "open_s", "mc_s", "ref_s")
+TARGETS = {"step_ms": 0.1, "proposed_s": 0.030, "open_s": 0.005, "mc_s": 15.0, "ref_s": 15.0}
+
+# Runs inside the subprocess, against whichever checkout is first on PYTHONPATH. It uses only
+# API that exists before and after the core.
+CHILD = r"""
+import json, sys, time, tempfile
+from pathlib import Path
+import numpy as np
+root, figure, repeat, samples = Path(sys.argv[1]), sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+out = {}
+t0 = time.perf_counter()
+from harness.study import prepare
+from harness.runner import run_method
+out["import_s"] = time.perf_counter() - t0
+if figure == "runs":
+    sc, model, ref = prepare(root / "scenarios" / "paper_comparison.toml")
+    for method, key in (("open_loop", "open_s"), ("proposed", "proposed_s")):
+        t = time.perf_counter()
+        r = run_method(method, sc, model, ref, np.random.default_rng(sc.seed))
+        out["first_" + key] = time.perf_counter() - t
+        walls, steps = [], []
+        for _ in range(repeat):
+            t = time.perf_counter()
+            r = run_method(method, sc, model, ref, np.random.default_rng(sc.seed))
+            walls.append(time.perf_counter() - t)
+            steps.append(float(np.median(r.step_ms)))
+        out[key] = min(walls)
+        if method == "proposed":
+            out["step_ms"] = min(steps)
+            out["dh_m"] = r.terminal["dh_m"]
+elif figure == "mc_s":
+    from harness.campaign import run_campaign
+    from harness.scenario import load_scenario
+    sc = load_scenario(root / "scenarios" / "paper_montecarlo.toml")
+    with tempfile.TemporaryDirectory() as tmp:
+        t = time.perf_counter()
+        s = run_campaign(sc, Path(tmp) / "mc", samples=samples, executor="process", workers=2)
+        out["mc_s"] = time.perf_counter() - t
+        out["mc_failed"] = s.get("n_failed", s.get("failed"))
+elif figure == "ref_s":
+    from guidance.reference import generate_reference
+    from harness.reference_io import settings_from_config
+    from harness.scenario import load_scenario
+    from harness.vehicle_data import load_ghame3
+    sc = load_scenario(root / "scenarios" / "paper_comparison.toml", require_reference=False)
+    t = time.perf_counter()
+    r = generate_reference(load_ghame3(), settings_from_config(sc.reference.generator))
+    out["ref_s"] = time.perf_counter() - t
+    out["ref_final_h_m"] = float(r.x[-1, 0])
+print("RESULT " + json.dumps(out))
+"""
+
+
+def run_child(checkout: Path, figure: str, repeat: int, samples: int, env_extra: dict) -> dict:
+    """Run one figure in a subprocess with ``checkout`` first on PYTHONPATH."""
+    env = dict(os.environ, PYTHONPATH=str(checkout), **env_extra)
+    proc = subprocess.run(
+        [sys.executable, "-c", CHILD, str(ROOT), figure, str(repeat), str(samples)],
+        env=env,
+        cwd=checkout,  # sys.path[0] is the working directory: it must not be this checkout
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    for line in proc.stdout.splitlines():
+        if line.startswith("RESULT "):
+            return json.loads(line[len("RESULT ") :])
+    raise RuntimeError(f"{checkout} {figure} failed:\n{proc.stderr[-3000:]}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("old_checkout", type=Path, help="a checkout of the code before the core")
+    parser.add_argument("--samples", type=int, default=300, help="Monte Carlo cases (300)")
+    parser.add_argument("--repeat", type=int, default=5, help="timed runs per run figure")
+    parser.add_argument("--skip", default="", help="comma-separated: mc, ref")
+    parser.add_argument(
+        "--cold", action="store_true", help="also time the new code's first compile (empty cache)"
+    )
+    args = parser.parse_args(argv)
+    skip = set(filter(None, args.skip.split(",")))
+    old, new = args.old_checkout.resolve(), ROOT
+    print(f"old {old}\nnew {new}\nload before: {os.getloadavg()[0]:.2f} (1-min average)")
+    figures = ["runs"] + [f for f, k in (("mc_s", "mc"), ("ref_s", "ref")) if k not in skip]
+    res: dict[str, dict] = {"old": {}, "new": {}}
+    if args.cold:
+        with tempfile.TemporaryDirectory() as cache:
+            t = time.perf_counter()
+            cold = run_child(new, "runs", 1, args.samples, {"NUMBA_CACHE_DIR": cache})
+            total = time.perf_counter() - t
+            warm = run_child(new, "runs", 1, args.samples, {"NUMBA_CACHE_DIR": cache})
+        print(
+            f"new, empty numba cache: first open_loop run {cold['first_open_s']:.2f} s, first "
+            f"proposed run {cold['first_proposed_s']:.2f} s (whole process {total:.1f} s); "
+            f"with the cache filled: {warm['first_open_s']:.3f} s and "
+            f"{warm['first_proposed_s']:.3f} s"
+        )
+    for figure in figures:
+        for label, checkout in (("old", old), ("new", new)):
+            res[label].update(run_child(checkout, figure, args.repeat, args.samples, {}))
+    print(f"load after: {os.getloadavg()[0]:.2f}\n")
+    print(f"{'figure':12s} {'old':>10s} {'new':>10s} {'old/new':>8s} {'target':>8s}  met")
+    for f in FIGURES:
+        if f not in res["new"]:
+            continue
+        a, b = res["old"][f], res["new"][f]
+        print(
+            f"{f:12s} {a:10.4f} {b:10.4f} {a / b:8.1f} {TARGETS[f]:8.3g}  "
+            f"{'yes' if b <= TARGETS[f] else 'NO'}"
+        )
+    print(
+        f"\nproposed dh_m: old {res['old']['dh_m']!r}, new {res['new']['dh_m']!r}; "
+        f"first-call walls (new, cache warm): open_loop {res['new']['first_open_s']:.3f} s, "
+        f"proposed {res['new']['first_proposed_s']:.3f} s; imports old "
+        f"{res['old']['import_s']:.2f} s, new {res['new']['import_s']:.2f} s"
+    )
+    if "mc_s" in res["new"]:
+        print(f"Monte Carlo: {args.samples} cases x 3 methods, process executor, 2 workers")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
