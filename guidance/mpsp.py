@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from guidance.core import tmpsp as _core
 from guidance.errors import EnvelopeError
 from guidance.tmpsp import ControlBounds, rollout
 
@@ -23,13 +24,7 @@ _MAX_HALVINGS = 8
 
 def terminal_sensitivity(f_x: list[np.ndarray], f_u: list[np.ndarray]) -> np.ndarray:
     """B^N_j for j = 1..N-1 stacked side by side, shape (3, 2 (N-1)), by recursion (33)."""
-    n = len(f_u)
-    out = np.zeros((_N_OUT, 2 * n))
-    a = np.eye(4)
-    for j in range(n, 0, -1):
-        out[:, 2 * (j - 1) : 2 * j] = (a @ f_u[j - 1])[:_N_OUT]
-        a = a @ f_x[j - 1]
-    return out
+    return _core.terminal_sensitivity(np.array(f_x, dtype=float), np.array(f_u, dtype=float))
 
 
 def solve_terminal(
