@@ -31,6 +31,7 @@ from scipy.optimize import minimize
 from guidance.atmosphere import _range_error, us76
 from guidance.core import atmosphere as _core_atmosphere
 from guidance.core import plant as _core
+from guidance.core import tables as _core_tables
 from guidance.core.errors import raise_status
 from guidance.vehicle import GhameModel
 
@@ -108,9 +109,12 @@ class Reference:
 
 def interp_columns(t: float | np.ndarray, grid: np.ndarray, values: np.ndarray) -> np.ndarray:
     """Linear interpolation of every column of ``values`` (shape (N, k)) on ``grid`` at ``t``."""
-    if np.ndim(t) == 0:
-        return np.array([np.interp(t, grid, values[:, j]) for j in range(values.shape[1])])
-    return np.column_stack([np.interp(t, grid, values[:, j]) for j in range(values.shape[1])])
+    # One compiled call (guidance.core.tables.interp_columns) computing np.interp's numbers.
+    scalar = np.ndim(t) == 0
+    out = _core_tables.interp_columns(
+        np.atleast_1d(np.asarray(t, dtype=float)), _vec(grid), _vec(values)
+    )
+    return out[0] if scalar else out
 
 
 def initial_state(model: GhameModel, s: ReferenceSettings) -> np.ndarray:

@@ -29,7 +29,6 @@ rate inequalities are the corrected form of (42) (NOTES.md point 4), summed over
 
 from __future__ import annotations
 
-from ctypes import c_int
 from dataclasses import dataclass, field
 
 import daqp
@@ -271,9 +270,10 @@ def solve_increment(
         return du, 1
     a, b = constraint_rows(u, bounds, settings.step_s, alpha_prev_rad, period_s)
     if treatment == "qp":
-        # The call qpsolvers.solve_qp(hess, grad, a, b, solver="daqp") makes, without its checks.
+        # The call qpsolvers.solve_qp(hess, grad, a, b, solver="daqp") makes, without its checks
+        # (sense as np.intc, which is ctypes' c_int: converting c_int costs more than the solve).
         du, _, exitflag, _ = daqp.solve(
-            hess, grad, a, b, np.full(b.size, -1e30), np.zeros(b.size, dtype=c_int)
+            hess, grad, a, b, np.full(b.size, -1e30), np.zeros(b.size, dtype=np.intc)
         )
         if exitflag <= 0:  # infeasible: only possible with an inconsistent start row
             raise FloatingPointError("T-MPSP window QP (43) is infeasible")

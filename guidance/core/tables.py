@@ -14,6 +14,7 @@ evaluation. ``tab`` is the tuple built by :meth:`guidance.vehicle.GhameModel` (`
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 from guidance.core.errors import ALPHA, MACH, OK, THROTTLE
@@ -92,3 +93,47 @@ def coefficients(tab, mach: float, alpha_deg: float, throttle: float):
             ((1.0 - r) * (b01 - b00) + r * (b11 - b10)) / dm,
         ),
     )
+
+
+@njit(cache=True)
+def interp_columns(t, grid, values):
+    """``np.interp`` of every column of ``values`` (N, k) on ``grid`` (N,) at each ``t`` (m,).
+
+    numpy's algorithm, term for term (so the results are the same to the bit): outside the grid
+    the end values; on a breakpoint its value; else ``slope (t - x_j) + y_j``, with the
+    fallbacks numpy uses for a non-finite result. Returns shape (m, k).
+    """
+    m = t.shape[0]
+    n, k = values.shape
+    out = np.empty((m, k))
+    for p in range(m):
+        x = t[p]
+        if not (x >= grid[0]):  # below the grid, or NaN (numpy also gives the left value)
+            j = -1
+        elif x >= grid[n - 1]:
+            j = n - 1
+        else:
+            lo, hi = 0, n - 1  # grid[lo] <= x < grid[hi]
+            while hi - lo > 1:
+                mid = (lo + hi) // 2
+                if grid[mid] <= x:
+                    lo = mid
+                else:
+                    hi = mid
+            j = lo
+        for c in range(k):
+            if j == -1:
+                out[p, c] = values[0, c] if not np.isnan(x) else np.nan
+            elif j == n - 1:
+                out[p, c] = values[n - 1, c]
+            elif grid[j] == x:
+                out[p, c] = values[j, c]
+            else:
+                slope = (values[j + 1, c] - values[j, c]) / (grid[j + 1] - grid[j])
+                r = slope * (x - grid[j]) + values[j, c]
+                if np.isnan(r):
+                    r = slope * (x - grid[j + 1]) + values[j + 1, c]
+                    if np.isnan(r) and values[j, c] == values[j + 1, c]:
+                        r = values[j, c]
+                out[p, c] = r
+    return out
