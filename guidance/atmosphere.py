@@ -16,6 +16,7 @@ All quantities are SI. The numbers are computed by the compiled kernels of
 
 from guidance.core import atmosphere as _core
 from guidance.errors import EnvelopeError
+from guidance.ghame_constants import EARTH_RADIUS_M, G0_MPS2
 
 __all__ = [
     "EARTH_RADIUS_M",
@@ -25,12 +26,6 @@ __all__ = [
     "us76",
     "us76_density_sound",
 ]
-
-EARTH_RADIUS_M = _core.EARTH_RADIUS_M
-"""Mean Earth radius used by :func:`gravity` [m]."""
-
-G0_MPS2 = _core.G0_MPS2
-"""Standard gravitational acceleration [m/s^2]."""
 
 _H_MIN_M = _core.H_MIN_M
 _H_MAX_M = _core.H_MAX_M

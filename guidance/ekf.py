@@ -2,8 +2,9 @@
 
 Built on :class:`filterpy.kalman.ExtendedKalmanFilter` (its state and covariance attributes).
 The update step is filterpy's algorithm, the Joseph form (18) with the measurement covariance
-written once (NOTES.md point 2), computed by the compiled kernel :func:`guidance.core.ekf.update`
-(filterpy's numpy calls cost ten times the arithmetic at this size).
+written once (docs/decisions.md D2), computed by the compiled kernel
+:func:`guidance.core.ekf.update` (filterpy's numpy calls cost ten times the arithmetic at this
+size); the iterated first update by :func:`guidance.core.ekf.update_iterated`.
 The predict step is the paper's and is overridden: the second-order Taylor prediction (15)
 ``x- = x + f dt + F f dt^2 / 2`` and ``P- = Phi P Phi' + Q`` (16) with ``Phi = I + F dt``.
 The deviations are modelled as constants driven by small process noise.
@@ -84,6 +85,23 @@ class ParameterEKF(ExtendedKalmanFilter):
         """
         z = np.array(y, dtype=float)
         status, bad, x, p = _core.update(self.model.arrays, self.x, self.P, self.R, z, _vec2(u))
+        raise_status(status, bad, self.model)
+        self.x, self.P, self.z = x, p, z
+        self.x_post = self.x.copy()
+        self.P_post = self.P.copy()
+
+    def update_measurement_iterated(self, y: np.ndarray, u: np.ndarray, iterations: int) -> None:
+        """Iterated EKF update: (17)-(20) relinearised ``iterations`` times about the new estimate.
+
+        Gauss-Newton on the measurement (the IEKF): ``x_{i+1} = x- + K_i (y - h(x_i) -
+        H_i (x- - x_i))`` with ``K_i`` from ``H_i = dh/dx_a(x_i)``, then the Joseph covariance
+        (18) with the last ``K, H``. One iteration is :meth:`update_measurement`. A remedy for
+        the first updates, linearised about beta = 0 far from the truth.
+        """
+        z = np.array(y, dtype=float)
+        status, bad, x, p = _core.update_iterated(
+            self.model.arrays, self.x, self.P, self.R, z, _vec2(u), int(iterations)
+        )
         raise_status(status, bad, self.model)
         self.x, self.P, self.z = x, p, z
         self.x_post = self.x.copy()

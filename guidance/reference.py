@@ -1,8 +1,8 @@
 """Reference-ascent generator: an optimised, smooth nominal control history on the nominal model.
 
-The paper gives no reference trajectory, initial or terminal conditions (NOTES.md). This module
-builds one: alpha(t) and throttle(t) are natural cubic splines through ``n_knots`` equally spaced
-knots; SLSQP chooses the knots to
+The paper gives no reference trajectory, initial or terminal conditions (docs/decisions.md
+D15). This module builds one: alpha(t) and throttle(t) are natural cubic splines through
+``n_knots`` equally spaced knots; SLSQP chooses the knots to
 
 * fly close to the design dynamic pressure ``q_peak_pa`` (the constant-q climb of an
   air-breathing ascent: most thrust per unit drag and heating budget) with smooth controls:
@@ -33,38 +33,10 @@ from guidance.core import atmosphere as _core_atmosphere
 from guidance.core import plant as _core
 from guidance.core import tables as _core_tables
 from guidance.core.errors import raise_status
+from guidance.settings import ReferenceSettings
 from guidance.vehicle import GhameModel
 
 _ZERO_BETA = np.zeros(4)
-
-
-@dataclass(frozen=True)
-class ReferenceSettings:
-    """Settings of the reference generator (SI, radians).
-
-    Defaults give a GHAME ascent from Mach 5, 20 km, lasting 250 s.
-    """
-
-    h0_m: float = 20_000.0
-    mach0: float = 5.0
-    gamma0_rad: float = 0.0
-    m0_kg: float = 136_077.0
-    duration_s: float = 250.0
-    dt_s: float = 0.1
-    n_knots: int = 8
-    target_dh_m: float = 3100.0
-    target_dmach: float = 2.0
-    target_gamma_f_rad: float = 0.0
-    q_peak_pa: float = 125_000.0
-    alpha_rate_limit_radps: float = math.radians(2.5)
-    alpha_init_rad: float = math.radians(3.7)
-    throttle_init: float = 0.8
-    alpha_bounds_rad: tuple[float, float] = (math.radians(0.0), math.radians(15.0))
-    throttle_bounds: tuple[float, float] = (0.2, 1.8)
-    gamma_max_rad: float = math.radians(2.0)
-    pad_s: float = 15.0
-    optimiser_dt_s: float = 1.0
-    max_optimiser_iterations: int = 200
 
 
 @dataclass(frozen=True)

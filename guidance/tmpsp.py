@@ -5,7 +5,7 @@ over each interval and the model is discretised by Euler (50). Each iteration li
 rollout, forms the output sensitivities ``dY_k = sum_j B^k_j dU_j`` (31)-(33), solves for ``dU``
 and sets ``U <- U + dU`` (49), until ``|dU|`` is small or the iteration limit is reached.
 
-Constraint treatments (NOTES.md point 5):
+Constraint treatments (docs/decisions.md D5):
 
 ``none``
     Tracking law (35) only; ``U + dU`` is clipped to the box afterwards (classic T-MPSP).
@@ -22,9 +22,9 @@ Constraint treatments (NOTES.md point 5):
     the ``qpsolvers`` wrapper's checks cost more than the solve at this size.
 
 The alpha-rate rows include the window's first control against the alpha applied last
-(NOTES.md point 7); the throttle has no rate bound in Table 1, so only alpha has rate rows. The
-rate inequalities are the corrected form of (42) (NOTES.md point 4), summed over k = 1..Ny-2
-(point 6).
+(docs/decisions.md D7); the throttle has no rate bound in Table 1, so only alpha has rate rows. The
+rate inequalities are the corrected form of (42) (docs/decisions.md D4), summed over k = 1..Ny-2
+(D6).
 """
 
 from __future__ import annotations
@@ -36,64 +36,10 @@ import numpy as np
 
 from guidance.core import tmpsp as _core
 from guidance.core.errors import raise_status
+from guidance.settings import ControlBounds, TmpspSettings
 from guidance.vehicle import GhameModel
 
-TREATMENTS = ("none", "paper", "active_set", "qp")
 _N_OUT = 3  # Y = [h, v, gamma]
-
-
-@dataclass(frozen=True)
-class ControlBounds:
-    """Control constraints (5)-(6), SI (Table 1 defaults)."""
-
-    alpha_min_rad: float = np.radians(-3.0)
-    alpha_max_rad: float = np.radians(21.0)
-    throttle_min: float = 0.0
-    throttle_max: float = 2.0
-    alpha_rate_max_radps: float = np.radians(5.0)
-
-    @property
-    def u_min(self) -> np.ndarray:
-        return np.array([self.alpha_min_rad, self.throttle_min])
-
-    @property
-    def u_max(self) -> np.ndarray:
-        return np.array([self.alpha_max_rad, self.throttle_max])
-
-    def limit(self, u: np.ndarray, u_prev: np.ndarray, hold_s: float) -> np.ndarray:
-        """``u`` clipped to the box (5) and to the alpha rate (6) from ``u_prev`` over ``hold_s``.
-
-        Returns a new array, shape (2,).
-        """
-        out = np.clip(np.asarray(u, dtype=float), self.u_min, self.u_max)
-        step = self.alpha_rate_max_radps * hold_s
-        out[0] = min(max(out[0], u_prev[0] - step), u_prev[0] + step)
-        return out
-
-
-@dataclass(frozen=True)
-class TmpspSettings:
-    """Settings of one T-MPSP window solve; defaults from (51) in SI with radians."""
-
-    horizon: int = 7
-    # h is not given in the paper. 2 s (a 12 s window) rather than 1 s: with 1 s the
-    # alpha -> gamma -> h chain is only two Euler steps deep and the law turns sensor noise
-    # into period-2 alpha chatter (+-0.1 deg of gamma at the final time).
-    step_s: float = 2.0
-    q_weights: tuple[float, float, float] = (1.11, 1.96, 5000.0)
-    r_weights: tuple[float, float] = (1000.0, 90000.0)
-    max_iterations: int = 3
-    tolerance: float = 1e-4
-    treatment: str = "qp"
-    sigma: tuple[float, float, float, float] = (1000.0, 1000.0, 1000.0, 1000.0)
-    active_set_sigma: float = 1e8
-    active_set_max_passes: int = 10
-
-    def __post_init__(self) -> None:
-        if self.treatment not in TREATMENTS:
-            raise ValueError(f"treatment must be one of {TREATMENTS}, got {self.treatment!r}")
-        if self.horizon < 2:
-            raise ValueError(f"horizon must be >= 2, got {self.horizon}")
 
 
 @dataclass
@@ -236,6 +182,18 @@ def _paper_penalty(
     return hess, lin
 
 
+def solve_qp(hess: np.ndarray, grad: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """``min 1/2 z' H z + g' z`` subject to ``A z <= b`` by DAQP; ``None`` when infeasible.
+
+    The call ``qpsolvers.solve_qp(hess, grad, a, b, solver="daqp")`` makes, without its checks
+    (sense as np.intc, which is ctypes' c_int: converting c_int costs more than the solve).
+    """
+    z, _, exitflag, _ = daqp.solve(
+        hess, grad, a, b, np.full(b.size, -1e30), np.zeros(b.size, dtype=np.intc)
+    )
+    return z if exitflag > 0 else None
+
+
 def solve_increment(
     hess: np.ndarray,
     grad: np.ndarray,
@@ -256,7 +214,7 @@ def solve_increment(
     treatment = settings.treatment
     if treatment in ("none", "paper"):
         if treatment == "paper":
-            h_pen, g_pen = _paper_penalty(u, bounds, settings.step_s, settings.sigma)
+            h_pen, g_pen = _paper_penalty(u, bounds, settings.window_step_s, settings.sigma)
             hess, grad = hess + h_pen, grad + g_pen
         du = np.linalg.solve(hess, -grad)
         if treatment == "none":
@@ -268,14 +226,10 @@ def solve_increment(
                 - uf
             )
         return du, 1
-    a, b = constraint_rows(u, bounds, settings.step_s, alpha_prev_rad, period_s)
+    a, b = constraint_rows(u, bounds, settings.window_step_s, alpha_prev_rad, period_s)
     if treatment == "qp":
-        # The call qpsolvers.solve_qp(hess, grad, a, b, solver="daqp") makes, without its checks
-        # (sense as np.intc, which is ctypes' c_int: converting c_int costs more than the solve).
-        du, _, exitflag, _ = daqp.solve(
-            hess, grad, a, b, np.full(b.size, -1e30), np.zeros(b.size, dtype=np.intc)
-        )
-        if exitflag <= 0:  # infeasible: only possible with an inconsistent start row
+        du = solve_qp(hess, grad, a, b)
+        if du is None:  # infeasible: only possible with an inconsistent start row
             raise FloatingPointError("T-MPSP window QP (43) is infeasible")
         return du, 1
     # active_set: minimise the exterior-penalty function
@@ -331,6 +285,7 @@ def solve_window(
     settings: TmpspSettings,
     alpha_prev_rad: float | None = None,
     period_s: float | None = None,
+    path=None,
 ) -> WindowSolution:
     """Iterate the T-MPSP update (49) on one window.
 
@@ -351,13 +306,17 @@ def solve_window(
     alpha_prev_rad : float, optional
         Alpha applied last, for the start-of-window rate row.
     period_s : float, optional
-        Time between the last applied alpha and the window's first (default ``settings.step_s``).
+        Time between the last applied alpha and the window's first (default
+        ``settings.window_step_s``).
+    path : guidance.path_constraint.DynamicPressureLimit, optional
+        Path-constraint rows solved with the QP instead of :func:`solve_increment`
+        (``proposed_q``); it needs the rollout and the sensitivities of each iteration.
 
     Returns
     -------
     WindowSolution
     """
-    period = settings.step_s if period_s is None else period_s
+    period = settings.window_step_s if period_s is None else period_s
     q_bar = np.tile(np.asarray(settings.q_weights, float), y_ref.shape[0])
     r_bar = np.tile(np.asarray(settings.r_weights, float), u_init.shape[0])
     # The model's tables end at the box, so a warm start outside it is brought back first.
@@ -372,12 +331,17 @@ def solve_window(
     iterations = 0
     for iterations in range(1, settings.max_iterations + 1):  # noqa: B007
         u_fly = np.clip(u, bounds.u_min, bounds.u_max) if limit_rollout else u
-        x, big_g = _window_linearisation(model, x1, u_fly, beta, settings.step_s)
+        x, big_g = _window_linearisation(model, x1, u_fly, beta, settings.window_step_s)
         err = (y_ref - x[1:, :_N_OUT]).reshape(-1)  # Delta Y*_k of (34)
         gq = big_g.T * q_bar
         hess = gq @ big_g + np.diag(r_bar)
         grad = -gq @ err
-        du, npass = solve_increment(hess, grad, u, bounds, settings, alpha_prev_rad, period)
+        if path is None:
+            du, npass = solve_increment(hess, grad, u, bounds, settings, alpha_prev_rad, period)
+        else:
+            du, npass = path.solve_increment(
+                hess, grad, u, x, big_g, beta, bounds, settings, alpha_prev_rad, period
+            )
         passes.append(npass)
         u = u + du.reshape(u.shape)
         if np.max(np.abs(du)) < settings.tolerance:

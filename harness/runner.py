@@ -17,6 +17,7 @@ from threadpoolctl import threadpool_limits
 
 from guidance.errors import EnvelopeError
 from guidance.laws import (
+    BETA_NAMES,
     EkfEstimator,
     GuidanceLaw,
     MeasuredState,
@@ -25,51 +26,34 @@ from guidance.laws import (
     Tmpsp,
     tmpsp_settings_for,
 )
+from guidance.path_constraint import DynamicPressureLimit
 from guidance.reference import Reference
-from guidance.tmpsp import ControlBounds, TmpspSettings
+from guidance.tmpsp import ControlBounds
 from guidance.vehicle import GhameModel
-from harness.errors import HarnessError
+from harness.errors import HarnessError, MissingExtraError
 from harness.plants import make_plant
 from harness.scenario import Bounds, Scenario
 from harness.sensors import Sensors, sensor_std
+from harness.summary import run_row
 
 log = logging.getLogger(__name__)
+
+# The 95 % two-sided chi-square band of a 4-dof NEES (one run, one instant):
+# scipy.stats.chi2.ppf([0.025, 0.975], 4).
+NEES_BAND_95 = (0.4844, 11.1433)
 
 # Tolerance on counting a constraint violation: well below any physical significance
 # (1e-6 rad = 6e-5 deg), above the round-off of the QP and active-set solutions.
 VIOLATION_TOL = 1e-6
 
 
-def control_bounds(b: Bounds) -> ControlBounds:
-    """Table 1 control bounds of a scenario."""
-    return ControlBounds(
-        alpha_min_rad=b.alpha_min_rad,
-        alpha_max_rad=b.alpha_max_rad,
-        throttle_min=b.throttle_min,
-        throttle_max=b.throttle_max,
-        alpha_rate_max_radps=b.alpha_rate_max_radps,
-    )
-
-
-def tmpsp_settings(scenario: Scenario) -> TmpspSettings:
-    g = scenario.guidance
-    return TmpspSettings(
-        horizon=g.horizon,
-        step_s=g.window_step_s,
-        q_weights=tuple(g.q_weights),
-        r_weights=tuple(g.r_weights),
-        max_iterations=g.max_iterations,
-        tolerance=g.tolerance,
-        treatment=g.treatment,
-        sigma=tuple(g.sigma),
-        active_set_sigma=g.active_set_sigma,
-        active_set_max_passes=g.active_set_max_passes,
-    )
-
-
 def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference) -> GuidanceLaw:
-    """The guidance law named ``method``, configured from the scenario."""
-    bounds = control_bounds(scenario.bounds)
+    """The guidance law named ``method``, configured from the scenario.
+
+    The scenario's ``bounds`` is a :class:`~guidance.tmpsp.ControlBounds` and its ``guidance``
+    a :class:`~guidance.tmpsp.TmpspSettings`, so both go to the law as they are.
+    """
+    bounds = scenario.bounds
     period = scenario.guidance.period_s
     g = scenario.guidance
     if method == "open_loop":
@@ -84,12 +68,25 @@ def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference
             g.max_iterations,
             g.tolerance,
             period,
+            trust_fraction=g.mpsp_trust_fraction or None,
         )
         return GuidanceLaw(method, MeasuredState(), ctrl, bounds, period)
-    settings = tmpsp_settings_for(method, tmpsp_settings(scenario))
-    ctrl = Tmpsp(model, ref, bounds, settings, period)
+    settings = tmpsp_settings_for(method, scenario.guidance)
+    if method == "nmpc":
+        ctrl = _nmpc_controller(model, ref, bounds, settings, period)
+        return GuidanceLaw(method, _ekf_estimator(scenario, model), ctrl, bounds, period)
+    path = None
+    if method == "proposed_q":
+        path = DynamicPressureLimit(scenario.bounds.q_max_pa - g.q_margin_pa)
+    ctrl = Tmpsp(model, ref, bounds, settings, period, path=path)
     if method == "tmpsp_classic":
         return GuidanceLaw(method, MeasuredState(), ctrl, bounds, period)
+    est = _ekf_estimator(scenario, model)
+    return GuidanceLaw(method, est, ctrl, bounds, period)
+
+
+def _ekf_estimator(scenario: Scenario, model: GhameModel) -> EkfEstimator:
+    """The EKF of the adaptive laws, tuned from ``[ekf]`` and the sensor model."""
     e = scenario.ekf
     p0 = np.diag(np.array([e.p0_h_m, e.p0_v_mps, e.p0_gamma_rad, e.p0_m_kg] + [e.p0_beta] * 4) ** 2)
     qc = np.diag(
@@ -101,7 +98,25 @@ def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference
     )
     # The filter's R is the sensor model's; floor it so S stays invertible with noise off.
     rc = np.diag(np.maximum(sensor_std(scenario.sensors), 1e-6) ** 2)
-    return GuidanceLaw(method, EkfEstimator(model, p0, qc, rc), ctrl, bounds, period)
+    return EkfEstimator(
+        model,
+        p0,
+        qc,
+        rc,
+        beta_limit=e.beta_limit,
+        first_update_iterations=e.first_update_iterations,
+    )
+
+
+def _nmpc_controller(model, ref, bounds, settings, period):
+    """The ``nmpc`` controller; CasADi is the optional ``[nmpc]`` extra."""
+    try:
+        from guidance.nmpc import NmpcController
+    except ImportError as exc:
+        raise MissingExtraError(
+            f"method nmpc needs CasADi ({exc}): pip install 'tmpsp-harness[nmpc]'"
+        ) from None
+    return NmpcController(model, ref, bounds, settings, period)
 
 
 def initial_truth_state(scenario: Scenario, ref: Reference) -> np.ndarray:
@@ -135,7 +150,10 @@ class RunResult:
     violations: dict = field(default_factory=dict)
     wall_s: float = 0.0
     beta_true: np.ndarray | None = None
+    beta_truth: str = "scenario"
+    beta_nees: list = field(default_factory=list)
     plant_summary: dict = field(default_factory=dict)
+    law_summary: dict = field(default_factory=dict)
     plant_history: list = field(default_factory=list)
 
     def to_pandas(self) -> pd.DataFrame:
@@ -183,6 +201,8 @@ class RunResult:
                     "dcd_std": bs[:, 3],
                 }
             )
+        if self.beta_nees:
+            data["beta_nees"] = self.beta_nees[:n]
         if self.plant_history:
             for key in self.plant_history[0]:
                 data[key] = [row[key] for row in self.plant_history[:n]]
@@ -190,48 +210,45 @@ class RunResult:
 
     def summary(self, bounds: Bounds) -> dict:
         """The per-method entry of ``summary.json`` (file units: degrees, kPa)."""
-        term = self.terminal
-        ok = self.status == "ok"
-        within = bool(
-            ok
-            and abs(term["dh_m"]) <= bounds.dh_m
-            and abs(term["dv_mps"]) <= bounds.dv_mps
-            and abs(np.radians(term["dgamma_deg"])) <= bounds.dgamma_rad
-            and self.q_max_pa <= bounds.q_max_pa
-            and sum(self.violations["commanded"].values()) == 0
-        )
-        steps = np.array(self.step_ms) if self.step_ms else np.array([np.nan])
-        out = {
-            "method": self.method,
-            "status": self.status,
-            "reason": self.reason,
-            "terminal": term,
-            "q_max_kpa": self.q_max_pa / 1000.0,
-            "within_bounds": within,
-            "violations": self.violations,
-            "wall_s": self.wall_s,
-            "guidance_step_ms": {
-                "median": float(np.median(steps)),
-                "p95": float(np.percentile(steps, 95)),
-            },
-        }
-        out.update(self.plant_summary)
-        if self.beta_hat and self.beta_true is not None:
+        from harness.study import bounds_dict
+
+        extra = dict(self.plant_summary)
+        extra.update(self.law_summary)
+        if self.beta_hat:
             final = np.array(self.beta_hat[-1])
-            out["beta_estimate"] = dict(
+            extra["beta_estimate"] = dict(
                 zip(("drho", "dct", "dcl", "dcd"), final.tolist(), strict=True)
             )
-            out["beta_error"] = dict(
-                zip(("drho", "dct", "dcl", "dcd"), (final - self.beta_true).tolist(), strict=True)
+            # Against the deviations the plant flies at the final time (drifts, local density),
+            # or null where no four numbers describe the plant (beta_truth "none").
+            extra["beta_truth"] = self.beta_truth
+            extra["beta_error"] = (
+                None
+                if self.beta_true is None
+                else dict(zip(BETA_NAMES, (final - self.beta_true).tolist(), strict=True))
             )
-            out["beta_std"] = dict(
+            extra["beta_std"] = dict(
                 zip(
                     ("drho", "dct", "dcl", "dcd"),
                     np.asarray(self.beta_std[-1]).tolist(),
                     strict=True,
                 )
             )
-        return out
+        if self.beta_nees:
+            extra["beta_nees_mean"] = float(np.mean(self.beta_nees))
+            extra["beta_nees_band_95"] = list(NEES_BAND_95)
+        return run_row(
+            self.method,
+            self.status,
+            self.reason,
+            self.terminal,
+            self.q_max_pa / 1000.0,
+            self.violations,
+            self.wall_s,
+            self.step_ms,
+            bounds_dict(bounds),
+            extra,
+        )
 
 
 def _count_violations(u: np.ndarray, u_prev: np.ndarray, b: ControlBounds, dt: float) -> dict:
@@ -244,6 +261,12 @@ def _count_violations(u: np.ndarray, u_prev: np.ndarray, b: ControlBounds, dt: f
         ),
         "alpha_rate": int(abs(u[0] - u_prev[0]) > b.alpha_rate_max_radps * dt + VIOLATION_TOL),
     }
+
+
+def _beta_nees(est: EkfEstimator, beta_true: np.ndarray) -> float:
+    """NEES of the filter's (unclipped) beta against the truth, with its own covariance."""
+    err = est.ekf.x[4:] - beta_true
+    return float(err @ np.linalg.solve(est.ekf.P[4:, 4:], err))
 
 
 def run_method(
@@ -276,7 +299,7 @@ def _run_method(
 ) -> RunResult:
     period = scenario.guidance.period_s
     n_steps = round(ref.t_final_s / period)
-    bounds = control_bounds(scenario.bounds)
+    bounds = scenario.bounds
     beta_true = scenario.deviations.as_array()
     u0 = ref.control_at(0.5 * period)
     plant = make_plant(
@@ -322,6 +345,8 @@ def _run_method(
                 res.x_hat.append(law.x_hat)
                 res.beta_hat.append(law.beta_hat)
                 res.beta_std.append(law.estimator.beta_std)
+                if plant.name == "point_mass":  # truth known exactly: filter consistency
+                    res.beta_nees.append(_beta_nees(law.estimator, plant.effective_beta()))
             q_max = max(q_max, plant.advance(period))
             u_law_prev = law.u_expected
         x_f = plant.state
@@ -340,19 +365,23 @@ def _run_method(
     res.violations = counts
     extra = getattr(plant, "extra_summary", None)
     res.plant_summary = extra() if extra is not None else {}
+    for part in (law.estimator, law.controller):
+        extra = getattr(part, "extra_summary", None)
+        if extra is not None:
+            res.law_summary.update(extra())
+    clipped = res.law_summary.get("beta_clipped_steps", {})
+    if any(clipped.values()):
+        log.warning(
+            "%s: EKF beta at the clip +-%g (the guidance flew the clip, not an estimate) for %s "
+            "of %d guidance steps",
+            method,
+            res.law_summary["beta_limit"],
+            ", ".join(f"{k} {n}" for k, n in clipped.items() if n),
+            len(res.t_s),
+        )
+    effective = getattr(plant, "effective_beta", None)
+    if effective is not None and res.status == "ok":
+        res.beta_true = effective()
+        res.beta_truth = "effective" if res.beta_true is not None else "none"
     res.wall_s = time.perf_counter() - start
     return res
-
-
-def run_scenario(
-    scenario: Scenario,
-    model: GhameModel,
-    ref: Reference,
-    methods: tuple[str, ...] | None = None,
-) -> list[RunResult]:
-    """Run every method of the scenario (or ``methods``), each with the same noise sequence."""
-    results = []
-    for method in methods or scenario.methods:
-        rng = np.random.default_rng(scenario.seed)
-        results.append(run_method(method, scenario, model, ref, rng))
-    return results

@@ -7,14 +7,13 @@ own result (``pass``/``fail`` cells); numbers keep the precision the CLI prints.
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
 from harness.errors import ResultsError
 from harness.provenance import PACKAGES, environment
-from harness.study import PAPER_TABLE2
+from harness.summary import PAPER_TABLE2, flatten, judge, number, within
 from reports import figures
 from reports.document import Cell, Facts, Figure, Paragraph, Report, Section, Table
 from reports.load import CampaignResults, RunResults
@@ -41,6 +40,12 @@ _KNOWN_RUN_FIELDS = {
     "guidance_step_ms",
     "beta_estimate",
     "beta_error",
+    "beta_std",
+    "beta_truth",
+    "beta_limit",
+    "beta_clipped_steps",
+    "beta_nees_mean",
+    "beta_nees_band_95",
 }
 _BOUND_ROWS = (
     ("dh_m", "terminal |Δh|", "m", "≤"),
@@ -70,18 +75,15 @@ def fmt(value: Any, digits: int = 3) -> str:
     return str(value)
 
 
-def _num(value: Any) -> float:
-    if isinstance(value, int | float) and not isinstance(value, bool):
-        return float(value)
-    return math.nan
+_num = number
 
 
 def _judged(value: Any, limit: float, digits: int) -> Cell:
-    """A number judged |value| <= limit: pass, fail, or unjudged when missing."""
-    v = _num(value)
-    if not math.isfinite(v):
+    """A number judged by :func:`harness.summary.within`: pass, fail, or unjudged when missing."""
+    ok = within(value, limit)
+    if ok is None:
         return Cell("n/a", None, numeric=True)
-    return Cell(fmt(v, digits), "pass" if abs(v) <= limit else "fail", numeric=True)
+    return Cell(fmt(number(value), digits), "pass" if ok else "fail", numeric=True)
 
 
 def _plain(value: Any, digits: int = 3) -> Cell:
@@ -103,12 +105,7 @@ def _settings(res: Results) -> dict:
 
 
 def _flat(d: Any, prefix: str = "") -> list[tuple[str, Any]]:
-    if not isinstance(d, dict):
-        return [(prefix.rstrip("."), d)]
-    out: list[tuple[str, Any]] = []
-    for k, v in d.items():
-        out += _flat(v, f"{prefix}{k}.") if isinstance(v, dict) else [(f"{prefix}{k}", v)]
-    return out
+    return list(flatten(d, prefix).items())
 
 
 def _value_text(v: Any) -> str:
@@ -119,12 +116,10 @@ def _value_text(v: Any) -> str:
     return fmt(v)
 
 
-@functools.cache
-def _defaults() -> dict:
-    """Every scenario key at its default, in file units (as ``Scenario.to_dict`` writes)."""
-    from harness.scenario import scenario_from_dict
-
-    return scenario_from_dict({}, "defaults.toml", require_reference=False).to_dict()
+def _defaults(res: Results) -> dict:
+    """Every scenario key at its default, in file units, as the summary recorded them."""
+    d = res.summary.get("scenario", {}).get("defaults", {})
+    return d if isinstance(d, dict) else {}
 
 
 # Keys that identify a scenario rather than configure it, and tables shown on their own.
@@ -135,7 +130,7 @@ _OWN_TABLES = ("deviations", "initial", "mismatch", "bounds")
 def _deviation_items(res: Results) -> list[tuple[str, str]]:
     """The truth plant's departures from the law's model: deviations, offsets, mismatches."""
     s = _settings(res)
-    defaults = _defaults()
+    defaults = _defaults(res)
     plant = str(res.summary.get("plant", "unknown"))
     items: list[tuple[str, str]] = [("plant", plant)]
     items += [
@@ -162,7 +157,7 @@ def _shown_key(dotted: str) -> str:
 
 def _changed_keys(res: Results) -> list[str]:
     """Dotted keys of every other setting that differs from its default (guidance, EKF...)."""
-    defaults = dict(_flat(_defaults()))
+    defaults = dict(_flat(_defaults(res)))
     out = []
     for key, value in _flat(_settings(res)):
         table = key.split(".")[0]
@@ -177,7 +172,7 @@ def _changed_keys(res: Results) -> list[str]:
 
 
 def _changed_items(res: Results) -> list[tuple[str, str]]:
-    defaults, flat = dict(_flat(_defaults())), dict(_flat(_settings(res)))
+    defaults, flat = dict(_flat(_defaults(res))), dict(_flat(_settings(res)))
     return [
         (_shown_key(k), f"{_value_text(flat[k])} (default {_value_text(defaults.get(k))})")
         for k in _changed_keys(res)
@@ -394,7 +389,7 @@ def _table2(results: Sequence[RunResults]) -> Table:
             _plain(r.get("wall_s"), 2),
             _plain(step.get("median"), 3),
             _plain(step.get("p95"), 3),
-            _verdict(bool(r["within_bounds"])),
+            _verdict(judge(r, b)),
         ]
         rows.append(row)
     note = (
@@ -433,16 +428,19 @@ def _beta_table(results: Sequence[RunResults]) -> Table | None:
         est, err = r.get("beta_estimate"), r.get("beta_error")
         if not isinstance(est, dict):
             continue
+        clipped = r.get("beta_clipped_steps") or {}
         for name in figures.BETA_NAMES:
             e = _num(est.get(name))
             d = _num(err.get(name)) if isinstance(err, dict) else math.nan
             row = [Cell(r["method"])] + ([Cell(res.label)] if compare else [])
-            row += [
-                Cell(name),
-                _plain(e - d if math.isfinite(d) else math.nan, 4),
-                _plain(e, 4),
-                _plain(d, 4),
-            ]
+            # the effective deviation at the final time; "none" where no four numbers
+            # describe the plant (e.g. the GHAME6 deck)
+            truth = (
+                Cell("none")
+                if r.get("beta_truth") == "none"
+                else _plain(e - d if math.isfinite(d) else math.nan, 4)
+            )
+            row += [Cell(name), truth, _plain(e, 4), _plain(d, 4), _plain(clipped.get(name), 0)]
             rows.append(row)
     if not rows:
         return None
@@ -453,8 +451,41 @@ def _beta_table(results: Sequence[RunResults]) -> Table | None:
         "truth",
         "final estimate",
         "error",
+        "steps at clip",
     ]
-    return Table("EKF: final estimates of the deviations (7)", columns, rows)
+    return Table(
+        "EKF: final estimates of the deviations (7) against the effective truth at the final "
+        "time, and the guidance steps spent at the estimate's clip",
+        columns,
+        rows,
+    )
+
+
+def _estimator_warnings(results: Sequence[RunResults]) -> list[Paragraph]:
+    """A warning per run whose beta estimate sat at its clip (then it is the clip, not an
+    estimate), and the filter's NEES against its band where the truth is known."""
+    out = []
+    for res, r in _run_rows(results):
+        who = f"{r['method']} ({res.label})" if len(results) > 1 else r["method"]
+        clipped = {k: n for k, n in (r.get("beta_clipped_steps") or {}).items() if n}
+        if clipped:
+            steps = ", ".join(f"{k} {n}" for k, n in clipped.items())
+            out.append(
+                Paragraph(
+                    f"Warning: {who}: the EKF estimate sat at its clip ±{r.get('beta_limit')} "
+                    f"for {steps} guidance steps; there the guidance flew the clip, "
+                    "not an estimate."
+                )
+            )
+        if isinstance(r.get("beta_nees_mean"), int | float):
+            lo, hi = r.get("beta_nees_band_95", (math.nan, math.nan))
+            out.append(
+                Paragraph(
+                    f"{who}: mean NEES of β over the flight {r['beta_nees_mean']:.2f} "
+                    f"(95 % band of one instant, 4 dof: [{lo:.2f}, {hi:.2f}])."
+                )
+            )
+    return out
 
 
 def _plant_table(results: Sequence[RunResults]) -> Table | None:
@@ -479,7 +510,9 @@ def _plant_table(results: Sequence[RunResults]) -> Table | None:
             + [_plain(r.get(k), 4) for k in fields]
         )
     return Table(
-        "Plant-specific results", ["method", *(["result"] if compare else []), *fields], rows
+        "Plant- and law-specific results",
+        ["method", *(["result"] if compare else []), *fields],
+        rows,
     )
 
 
@@ -497,6 +530,7 @@ def _run_sections(results: Sequence[RunResults]) -> list[Section]:
     for extra in (_beta_table(results), _plant_table(results)):
         if extra is not None:
             blocks.append(extra)
+    blocks += _estimator_warnings(results)
     tables = Section("run", "Run: terminal accuracy and constraints", blocks)
     figs = Section("figures", "Run: time histories (in the style of the paper's Fig. 2)")
     captions = {
@@ -519,7 +553,13 @@ def _run_sections(results: Sequence[RunResults]) -> list[Section]:
         figures.ekf_estimates: (
             "EKF estimates",
             "The EKF's estimate of each deviation with its ±2σ band, against "
-            "the truth of the scenario's [deviations] (dashed).",
+            "the effective truth at the final time (dashed; none where no effective truth "
+            "exists).",
+        ),
+        figures.ekf_nees: (
+            "EKF consistency",
+            "Normalised estimation error squared of β (point-mass plant, truth known) "
+            "against the 95 % χ² band of 4 degrees of freedom.",
         ),
         figures.jsbsim_tracking: (
             "JSBSim autopilot tracking",

@@ -13,9 +13,7 @@ import numpy as np
 from numba import njit
 
 from guidance.core.errors import ATMOSPHERE, OK
-
-EARTH_RADIUS_M = 6_371_000.0
-G0_MPS2 = 9.80665
+from guidance.ghame_constants import EARTH_RADIUS_M, G0_MPS2
 
 # USSA1976 defining constants. r0 is the standard's geopotential radius, which is deliberately
 # not EARTH_RADIUS_M: the tables are defined with it.

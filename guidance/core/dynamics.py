@@ -15,8 +15,8 @@ from numba import njit
 from guidance.core.atmosphere import EARTH_RADIUS_M, G0_MPS2, density_sound, gravity
 from guidance.core.errors import OK
 from guidance.core.tables import coefficients
+from guidance.ghame_constants import FUEL_AIR_RATIO
 
-FUEL_AIR_RATIO = 0.029  # stoichiometric H2/air, the 0.029 of eq. (2)
 DEG_PER_RAD = 180.0 / math.pi
 # Fields of the force tuple, in the order of guidance.dynamics.ForceTerms.
 N_FORCE_TERMS = 33

@@ -101,6 +101,21 @@ def inverse(a):
 
 
 @njit(cache=True)
+def gain(p, r, big_h):
+    """Gain (17) ``K = P H' S^-1`` with ``S = H P H' + R``."""
+    pht = matmul(p, big_h.T.copy())
+    s = matmul(big_h, pht) + r
+    return matmul(pht, inverse(s))
+
+
+@njit(cache=True)
+def joseph_covariance(p, r, k, big_h):
+    """Joseph covariance update (18) ``(I - K H) P (I - K H)' + K R K'``."""
+    i_kh = np.eye(p.shape[0]) - matmul(k, big_h)
+    return matmul(matmul(i_kh, p), i_kh.T.copy()) + matmul(matmul(k, r), k.T.copy())
+
+
+@njit(cache=True)
 def joseph_update(xa, p, r, z, y_pred, big_h):
     """Gain (17), Joseph covariance update (18) and state update (19)-(20).
 
@@ -108,9 +123,7 @@ def joseph_update(xa, p, r, z, y_pred, big_h):
     ``P+ = (I - K H) P (I - K H)' + K R K'``. Returns ``(x+, P+)``.
     """
     n = xa.shape[0]
-    pht = matmul(p, big_h.T.copy())
-    s = matmul(big_h, pht) + r
-    k = matmul(pht, inverse(s))
+    k = gain(p, r, big_h)
     resid = z - y_pred
     x_new = xa.copy()
     for i in range(n):
@@ -118,9 +131,7 @@ def joseph_update(xa, p, r, z, y_pred, big_h):
         for j in range(resid.shape[0]):
             acc += k[i, j] * resid[j]
         x_new[i] += acc
-    i_kh = np.eye(n) - matmul(k, big_h)
-    p_new = matmul(matmul(i_kh, p), i_kh.T.copy()) + matmul(matmul(k, r), k.T.copy())
-    return x_new, p_new
+    return x_new, joseph_covariance(p, r, k, big_h)
 
 
 @njit(cache=True)
@@ -137,3 +148,37 @@ def update(tab, xa, p, r, z, u):
         return st, bad, xa.copy(), p.copy()
     x_new, p_new = joseph_update(xa, p, r, z, y_pred, big_h)
     return OK, 0.0, x_new, p_new
+
+
+@njit(cache=True)
+def update_iterated(tab, xa, p, r, z, u, iterations):
+    """Iterated update (the IEKF): (17)-(20) relinearised ``iterations`` times (at least once).
+
+    ``x_{i+1} = x- + K_i (z - h(x_i) - H_i (x- - x_i))`` with ``K_i`` from ``H_i`` at ``x_i``,
+    then (18) with the last ``K, H``. One iteration gives :func:`update`'s bits. Returns
+    ``(status, bad_value, x+, P+)``.
+    """
+    n = xa.shape[0]
+    y_pred = np.empty(7)
+    big_h = np.empty((7, n))
+    xi = xa.copy()
+    k = np.zeros((n, 7))
+    for _ in range(max(1, iterations)):
+        st, bad = measurement_jacobian(tab, xi[:4], u, xi[4:], True, y_pred, big_h)
+        if st != OK:
+            return st, bad, xa.copy(), p.copy()
+        k = gain(p, r, big_h)
+        resid = z - y_pred
+        for j in range(7):
+            acc = 0.0
+            for c in range(n):
+                acc += big_h[j, c] * (xa[c] - xi[c])
+            resid[j] -= acc
+        x_new = xa.copy()
+        for i in range(n):
+            acc = 0.0
+            for j in range(7):
+                acc += k[i, j] * resid[j]
+            x_new[i] += acc
+        xi = x_new
+    return OK, 0.0, xi, joseph_covariance(p, r, k, big_h)

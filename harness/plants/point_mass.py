@@ -60,6 +60,10 @@ class PointMassPlant:
         raise_status(status, float(self.x[0]))
         return q
 
+    def effective_beta(self) -> np.ndarray:
+        """The deviations the vehicle flies now, shape (4,): the constant truth ``beta``."""
+        return self.beta.copy()
+
     def true_measurement(self) -> np.ndarray:
         """Noise-free measurement (13) of the truth vehicle, shape (7,)."""
         return measurement(self.model, self.x, self.u, self.beta)

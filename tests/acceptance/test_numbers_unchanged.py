@@ -15,6 +15,11 @@ relative difference over these figures is 5.1e-11 (case 13, ``tmpsp_classic``; 5
 250 guidance steps, and it is far below anything physical: the
 sensors' own noise is 5 m in altitude and 0.1 m/s in speed (relative 2e-4 and 5e-5), and a real
 change of the law or the model moves these figures by 1e-6 relative or more.
+
+One deliberate change since 2dab1f6: mpsp now flies with a trust region on its control change
+(``[guidance] mpsp_trust_fraction``, default 0.1) and finishes paper_comparison, where the stored
+run failed. The stored failure is Padhi's full step, so mpsp is flown here with
+``mpsp_trust_fraction = 0`` (the old behaviour) and must fail with the same reason and numbers.
 """
 
 from __future__ import annotations
@@ -29,7 +34,7 @@ import pytest
 
 from harness.campaign import build_cases, case_scenario_dict, run_case
 from harness.runner import run_method
-from harness.scenario import load_scenario
+from harness.scenario import load_scenario, scenario_from_dict
 from harness.study import prepare
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -68,15 +73,23 @@ def _assert_same(got: dict, want: dict, where: str) -> float:
     return worst
 
 
+# Settings that restore the behaviour of 2dab1f6 where main changed a default on purpose.
+OLD_BEHAVIOUR = {"mpsp": {"mpsp_trust_fraction": 0.0}}
+
+
 @pytest.fixture(scope="module")
 def comparison():
-    scenario, model, ref = prepare(ROOT / "scenarios" / "paper_comparison.toml")
-    return {
-        m: run_method(m, scenario, model, ref, np.random.default_rng(scenario.seed)).summary(
-            scenario.bounds
-        )
-        for m in DATA["paper_comparison"]
-    }
+    path = ROOT / "scenarios" / "paper_comparison.toml"
+    scenario, model, ref = prepare(path)
+    out = {}
+    for m in DATA["paper_comparison"]:
+        s = scenario
+        if m in OLD_BEHAVIOUR:
+            data = scenario.to_dict()
+            data["guidance"].update(OLD_BEHAVIOUR[m])
+            s = scenario_from_dict(data, path)
+        out[m] = run_method(m, s, model, ref, np.random.default_rng(s.seed)).summary(s.bounds)
+    return out
 
 
 @pytest.mark.parametrize("method", list(DATA["paper_comparison"]))
