@@ -1,7 +1,10 @@
 """Parameter-identification EKF (11)-(20) on the augmented state x_a = [h, v, gamma, m, beta].
 
-Built on :class:`filterpy.kalman.ExtendedKalmanFilter`. The update step is filterpy's, which is
-already the Joseph form (18) with the measurement covariance written once (docs/decisions.md D2).
+Built on :class:`filterpy.kalman.ExtendedKalmanFilter` (its state and covariance attributes).
+The update step is filterpy's algorithm, the Joseph form (18) with the measurement covariance
+written once (docs/decisions.md D2), computed by the compiled kernel
+:func:`guidance.core.ekf.update` (filterpy's numpy calls cost ten times the arithmetic at this
+size); the iterated first update by :func:`guidance.core.ekf.update_iterated`.
 The predict step is the paper's and is overridden: the second-order Taylor prediction (15)
 ``x- = x + f dt + F f dt^2 / 2`` and ``P- = Phi P Phi' + Q`` (16) with ``Phi = I + F dt``.
 The deviations are modelled as constants driven by small process noise.
@@ -12,7 +15,8 @@ from __future__ import annotations
 import numpy as np
 from filterpy.kalman import ExtendedKalmanFilter
 
-from guidance.dynamics import measurement_jacobian, state_derivative_jacobians
+from guidance.core import ekf as _core
+from guidance.core.errors import raise_status
 from guidance.vehicle import GhameModel
 
 N_AUG = 8
@@ -53,20 +57,19 @@ class ParameterEKF(ExtendedKalmanFilter):
 
     def augmented_jacobian(self, xa: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """f_a(x_a, u) of (11) and F = d f_a / d x_a, shapes (8,) and (8, 8)."""
-        f, f_x, _, f_beta = state_derivative_jacobians(self.model, xa[:4], u, xa[4:])
-        fa = np.zeros(N_AUG)
-        fa[:4] = f
-        big_f = np.zeros((N_AUG, N_AUG))
-        big_f[:4, :4] = f_x
-        big_f[:4, 4:] = f_beta
+        status, bad, fa, big_f = _core.augmented_jacobian(
+            self.model.arrays, np.ascontiguousarray(xa, dtype=float), _vec2(u)
+        )
+        raise_status(status, bad, self.model)
         return fa, big_f
 
     def predict(self, u: np.ndarray, dt_s: float) -> None:  # type: ignore[override]
         """Second-order prediction (15) and covariance propagation (16) over ``dt_s``."""
-        fa, big_f = self.augmented_jacobian(self.x, u)
-        self.x = self.x + fa * dt_s + (big_f @ fa) * (0.5 * dt_s * dt_s)
-        phi = np.eye(N_AUG) + big_f * dt_s
-        self.P = phi @ self.P @ phi.T + self.Q
+        status, bad, x, p = _core.predict(
+            self.model.arrays, self.x, self.P, self.Q, _vec2(u), float(dt_s)
+        )
+        raise_status(status, bad, self.model)
+        self.x, self.P = x, p
         self.x_prior = self.x.copy()
         self.P_prior = self.P.copy()
 
@@ -80,8 +83,12 @@ class ParameterEKF(ExtendedKalmanFilter):
         u : numpy.ndarray, shape (2,)
             Control in effect when ``y`` was taken (a_x, a_z depend on it).
         """
-        y_pred, big_h = measurement_jacobian(self.model, self.x[:4], u, self.x[4:])
-        self.update(y, HJacobian=lambda _x: big_h, Hx=lambda _x: y_pred)
+        z = np.array(y, dtype=float)
+        status, bad, x, p = _core.update(self.model.arrays, self.x, self.P, self.R, z, _vec2(u))
+        raise_status(status, bad, self.model)
+        self.x, self.P, self.z = x, p, z
+        self.x_post = self.x.copy()
+        self.P_post = self.P.copy()
 
     def update_measurement_iterated(self, y: np.ndarray, u: np.ndarray, iterations: int) -> None:
         """Iterated EKF update: (17)-(20) relinearised ``iterations`` times about the new estimate.
@@ -91,18 +98,20 @@ class ParameterEKF(ExtendedKalmanFilter):
         (18) with the last ``K, H``. One iteration is :meth:`update_measurement`. A remedy for
         the first updates, linearised about beta = 0 far from the truth.
         """
-        x_prior = self.x.copy()
-        xi = x_prior
-        for _ in range(max(1, iterations)):
-            y_pred, big_h = measurement_jacobian(self.model, xi[:4], u, xi[4:])
-            s = big_h @ self.P @ big_h.T + self.R
-            gain = np.linalg.solve(s, big_h @ self.P).T
-            xi = x_prior + gain @ (y - y_pred - big_h @ (x_prior - xi))
-        i_kh = np.eye(N_AUG) - gain @ big_h
-        self.P = i_kh @ self.P @ i_kh.T + gain @ self.R @ gain.T
-        self.x = xi
+        z = np.array(y, dtype=float)
+        status, bad, x, p = _core.update_iterated(
+            self.model.arrays, self.x, self.P, self.R, z, _vec2(u), int(iterations)
+        )
+        raise_status(status, bad, self.model)
+        self.x, self.P, self.z = x, p, z
+        self.x_post = self.x.copy()
+        self.P_post = self.P.copy()
 
     @property
     def beta(self) -> np.ndarray:
         """Current estimate of beta, shape (4,)."""
         return self.x[4:].copy()
+
+
+def _vec2(u) -> np.ndarray:
+    return np.ascontiguousarray(u, dtype=float)

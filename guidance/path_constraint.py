@@ -19,10 +19,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import qpsolvers
 
 from guidance.atmosphere import us76_density_sound
-from guidance.tmpsp import ControlBounds, TmpspSettings, constraint_rows
+from guidance.tmpsp import ControlBounds, TmpspSettings, constraint_rows, solve_qp
 
 _N_OUT = 3
 _PA_PER_KPA = 1000.0
@@ -127,7 +126,7 @@ class DynamicPressureLimit:
         h_z[:nv, :nv] = hess
         h_z[nv:, nv:] = SLACK_WEIGHT_QUADRATIC * eye
         g_z = np.concatenate([grad, np.full(n_nodes, SLACK_WEIGHT_LINEAR)])
-        z = qpsolvers.solve_qp(h_z, g_z, a, b, solver="daqp")
+        z = solve_qp(h_z, g_z, a, b)
         if z is None:  # the slack makes the q rows always feasible: only the start row can fail
             raise FloatingPointError("T-MPSP window QP (43) with q rows is infeasible")
         self.last_slack_kpa = float(np.max(z[nv:]))

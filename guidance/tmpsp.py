@@ -18,7 +18,8 @@ Constraint treatments (docs/decisions.md D5):
     no longer changes; the small residual violation of a finite penalty (relative size about
     ``1 / active_set_sigma``) is removed from the box rows by a final projection.
 ``qp``
-    The exact QP (43), solved by DAQP (dual active-set, exact to round-off) via ``qpsolvers``.
+    The exact QP (43), solved by DAQP (dual active-set, exact to round-off), called directly:
+    the ``qpsolvers`` wrapper's checks cost more than the solve at this size.
 
 The alpha-rate rows include the window's first control against the alpha applied last
 (docs/decisions.md D7); the throttle has no rate bound in Table 1, so only alpha has rate rows. The
@@ -30,67 +31,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import daqp
 import numpy as np
 
-from guidance.dynamics import state_derivative_jacobians
-from guidance.names import TREATMENTS
+from guidance.core import tmpsp as _core
+from guidance.core.errors import raise_status
+from guidance.settings import ControlBounds, TmpspSettings
 from guidance.vehicle import GhameModel
 
 _N_OUT = 3  # Y = [h, v, gamma]
-
-
-@dataclass(frozen=True)
-class ControlBounds:
-    """Control constraints (5)-(6), SI (Table 1 defaults)."""
-
-    alpha_min_rad: float = np.radians(-3.0)
-    alpha_max_rad: float = np.radians(21.0)
-    throttle_min: float = 0.0
-    throttle_max: float = 2.0
-    alpha_rate_max_radps: float = np.radians(5.0)
-
-    @property
-    def u_min(self) -> np.ndarray:
-        return np.array([self.alpha_min_rad, self.throttle_min])
-
-    @property
-    def u_max(self) -> np.ndarray:
-        return np.array([self.alpha_max_rad, self.throttle_max])
-
-    def limit(self, u: np.ndarray, u_prev: np.ndarray, hold_s: float) -> np.ndarray:
-        """``u`` clipped to the box (5) and to the alpha rate (6) from ``u_prev`` over ``hold_s``.
-
-        Returns a new array, shape (2,).
-        """
-        out = np.clip(np.asarray(u, dtype=float), self.u_min, self.u_max)
-        step = self.alpha_rate_max_radps * hold_s
-        out[0] = min(max(out[0], u_prev[0] - step), u_prev[0] + step)
-        return out
-
-
-@dataclass(frozen=True)
-class TmpspSettings:
-    """Settings of one T-MPSP window solve; defaults from (51) in SI with radians."""
-
-    horizon: int = 7
-    # h is not given in the paper. 2 s (a 12 s window) rather than 1 s: with 1 s the
-    # alpha -> gamma -> h chain is only two Euler steps deep and the law turns sensor noise
-    # into period-2 alpha chatter (+-0.1 deg of gamma at the final time).
-    window_step_s: float = 2.0
-    q_weights: tuple[float, float, float] = (1.11, 1.96, 5000.0)
-    r_weights: tuple[float, float] = (1000.0, 90000.0)
-    max_iterations: int = 3
-    tolerance: float = 1e-4
-    treatment: str = "qp"
-    sigma: tuple[float, float, float, float] = (1000.0, 1000.0, 1000.0, 1000.0)
-    active_set_sigma: float = 1e8
-    active_set_max_passes: int = 10
-
-    def __post_init__(self) -> None:
-        if self.treatment not in TREATMENTS:
-            raise ValueError(f"treatment must be one of {TREATMENTS}, got {self.treatment!r}")
-        if self.horizon < 2:
-            raise ValueError(f"horizon must be >= 2, got {self.horizon}")
 
 
 @dataclass
@@ -131,17 +80,26 @@ def rollout(
     f_x : list of numpy.ndarray, shape (4, 4), one per interval
     f_u : list of numpy.ndarray, shape (4, 2), one per interval
     """
-    n = u.shape[0]
-    x = np.empty((n + 1, 4))
-    x[0] = x1
-    eye = np.eye(4)
-    fxs, fus = [], []
-    for j in range(n):
-        f, f_x, f_u, _ = state_derivative_jacobians(model, x[j], u[j], beta)
-        x[j + 1] = x[j] + step_s * f
-        fxs.append(eye + step_s * f_x)
-        fus.append(step_s * f_u)
-    return x, fxs, fus
+    status, bad, x, fxs, fus = _core.rollout(
+        model.arrays, _vec(x1), _vec(u), _vec(beta), float(step_s)
+    )
+    raise_status(status, bad, model)
+    return x, list(fxs), list(fus)
+
+
+def _vec(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=float)
+
+
+def _window_linearisation(
+    model: GhameModel, x1: np.ndarray, u: np.ndarray, beta: np.ndarray, step_s: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`rollout` and :func:`sensitivity_matrix` of one window in one compiled call."""
+    status, bad, x, big_g = _core.window_linearisation(
+        model.arrays, _vec(x1), _vec(u), _vec(beta), float(step_s)
+    )
+    raise_status(status, bad, model)
+    return x, big_g
 
 
 def sensitivity_matrix(f_x: list[np.ndarray], f_u: list[np.ndarray]) -> np.ndarray:
@@ -158,15 +116,7 @@ def sensitivity_matrix(f_x: list[np.ndarray], f_u: list[np.ndarray]) -> np.ndarr
         Block (k-2, j-1) is B^k_j for k = 2..Ny, j = 1..k-1 (zero for j >= k), so that the
         stacked ``dY = G dU`` is (31).
     """
-    n = len(f_u)
-    big_g = np.empty((_N_OUT * n, 2 * n))
-    sens = np.zeros((4, 2 * n))
-    for k in range(n):
-        if k:
-            sens = f_x[k] @ sens
-        sens[:, 2 * k : 2 * k + 2] = f_u[k]
-        big_g[_N_OUT * k : _N_OUT * (k + 1)] = sens[:_N_OUT]
-    return big_g
+    return _core.sensitivity_matrix(np.array(f_x, dtype=float), np.array(f_u, dtype=float))
 
 
 def _alpha_rate_rows(
@@ -201,29 +151,16 @@ def constraint_rows(
     A : numpy.ndarray, shape (n_rows, 2 (Ny-1))
     b : numpy.ndarray, shape (n_rows,)
     """
-    n = u.shape[0]
-    nv = 2 * n
-    uf = u.reshape(-1)
-    u_max = np.tile(bounds.u_max, n)
-    u_min = np.tile(bounds.u_min, n)
-    eye = np.eye(nv)
-    blocks_a = [eye, -eye]
-    blocks_b = [u_max - uf, uf - u_min]
-    rate = bounds.alpha_rate_max_radps
-    if n >= 2:
-        p, c3, c4 = _alpha_rate_rows(u, bounds, step_s)
-        blocks_a += [p, -p]
-        blocks_b += [c3, c4]
-    if alpha_prev_rad is not None:
-        first = np.zeros((1, nv))
-        first[0, 0] = 1.0
-        lim = period_s * rate
-        blocks_a += [first, -first]
-        blocks_b += [
-            np.array([alpha_prev_rad + lim - u[0, 0]]),
-            np.array([u[0, 0] - (alpha_prev_rad - lim)]),
-        ]
-    return np.vstack(blocks_a), np.concatenate(blocks_b)
+    return _core.constraint_rows(
+        _vec(u),
+        bounds.u_min,
+        bounds.u_max,
+        float(bounds.alpha_rate_max_radps),
+        float(step_s),
+        alpha_prev_rad is not None,
+        0.0 if alpha_prev_rad is None else float(alpha_prev_rad),
+        float(period_s),
+    )
 
 
 def _paper_penalty(
@@ -243,6 +180,18 @@ def _paper_penalty(
         hess += (s3 + s4) * p.T @ p
         lin += p.T @ (-s3 * c3 + s4 * c4)
     return hess, lin
+
+
+def solve_qp(hess: np.ndarray, grad: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """``min 1/2 z' H z + g' z`` subject to ``A z <= b`` by DAQP; ``None`` when infeasible.
+
+    The call ``qpsolvers.solve_qp(hess, grad, a, b, solver="daqp")`` makes, without its checks
+    (sense as np.intc, which is ctypes' c_int: converting c_int costs more than the solve).
+    """
+    z, _, exitflag, _ = daqp.solve(
+        hess, grad, a, b, np.full(b.size, -1e30), np.zeros(b.size, dtype=np.intc)
+    )
+    return z if exitflag > 0 else None
 
 
 def solve_increment(
@@ -279,9 +228,7 @@ def solve_increment(
         return du, 1
     a, b = constraint_rows(u, bounds, settings.window_step_s, alpha_prev_rad, period_s)
     if treatment == "qp":
-        import qpsolvers  # deferred: the scenario schema imports this module for its settings
-
-        du = qpsolvers.solve_qp(hess, grad, a, b, solver="daqp")
+        du = solve_qp(hess, grad, a, b)
         if du is None:  # infeasible: only possible with an inconsistent start row
             raise FloatingPointError("T-MPSP window QP (43) is infeasible")
         return du, 1
@@ -384,8 +331,7 @@ def solve_window(
     iterations = 0
     for iterations in range(1, settings.max_iterations + 1):  # noqa: B007
         u_fly = np.clip(u, bounds.u_min, bounds.u_max) if limit_rollout else u
-        x, f_x, f_u = rollout(model, x1, u_fly, beta, settings.window_step_s)
-        big_g = sensitivity_matrix(f_x, f_u)
+        x, big_g = _window_linearisation(model, x1, u_fly, beta, settings.window_step_s)
         err = (y_ref - x[1:, :_N_OUT]).reshape(-1)  # Delta Y*_k of (34)
         gq = big_g.T * q_bar
         hess = gq @ big_g + np.diag(r_bar)

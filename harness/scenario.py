@@ -13,7 +13,7 @@ declared with :func:`~harness.schema.key`, which records the file default, the a
 and range, and the unit. Adding a key is one line in the dataclass; adding a table is one
 dataclass plus one :func:`~harness.schema.table` line in :class:`Scenario`. The guidance
 settings and the control bounds are the algorithm's own dataclasses
-(:class:`~guidance.tmpsp.TmpspSettings`, :class:`~guidance.tmpsp.ControlBounds`):
+(:class:`~guidance.settings.TmpspSettings`, :class:`~guidance.settings.ControlBounds`):
 :class:`GuidanceConfig` and :class:`Bounds` subclass them and give their fields kinds and units
 only, so each setting and its default is written once. Checks that involve several keys are
 listed in a ``_checks`` class variable of the table that holds them. This module holds the
@@ -35,8 +35,7 @@ import numpy as np
 from guidance.names import DEFAULT_METHODS
 from guidance.names import METHODS as LAW_NAMES
 from guidance.names import TREATMENTS as TMPSP_TREATMENTS
-from guidance.reference import ReferenceSettings
-from guidance.tmpsp import ControlBounds, TmpspSettings
+from guidance.settings import ControlBounds, ReferenceSettings, TmpspSettings
 from harness.dispersions import DISTRIBUTIONS, SAMPLERS, Dispersion, parse_dispersion
 from harness.errors import ScenarioError
 
@@ -417,7 +416,7 @@ class EkfConfig:
 class GuidanceConfig(TmpspSettings):
     """Guidance settings of the T-MPSP family (file table ``[guidance]``).
 
-    The T-MPSP keys are the fields of :class:`~guidance.tmpsp.TmpspSettings` with its defaults;
+    The T-MPSP keys are the fields of :class:`~guidance.settings.TmpspSettings` with its defaults;
     this table adds the guidance period and the MPSP node count.
     """
 
@@ -566,7 +565,7 @@ class MismatchConfig:
 class Bounds(ControlBounds):
     """Terminal tolerances, path and control constraints of Table 1 (file table ``[bounds]``).
 
-    The control bounds (5)-(6) are the fields of :class:`~guidance.tmpsp.ControlBounds` with
+    The control bounds (5)-(6) are the fields of :class:`~guidance.settings.ControlBounds` with
     its defaults, so a scenario's bounds are the guidance's and the plants' control bounds.
     """
 

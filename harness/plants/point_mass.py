@@ -7,9 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from guidance.atmosphere import us76_density_sound
+from guidance.core import plant as _core
+from guidance.core.errors import GROUND, NOT_FINITE, raise_status
 from guidance.dynamics import measurement
-from guidance.reference import rk4_step
 from guidance.tmpsp import ControlBounds
 from guidance.vehicle import GhameModel
 from harness.errors import PlantFailure
@@ -78,8 +78,9 @@ class PointMassPlant:
 
     def dynamic_pressure_pa(self) -> float:
         """Truth dynamic pressure at the current state, on the truth density (7)."""
-        rho = us76_density_sound(float(self.x[0]))[0] * (1.0 + self.beta[0])
-        return 0.5 * rho * float(self.x[1]) ** 2
+        status, q = _core.dynamic_pressure(float(self.x[0]), float(self.x[1]), float(self.beta[0]))
+        raise_status(status, float(self.x[0]))
+        return q
 
     def effective_beta(self) -> np.ndarray:
         """The deviations the vehicle flies now, shape (4,): the constant truth ``beta``."""
@@ -99,15 +100,21 @@ class PointMassPlant:
         """Integrate with RK4 for ``duration_s``; return the largest q met on the way [Pa]."""
         n = max(1, round(duration_s / self.rk4_step_s))
         dt = duration_s / n
+        # The RK4 loop is one compiled call (guidance.core.plant), or one call per step when a
+        # sensor model must see every step (the sensor lag).
+        per_call = 1 if self.step_hook is not None else n
         q_max = self.dynamic_pressure_pa()
-        for i in range(n):
-            h_prev = self.x[0]
-            self.x = rk4_step(self.model, self.x, self.u, self.beta, dt)
-            if not np.all(np.isfinite(self.x)):
+        done = 0
+        while done < n:
+            status, bad, self.x, q_max, steps = _core.advance(
+                self.model.arrays, self.x, self.u, self.beta, per_call, dt, q_max
+            )
+            done += steps
+            if status == NOT_FINITE:
                 raise FloatingPointError(f"plant state is not finite at t = {self.t_s:.1f} s")
-            if self.x[0] <= 0.0:
-                raise PlantFailure(ground_impact(self.t_s + (i + 1) * dt, dt, h_prev, self.x[0]))
-            q_max = max(q_max, self.dynamic_pressure_pa())
+            if status == GROUND:
+                raise PlantFailure(ground_impact(self.t_s + done * dt, dt, bad, self.x[0]))
+            raise_status(status, bad, self.model)
             if self.step_hook is not None:
                 self.step_hook(dt)
         self.t_s += duration_s

@@ -53,3 +53,30 @@ def test_iterations_reach_the_map_estimate(ghame):
     y1, h1 = measurement_jacobian(ghame, one.x[:4], U, one.x[4:])
     g1 = np.linalg.solve(p_prior, one.x - x_prior) - h1.T @ ((y - y1) / MEAS_STD**2)
     assert np.abs(g1).max() > 1e3 * np.abs(grad).max()
+
+
+def test_compiled_one_iteration_is_the_compiled_update_bit_for_bit(ghame):
+    """The kernels share the gain and Joseph arithmetic: one iteration has the same bits."""
+    y = measurement(ghame, X0, U, BETA_TRUE)
+    a, b = _filter(ghame), _filter(ghame)
+    a.update_measurement(y, U)
+    b.update_measurement_iterated(y, U, 1)
+    np.testing.assert_array_equal(b.x, a.x, err_msg="x: iterated(1) vs update")
+    np.testing.assert_array_equal(b.P, a.P, err_msg="P: iterated(1) vs update")
+
+
+def test_compiled_iterations_match_the_numpy_iekf(ghame):
+    """The compiled IEKF against the Gauss-Newton recursion written with numpy (LAPACK solve)."""
+    y = measurement(ghame, X0, U, BETA_TRUE)
+    ekf = _filter(ghame)
+    x_prior, p, r = ekf.x.copy(), ekf.P.copy(), ekf.R.copy()
+    xi = x_prior
+    for _ in range(3):
+        y_pred, big_h = measurement_jacobian(ghame, xi[:4], U, xi[4:])
+        gain = np.linalg.solve(big_h @ p @ big_h.T + r, big_h @ p).T
+        xi = x_prior + gain @ (y - y_pred - big_h @ (x_prior - xi))
+    i_kh = np.eye(8) - gain @ big_h
+    p_want = i_kh @ p @ i_kh.T + gain @ r @ gain.T
+    ekf.update_measurement_iterated(y, U, 3)
+    np.testing.assert_allclose(ekf.x, xi, rtol=1e-10, atol=1e-12, err_msg="x after 3 iterations")
+    np.testing.assert_allclose(ekf.P, p_want, rtol=1e-7, atol=1e-15, err_msg="P after 3 iterations")

@@ -1,4 +1,4 @@
-"""Light imports: the schema and the reports load no estimator, QP solver, JSBSim or guidance."""
+"""Light imports: the schema and the reports load no estimator, QP solver, JSBSim or numba."""
 
 from __future__ import annotations
 
@@ -10,7 +10,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-HEAVY = ("filterpy", "qpsolvers", "jsbsim")
+# numba and daqp: the compiled core (guidance/core) and its QP; the schema reads its settings
+# from guidance.settings, so `harness validate` compiles and loads none of them.
+HEAVY = ("filterpy", "qpsolvers", "jsbsim", "numba", "daqp")
 
 
 def _loaded(module: str, prefixes: tuple[str, ...]) -> list[str]:
@@ -40,3 +42,9 @@ def test_summary_imports_only_numpy_stdlib_and_light_harness_modules():
     assert set(loaded) <= {"harness", "harness.summary", "harness.errors", "harness.results"}, (
         loaded
     )
+
+
+def test_schema_loads_only_the_light_guidance_modules():
+    loaded = _loaded("harness.scenario", ("guidance",))
+    light = {"guidance", "guidance.ghame_constants", "guidance.names", "guidance.settings"}
+    assert set(loaded) <= light, f"import harness.scenario loaded {sorted(set(loaded) - light)}"
