@@ -55,11 +55,12 @@ from typing import Any
 
 import numpy as np
 
-from harness.dispersions import case_seed, draw
+from harness.dispersions import MAX_CASES, WARN_CASES, case_seed, draw
 from harness.errors import HarnessError, ScenarioError
 from harness.executors import make_executor
 from harness.results import _jsonable, atomic_write_text, atomic_writer, write_json
 from harness.scenario import Scenario, scenario_from_dict
+from harness.summary import record_expectation
 
 __all__ = [
     "CampaignError",
@@ -156,6 +157,18 @@ def build_cases(scenario: Scenario, samples: int | None = None) -> CaseTable:
     """
     c = scenario.campaign
     n = samples if samples is not None else c.samples
+    size = 2 ** len(c.dispersions) + 1 if c.sampler == "corners" else n
+    if size > MAX_CASES:
+        raise ScenarioError(
+            scenario.path,
+            "samples" if c.sampler != "corners" else "sampler",
+            f"{size} cases is more than the {MAX_CASES} a campaign accepts",
+            table="campaign",
+        )
+    if size > WARN_CASES:
+        log.warning(
+            "%s: %d cases (more than %d): this will take long", scenario.path, size, WARN_CASES
+        )
     rng = np.random.default_rng(np.random.SeedSequence([c.seed]))
     values = draw(c.dispersions, c.sampler, n, rng)
     ids = np.arange(len(values))
@@ -311,7 +324,9 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
                     try:
                         rng = np.random.default_rng(scenario.seed)
                         result = run_method(method, scenario, model, ref, rng)
-                        rows[method] = result.summary(scenario.bounds)
+                        rows[method] = record_expectation(
+                            result.summary(scenario.bounds), scenario.expect.of(method)
+                        )
                         if task.get("histories"):
                             name = f"case_{task['case_id']:06d}_{method}.csv"
                             atomic_write_text(
@@ -343,11 +358,12 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
 # --------------------------------------------------------------------------------------------
 
 
-def _scan_manifest(path: Path, repair: bool = False) -> dict[int, int]:
+def _scan_manifest(path: Path, repair: bool = False, n_cases: int | None = None) -> dict[int, int]:
     """Map case_id -> byte offset of its line; a torn or unreadable last line is ignored.
 
     With `repair`, the file is truncated after its last complete line, so that appending
-    starts on a fresh line.
+    starts on a fresh line. With `n_cases`, a line whose case_id is outside the case table
+    (negative, or past its end) is dropped with a warning naming the line.
     """
     index: dict[int, int] = {}
     if not path.is_file():
@@ -355,7 +371,7 @@ def _scan_manifest(path: Path, repair: bool = False) -> dict[int, int]:
     good_end = 0
     with open(path, "rb") as fh:
         offset = 0
-        for line in fh:
+        for number, line in enumerate(fh, start=1):
             start, offset = offset, offset + len(line)
             if not line.endswith(b"\n"):
                 log.warning("%s: dropping a torn last line (%d bytes)", path, len(line))
@@ -364,6 +380,13 @@ def _scan_manifest(path: Path, repair: bool = False) -> dict[int, int]:
                 case_id = int(json.loads(line)["case_id"])
             except (ValueError, KeyError, TypeError):
                 log.warning("%s: dropping an unreadable line at byte %d", path, start)
+                continue
+            if n_cases is not None and not 0 <= case_id < n_cases:
+                log.warning(
+                    "%s: line %d: dropping case_id %d, outside the case table (0..%d)",
+                    path, number, case_id, n_cases - 1,
+                )  # fmt: skip
+                good_end = offset
                 continue
             index.setdefault(case_id, start)
             good_end = offset
@@ -478,7 +501,7 @@ def rebuild(
         The summary written.
     """
     manifest = out_dir / MANIFEST
-    index = _scan_manifest(manifest)
+    index = _scan_manifest(manifest, n_cases=len(cases))
     order = sorted(index)
     stats = {m: _MethodStats() for m in methods}
     columns: dict[str, None] = {}
@@ -552,14 +575,17 @@ def _first_difference(a: Any, b: Any, prefix: str = "") -> str:
     return prefix.rstrip(".") or "(the whole file)"
 
 
-def _prepare_dir(out: Path, settings: dict, cases_csv: str, resume: bool, overwrite: bool) -> None:
+def _prepare_dir(
+    out: Path, settings: dict, cases_csv: str, resume: bool, overwrite: bool, n: int
+) -> None:
     if out.exists() and not out.is_dir():
         raise CampaignError(f"{out}: not a directory (--out names the campaign directory)")
     manifest = out / MANIFEST
     started = manifest.is_file() and manifest.stat().st_size > 0
     if started and not (resume or overwrite):
         raise CampaignError(
-            f"{manifest}: a campaign is already there ({len(_scan_manifest(manifest))} cases "
+            f"{manifest}: a campaign is already there "
+            f"({len(_scan_manifest(manifest, n_cases=n))} cases "
             "done); pass --resume to continue it or --overwrite to start again"
         )
     if overwrite:
@@ -655,14 +681,21 @@ def run_campaign(
     base = scenario.to_dict()
     settings = {
         "scenario": base,
-        "path": str(scenario.path),
+        # The file itself, however it was named (relative, absolute, from another directory).
+        "path": str(Path(scenario.path).resolve()),
         "campaign": _campaign_settings(scenario, cases, methods),
     }
     cases_csv = cases.to_csv()
-    _prepare_dir(out, settings, cases_csv, resume, overwrite)
+    _prepare_dir(out, settings, cases_csv, resume, overwrite, len(cases))
     manifest = out / MANIFEST
-    done = _scan_manifest(manifest, repair=True)
+    done = _scan_manifest(manifest, repair=True, n_cases=len(cases))
     todo = [i for i in cases.case_ids.tolist() if i not in done]
+    cores = os.cpu_count() or 1
+    if workers is not None and workers > cores and not scheduler:
+        log.warning("--workers %d is more than the %d cores of this machine", workers, cores)
+    if todo and pool.workers > len(todo) and not scheduler:
+        log.info("%d workers capped at the %d cases to run", pool.workers, len(todo))
+        pool.workers = len(todo)
     n_failed = 0
     if done:
         with open(manifest, "rb") as fh:
@@ -755,6 +788,17 @@ def run_campaign(
         summary.update(header)
         write_json(out / SUMMARY, summary)
     return summary
+
+
+def discard_empty(out: Path) -> None:
+    """Remove a campaign directory in which no case finished (the caller created it)."""
+    for name in (MANIFEST, RESULTS, SUMMARY, CASES, SETTINGS):
+        (out / name).unlink(missing_ok=True)
+    for sub in (out / HISTORIES, out):
+        try:
+            sub.rmdir()
+        except OSError:
+            pass  # not empty, or absent: keep what is not ours
 
 
 def format_campaign(summary: dict[str, Any]) -> str:

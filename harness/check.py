@@ -1,27 +1,35 @@
 """``harness check``: pass/fail of a run or campaign result against terminal and path bounds.
 
-A result row passes when the method finished (``status = "ok"``), its terminal errors are
-within the ``dh_m``, ``dv_mps`` and ``dgamma_deg`` tolerances, ``q_max_kpa`` is within the
-limit, and it issued no command outside the control bounds. The bounds are those stored in
-the result's ``summary.json`` (the scenario's ``[bounds]``), or a TOML file's ``[bounds]``
-validated by the scenario schema (a key it leaves out keeps its Table 1 default). Control-bound
-violations are the counts made during the run, against the run's own control bounds.
+A result row is within the bounds when the method finished (``status = "ok"``), its terminal
+errors are within the ``dh_m``, ``dv_mps`` and ``dgamma_deg`` tolerances, ``q_max_kpa`` is
+within the limit, and it issued no command outside the control bounds. The bounds are those
+stored in the result's ``summary.json`` (the scenario's ``[bounds]``), or a TOML file's
+``[bounds]`` validated by the scenario schema (a key it leaves out keeps its Table 1 default).
+Control-bound violations are the counts made during the run, against the run's own control
+bounds.
+
+The gate: each method has an expectation (the scenario's ``[expect]``, recorded in the
+result): ``within`` (every case within the bounds), ``outside`` (no case within) or ``any``.
+A method meets it or not. A judged number that is missing, empty, text or not finite in a row
+that says it finished is a violation of its own, named with the case and the field, whatever
+the expectation: the gate never passes a number it cannot read.
 """
 
 from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from harness.campaign import flatten
-from harness.errors import ResultsError
+from harness.errors import ResultsError, ScenarioError
 from harness.results import read_summary
+from harness.summary import EXPECTATIONS
 
-__all__ = ["MethodCheck", "check_results", "format_check", "load_bounds"]
+__all__ = ["MethodCheck", "check_results", "format_check", "load_bounds", "verdict_json"]
 
 _CRITERIA = (
     ("dh_m", "terminal.dh_m"),
@@ -30,49 +38,104 @@ _CRITERIA = (
     ("q_max_kpa", "q_max_kpa"),
 )
 _COMMANDED = tuple(f"violations.commanded.{k}" for k in ("alpha", "throttle", "alpha_rate"))
+#: Failing cases and unreadable numbers kept per method (the counts are exact).
+_KEEP = 1000
 
 
 @dataclass
 class MethodCheck:
-    """The check of one method over its cases (one case for a run)."""
+    """The check of one method over its cases (one case for a run).
+
+    ``passed`` says every case is within the bounds; ``meets`` says the method meets its
+    expectation (``expect``), which is what the exit code of ``harness check`` follows.
+    """
 
     method: str
+    expect: str = "within"
     n: int = 0
     failed: int = 0
+    within: int = 0
     commanded_violations: int = 0
     over: dict[str, int] = field(default_factory=lambda: {k: 0 for k, _ in _CRITERIA})
     worst: dict[str, float] = field(default_factory=lambda: {k: math.nan for k, _ in _CRITERIA})
     failing_cases: list[Any] = field(default_factory=list)
+    #: ``(case, field, value as read)`` of each judged number that is not a finite number in a
+    #: row whose status is "ok".
+    bad_numbers: list[tuple[Any, str, Any]] = field(default_factory=list)
+    n_bad_numbers: int = 0
+    reasons: list[tuple[Any, str]] = field(default_factory=list)
 
     @property
     def passed(self) -> bool:
-        return self.n > 0 and not self.failing_cases
+        """Every case finished within the bounds, with every judged number readable."""
+        return self.n > 0 and not self.failing_cases and not self.n_bad_numbers
 
-    def add(self, case: Any, row: dict[str, Any], bounds: dict[str, float]) -> None:
+    @property
+    def meets(self) -> bool:
+        """The method meets its expectation, and no finished row has an unreadable number."""
+        if self.n == 0 or self.n_bad_numbers:
+            return False
+        if self.expect == "within":
+            return self.within == self.n
+        if self.expect == "outside":
+            return self.within == 0
+        return True
+
+    def result(self) -> str:
+        """The verdict in words: ``PASS``, ``FAIL`` (``n of m`` cases for a campaign)."""
+        if self.n_bad_numbers:
+            return "FAIL (unreadable numbers)"
+        return "PASS" if self.passed else "FAIL"
+
+    def add(self, case: Any, row: Mapping[str, Any], bounds: Mapping[str, float]) -> None:
         self.n += 1
-        bad = row.get("status") != "ok"
-        self.failed += bad
+        ok = row.get("status") == "ok"
+        if not ok:
+            self.failed += 1
+            if len(self.reasons) < _KEEP:
+                self.reasons.append((case, str(row.get("reason") or row.get("status"))))
+        within = ok
         for key, column in _CRITERIA:
             x = _float(row.get(column))
-            if math.isnan(x):
+            if not math.isfinite(x):
+                within = False
+                if ok:
+                    self._bad(case, column, row.get(column))
                 continue
             x = abs(x)
             if math.isnan(self.worst[key]) or x > self.worst[key]:
                 self.worst[key] = x
             if x > bounds[key]:
                 self.over[key] += 1
-                bad = True
-        counts = [_float(row.get(c)) for c in _COMMANDED]
-        n_cmd = int(sum(x for x in counts if not math.isnan(x)))
+                within = False
+        n_cmd = 0
+        for column in _COMMANDED:
+            x = _float(row.get(column))
+            if not math.isfinite(x):
+                if ok:
+                    within = False
+                    self._bad(case, column, row.get(column))
+                continue
+            n_cmd += int(x)
         self.commanded_violations += n_cmd
-        bad = bad or n_cmd > 0
-        if bad:
+        within = within and n_cmd == 0
+        self.within += within
+        if not within and len(self.failing_cases) < _KEEP:
             self.failing_cases.append(case)
+
+    def _bad(self, case: Any, column: str, value: Any) -> None:
+        self.n_bad_numbers += 1
+        if len(self.bad_numbers) < _KEEP:
+            self.bad_numbers.append((case, column, value))
 
 
 def _float(x: Any) -> float:
-    if x is None or x == "":
+    if x is None or isinstance(x, bool):
         return math.nan
+    if isinstance(x, str):
+        x = x.strip()
+        if not x:
+            return math.nan
     try:
         return float(x)
     except (TypeError, ValueError):
@@ -80,34 +143,77 @@ def _float(x: Any) -> float:
 
 
 def load_bounds(path: str | Path) -> dict[str, float]:
-    """The ``[bounds]`` of a TOML file (a scenario or a bounds-only file), in file units."""
-    from harness.scenario import load_scenario
+    """The ``[bounds]`` of a TOML file (a scenario or a bounds-only file), in file units.
+
+    Raises
+    ------
+    ScenarioError
+        A missing or unreadable file, invalid TOML, a file without a ``[bounds]`` table, or an
+        invalid bound.
+    """
+    from harness.scenario import read_toml, scenario_from_dict
     from harness.study import bounds_dict
 
-    return bounds_dict(load_scenario(path, require_reference=False).bounds)
+    data = read_toml(path, "bounds file (--bounds)")
+    if not isinstance(data.get("bounds"), dict):
+        raise ScenarioError(
+            path, None, "no [bounds] table (--bounds takes a file with a [bounds] table)"
+        )
+    return bounds_dict(scenario_from_dict(data, path, require_reference=False).bounds)
+
+
+def _summary_file(results_dir: Path) -> Path:
+    return results_dir / "summary.json"
 
 
 def _rows(results_dir: Path, summary: dict[str, Any]) -> Iterator[tuple[Any, dict[str, Any]]]:
     kind = summary.get("kind", "run")
+    where = _summary_file(results_dir)
     if kind == "run":
-        for run in summary.get("runs", []):
+        runs = summary.get("runs")
+        if not isinstance(runs, list):
+            raise ResultsError(f"{where}: runs: expected a list of run entries, got {_type(runs)}")
+        for i, run in enumerate(runs):
+            if not isinstance(run, dict):
+                raise ResultsError(f"{where}: runs[{i}]: expected a run entry, got {_type(run)}")
             yield "-", flatten(run)
         return
     if kind != "campaign":
-        raise ResultsError(f"{results_dir / 'summary.json'}: unknown kind {kind!r}")
+        raise ResultsError(f"{where}: unknown kind {kind!r}")
     path = results_dir / "results.csv"
     try:
         with open(path, newline="") as fh:
-            for row in csv.DictReader(fh):
+            reader = csv.DictReader(fh)
+            if reader.fieldnames is None or "method" not in reader.fieldnames:
+                raise ResultsError(f"{path}: no header with a method column")
+            for row in reader:
                 yield row.get("case_id"), row
     except FileNotFoundError:
         raise ResultsError(f"{path}: missing (the campaign's per-case results)") from None
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise ResultsError(f"{path}: cannot read: {exc}") from None
+
+
+def _type(x: Any) -> str:
+    return {dict: "a table", list: "a list", str: "a string"}.get(type(x), type(x).__name__)
+
+
+def _expectations(summary: Mapping[str, Any]) -> dict[str, str]:
+    """The ``[expect]`` recorded with the scenario, if any."""
+    scenario = summary.get("scenario")
+    settings = scenario.get("settings") if isinstance(scenario, dict) else None
+    expect = settings.get("expect") if isinstance(settings, dict) else None
+    if not isinstance(expect, dict):
+        return {}
+    return {k: v for k, v in expect.items() if v in EXPECTATIONS}
 
 
 def check_results(
-    results_dir: str | Path, bounds_file: str | Path | None = None
+    results_dir: str | Path,
+    bounds_file: str | Path | None = None,
+    methods: Sequence[str] | None = None,
 ) -> tuple[dict[str, float], list[MethodCheck], dict[str, Any]]:
-    """Check every row of a run or campaign against the bounds.
+    """Check every row of a run or campaign against the bounds and the expectations.
 
     Parameters
     ----------
@@ -115,45 +221,164 @@ def check_results(
         A ``harness run`` or ``harness campaign`` directory.
     bounds_file : str or pathlib.Path, optional
         A TOML file whose ``[bounds]`` replace those stored in the summary.
+    methods : sequence of str, optional
+        Check only these methods (each must be in the result).
 
     Returns
     -------
     bounds : dict
         The bounds used, file units.
     checks : list of MethodCheck
-        One per method, in the result's order.
+        One per method, in the result's order (or `methods`' order).
     summary : dict
         The result's ``summary.json``.
 
     Raises
     ------
     ResultsError
-        A directory without a readable summary, a campaign without ``results.csv``, or a
-        summary without bounds or rows.
+        A directory without a readable summary, a malformed summary, a campaign without
+        ``results.csv``, a summary without bounds or rows, or a method not in the result.
     ScenarioError
         An invalid bounds file.
     """
     results_dir = Path(results_dir)
     summary = read_summary(results_dir)
+    where = _summary_file(results_dir)
+    if not isinstance(summary, dict):
+        raise ResultsError(f"{where}: expected a JSON object, got {_type(summary)}")
     if bounds_file is not None:
         bounds = load_bounds(bounds_file)
     else:
         bounds = summary.get("bounds")
         if not isinstance(bounds, dict) or not all(k in bounds for k, _ in _CRITERIA):
-            raise ResultsError(f"{results_dir / 'summary.json'}: bounds: missing or incomplete")
+            raise ResultsError(f"{where}: bounds: missing or incomplete")
+        for key, _ in _CRITERIA:
+            x = bounds[key]
+            if isinstance(x, bool) or not isinstance(x, int | float) or not math.isfinite(x):
+                raise ResultsError(f"{where}: bounds: {key}: expected a number, got {x!r}")
+    expect = _expectations(summary)
     checks: dict[str, MethodCheck] = {}
     for case, row in _rows(results_dir, summary):
         method = row.get("method") or "?"
-        checks.setdefault(method, MethodCheck(method)).add(case, row, bounds)
+        if methods is not None and method not in methods:
+            continue
+        if method not in checks:
+            recorded = row.get("expect")
+            chosen = recorded if recorded in EXPECTATIONS else expect.get(method, "within")
+            checks[method] = MethodCheck(method, expect=chosen)
+        checks[method].add(case, row, bounds)
+    if methods is not None:
+        missing = [m for m in methods if m not in checks]
+        if missing:
+            known = sorted({m for m in checks} | set(_methods_in(results_dir, summary)))
+            raise ResultsError(
+                f"{results_dir}: --methods: {', '.join(missing)} not in the result "
+                f"(it has {', '.join(known) or 'no methods'})"
+            )
+        checks = {m: checks[m] for m in methods}
     if not checks:
         raise ResultsError(f"{results_dir}: no results to check")
     return bounds, list(checks.values()), summary
 
 
+def _methods_in(results_dir: Path, summary: dict[str, Any]) -> list[str]:
+    return list(dict.fromkeys(str(row.get("method")) for _, row in _rows(results_dir, summary)))
+
+
+def _case(case: Any, campaign: bool) -> str:
+    return f"case {case}" if campaign else "run"
+
+
+def gate_messages(checks: Iterable[MethodCheck], campaign: bool) -> list[str]:
+    """One line per method that does not meet its expectation, naming why."""
+    lines = []
+    for c in checks:
+        for case, column, value in c.bad_numbers[:10]:
+            lines.append(
+                f"{c.method}: {_case(case, campaign)}: {column}: not a finite number "
+                f"(got {value!r}); a missing number is never a pass"
+            )
+        if c.n_bad_numbers > 10:
+            lines.append(f"{c.method}: and {c.n_bad_numbers - 10} more unreadable numbers")
+        if c.meets or c.n_bad_numbers:
+            continue
+        got = (
+            f"{c.within} of {c.n} cases within the bounds"
+            if campaign
+            else ("within the bounds" if c.within else "outside the bounds")
+        )
+        if c.failed:
+            case, reason = c.reasons[0]
+            got += f"; {c.failed} failed ({_case(case, campaign)}: {reason})"
+        lines.append(f"{c.method}: expected {c.expect}, got {c.result()}: {got}")
+    return lines
+
+
+def verdict_json(
+    bounds: Mapping[str, float], checks: Sequence[MethodCheck], source: str, campaign: bool
+) -> dict[str, Any]:
+    """The machine-readable verdict of ``harness check --json``.
+
+    Returns
+    -------
+    dict
+        ``passed`` (the exit-code verdict: every method meets its expectation), ``kind``,
+        ``bounds``, ``bounds_source`` and per method in ``methods``: ``method``, ``expect``,
+        ``meets_expectation``, ``result``, ``cases``, ``failed``, ``within_bounds``, ``over``,
+        ``worst`` (null where no number), ``commanded_violations``, ``failing_cases`` and
+        ``unreadable`` (case, field, value) lists (at most 1000 each) and ``messages``.
+    """
+
+    def num(x: float) -> float | None:
+        return x if math.isfinite(x) else None
+
+    return {
+        "passed": all(c.meets for c in checks),
+        "kind": "campaign" if campaign else "run",
+        "bounds": dict(bounds),
+        "bounds_source": source,
+        "methods": [
+            {
+                "method": c.method,
+                "expect": c.expect,
+                "meets_expectation": c.meets,
+                "result": "PASS" if c.passed else "FAIL",
+                "cases": c.n,
+                "failed": c.failed,
+                "within_bounds": c.within,
+                "over": dict(c.over),
+                "worst": {k: num(v) for k, v in c.worst.items()},
+                "commanded_violations": c.commanded_violations,
+                "failing_cases": [_jsonable_case(x) for x in c.failing_cases],
+                "unreadable": [
+                    {"case": _jsonable_case(case), "field": col, "value": _jsonable_value(v)}
+                    for case, col, v in c.bad_numbers
+                ],
+            }
+            for c in checks
+        ],
+        "messages": gate_messages(checks, campaign),
+    }
+
+
+def _jsonable_case(case: Any) -> Any:
+    try:
+        return int(case)
+    except (TypeError, ValueError):
+        return case
+
+
+def _jsonable_value(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    return value
+
+
 def format_check(
     bounds: dict[str, float], checks: Iterable[MethodCheck], source: str, campaign: bool
 ) -> str:
-    """The pass/fail table: per method, cases, failures, worst values and cases over each bound."""
+    """The pass/fail table: per method, cases, failures, worst values and cases over each bound,
+    the verdict and the expectation it is held to."""
     lines = [
         f"bounds ({source}): |dh| <= {bounds['dh_m']:g} m, |dv| <= {bounds['dv_mps']:g} m/s, "
         f"|dgamma| <= {bounds['dgamma_deg']:g} deg, q <= {bounds['q_max_kpa']:g} kPa, "
@@ -161,7 +386,7 @@ def format_check(
     ]
     head = (
         f"{'method':24s} {'cases':>6s} {'failed':>6s} {'|dh|_m':>14s} {'|dv|_mps':>14s} "
-        f"{'|dgamma|_deg':>14s} {'q_max_kpa':>14s} {'viol_cmd':>8s}  result"
+        f"{'|dgamma|_deg':>14s} {'q_max_kpa':>14s} {'viol_cmd':>8s}  result expect  gate"
     )
     lines += [head, "-" * len(head)]
     for c in checks:
@@ -172,11 +397,16 @@ def format_check(
             cells.append(f"{text + (f' ({c.over[key]}!)' if c.over[key] else ''):>14s}")
         lines.append(
             f"{c.method:24s} {c.n:6d} {c.failed:6d} {' '.join(cells)} "
-            f"{c.commanded_violations:8d}  {'PASS' if c.passed else 'FAIL'}"
+            f"{c.commanded_violations:8d}  {'PASS' if c.passed else 'FAIL':6s} {c.expect:7s} "
+            f"{'met' if c.meets else 'NOT MET'}"
         )
         if campaign and c.failing_cases:
             shown = ", ".join(str(x) for x in c.failing_cases[:10])
-            more = f" and {len(c.failing_cases) - 10} more" if len(c.failing_cases) > 10 else ""
+            n_out = c.n - c.within
+            more = f" and {n_out - 10} more" if n_out > 10 else ""
             lines.append(f"{'':24s} failing cases: {shown}{more}")
-    lines.append("(worst absolute values; '(n!)': n cases over the bound)")
+    lines.append(
+        "(worst absolute values; '(n!)': n cases over the bound; gate: the method's [expect], "
+        "within / outside / any)"
+    )
     return "\n".join(lines)

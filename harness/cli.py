@@ -24,10 +24,13 @@ from __future__ import annotations
 
 import argparse
 import logging
+import re
+import signal
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
-from harness.errors import HarnessError, ScenarioError
+from harness.errors import HarnessError
 from harness.provenance import harness_version
 
 __all__ = ["SUBCOMMANDS", "build_parser", "main"]
@@ -41,8 +44,101 @@ EXIT_INTERRUPTED = 130
 
 
 def _error(message: str) -> None:
-    """Print one user-facing error line on stderr."""
-    print(f"error: {message}", file=sys.stderr)
+    """Print one user-facing error line on stderr (newlines inside it become spaces)."""
+    print(f"error: {' '.join(str(message).split())}", file=sys.stderr)
+
+
+# --------------------------------------------------------------------------------------------
+# Output paths (run, campaign, report): write only where asked
+# --------------------------------------------------------------------------------------------
+
+#: Pseudo file systems no result is ever written to.
+_FORBIDDEN_ROOTS = (Path("/proc"), Path("/sys"), Path("/dev"))
+
+
+def safe_folder_name(name: str) -> str:
+    """A scenario name made safe as one folder name under ``results/``.
+
+    Every character outside ``A-Z a-z 0-9 _ . -`` becomes ``_`` (so ``/`` makes no nested
+    folder), and leading or trailing dots and underscores are stripped (so ``..`` climbs
+    nowhere): ``"../../escape"`` -> ``"escape"``. An empty result is ``"scenario"``.
+    """
+    safe = re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("._")
+    return safe[:100] or "scenario"
+
+
+def _resolve_out(value: str | Path, flag: str = "--out") -> Path:
+    """Resolve an output path; refuse a symlink loop and the pseudo file systems."""
+    try:
+        resolved = Path(value).expanduser().resolve()
+    except (OSError, RuntimeError) as exc:  # RuntimeError: a symlink loop (Python < 3.13)
+        raise HarnessError(f"{flag} {value}: cannot resolve the path: {exc}") from None
+    for root in _FORBIDDEN_ROOTS:
+        if resolved == root or resolved.is_relative_to(root):
+            raise HarnessError(f"{flag} {value}: is under {root}, not a place for results")
+    for parent in resolved.parents:
+        if parent.exists() and not parent.is_dir():
+            raise HarnessError(f"{flag} {value}: {parent} is a file, not a directory")
+    return resolved
+
+
+def _out_dir(value: str | None, scenario_name: str) -> Path:
+    """The results directory of ``run``/``campaign``: ``--out`` checked, or the safe default."""
+    if value is None:
+        return Path("results") / safe_folder_name(scenario_name)
+    resolved = _resolve_out(value)
+    if resolved.exists() and not resolved.is_dir():
+        raise HarnessError(f"--out {value}: is an existing file (--out names a directory)")
+    return Path(value)
+
+
+_CAMPAIGN_FILES = ("manifest.jsonl", "cases.csv", "campaign.json", "results.csv")
+
+
+def _kind_in(out: Path) -> str | None:
+    """The kind of result already in `out`: "run", "campaign" or None."""
+    import json
+
+    if (out / "manifest.jsonl").is_file() or (out / "campaign.json").is_file():
+        return "campaign"
+    try:
+        summary = json.loads((out / "summary.json").read_text())
+    except (OSError, ValueError):
+        return None
+    kind = summary.get("kind", "run") if isinstance(summary, dict) else None
+    return kind if kind in ("run", "campaign") else None
+
+
+def _one_kind(out: Path, kind: str, overwrite: bool) -> None:
+    """Refuse to write a `kind` result over the other kind's, unless `overwrite`.
+
+    With `overwrite` the other kind's files (all written by the harness) are removed, so the
+    folder holds one kind.
+    """
+    other = _kind_in(out)
+    if other is None or other == kind:
+        return
+    if not overwrite:
+        raise HarnessError(
+            f"{out}: holds a {other} result; a {kind} there would replace its summary.json; "
+            "use another --out, or --overwrite"
+        )
+    _LOG.warning("%s: replacing a %s result (--overwrite)", out, other)
+    if other == "campaign":
+        for name in (*_CAMPAIGN_FILES, "summary.json"):
+            (out / name).unlink(missing_ok=True)
+    else:
+        import json
+
+        try:
+            runs = json.loads((out / "summary.json").read_text()).get("runs") or []
+        except (OSError, ValueError, AttributeError):
+            runs = []
+        for run in runs:
+            method = run.get("method") if isinstance(run, dict) else None
+            if isinstance(method, str) and safe_folder_name(method) == method:
+                (out / f"{method}.csv").unlink(missing_ok=True)
+        (out / "summary.json").unlink(missing_ok=True)
 
 
 # --------------------------------------------------------------------------------------------
@@ -70,16 +166,26 @@ def add_validate_parser(subparsers: argparse._SubParsersAction) -> argparse.Argu
 
 def cmd_validate(args: argparse.Namespace) -> int:
     """Validate each scenario file; return 0 if all are valid, else 2."""
+    from harness.preflight import preflight
     from harness.scenario import load_scenario
 
     status = 0
     for path in args.scenarios:
         try:
-            load_scenario(path, require_reference=not args.allow_missing_reference)
-        except ScenarioError as exc:
+            scenario = load_scenario(path, require_reference=not args.allow_missing_reference)
+            # Everything `run` and `campaign` would refuse: the reference's content and
+            # sidecar, the aircraft file, the case table's size and drawn values.
+            preflight(scenario, reference=not args.allow_missing_reference, cases=True)
+        except HarnessError as exc:
             _error(str(exc))
             status = EXIT_USAGE
         else:
+            _LOG.info(
+                "%s: valid (%s plant, methods %s)",
+                path,
+                scenario.plant.type,
+                ", ".join(scenario.methods),
+            )
             print(f"ok: {path}")
     return status
 
@@ -96,13 +202,17 @@ def add_run_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
         help="fly every method of a scenario and compare them",
         description="Fly each method closed-loop, print the comparison table (the paper's "
         "Table 2 analogue) and write DIR/summary.json plus one time-history CSV per method. "
-        "Exit code 0 when every run finished, 1 when a run failed.",
+        "Exit code 0 when every method meets its [expect] (within, outside or any; default "
+        "within), 1 when one does not.",
     )
     parser.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
     parser.add_argument(
         "--out", metavar="DIR", help="results directory (default: results/<scenario name>)"
     )
     parser.add_argument("--methods", metavar="A,B", help="comma-separated subset of methods")
+    parser.add_argument(
+        "--overwrite", action="store_true", help="replace a campaign result already in DIR"
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_report_flag(parser)
     parser.set_defaults(func=cmd_run)
@@ -110,12 +220,20 @@ def add_run_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
 
 
 def _methods_arg(value: str | None) -> tuple[str, ...] | None:
-    if not value:
+    if value is None:
         return None
     from harness.scenario import METHODS
 
-    names = tuple(m.strip() for m in value.split(",") if m.strip())
+    names = tuple(m.strip() for m in value.split(","))
+    if not any(names):
+        raise HarnessError(
+            f"--methods: expected one or more of {', '.join(METHODS)}, got {value!r}"
+        )
+    if not all(names):
+        raise HarnessError(f"--methods: an empty name in {value!r}")
     for name in names:
+        if names.count(name) > 1:
+            raise HarnessError(f"--methods: {name!r} is named twice")
         if name not in METHODS:
             import difflib
 
@@ -127,7 +245,6 @@ def _methods_arg(value: str | None) -> tuple[str, ...] | None:
 
 def cmd_run(args: argparse.Namespace) -> int:
     """Run a scenario; 0 if every run finished, 1 if any failed."""
-    from pathlib import Path
 
     from tqdm import tqdm
 
@@ -135,20 +252,35 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     methods = _methods_arg(args.methods)
     scenario, model, ref = prepare(args.scenario)
-    out = Path(args.out) if args.out else Path("results") / scenario.name
+    out = _out_dir(args.out, scenario.name)
+    _one_kind(out, "run", args.overwrite)
     todo = methods or scenario.methods
     bar = tqdm(total=len(todo), desc=scenario.name, unit="method", disable=args.quiet, leave=False)
 
     def done(result) -> None:
+        _LOG.info("%s: %s in %.2f s", result.method, result.status, result.wall_s)
         bar.set_postfix_str(f"{result.method}: {result.status}")
         bar.update()
 
-    summary = run_and_store(scenario, model, ref, out, todo, on_done=done)
+    try:
+        summary = run_and_store(scenario, model, ref, out, todo, on_done=done)
+    except OSError as exc:
+        raise HarnessError(f"--out {out}: cannot write the results: {exc}") from None
     bar.close()
     print(format_table(summary))
     print(f"\nresults: {out}/summary.json")
     _report_if_asked(args, out)
-    return 0 if all(r["status"] == "ok" for r in summary["runs"]) else 1
+    return _gate_exit(summary["runs"])
+
+
+def _gate_exit(runs: Sequence[dict]) -> int:
+    """0 when every run meets its expectation; else 1, with one stderr line per miss."""
+    missed = [r for r in runs if not r.get("meets_expectation", r.get("within_bounds"))]
+    for r in missed:
+        verdict = "PASS" if r.get("within_bounds") else "FAIL"
+        why = f" ({r['status']}: {r['reason']})" if r.get("status") != "ok" else ""
+        _error(f"gate: {r['method']}: expected {r.get('expect', 'within')}, got {verdict}{why}")
+    return 1 if missed else 0
 
 
 # --------------------------------------------------------------------------------------------
@@ -177,11 +309,16 @@ def cmd_reference(args: argparse.Namespace) -> int:
     import numpy as np
 
     from guidance.reference import generate_reference
-    from harness.reference_io import settings_from_config, write_reference
+    from harness.reference_io import (
+        check_reference_target,
+        settings_from_config,
+        write_reference,
+    )
     from harness.scenario import load_scenario
     from harness.vehicle_data import load_ghame3
 
     scenario = load_scenario(args.scenario, require_reference=False)
+    target = check_reference_target(scenario)
     settings = settings_from_config(scenario.reference.generator)
     from tqdm import tqdm
 
@@ -198,7 +335,7 @@ def cmd_reference(args: argparse.Namespace) -> int:
         raise HarnessError(f"{args.scenario}: [reference.generator]: {exc}") from None
     finally:
         bar.close()
-    write_reference(scenario.reference.file, ref, settings)
+    write_reference(target, ref, settings)
     mach, q = ref.mach_q()
     i = int(np.searchsorted(ref.t_s, ref.t_final_s))
     x0, xf = ref.x[0], ref.x[i]
@@ -272,6 +409,71 @@ def cmd_bench(args: argparse.Namespace) -> int:
 # --------------------------------------------------------------------------------------------
 
 
+MAX_CASES_TEXT = "100000 cases; a warning above 10000"
+
+
+def _samples_arg(text: str) -> int:
+    """``--samples``: an integer, also written as ``1e4``."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if not value.is_integer():
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
+    return int(value)
+
+
+class _StopOnSigterm:
+    """While active, SIGTERM raises KeyboardInterrupt in the main thread, like Ctrl-C.
+
+    So ``kill PID`` stops a campaign's workers and keeps its finished cases exactly as Ctrl-C
+    does (the executors terminate their workers on KeyboardInterrupt).
+    """
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self._old = None
+        try:
+            self._old = signal.signal(signal.SIGTERM, self._handle)
+        except ValueError:  # not the main thread (an embedding application): leave it alone
+            self._old = None
+
+    def _handle(self, signum: int, frame: object) -> None:
+        self.signum = signum
+        raise KeyboardInterrupt
+
+    def what(self) -> str:
+        return "terminated (SIGTERM)" if self.signum == signal.SIGTERM else "interrupted"
+
+    def exit_code(self) -> int:
+        return 128 + self.signum if self.signum else EXIT_INTERRUPTED
+
+    def restore(self) -> None:
+        if self._old is not None:
+            signal.signal(signal.SIGTERM, self._old)
+            self._old = None
+
+
+def _finished_cases(out: Path) -> int:
+    try:
+        with open(out / "manifest.jsonl", "rb") as fh:
+            return sum(1 for line in fh if line.endswith(b"\n"))
+    except OSError:
+        return 0
+
+
+def _interrupted_state(out: Path) -> str:
+    """What an interrupted campaign left behind, truthfully."""
+    manifest = out / "manifest.jsonl"
+    n = _finished_cases(out)
+    if n == 0:
+        return "no case had finished, nothing to resume; run the same command again to start"
+    return (
+        f"{n} finished case{'s' if n != 1 else ''} kept in {manifest}; run again with --resume "
+        "to complete the campaign"
+    )
+
+
 def add_campaign_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Register ``harness campaign SCENARIO [--samples N] [--workers N] [--executor E] ...``."""
     parser = subparsers.add_parser(
@@ -283,7 +485,11 @@ def add_campaign_parser(subparsers: argparse._SubParsersAction) -> argparse.Argu
         "failed (recorded with its reason; the others still run).",
     )
     parser.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
-    parser.add_argument("--samples", type=int, help="number of cases (overrides [campaign])")
+    parser.add_argument(
+        "--samples",
+        type=_samples_arg,
+        help=f"number of cases (overrides [campaign]; at most {MAX_CASES_TEXT})",
+    )
     parser.add_argument(
         "--executor",
         choices=("serial", "process", "dask"),
@@ -315,18 +521,24 @@ def add_campaign_parser(subparsers: argparse._SubParsersAction) -> argparse.Argu
 
 def cmd_campaign(args: argparse.Namespace) -> int:
     """Run a campaign; 0 if every case finished, 1 if any failed."""
-    from pathlib import Path
 
     from tqdm import tqdm
 
-    from harness.campaign import format_campaign, run_campaign
+    from harness.campaign import discard_empty, format_campaign, run_campaign
+    from harness.dispersions import MAX_CASES
+    from harness.executors import ExecutorError
     from harness.scenario import load_scenario
 
-    if args.samples is not None and args.samples < 1:
-        raise HarnessError(f"--samples: expected an integer >= 1, got {args.samples}")
+    if args.samples is not None and not 1 <= args.samples <= MAX_CASES:
+        raise HarnessError(
+            f"--samples: expected an integer in [1, {MAX_CASES}], got {args.samples}"
+        )
+    if args.resume and args.overwrite:
+        raise HarnessError("--resume and --overwrite: give one (continue, or start again)")
     methods = _methods_arg(args.methods)
     scenario = load_scenario(args.scenario)
-    out = Path(args.out) if args.out else Path("results") / scenario.name
+    out = _out_dir(args.out, scenario.name)
+    _one_kind(out, "campaign", args.overwrite)
     bar = None
 
     def progress(done: int, failed: int, total: int) -> None:
@@ -344,6 +556,8 @@ def cmd_campaign(args: argparse.Namespace) -> int:
             bar.update(done - bar.n)
         bar.set_postfix_str(f"failed {failed}", refresh=False)
 
+    created = not out.exists()
+    stop = _StopOnSigterm()
     try:
         summary = run_campaign(
             scenario,
@@ -361,11 +575,15 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         if bar is not None:
             bar.close()
-        _error(
-            f"interrupted; the finished cases are in {out}/manifest.jsonl, run again with "
-            "--resume to complete the campaign"
-        )
-        return EXIT_INTERRUPTED
+        _error(f"{stop.what()}; {_interrupted_state(out)}")
+        return stop.exit_code()
+    except ExecutorError:
+        # No executor (an unreachable --scheduler) and no case finished: leave nothing behind.
+        if created and _finished_cases(out) == 0:
+            discard_empty(out)
+        raise
+    finally:
+        stop.restore()
     if bar is not None:
         bar.close()
     print(format_campaign(summary))
@@ -387,12 +605,17 @@ def add_check_parser(subparsers: argparse._SubParsersAction) -> argparse.Argumen
         help="pass/fail of a run or campaign against its bounds (for CI)",
         description="Check every method (every case of a campaign) against the terminal "
         "tolerances, the q limit and the control bounds: the scenario's [bounds] stored in "
-        "the result, or FILE's [bounds]. Exit code 0 when all pass, 1 on any violation or "
-        "failed run, 2 on bad input.",
+        "the result, or FILE's [bounds]. Exit code 0 when every method meets its expectation "
+        "(the scenario's [expect]: within, outside or any), 1 when one does not or a judged "
+        "number is missing, 2 on bad input.",
     )
     parser.add_argument("results", metavar="RESULTS_DIR", help="a run or campaign directory")
     parser.add_argument(
         "--bounds", metavar="FILE", help="TOML file whose [bounds] replace the stored ones"
+    )
+    parser.add_argument("--methods", metavar="A,B", help="check only these methods")
+    parser.add_argument(
+        "--json", action="store_true", help="print the verdict as JSON on stdout (no table)"
     )
     parser.set_defaults(func=cmd_check)
     return parser
@@ -400,12 +623,20 @@ def add_check_parser(subparsers: argparse._SubParsersAction) -> argparse.Argumen
 
 def cmd_check(args: argparse.Namespace) -> int:
     """Print the pass/fail table; 0 if everything passes, 1 otherwise."""
-    from harness.check import check_results, format_check
+    import json
 
-    bounds, checks, summary = check_results(args.results, args.bounds)
+    from harness.check import check_results, format_check, gate_messages, verdict_json
+
+    bounds, checks, summary = check_results(args.results, args.bounds, _methods_arg(args.methods))
     source = args.bounds or "summary.json"
-    print(format_check(bounds, checks, source, summary.get("kind") == "campaign"))
-    return 0 if all(c.passed for c in checks) else 1
+    campaign = summary.get("kind") == "campaign"
+    if args.json:
+        print(json.dumps(verdict_json(bounds, checks, source, campaign), indent=2))
+    else:
+        print(format_check(bounds, checks, source, campaign))
+        for line in gate_messages(checks, campaign):
+            _error(f"gate: {line}")
+    return 0 if all(c.meets for c in checks) else 1
 
 
 # --------------------------------------------------------------------------------------------
@@ -463,8 +694,26 @@ def cmd_report(args: argparse.Namespace) -> int:
     """Write the report files; print their paths."""
     from reports.build import parse_formats, write_report
 
-    _print_written(write_report([args.results], args.out, parse_formats(args.format)))
+    formats = parse_formats(_format_arg(args.format))
+    out = _report_out(args.out)
+    _print_written(write_report([args.results], out, formats))
     return 0
+
+
+def _format_arg(value: str | None) -> str | None:
+    if value is not None and not all(v.strip() for v in value.split(",")):
+        raise HarnessError(f"--format: expected html, pdf or html,pdf, got {value!r}")
+    return value
+
+
+def _report_out(value: str | None) -> str | None:
+    """Check a report's ``--out`` (a file prefix or a directory)."""
+    if value is None:
+        return None
+    resolved = _resolve_out(value)
+    if resolved.is_file() and resolved.suffix.lower() not in (".html", ".pdf"):
+        raise HarnessError(f"--out {value}: is an existing file that is not a report")
+    return value
 
 
 def add_compare_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -488,8 +737,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from reports.build import parse_formats, parse_labels, write_report
 
     labels = parse_labels(args.labels, len(args.results))
-    formats = parse_formats(args.format)
-    _print_written(write_report(args.results, args.out, formats, labels))
+    formats = parse_formats(_format_arg(args.format))
+    _print_written(write_report(args.results, _report_out(args.out), formats, labels))
     return 0
 
 
@@ -527,18 +776,28 @@ def build_parser() -> argparse.ArgumentParser:
     )
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for add_parser in SUBCOMMANDS:
-        add_parser(subparsers)
+        sub = add_parser(subparsers)
+        # -v after the subcommand too (`harness run x.toml -vv`); SUPPRESS keeps a -v given
+        # before it.
+        sub.add_argument(
+            "-v", "--verbose", action="count", default=argparse.SUPPRESS, help=argparse.SUPPRESS
+        )
     return parser
 
 
 def _configure_logging(verbosity: int) -> None:
     level = logging.WARNING if verbosity <= 0 else logging.INFO if verbosity == 1 else logging.DEBUG
+    # force: an import that configured the root logger first must not swallow -v / -vv.
     logging.basicConfig(
         level=level,
         format="%(asctime)s %(levelname)s %(name)s: %(message)s",
         datefmt="%H:%M:%S",
         stream=sys.stderr,
+        force=True,
     )
+    if verbosity >= 2:  # -vv is about the harness; third-party debug chatter stays out
+        for name in ("numba", "matplotlib", "fontTools", "distributed", "asyncio", "PIL"):
+            logging.getLogger(name).setLevel(logging.INFO)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -560,6 +819,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exc:  # --help, --version, or a usage error (argparse printed it)
         return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
     _configure_logging(args.verbose)
+    _LOG.debug("harness %s: %s", harness_version(), " ".join(map(str, argv or sys.argv[1:])))
     try:
         return int(args.func(args))
     except HarnessError as exc:

@@ -33,6 +33,8 @@ import numpy as np
 
 __all__ = [
     "DISTRIBUTIONS",
+    "MAX_CASES",
+    "WARN_CASES",
     "SAMPLERS",
     "Dispersion",
     "case_seed",
@@ -48,6 +50,12 @@ DISTRIBUTIONS: dict[str, tuple[str, ...]] = {
 }
 #: Samplers of the case table.
 SAMPLERS: tuple[str, ...] = ("lhs", "sobol", "random", "corners")
+#: Largest case table a campaign accepts (``[campaign] samples``, ``--samples``, 2^n + 1 corners):
+#: 100 000 cases of a few seconds each is days on a cluster; more is a typo, and the case table
+#: alone would take gigabytes.
+MAX_CASES = 100_000
+#: Above this many cases a campaign warns (hours of compute on one machine).
+WARN_CASES = 10_000
 #: Half-width of a normal's "range" for ``corners``, in standard deviations.
 NORMAL_CORNER_STDS = 3.0
 

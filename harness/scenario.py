@@ -34,8 +34,15 @@ from guidance.laws import METHODS as LAW_NAMES
 from guidance.reference import ReferenceSettings
 from guidance.tmpsp import TREATMENTS as TMPSP_TREATMENTS
 from guidance.tmpsp import TmpspSettings
-from harness.dispersions import DISTRIBUTIONS, SAMPLERS, Dispersion, parse_dispersion
+from harness.dispersions import (
+    DISTRIBUTIONS,
+    MAX_CASES,
+    SAMPLERS,
+    Dispersion,
+    parse_dispersion,
+)
 from harness.errors import ScenarioError
+from harness.summary import EXPECTATIONS
 
 _REF = ReferenceSettings()
 _TMPSP = TmpspSettings()
@@ -48,6 +55,7 @@ __all__ = [
     "CampaignConfig",
     "Deviations",
     "EkfConfig",
+    "ExpectConfig",
     "GuidanceConfig",
     "InitialOffsets",
     "MismatchConfig",
@@ -57,6 +65,7 @@ __all__ = [
     "Scenario",
     "SensorConfig",
     "load_scenario",
+    "read_toml",
     "scenario_from_dict",
 ]
 
@@ -203,14 +212,15 @@ class _Number(_Kind):
 @dataclass(frozen=True)
 class _Integer(_Kind):
     ge: int | None = None
+    le: int | None = None
 
     def describe(self) -> str:
-        return "an integer" + _range_text(self.ge, None, None)
+        return "an integer" + _range_text(self.ge, None, self.le)
 
     def check(self, value: Any) -> int:
         if not isinstance(value, int) or isinstance(value, bool):
             raise self.fail(value)
-        if self.ge is not None and value < self.ge:
+        if not _in_range(value, self.ge, None, self.le):
             raise self.fail(value)
         return value
 
@@ -332,9 +342,19 @@ class _FilePath(_Kind):
 
     def to_si(self, value: Any, ctx: _Context) -> Path:
         p = Path(value).expanduser()
-        if not p.is_absolute():
+        relative = not p.is_absolute()
+        if relative:
             p = ctx.directory / p
-        p = p.resolve()
+        try:
+            p = p.resolve()
+        except (OSError, RuntimeError) as exc:  # a symlink loop
+            raise _Invalid(f"cannot resolve {value!r}: {exc}") from None
+        if self.reference and relative and not p.is_relative_to(ctx.directory):
+            # `harness reference` writes this file: a relative path must stay in the folder.
+            raise _Invalid(
+                f"{value!r} resolves to {p}, outside the scenario's folder {ctx.directory}; "
+                "keep the reference beside its scenario (an absolute path is read-only)"
+            )
         if (ctx.require_reference or not self.reference) and not p.is_file():
             raise _Invalid(f"file not found: {p}")
         return p
@@ -716,10 +736,13 @@ class ReferenceConfig:
 class InitialOffsets:
     """Offsets of the initial truth state from the reference start (file table ``[initial]``)."""
 
-    dh_m: float = _key(0.0, _Number(), doc="Altitude offset.")
-    dv_mps: float = _key(0.0, _Number(), doc="Speed offset.")
-    dgamma_rad: float = _key(0.0, _Number(), _DEG, doc="Flight-path-angle offset.")
-    dm_kg: float = _key(0.0, _Number(), doc="Mass offset.")
+    # Ranges: offsets a navigation hand-over can give, well inside the 0-86 km atmosphere
+    # around the 20 km start and the 136 t vehicle (the scenario is the law's problem, not a
+    # different flight).
+    dh_m: float = _key(0.0, _Number(ge=-10000.0, le=10000.0), doc="Altitude offset.")
+    dv_mps: float = _key(0.0, _Number(ge=-500.0, le=500.0), doc="Speed offset.")
+    dgamma_rad: float = _key(0.0, _Number(ge=-10.0, le=10.0), _DEG, doc="Flight-path-angle offset.")
+    dm_kg: float = _key(0.0, _Number(ge=-30000.0, le=30000.0), doc="Mass offset.")
 
 
 @_schema_table
@@ -782,10 +805,18 @@ class EkfConfig:
 class GuidanceConfig:
     """Guidance settings of the T-MPSP family (file table ``[guidance]``)."""
 
-    period_s: float = _key(1.0, _Number(gt=0.0), doc="Guidance update period.")
-    horizon: int = _key(_TMPSP.horizon, _Integer(ge=2), doc="Prediction horizon N_y of (51).")
+    # Upper limits: a period or window longer than a minute, or a horizon of hundreds of
+    # windows, is not this law on this flight (and a huge horizon only allocates memory).
+    period_s: float = _key(
+        1.0, _Number(gt=0.0, le=60.0), doc="Guidance update period (shorter than the flight)."
+    )
+    horizon: int = _key(
+        _TMPSP.horizon, _Integer(ge=2, le=100), doc="Prediction horizon N_y of (51)."
+    )
     window_step_s: float = _key(
-        _TMPSP.step_s, _Number(gt=0.0), doc="Sampling step h inside the prediction window."
+        _TMPSP.step_s,
+        _Number(gt=0.0, le=60.0),
+        doc="Sampling step h inside the prediction window.",
     )
     q_weights: tuple[float, ...] = _key(
         _TMPSP.q_weights,
@@ -796,7 +827,7 @@ class GuidanceConfig:
         _TMPSP.r_weights, _NumberList(2, gt=0.0), doc="R of (51) on alpha [rad], throttle."
     )
     max_iterations: int = _key(
-        _TMPSP.max_iterations, _Integer(ge=1), doc="Iterations per guidance update."
+        _TMPSP.max_iterations, _Integer(ge=1, le=100), doc="Iterations per guidance update."
     )
     tolerance: float = _key(_TMPSP.tolerance, _Number(gt=0.0), doc="Convergence tolerance.")
     treatment: str = _key(
@@ -814,7 +845,7 @@ class GuidanceConfig:
         _TMPSP.active_set_max_passes, _Integer(ge=1), doc="Active-set passes at most."
     )
     mpsp_nodes: int = _key(
-        25, _Integer(ge=2), doc="Nodes of Padhi's terminal MPSP over the remaining time."
+        25, _Integer(ge=2, le=1000), doc="Nodes of Padhi's terminal MPSP over the remaining time."
     )
 
 
@@ -871,9 +902,15 @@ class MismatchConfig:
     disperse it. Only the JSBSim plant flies them; ``harness/plants/jsbsim_plant.py`` says how.
     """
 
-    wind_north_mps: float = _key(0.0, _Number(), doc="Constant wind towards north.")
-    wind_east_mps: float = _key(0.0, _Number(), doc="Constant wind towards east.")
-    wind_down_mps: float = _key(0.0, _Number(), doc="Constant wind downwards.")
+    # +-300 m/s: above the strongest stratospheric jets (~100-150 m/s) with margin; a wind of
+    # thousands of m/s is a typo, not a mismatch.
+    wind_north_mps: float = _key(
+        0.0, _Number(ge=-300.0, le=300.0), doc="Constant wind towards north."
+    )
+    wind_east_mps: float = _key(
+        0.0, _Number(ge=-300.0, le=300.0), doc="Constant wind towards east."
+    )
+    wind_down_mps: float = _key(0.0, _Number(ge=-100.0, le=100.0), doc="Constant wind downwards.")
     turbulence_severity: float = _key(
         0.0,
         _Number(ge=0.0, le=7.0),
@@ -946,6 +983,16 @@ class Bounds:
     )
 
 
+def _check_corners_size(values: Mapping[str, Any]) -> None:
+    n = len(values["dispersions"])
+    if values["sampler"] == "corners" and 2**n + 1 > MAX_CASES:
+        raise _Invalid(
+            f"the corners sampler over {n} dispersions gives 2^{n} + 1 cases, more than the "
+            f"{MAX_CASES} a campaign accepts; disperse fewer keys or use lhs",
+            key="sampler",
+        )
+
+
 @_schema_table
 @dataclass(frozen=True, kw_only=True)
 class CampaignConfig:
@@ -957,7 +1004,9 @@ class CampaignConfig:
     """
 
     samples: int = _key(
-        100, _Integer(ge=1), doc="Number of cases (``corners`` ignores it: 2^n + 1 cases)."
+        100,
+        _Integer(ge=1, le=MAX_CASES),
+        doc="Number of cases (``corners`` ignores it: 2^n + 1 cases).",
     )
     seed: int = _key(0, _Integer(ge=0), doc="Root seed of the sampler and of every case seed.")
     sampler: str = _key("lhs", _Choice(SAMPLERS), doc="Case sampler.")
@@ -974,6 +1023,42 @@ class CampaignConfig:
         "high = 0.05 }``; dists uniform (low, high), normal (mean, std), truncnorm (mean, "
         "std, low, high).",
     )
+
+    _checks: ClassVar[tuple[Callable[[Mapping[str, Any]], None], ...]] = (_check_corners_size,)
+
+
+@_schema_table
+@dataclass(frozen=True, kw_only=True)
+class ExpectConfig:
+    """What the gate expects of each method (file table ``[expect]``).
+
+    ``within`` (default): inside the bounds; ``outside``: misses them (a law flown to show
+    what happens without adaptation); ``any``: flown for comparison, never fails the gate.
+    ``harness run`` and ``harness check`` exit 0 when every method meets its expectation.
+    """
+
+    open_loop: str = _key("within", _Choice(EXPECTATIONS), doc="Expectation of open_loop.")
+    tmpsp_classic: str = _key("within", _Choice(EXPECTATIONS), doc="Expectation of tmpsp_classic.")
+    mpsp: str = _key("within", _Choice(EXPECTATIONS), doc="Expectation of mpsp.")
+    proposed: str = _key("within", _Choice(EXPECTATIONS), doc="Expectation of proposed.")
+    proposed_paper_penalty: str = _key(
+        "within", _Choice(EXPECTATIONS), doc="Expectation of proposed_paper_penalty."
+    )
+
+    def of(self, method: str) -> str:
+        """The expectation of `method` (``within`` for a name this table does not know)."""
+        return getattr(self, method, "within")
+
+
+def _check_period_within_flight(values: Mapping[str, Any]) -> None:
+    period = values["guidance"]["period_s"]
+    duration = values["reference"]["generator"]["duration_s"]
+    if period >= duration:
+        raise _Invalid(
+            f"must be shorter than the flight ([reference.generator] duration_s = "
+            f"{_num(duration)}), got {_num(period)}",
+            key="guidance.period_s",
+        )
 
 
 def _stem(ctx: _Context) -> str:
@@ -1006,6 +1091,7 @@ class Scenario:
     mismatch: MismatchConfig = _table(MismatchConfig, doc="JSBSim plant mismatch catalogue.")
     bounds: Bounds = _table(Bounds, doc="Table 1 bounds.")
     campaign: CampaignConfig = _table(CampaignConfig, doc="Monte Carlo campaign.")
+    expect: ExpectConfig = _table(ExpectConfig, doc="Per-method expectations of the gate.")
     path: Path
     directory: Path
 
@@ -1013,6 +1099,7 @@ class Scenario:
         _check_rk4_divides_period,
         _check_jsbsim_step_divides_period,
         _check_mismatch_needs_jsbsim,
+        _check_period_within_flight,
     )
 
     def to_dict(self) -> dict[str, Any]:
@@ -1151,6 +1238,39 @@ def scenario_from_dict(
     return scenario
 
 
+def read_toml(path: str | Path, what: str = "scenario file") -> dict[str, Any]:
+    """Read a TOML file (a UTF-8 byte-order mark is skipped); every failure is one line.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file; messages start with it as given.
+    what : str
+        What the file is, for messages (``"scenario file"``, ``"bounds file (--bounds)"``).
+
+    Raises
+    ------
+    ScenarioError
+        If the file is missing, a directory, unreadable, not UTF-8 or not valid TOML.
+    """
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read()
+        # A UTF-8 byte-order mark (Windows editors) is not TOML; read the text after it.
+        return tomllib.loads(raw.removeprefix(b"\xef\xbb\xbf").decode("utf-8"))
+    except FileNotFoundError:
+        raise ScenarioError(path, None, f"{what} not found") from None
+    except IsADirectoryError:
+        raise ScenarioError(path, None, f"is a directory, not a {what}") from None
+    except tomllib.TOMLDecodeError as exc:
+        text = " ".join(str(exc).split())  # one line, whatever the parser put in its message
+        raise ScenarioError(path, None, f"invalid TOML: {text}") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(path, None, f"not valid UTF-8 text: {exc.reason}") from None
+    except OSError as exc:
+        raise ScenarioError(path, None, f"cannot read: {exc.strerror or exc}") from None
+
+
 def load_scenario(path: str | Path, *, require_reference: bool = True) -> Scenario:
     """Load, validate and convert a scenario TOML file to SI.
 
@@ -1172,17 +1292,5 @@ def load_scenario(path: str | Path, *, require_reference: bool = True) -> Scenar
         If the file is missing or unreadable, is not valid TOML, or fails validation (see
         :func:`scenario_from_dict`).
     """
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise ScenarioError(path, None, "scenario file not found") from None
-    except IsADirectoryError:
-        raise ScenarioError(path, None, "is a directory, not a scenario file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(path, None, f"invalid TOML: {exc}") from None
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(path, None, f"not valid UTF-8 text: {exc.reason}") from None
-    except OSError as exc:
-        raise ScenarioError(path, None, f"cannot read: {exc.strerror or exc}") from None
+    data = read_toml(path)
     return scenario_from_dict(data, path, require_reference=require_reference)

@@ -13,10 +13,10 @@ import numpy as np
 from guidance.reference import Reference
 from guidance.vehicle import GhameModel
 from harness.provenance import environment
-from harness.reference_io import read_reference
 from harness.results import atomic_write_text, write_json
 from harness.runner import RunResult, run_method
 from harness.scenario import Bounds, Scenario, load_scenario
+from harness.summary import record_expectation
 from harness.vehicle_data import load_ghame3
 
 # The paper's Table 2 (another vehicle and scenario), for side-by-side display only.
@@ -29,8 +29,11 @@ PAPER_TABLE2 = {
 
 def prepare(path: str | Path) -> tuple[Scenario, GhameModel, Reference]:
     """Load and validate a scenario, the GHAME model and the scenario's reference."""
+    from harness.preflight import preflight
+
     scenario = load_scenario(path)
-    return scenario, load_ghame3(), read_reference(scenario.reference.file)
+    ref = preflight(scenario)
+    return scenario, load_ghame3(), ref
 
 
 def bounds_dict(b: Bounds) -> dict:
@@ -92,7 +95,8 @@ def run_and_store(
         atomic_write_text(
             out_dir / f"{method}.csv", result.to_pandas().to_csv(index=False, float_format="%.9g")
         )
-        summary["runs"].append(result.summary(scenario.bounds))
+        entry = result.summary(scenario.bounds)
+        summary["runs"].append(record_expectation(entry, scenario.expect.of(method)))
         write_json(out_dir / "summary.json", summary)
         if on_done is not None:
             on_done(result)
@@ -105,6 +109,11 @@ def _mark(value: float, limit: float) -> str:
     return f"{value:9.3f}{' ' if abs(value) <= limit else '!'}"
 
 
+def _gate(run: dict) -> str:
+    met = run.get("meets_expectation", run.get("within_bounds"))
+    return "met" if met else "NOT MET"
+
+
 def format_table(summary: dict, paper: bool = True) -> str:
     """The Table 2 analogue: signed terminal errors, q_max, violations, timing, pass/fail.
 
@@ -114,7 +123,7 @@ def format_table(summary: dict, paper: bool = True) -> str:
     head = (
         f"{'method':24s} {'status':6s} {'dh_m':>10s} {'dv_mps':>10s} {'dgamma_deg':>10s} "
         f"{'q_max_kpa':>10s} {'viol_cmd':>8s} {'viol_app':>8s} {'wall_s':>7s} "
-        f"{'step_ms':>13s}  result"
+        f"{'step_ms':>13s}  result expect  gate"
     )
     lines = [
         f"bounds: |dh| <= {b['dh_m']:g} m, |dv| <= {b['dv_mps']:g} m/s, "
@@ -136,6 +145,7 @@ def format_table(summary: dict, paper: bool = True) -> str:
             f"{_mark(t['dv_mps'], b['dv_mps'])}{_mark(t['dgamma_deg'], b['dgamma_deg'])}"
             f"{_mark(q, b['q_max_kpa'])}{vc:8d}{'!' if vc else ' '}{va:8d} {r['wall_s']:7.2f} "
             f"{step['median']:6.2f}/{step['p95']:6.2f}  {'PASS' if r['within_bounds'] else 'FAIL'}"
+            f"   {r.get('expect', 'within'):7s} {_gate(r)}"
         )
         if r["status"] != "ok":
             lines.append(f"{'':24s} reason: {r['reason']}")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 import sys
 import textwrap
 from collections.abc import Callable
@@ -25,8 +26,9 @@ def tmp_scenario(tmp_path: Path) -> Callable[..., Path]:
     """Factory writing a scenario TOML into ``tmp_path`` and returning its path.
 
     ``tmp_scenario(text, name="scenario.toml", reference="paper_reference.csv")``: `text` is
-    dedented; unless `reference` is None, a dummy reference CSV of that name is created next
-    to the file so that ``load_scenario(..., require_reference=True)`` passes.
+    dedented; unless `reference` is None, a reference CSV of that name is created next
+    to the file (a copy of the shipped reference and its sidecar) so that
+    ``load_scenario(..., require_reference=True)`` and ``harness validate`` pass.
     """
 
     def make(
@@ -38,7 +40,13 @@ def tmp_scenario(tmp_path: Path) -> Callable[..., Path]:
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(textwrap.dedent(text), encoding="utf-8")
         if reference is not None:
-            (path.parent / reference).write_text("t_s,h_m,v_mps,gamma_deg\n0,20000,1500,0\n")
+            # The shipped reference and its sidecar: `validate` reads both, as `run` does.
+            target = path.parent / reference
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(REPO_ROOT / "scenarios" / "paper_reference.csv", target)
+            shutil.copyfile(
+                REPO_ROOT / "scenarios" / "paper_reference.json", target.with_suffix(".json")
+            )
         return path
 
     return make

@@ -48,9 +48,10 @@ def test_a_violating_run_exits_1_and_says_which_bound(runs, capsys):
     summary = json.loads((runs["open_loop"] / "summary.json").read_text())
     assert not summary["runs"][0]["within_bounds"], "expected the open loop to break Table 1"
     code, out, _ = _check(capsys, runs["open_loop"])
-    assert code == 1, out
+    # paper_comparison's [expect] open_loop = "outside": the violation meets its expectation.
+    assert code == 0, out
     row = next(line for line in out.splitlines() if line.startswith("open_loop"))
-    assert row.endswith("FAIL") and "(1!)" in row, row
+    assert "FAIL   outside met" in row and "(1!)" in row, row
 
 
 def test_a_bounds_file_replaces_the_stored_bounds(runs, capsys, tmp_path):
@@ -93,8 +94,8 @@ def test_a_bad_bounds_file_is_a_one_line_error(runs, capsys, tmp_path):
 
 
 def test_campaign_check_through_the_cli(tmp_path):
-    """The shipped Monte Carlo scenario, cut to 2 cases: the open loop breaks Table 1 (exit 1),
-    and check agrees with each row's within_bounds."""
+    """The shipped Monte Carlo scenario, cut to 2 cases: the open loop breaks Table 1 (its
+    expectation is "any": exit 0), and check agrees with each row's within_bounds."""
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     out = tmp_path / "mc"
     run = subprocess.run(
@@ -109,7 +110,8 @@ def test_campaign_check_through_the_cli(tmp_path):
         [sys.executable, "-m", "harness", "check", str(out)],
         capture_output=True, text=True, env=env, cwd=ROOT,
     )  # fmt: skip
-    assert check.returncode == 1, check.stdout + check.stderr
+    # The open loop breaks Table 1, and paper_montecarlo's [expect] open_loop = "any".
+    assert check.returncode == 0, check.stdout + check.stderr
     _, checks, _ = check_results(out)
     for c in checks:
         rows = table[table.method == c.method]

@@ -41,7 +41,7 @@ def test_validate_bad_file(repo_root, tmp_scenario):
     assert len(lines) == 1, f"expected one line on stderr, got {proc.stderr!r}"
     assert "Traceback" not in proc.stderr
     assert str(path) in lines[0] and "[guidance] horizon" in lines[0], lines[0]
-    assert lines[0] == f'error: {path}: [guidance] horizon: expected an integer >= 2, got "seven"'
+    assert lines[0] == f'error: {path}: [guidance] horizon: expected an integer in [2, 100], got "seven"'
 
 
 def test_validate_several_files_reports_each(repo_root, tmp_scenario):

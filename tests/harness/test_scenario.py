@@ -216,7 +216,7 @@ def test_unknown_nested_table(tmp_scenario):
 
 def test_wrong_type_string_for_integer(tmp_scenario):
     path = tmp_scenario('[guidance]\nhorizon = "seven"\n')
-    with raises_at(path, "[guidance] horizon", 'expected an integer >= 2, got "seven"'):
+    with raises_at(path, "[guidance] horizon", 'expected an integer in [2, 100], got "seven"'):
         load_scenario(path)
 
 
@@ -260,7 +260,7 @@ def test_out_of_range_closed_interval(tmp_scenario):
 
 def test_out_of_range_positive(tmp_scenario):
     path = tmp_scenario("[guidance]\nperiod_s = 0\n")
-    with raises_at(path, "[guidance] period_s", "expected a number > 0, got 0"):
+    with raises_at(path, "[guidance] period_s", "expected a number in (0, 60], got 0"):
         load_scenario(path)
 
 
@@ -272,7 +272,7 @@ def test_out_of_range_non_negative(tmp_scenario):
 
 def test_integer_out_of_range(tmp_scenario):
     path = tmp_scenario("[guidance]\nhorizon = 1\n")
-    with raises_at(path, "[guidance] horizon", "expected an integer >= 2, got 1"):
+    with raises_at(path, "[guidance] horizon", "expected an integer in [2, 100], got 1"):
         load_scenario(path)
 
 
