@@ -578,6 +578,8 @@ def cmd_campaign(args: argparse.Namespace) -> int:
         _error(f"{stop.what()}; {_interrupted_state(out)}")
         return stop.exit_code()
     except ExecutorError:
+        if bar is not None:
+            bar.close()
         # No executor (an unreachable --scheduler) and no case finished: leave nothing behind.
         if created and _finished_cases(out) == 0:
             discard_empty(out)
