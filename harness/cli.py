@@ -96,17 +96,23 @@ _CAMPAIGN_FILES = ("manifest.jsonl", "cases.csv", "campaign.json", "results.csv"
 
 
 def _kind_in(out: Path) -> str | None:
-    """The kind of result already in `out`: "run", "campaign" or None."""
+    """The kind of result already in `out`: "run", "campaign", None (none) or "foreign" (a
+    summary.json the harness did not write)."""
     import json
 
     if (out / "manifest.jsonl").is_file() or (out / "campaign.json").is_file():
         return "campaign"
-    try:
-        summary = json.loads((out / "summary.json").read_text())
-    except (OSError, ValueError):
+    path = out / "summary.json"
+    if not path.exists():
         return None
-    kind = summary.get("kind", "run") if isinstance(summary, dict) else None
-    return kind if kind in ("run", "campaign") else None
+    try:
+        summary = json.loads(path.read_text())
+    except (OSError, ValueError, UnicodeDecodeError):
+        return "foreign"
+    if not isinstance(summary, dict) or "harness_version" not in summary:
+        return "foreign"
+    kind = summary.get("kind", "run")
+    return kind if kind in ("run", "campaign") else "foreign"
 
 
 def _one_kind(out: Path, kind: str, overwrite: bool) -> None:
@@ -116,7 +122,12 @@ def _one_kind(out: Path, kind: str, overwrite: bool) -> None:
     folder holds one kind.
     """
     other = _kind_in(out)
-    if other is None or other == kind:
+    if other == "foreign" and not overwrite:
+        raise HarnessError(
+            f"{out}/summary.json: exists and is not a harness summary; not overwriting it "
+            "(use another --out, or --overwrite)"
+        )
+    if other in (None, "foreign", kind):
         return
     if not overwrite:
         raise HarnessError(
@@ -527,6 +538,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     from harness.campaign import discard_empty, format_campaign, run_campaign
     from harness.dispersions import MAX_CASES
     from harness.executors import ExecutorError
+    from harness.preflight import preflight
     from harness.scenario import load_scenario
 
     if args.samples is not None and not 1 <= args.samples <= MAX_CASES:
@@ -537,6 +549,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
         raise HarnessError("--resume and --overwrite: give one (continue, or start again)")
     methods = _methods_arg(args.methods)
     scenario = load_scenario(args.scenario)
+    preflight(scenario)  # a bad reference or aircraft is one line here, not a failure per case
     out = _out_dir(args.out, scenario.name)
     _one_kind(out, "campaign", args.overwrite)
     bar = None
@@ -591,8 +604,15 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     print(format_campaign(summary))
     print(f"\nresults: {out}/summary.json, {out}/results.csv")
     _report_if_asked(args, out)
-    failed = sum(m["n_failed"] for m in summary["methods"].values())
-    return 0 if failed == 0 else 1
+    # A failed case of an `any` method (flown for comparison) does not fail the campaign.
+    failed = {
+        name: m["n_failed"]
+        for name, m in summary["methods"].items()
+        if m["n_failed"] and scenario.expect.of(name) != "any"
+    }
+    for name, n in failed.items():
+        _error(f"{name}: {n} failed case{'s' if n != 1 else ''} (see results.csv, reason)")
+    return 1 if failed else 0
 
 
 # --------------------------------------------------------------------------------------------

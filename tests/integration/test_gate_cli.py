@@ -300,6 +300,37 @@ def test_one_kind_per_results_folder(folder, tmp_path, capsys):
     assert not (camp_dir / "manifest.jsonl").exists(), "expected one kind in the folder"
 
 
+@pytest.mark.parametrize("content", ["my notes", '{"kind": "run"}', "[1]"])
+def test_a_summary_json_the_harness_did_not_write_is_kept(folder, tmp_path, capsys, content):
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "summary.json").write_text(content)
+    code, _, err = _main(capsys, "run", _scenario(folder), "--out", out, "--quiet")
+    assert code == 2 and "is not a harness summary; not overwriting" in _one_line(err), err
+    assert (out / "summary.json").read_text() == content
+
+
+@pytest.mark.parametrize(("expect", "code"), [("any", 0), ("within", 1)])
+def test_a_failed_case_of_an_any_method_does_not_fail_the_campaign(
+    folder, tmp_path, capsys, monkeypatch, expect, code
+):
+    from harness import runner
+
+    def boom(method, *args, **kwargs):
+        raise RuntimeError("plant: ground impact at t = 12 s")
+
+    monkeypatch.setattr(runner, "run_method", boom)
+    path = _scenario(folder, f'[expect]\nopen_loop = "{expect}"\n' + CAMPAIGN)
+    got, _, err = _main(
+        capsys, "campaign", path, "--executor", "serial", "--out", tmp_path / "c", "--quiet"
+    )
+    assert got == code, f"expect = {expect}: expected exit {code}, got {got}: {err}"
+    if code:
+        assert "error: open_loop: 2 failed cases" in err, err
+    verdict = _main(capsys, "check", tmp_path / "c", "--json")
+    assert verdict[0] == code and json.loads(verdict[1])["methods"][0]["failed"] == 2, verdict
+
+
 def _loop(tmp_path: Path) -> Path:
     a, b = tmp_path / "loop_a", tmp_path / "loop_b"
     a.symlink_to(b)
@@ -409,11 +440,16 @@ def _edit_reference(folder: Path, edit) -> None:
     ],
     ids=["header-only", "text", "nan-h", "nan-v", "above-86km", "below-0"],
 )  # fmt: skip
-@pytest.mark.parametrize("command", ["validate", "run"])
-def test_bad_reference_csv_is_one_line_exit_2(folder, capsys, edit, expected, command):
+@pytest.mark.parametrize("command", ["validate", "run", "campaign"])
+def test_bad_reference_csv_is_one_line_exit_2(folder, tmp_path, capsys, edit, expected, command):
     _edit_reference(folder, edit)
-    path = _scenario(folder)
-    code, _, err = _main(capsys, command, path, *(("--quiet",) if command == "run" else ()))
+    path = _scenario(folder, CAMPAIGN)
+    extra = {
+        "validate": (),
+        "run": ("--quiet", "--out", tmp_path / "r"),
+        "campaign": ("--quiet", "--executor", "serial", "--out", tmp_path / "c"),
+    }[command]
+    code, _, err = _main(capsys, command, path, *extra)
     assert code == 2, f"{command}: expected exit 2, got {code}: {err}"
     line = _one_line(err)
     assert "paper_reference.csv: [reference] file:" in line and expected in line, line
