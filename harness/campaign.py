@@ -813,9 +813,10 @@ def format_campaign(summary: dict[str, Any]) -> str:
     head = (
         f"{'method':24s} {'ok':>6s} {'failed':>6s} {'within':>6s} {'max|dh|':>9s} "
         f"{'max|dv|':>9s} {'max|dg|':>9s} {'q_max':>9s} {'p95|dh|':>9s} {'p95|dv|':>9s} "
-        f"{'p95|dg|':>9s}"
+        f"{'p95|dg|':>9s}  expect"
     )
     lines += [head, "-" * len(head)]
+    expect = (summary.get("scenario", {}).get("settings") or {}).get("expect") or {}
 
     def f(x: Any, digits: int = 2) -> str:
         return f"{x:9.{digits}f}" if isinstance(x, int | float) else f"{'n/a':>9s}"
@@ -825,7 +826,8 @@ def format_campaign(summary: dict[str, Any]) -> str:
         lines.append(
             f"{method:24s} {s['n_ok']:6d} {s['n_failed']:6d} {s['n_within_bounds']:6d} "
             f"{f(m['dh_m'])} {f(m['dv_mps'])} {f(m['dgamma_deg'], 4)} {f(s['q_max_kpa'])} "
-            f"{f(p['dh_m'])} {f(p['dv_mps'])} {f(p['dgamma_deg'], 4)}"
+            f"{f(p['dh_m'])} {f(p['dv_mps'])} {f(p['dgamma_deg'], 4)}  "
+            f"{expect.get(method, 'within')}"
         )
     ex = summary["execution"]
     lines.append(

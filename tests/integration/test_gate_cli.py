@@ -165,7 +165,7 @@ def _write_run(d: Path, entry: dict) -> Path:
 
 @pytest.mark.parametrize(
     ("field", "value"),
-    [("dh_m", None), ("dv_mps", ""), ("dgamma_deg", "abc"), ("dh_m", "NaN")],
+    [("dh_m", None), ("dv_mps", ""), ("dgamma_deg", "abc"), ("dh_m", "NaN"), ("dh_m", math.nan)],
 )
 def test_run_summary_with_a_missing_number_fails(tmp_path, capsys, field, value):
     d = _write_run(tmp_path / "r", _run_entry(**{field: value}))
