@@ -360,8 +360,6 @@ def test_bad_out_is_one_line_exit_2(folder, tmp_path, capsys, bad, command):
         args = (command, path, "--out", out, "--quiet")
         if command == "campaign":
             args += ("--executor", "serial")
-    if command == "report" and out.name == "file.txt":
-        pytest.skip("a report's --out names a file; an existing .txt is refused below")
     code, _, err = _main(capsys, *args)
     assert code == 2, f"{command} --out {out}: expected exit 2, got {code}: {err}"
     _one_line(err)
