@@ -21,11 +21,11 @@ the empty CG at the same point (the CG therefore never moves):
 * the single fuel tank (81646 kg) sits at the CG, so JSBSim's parallel-axis term for it is
   zero, and carries a ``grain_config type="FUNCTION"`` whose Ixx, Iyy, Izz are
   ``fill_fraction * (I_full - I_empty)``; JSBSim re-evaluates it whenever the contents change;
-* a tank cannot carry a product of inertia, so the Ixz increment comes from four point masses at
-  ``(+-a, 0, +-a)`` (a = 5 m) weighing ``+w, +w, -w, -w``: zero net mass and zero first moment
-  (mass and CG untouched), zero contribution to Ixx, Iyy, Izz, and ``4 w a^2`` to Ixz. The flight
-  control section sets ``w = fill_fraction * dIxz / (4 a^2)`` every frame (before JSBSim's mass
-  balance runs).
+* a tank cannot carry a product of inertia, so the J13 increment comes from four point masses
+  at ``(+-a, 0, +-a)`` (a = 5 m) weighing ``+w, +w, -w, -w``: zero net mass and zero first
+  moment (mass and CG untouched), zero contribution to Ixx, Iyy, Izz, and ``-4 w a^2`` to J13.
+  The flight control section sets ``w = -fill_fraction * dJ13 / (4 a^2)`` every frame (before
+  JSBSim's mass balance runs).
 
 How close JSBSim comes to the README's linear law (JSBSim 1.3.3, ``get_J()`` converted back
 with the exact 1 slug ft^2 = 1.3558179 kg m^2; relative error, JSBSim vs README):
@@ -40,11 +40,19 @@ mass, CG      exact       exact       exact
 
 The residual is JSBSim's own KG*M2 -> SLUG*FT2 factor (1/1.35594 instead of 1/1.3558179) on the
 unit-attributed XML values; the point-mass Ixz part goes through JSBSim's exact lb, ft
-conversions. ``tests/aircraft/test_ghame_aircraft.py`` checks all three fill levels to 2e-4.
-Products of inertia: ``negated_crossproduct_inertia="false"``, so the XML gives
-Ixz = +integral(x z dm) (the README's positive 0.38e6 / 0.24e6 kg m^2, standard aerospace sign,
-body axes x forward, z down) and JSBSim's tensor element ``J[0, 2]`` (also the property
-``inertia/ixz-slugs_ft2``) is -Ixz.
+conversions. ``tests/integration/test_ghame_aircraft.py`` checks all three fill levels to 2e-4.
+
+Product of inertia
+------------------
+The README gives "Ixz 0.38e6 / 0.24e6 kg m^2" without a sign convention. CADAC's GHAME6, whose
+decks these are, puts +0.38e6 in its tensor element J13 (``IBBB0`` and ``IBBB1`` in
+``example/GHAME6/propulsion.cpp``) and integrates w' = I^-1 (M - w x I w) with that tensor, so
+its product integral(x z dm) is -0.38e6. The aircraft matches CADAC (its only flown reference:
+``shared/reference/cadac_ghame6``; ``tests/acceptance/test_cadac_ghame6.py``): JSBSim's tensor
+element ``J[0, 2]`` (the property ``inertia/ixz-slugs_ft2``) is +J13. With
+``negated_crossproduct_inertia="false"`` the XML's ``<ixz>`` is +integral(x z dm) and enters
+the tensor as -ixz (FGMassBalance), so the XML carries ixz = -J13 and the quadrupole weights
+w = -fill dJ13 / (4 a^2).
 
 Other modelling choices (details in the XML comments)
 -----------------------------------------------------
@@ -84,37 +92,36 @@ MODEL_NAME = "ghame"
 PLANET_DIR = AIRCRAFT_DIR / "planets"
 SPHERICAL_PLANET = "spherical_fixed"
 
-# --- vehicle constants (shared/vehicle/README.md), SI -------------------------------------
-GROSS_MASS_KG = 136077.0
-FUEL_MASS_KG = 81646.0
-EMPTY_MASS_KG = GROSS_MASS_KG - FUEL_MASS_KG
-S_REF_M2 = 557.42
-SPAN_M = 24.38
-CHORD_M = 22.86
-CAPTURE_AREA_M2 = 27.87
-G0_MPS2 = 9.80665
-FUEL_AIR_RATIO = 0.029
-THROTTLE_MAX = 2.0
-# inertia (kg m^2): Ixx, Iyy, Izz, Ixz with Ixz = +integral(x z dm), body axes
-INERTIA_FULL_KGM2 = (1.573e6, 31.6e6, 32.54e6, 0.38e6)
-INERTIA_EMPTY_KGM2 = (1.18e6, 19.25e6, 20.2e6, 0.24e6)
-# elevator actuator (CADAC): second order, limits
+from guidance.ghame_constants import (  # noqa: E402
+    CAPTURE_AREA_M2,
+    CHORD_M,
+    EARTH_RADIUS_M,
+    EMPTY_MASS_KG,
+    FUEL_AIR_RATIO,
+    FUEL_MASS_KG,
+    G0_MPS2,
+    GROSS_MASS_KG,
+    INERTIA_ARM_M,
+    INERTIA_EMPTY_KGM2,
+    INERTIA_FULL_KGM2,
+    S_REF_M2,
+    SPAN_M,
+    SURFACE_LIMIT_DEG,
+    THROTTLE_MAX,
+)
+from harness.units import FT_TO_M, LBM_TO_KG  # noqa: E402
+
+# Actuators (CADAC GHAME6 ``mact 2``): second order on every surface, limits.
 ELEVATOR_WN_RPS = 50.0
 ELEVATOR_ZETA = 0.7
-SURFACE_LIMIT_DEG = 20.0
 ELEVATOR_RATE_LIMIT_DPS = 400.0
 ENGINE_TAU_S = 0.1
 # Ixz point-mass quadrupole arm (m): any value works; 5 m keeps the weights moderate.
 IXZ_ARM_M = 5.0
-# Inertia-scale point masses (mismatch catalogue): arm of the three axis pairs, m.
-INERTIA_ARM_M = 5.0
-# Spherical non-rotating planet of the point-mass model (guidance.atmosphere): radius and
-# g0 (R / (R + h))^2, i.e. GM = g0 R^2.
-EARTH_RADIUS_M = 6_371_000.0
 
-# --- exact unit conversions (only where JSBSim has no unit attribute: inside functions) ----
-M_TO_FT = 1.0 / 0.3048
-KG_TO_LB = 1.0 / 0.45359237
+# Exact unit factors (only where JSBSim has no unit attribute: inside functions).
+M_TO_FT = 1.0 / FT_TO_M
+KG_TO_LB = 1.0 / LBM_TO_KG
 G0_FTPS2 = G0_MPS2 * M_TO_FT
 CAPTURE_AREA_FT2 = CAPTURE_AREA_M2 * M_TO_FT**2
 
@@ -328,13 +335,16 @@ def _metrics() -> str:
 
 
 def ixz_pointmass_full_kg() -> float:
-    """Weight w (kg) of each quadrupole point mass at full fuel: 4 w a^2 = dIxz."""
-    d_ixz = INERTIA_FULL_KGM2[3] - INERTIA_EMPTY_KGM2[3]
-    return d_ixz / (4.0 * IXZ_ARM_M**2)
+    """Weight w (kg) of each quadrupole point mass at full fuel: -4 w a^2 = dJ13.
+
+    The quadrupole adds ``integral(x z dm) = 4 w a^2`` and so ``-4 w a^2`` to the tensor
+    element J13, which is what ``INERTIA_*_KGM2`` give (CADAC's sign)."""
+    d_j13 = INERTIA_FULL_KGM2[3] - INERTIA_EMPTY_KGM2[3]
+    return -d_j13 / (4.0 * IXZ_ARM_M**2)
 
 
 def _mass_balance() -> str:
-    ixx, iyy, izz, ixz = INERTIA_EMPTY_KGM2
+    ixx, iyy, izz, j13 = INERTIA_EMPTY_KGM2
     full = ", ".join(_num(v) for v in INERTIA_FULL_KGM2)
     a = _num(IXZ_ARM_M)
     corners = [("ixz-pp", a, a), ("ixz-mm", f"-{a}", f"-{a}"), ("ixz-pm", a, f"-{a}"),
@@ -360,21 +370,25 @@ def _mass_balance() -> str:
     mass and, through its FUNCTION grain, fill_fraction * (I_full - I_empty) to Ixx, Iyy, Izz.
     The four point masses below form a massless quadrupole at (+-{a}, 0, +-{a}) m: weights
     +w, +w (ixz-pp, ixz-mm) and -w, -w (ixz-pm, ixz-mp), set every frame by the flight control
-    section to w = fill_fraction * dIxz / (4 a^2) ({_num(ixz_pointmass_full_kg())} kg at full fuel).
-    They add nothing to the mass, the CG, Ixx, Iyy or Izz and exactly 4 w a^2 to Ixz, so the
-    total follows the README's linear law at every fill level (full: Ixx, Iyy, Izz, Ixz =
-    {full} kg m2). Match, JSBSim vs README (JSBSim converts KG*M2 with 1/1.35594 instead of
-    the exact 1/1.3558179): Ixx, Iyy, Izz -9.0e-5 at full, half and empty fuel; Ixz -5.7e-5,
+    section to w = -fill_fraction * dJ13 / (4 a^2) ({_num(ixz_pointmass_full_kg())} kg at full
+    fuel). They add nothing to the mass, the CG, Ixx, Iyy or Izz and exactly -4 w a^2 to the
+    tensor element J13, so the total follows the README's linear law at every fill level (full:
+    Ixx, Iyy, Izz, J13 = {full} kg m2). Match, JSBSim vs README (JSBSim converts KG*M2 with
+    1/1.35594 instead of the exact 1/1.3558179): Ixx, Iyy, Izz -9.0e-5 at full, half and empty
+    fuel; Ixz -5.7e-5,
     -7.0e-5, -9.0e-5; mass and CG exact.
-    negated_crossproduct_inertia="false": ixz = +integral(x z dm) (standard sign); JSBSim's
-    tensor element J(1,3) and the property inertia/ixz-slugs_ft2 are then -Ixz.
+    Product of inertia: CADAC's GHAME6 puts +{_num(INERTIA_FULL_KGM2[3])} kg m2 in its tensor
+    element J13 (IBBB0, propulsion.cpp) and uses the tensor as it is in w' = I^-1 (M - w x I w);
+    the aircraft matches it. negated_crossproduct_inertia="false": ixz = +integral(x z dm), which
+    JSBSim enters as J(1,3) = -ixz (also the property inertia/ixz-slugs_ft2 with the opposite
+    sign of ixz); so ixz = -J13 here.
   -->
   <mass_balance negated_crossproduct_inertia="false">
     <ixx unit="KG*M2"> {_num(ixx)} </ixx>
     <iyy unit="KG*M2"> {_num(iyy)} </iyy>
     <izz unit="KG*M2"> {_num(izz)} </izz>
     <ixy unit="KG*M2"> 0 </ixy>
-    <ixz unit="KG*M2"> {_num(ixz)} </ixz>
+    <ixz unit="KG*M2"> {_num(-j13)} </ixz>
     <iyz unit="KG*M2"> 0 </iyz>
     <emptywt unit="KG"> {_num(EMPTY_MASS_KG)} </emptywt>
     <location name="CG" unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
@@ -543,27 +557,110 @@ def _elevator_coefficients() -> dict[str, str]:
     }
 
 
-def _flight_control() -> str:
+SURFACES = (  # name, command property, position property
+    ("elevator", "fcs/elevator-cmd-deg", DE),
+    ("aileron", "fcs/aileron-cmd-deg", DA),
+    ("rudder", "fcs/rudder-cmd-deg", DR),
+)
+
+
+def _actuators() -> str:
+    """CADAC's second-order actuator (``mact 2``) on every surface, one channel each."""
     lim = _num(SURFACE_LIMIT_DEG)
     rate = _num(ELEVATOR_RATE_LIMIT_DPS)
+    wn, zeta = _num(ELEVATOR_WN_RPS), _num(ELEVATOR_ZETA)
     coeff = _elevator_coefficients()
     coeff_xml = "\n".join(
         f"""\
-      <fcs_function name="ghame/elevator/{name}">
+      <fcs_function name="ghame/actuator/{name}">
         <function> {expr} </function>
       </fcs_function>"""
         for name, expr in coeff.items()
     )
-    u = "<property>ghame/elevator/cmd-limited-deg</property>"
-    err = f"<difference> <property>{DE}</property> {u} </difference>"
-    rate_state = "<property>ghame/elevator/rate-dps</property>"
     step = f"<product> <value>{rate}</value> <property>simulation/dt</property> </product>"
+    channels = []
+    for i, (surface, cmd, pos) in enumerate(SURFACES):
+        g = f"ghame/{surface}"
+        u = f"<property>{g}/cmd-limited-deg</property>"
+        err = f"<difference> <property>{pos}</property> {u} </difference>"
+        rate_state = f"<property>{g}/rate-dps</property>"
+        pos_next, rate_next = _prop(f"{g}/pos-next-deg"), _prop(f"{g}/rate-next-dps")
+        phi = {k: _prop(f"ghame/actuator/{k}") for k in coeff}
+        channels.append(f"""\
+    <channel name="{surface.capitalize()} actuator">
+      <pure_gain name="{g}/cmd-limited-deg">
+        <input>{cmd}</input>
+        <gain>1</gain>
+        <clipto> <min>-{lim}</min> <max>{lim}</max> </clipto>
+      </pure_gain>
+{coeff_xml if i == 0 else ""}
+      <fcs_function name="{g}/pos-next-deg">
+        <function>
+          <ifthen>
+            {INIT_CONDITION}
+            {u}
+            <max>
+              <difference> <property>{pos}</property> {step} </difference>
+              <min>
+                <sum> <property>{pos}</property> {step} </sum>
+                <sum>
+                  {u}
+                  <product> {phi["phi11"]} {err} </product>
+                  <product> {phi["phi12"]} {rate_state} </product>
+                </sum>
+              </min>
+            </max>
+          </ifthen>
+        </function>
+        <clipto> <min>-{lim}</min> <max>{lim}</max> </clipto>
+      </fcs_function>
+      <fcs_function name="{g}/rate-next-dps">
+        <function>
+          <ifthen>
+            {INIT_CONDITION}
+            <value>0</value>
+            <sum>
+              <product> {phi["phi21"]} {err} </product>
+              <product> {phi["phi22"]} {rate_state} </product>
+            </sum>
+          </ifthen>
+        </function>
+        <clipto> <min>-{rate}</min> <max>{rate}</max> </clipto>
+      </fcs_function>
+      <fcs_function name="{g}/rate-dps">
+        <function>
+          <ifthen>
+            <or>
+              <and> <ge> {pos_next} <value>{lim}</value> </ge>
+                    <gt> {rate_next} <value>0</value> </gt> </and>
+              <and> <le> {pos_next} <value>-{lim}</value> </le>
+                    <lt> {rate_next} <value>0</value> </lt> </and>
+            </or>
+            <value>0</value>
+            {rate_next}
+          </ifthen>
+        </function>
+      </fcs_function>
+      <pure_gain name="{g}/pos-deg">
+        <input>{g}/pos-next-deg</input>
+        <gain>1</gain>
+        <output>{pos}</output>
+      </pure_gain>
+    </channel>""")
+    head = f"""\
+    <!-- Surface actuators (CADAC GHAME6 mact 2, the same on all three surfaces): second order,
+         wn {wn} rad/s, zeta {zeta}, +-{lim} deg, {rate} deg/s.
+         States delta (fcs/*-pos-deg) and delta_dot (ghame/<surface>/rate-dps) advance by the
+         exact zero-order-hold solution of the linear actuator over the frame (any dt), then
+         the limits act inside the loop: the position step is limited to {rate} deg/s * dt and
+         to +-{lim} deg, the rate to +-{rate} deg/s and to 0 when pushing against a position
+         stop. Every frame with simulation/sim-time-sec <= 0 starts them at the command. -->"""
+    return "\n".join([head, *channels])
+
+
+def _flight_control() -> str:
     w_full_lb = ixz_pointmass_full_kg() * KG_TO_LB
-    phi_max, wn, zeta = _num(THROTTLE_MAX), _num(ELEVATOR_WN_RPS), _num(ELEVATOR_ZETA)
-    pos_next, rate_next = (
-        _prop("ghame/elevator/pos-next-deg"),
-        _prop("ghame/elevator/rate-next-dps"),
-    )
+    phi_max = _num(THROTTLE_MAX)
     return f"""\
   <flight_control name="GHAME FCS">
     <property>ghame/throttle-cmd</property>
@@ -626,88 +723,7 @@ def _flight_control() -> str:
       </pure_gain>
     </channel>
 
-    <!-- Elevator actuator (CADAC): second order, wn {wn} rad/s, zeta {zeta}, +-{lim} deg,
-         {rate} deg/s.
-         States delta (fcs/elevator-pos-deg) and delta_dot (ghame/elevator/rate-dps) advance by
-         the exact zero-order-hold solution of the linear actuator over the frame (any dt), then
-         the limits act inside the loop: the position step is limited to {rate} deg/s * dt and to
-         +-{lim} deg, the rate to +-{rate} deg/s and to 0 when pushing against a position stop. -->
-    <channel name="Pitch">
-      <pure_gain name="ghame/elevator/cmd-limited-deg">
-        <input>fcs/elevator-cmd-deg</input>
-        <gain>1</gain>
-        <clipto> <min>-{lim}</min> <max>{lim}</max> </clipto>
-      </pure_gain>
-{coeff_xml}
-      <fcs_function name="ghame/elevator/pos-next-deg">
-        <function>
-          <ifthen>
-            {INIT_CONDITION}
-            {u}
-            <max>
-              <difference> <property>{DE}</property> {step} </difference>
-              <min>
-                <sum> <property>{DE}</property> {step} </sum>
-                <sum>
-                  {u}
-                  <product> <property>ghame/elevator/phi11</property> {err} </product>
-                  <product> <property>ghame/elevator/phi12</property> {rate_state} </product>
-                </sum>
-              </min>
-            </max>
-          </ifthen>
-        </function>
-        <clipto> <min>-{lim}</min> <max>{lim}</max> </clipto>
-      </fcs_function>
-      <fcs_function name="ghame/elevator/rate-next-dps">
-        <function>
-          <ifthen>
-            {INIT_CONDITION}
-            <value>0</value>
-            <sum>
-              <product> <property>ghame/elevator/phi21</property> {err} </product>
-              <product> <property>ghame/elevator/phi22</property> {rate_state} </product>
-            </sum>
-          </ifthen>
-        </function>
-        <clipto> <min>-{rate}</min> <max>{rate}</max> </clipto>
-      </fcs_function>
-      <fcs_function name="ghame/elevator/rate-dps">
-        <function>
-          <ifthen>
-            <or>
-              <and> <ge> {pos_next} <value>{lim}</value> </ge>
-                    <gt> {rate_next} <value>0</value> </gt> </and>
-              <and> <le> {pos_next} <value>-{lim}</value> </le>
-                    <lt> {rate_next} <value>0</value> </lt> </and>
-            </or>
-            <value>0</value>
-            {rate_next}
-          </ifthen>
-        </function>
-      </fcs_function>
-      <pure_gain name="ghame/elevator/pos-deg">
-        <input>ghame/elevator/pos-next-deg</input>
-        <gain>1</gain>
-        <output>{DE}</output>
-      </pure_gain>
-    </channel>
-
-    <!-- Aileron and rudder: position = command limited to +-{lim} deg (no dynamics). -->
-    <channel name="Roll">
-      <actuator name="ghame/aileron/pos-deg">
-        <input>fcs/aileron-cmd-deg</input>
-        <clipto> <min>-{lim}</min> <max>{lim}</max> </clipto>
-        <output>{DA}</output>
-      </actuator>
-    </channel>
-    <channel name="Yaw">
-      <actuator name="ghame/rudder/pos-deg">
-        <input>fcs/rudder-cmd-deg</input>
-        <clipto> <min>-{lim}</min> <max>{lim}</max> </clipto>
-        <output>{DR}</output>
-      </actuator>
-    </channel>
+{_actuators()}
   </flight_control>
 """
 
@@ -910,6 +926,289 @@ def _aerodynamics(aero: dict[str, DeckTable], polar: dict[str, DeckTable]) -> st
 """
 
 
+# ============================================================================================
+# Autopilot system (systems/autopilot.xml)
+# ============================================================================================
+
+AP = "ghame/ap"
+AUTOPILOT_FILE = "autopilot"
+# Gains and commands the harness (or a JSBSim script) writes once per guidance step.
+AP_INPUTS = (
+    ("engage", "1: the autopilot drives fcs/{elevator,aileron,rudder}-cmd-deg; 0 (default): free"),
+    ("alpha-target-rad", "alpha command of the guidance step, rad"),
+    ("alpha-rate-rps", "slew rate of the alpha command toward the target, rad/s (<= 0: a step)"),
+    ("de-ff-deg", "elevator feedforward: nominal trim at the commanded alpha, deg"),
+    ("k-alpha", "proportional gain on the alpha error, deg/rad"),
+    ("k-q", "pitch-rate damping gain, deg/(rad/s)"),
+    ("k-i", "integral gain, deg/(rad s)"),
+    ("integral-init-rad-s", "integrator state on the initialisation frame (run_ic), rad s"),
+    ("k-phi", "roll-angle gain, deg/rad"),
+    ("k-p", "roll-rate gain, deg/(rad/s)"),
+    ("k-r", "yaw-rate gain, deg/(rad/s)"),
+    ("k-beta", "sideslip gain, deg/rad"),
+)
+
+
+def _gain(name: str, input_: str, gain: str) -> str:
+    return f"""\
+      <pure_gain name="{AP}/{name}">
+        <input>{input_}</input>
+        <gain>{gain}</gain>
+      </pure_gain>"""
+
+
+def _engage(name: str, ap_value: str, free: str) -> str:
+    """A switch writing ``ap_value`` to ``free`` when engaged, else ``free`` back to itself."""
+    return f"""\
+      <switch name="{AP}/{name}">
+        <default value="{free}"/>
+        <test value="{ap_value}">
+          {AP}/engage == 1
+        </test>
+        <output>{free}</output>
+      </switch>"""
+
+
+def generate_autopilot_xml() -> str:
+    """Return the text of ``ghame/systems/autopilot.xml``: the attitude autopilot.
+
+    The control law of ``harness/plants/autopilot.py`` (its docstring derives the gains)::
+
+        alpha_c <- alpha_target approached at alpha-rate-rps (a step when <= 0)
+        de = de_ff + K_a (alpha_c - alpha) - K_q q + K_i I,
+        I  <- I + (alpha_c - alpha) dt unless |de| >= 20 deg and the error drives it further
+        da = -(K_phi phi + K_p p),   dr = K_r r + K_beta beta
+
+    JSBSim runs ``<system>`` channels before ``<flight_control>`` in each frame, so the
+    commands reach the actuators in the frame they are computed, from the state at the end of
+    the previous frame (alpha and beta) or after this frame's integration (rates, angles).
+    The integrator is an explicit state (``fcs_function`` reading its own previous value) and
+    not JSBSim's ``pid``: the design multiplies the integral of the error (rad s) by the
+    scheduled ``K_i`` and freezes it at the elevator stop, and the harness sets the state to
+    the trim at the start; ``pid`` integrates ``K_i`` times the error and has no such start.
+    """
+    lim = _num(SURFACE_LIMIT_DEG)
+    dt = _prop("simulation/dt")
+    decl = "\n".join(
+        f'  <property value="0">{AP}/{n}</property> <!-- {d} -->' for n, d in AP_INPUTS
+    )
+    target, rate = _prop(f"{AP}/alpha-target-rad"), _prop(f"{AP}/alpha-rate-rps")
+    cmd, err = _prop(f"{AP}/alpha-cmd-rad"), _prop(f"{AP}/alpha-error-rad")
+    step = f"<product> {rate} {dt} </product>"
+    de, integral = _prop(f"{AP}/elevator-deg"), _prop(f"{AP}/integral-rad-s")
+    return f"""\
+<?xml version="1.0"?>
+<!--
+  GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+  Attitude autopilot of the GHAME aircraft: alpha tracking with the elevator (trim feedforward,
+  PI on alpha, pitch-rate damping, conditional integration), wings level with the aileron and
+  zero sideslip with the rudder. The gains are scheduled outside (harness/plants/autopilot.py,
+  once per guidance step) and written to the {AP}/k-* properties; the law itself runs here at
+  the JSBSim rate. Inputs (defaults in brackets):
+{chr(10).join(f"    {AP}/{n}: {d}" for n, d in AP_INPUTS)}
+  Outputs: {AP}/alpha-cmd-rad (the slewed command), {AP}/elevator-deg, {AP}/aileron-deg,
+  {AP}/rudder-deg, written to fcs/*-cmd-deg while engaged, and running statistics the harness
+  resets per guidance step: {AP}/qbar-max-psf, {AP}/elevator-max-deg (previous frame's values)
+  and {AP}/alpha-error-sq-sum (sum over frames of (alpha_target - alpha)^2, rad^2).
+-->
+<system name="GHAME attitude autopilot">
+{decl}
+
+  <channel name="Pitch autopilot">
+      <fcs_function name="{AP}/alpha-cmd-rad">
+        <function>
+          <ifthen>
+            <or> {INIT_CONDITION} <le> {rate} <value>0</value> </le> </or>
+            {target}
+            <max> <difference> {cmd} {step} </difference>
+                  <min> <sum> {cmd} {step} </sum> {target} </min> </max>
+          </ifthen>
+        </function>
+      </fcs_function>
+      <summer name="{AP}/alpha-error-rad">
+        <input>{AP}/alpha-cmd-rad</input>
+        <input>-aero/alpha-rad</input>
+      </summer>
+{_gain("elevator-p-deg", f"{AP}/alpha-error-rad", f"{AP}/k-alpha")}
+{_gain("elevator-q-deg", "velocities/q-rad_sec", f"{AP}/k-q")}
+{_gain("elevator-i-deg", f"{AP}/integral-rad-s", f"{AP}/k-i")}
+      <summer name="{AP}/elevator-deg">
+        <input>{AP}/de-ff-deg</input>
+        <input>{AP}/elevator-p-deg</input>
+        <input>-{AP}/elevator-q-deg</input>
+        <input>{AP}/elevator-i-deg</input>
+      </summer>
+      <!-- Conditional integration: hold the integral while the command is beyond the stop and
+           the error would push it further (sign of K_i times the error = sign of its effect). -->
+      <fcs_function name="{AP}/integral-rad-s">
+        <function>
+          <ifthen>
+            {INIT_CONDITION}
+            {_prop(f"{AP}/integral-init-rad-s")}
+            <ifthen>
+              <or>
+                <and> <lt> {de} <value>{lim}</value> </lt>
+                      <gt> {de} <value>-{lim}</value> </gt> </and>
+                <nq> <gt> {de} <value>0</value> </gt>
+                     <gt> <product> {err} {_prop(f"{AP}/k-i")} </product> <value>0</value> </gt>
+                </nq>
+              </or>
+              <sum> {integral} <product> {err} {dt} </product> </sum>
+              {integral}
+            </ifthen>
+          </ifthen>
+        </function>
+      </fcs_function>
+{_engage("elevator-out-deg", f"{AP}/elevator-deg", "fcs/elevator-cmd-deg")}
+  </channel>
+
+  <channel name="Lateral-directional autopilot">
+{_gain("aileron-phi-deg", "attitude/phi-rad", f"{AP}/k-phi")}
+{_gain("aileron-p-deg", "velocities/p-rad_sec", f"{AP}/k-p")}
+      <summer name="{AP}/aileron-deg">
+        <input>-{AP}/aileron-phi-deg</input>
+        <input>-{AP}/aileron-p-deg</input>
+      </summer>
+{_gain("rudder-r-deg", "velocities/r-rad_sec", f"{AP}/k-r")}
+{_gain("rudder-beta-deg", "aero/beta-rad", f"{AP}/k-beta")}
+      <summer name="{AP}/rudder-deg">
+        <input>{AP}/rudder-r-deg</input>
+        <input>{AP}/rudder-beta-deg</input>
+      </summer>
+{_engage("aileron-out-deg", f"{AP}/aileron-deg", "fcs/aileron-cmd-deg")}
+{_engage("rudder-out-deg", f"{AP}/rudder-deg", "fcs/rudder-cmd-deg")}
+  </channel>
+
+  <!-- Statistics of the harness, so that it needs no Python work per frame. -->
+  <channel name="Autopilot statistics">
+      <fcs_function name="{AP}/qbar-max-psf">
+        <function> <max> {_prop(f"{AP}/qbar-max-psf")} {_prop("aero/qbar-psf")} </max>
+        </function>
+      </fcs_function>
+      <fcs_function name="{AP}/elevator-max-deg">
+        <function> <max> {_prop(f"{AP}/elevator-max-deg")} <abs> {_prop(DE)} </abs> </max>
+        </function>
+      </fcs_function>
+      <fcs_function name="{AP}/alpha-error-sq-sum">
+        <function>
+          <sum> {_prop(f"{AP}/alpha-error-sq-sum")}
+                <pow> <difference> {target} {_prop("aero/alpha-rad")} </difference>
+                      <value>2</value> </pow> </sum>
+        </function>
+      </fcs_function>
+  </channel>
+</system>
+"""
+
+
+# ============================================================================================
+# Stock-JSBSim script: the autopilot holding alpha (scripts/alpha_hold.xml)
+# ============================================================================================
+
+# Trimmed start of CADAC's GHAME6 runs (shared/reference/cadac_ghame6/README.md): Mach 5 at
+# 20 km, level, full fuel; the script then steps the alpha command.
+HOLD_H_M = 20_000.0
+HOLD_V_MPS = 1475.348
+HOLD_ALPHA_DEG = 4.305896
+HOLD_THROTTLE = 0.674554
+HOLD_STEP_DEG = 1.0
+HOLD_STEP_T_S = 5.0
+HOLD_END_S = 15.0
+HOLD_DT_S = 0.01
+HOLD_BANDWIDTH_RADPS = 4.0  # the harness's default gains ([plant] autopilot_*)
+HOLD_DAMPING = 0.8
+
+
+def alpha_hold_gains(alpha_deg: float = HOLD_ALPHA_DEG) -> dict[str, float]:
+    """The harness's scheduled gains (``harness/plants/autopilot.py``) at the script's start,
+    full fuel, the README's full-fuel inertia and the deck's thrust, ``ghame/ap/*`` names."""
+    from guidance.atmosphere import us76_density_sound
+    from harness.plants.autopilot import AttitudeAutopilot, FlightCondition, NominalTables
+
+    rho, _, sound, _ = us76_density_sound(HOLD_H_M)
+    mach = HOLD_V_MPS / sound
+    prop = parse_tables(PROP_DECK.read_text(encoding="utf-8"), str(PROP_DECK))
+    ca = prop["ca_vs_alpha_mach"](alpha_deg, mach)
+    isp = prop["spi_vs_throttle_mach"](HOLD_THROTTLE, mach)
+    thrust = isp * FUEL_AIR_RATIO * HOLD_THROTTLE * G0_MPS2 * rho * HOLD_V_MPS * ca
+    thrust *= CAPTURE_AREA_M2
+    ixx, iyy, izz, _ = INERTIA_FULL_KGM2
+    fc = FlightCondition(
+        math.radians(alpha_deg), mach, 0.5 * rho * HOLD_V_MPS**2, HOLD_V_MPS, GROSS_MASS_KG,
+        ixx, iyy, izz, thrust,
+    )  # fmt: skip
+    ap = AttitudeAutopilot(NominalTables.load(), HOLD_BANDWIDTH_RADPS, HOLD_DAMPING, HOLD_DT_S)
+    g = ap.schedule(math.radians(alpha_deg), fc)
+    return {
+        "de-ff-deg": g.de_ff_deg, "k-alpha": g.k_alpha, "k-q": g.k_q, "k-i": g.k_i,
+        "k-phi": g.k_phi, "k-p": g.k_p, "k-r": g.k_r, "k-beta": g.k_beta,
+    }  # fmt: skip
+
+
+def generate_alpha_hold_xml() -> tuple[str, str]:
+    """Return ``(initialize file, script)`` texts of the stock-JSBSim alpha-hold script.
+
+    The aircraft starts at the CADAC runs' condition with the autopilot engaged from the
+    initialisation frame: the elevator starts at the feedforward trim ``de_ff`` (zero nominal
+    pitching moment), the integrator at 0. At ``HOLD_STEP_T_S`` the alpha command steps by
+    ``HOLD_STEP_DEG`` and is slewed at 5 deg/s (the harness's default).
+    """
+    gains = alpha_hold_gains()
+    gains = {
+        "alpha-target-rad": math.radians(HOLD_ALPHA_DEG),
+        "alpha-rate-rps": math.radians(5.0),
+        **gains,
+        "engage": 1.0,
+    }
+    sets = "\n".join(
+        f'    <property value="{value!r}"> {AP}/{name} </property>' for name, value in gains.items()
+    )
+    alpha1 = math.radians(HOLD_ALPHA_DEG + HOLD_STEP_DEG)
+    init = f"""\
+<?xml version="1.0"?>
+<!-- GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+     Start of scripts/alpha_hold.xml: CADAC GHAME6's trimmed start (Mach 5, 20 km, level,
+     heading east from 0 N 0 E), wings level, full fuel. -->
+<initialize name="alpha_hold_init">
+  <latitude unit="DEG"> 0 </latitude>
+  <longitude unit="DEG"> 0 </longitude>
+  <altitude unit="M"> {_num(HOLD_H_M)} </altitude>
+  <vt unit="FT/SEC"> {_num(HOLD_V_MPS * M_TO_FT)} </vt>
+  <alpha unit="DEG"> {_num(HOLD_ALPHA_DEG)} </alpha>
+  <beta unit="DEG"> 0 </beta>
+  <gamma unit="DEG"> 0 </gamma>
+  <phi unit="DEG"> 0 </phi>
+  <psi unit="DEG"> 90 </psi>
+</initialize>
+"""
+    script = f"""\
+<?xml version="1.0"?>
+<!-- GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+     The GHAME autopilot (ghame/systems/{AUTOPILOT_FILE}.xml) holding alpha in stock JSBSim:
+       JSBSim with root <repo>/aircraft and script ghame/scripts/alpha_hold.xml,
+     or from Python: FGFDMExec("<repo>/aircraft"), set_aircraft_path("."),
+     load_script("ghame/scripts/alpha_hold.xml"), then run() until it returns False.
+     Gains: the harness's schedule (w {_num(HOLD_BANDWIDTH_RADPS)} rad/s, zeta
+     {_num(HOLD_DAMPING)}) at the start, held constant. Alpha command
+     {_num(HOLD_ALPHA_DEG)} deg, stepped by {_num(HOLD_STEP_DEG)} deg
+     at t = {_num(HOLD_STEP_T_S)} s. -->
+<runscript name="GHAME alpha hold">
+  <use aircraft="{MODEL_NAME}" initialize="alpha_hold_init"/>
+  <run start="0" end="{_num(HOLD_END_S)}" dt="{_num(HOLD_DT_S)}">
+    <!-- set when the script loads, so the initialisation frame (run_ic) already flies the
+         autopilot: alpha command, elevator at the feedforward trim -->
+    <property value="{_num(HOLD_THROTTLE)}"> ghame/throttle-cmd </property>
+{sets}
+    <event name="alpha step">
+      <condition> simulation/sim-time-sec ge {_num(HOLD_STEP_T_S)} </condition>
+      <set name="{AP}/alpha-target-rad" value="{alpha1!r}"/>
+    </event>
+  </run>
+</runscript>
+"""
+    return init, script
+
+
 def generate_planet_xml() -> str:
     """Return the text of ``planets/spherical_fixed.xml``: the point-mass model's Earth.
 
@@ -950,6 +1249,11 @@ def generate_xml(
         _ground_reactions(),
         _external_reactions(),
         _propulsion(prop),
+        f"""\
+  <!-- The attitude autopilot (systems/{AUTOPILOT_FILE}.xml): its channels run before the flight
+       control's in every frame and write fcs/*-cmd-deg while {AP}/engage = 1. -->
+  <system file="systems/{AUTOPILOT_FILE}"/>
+""",
         _flight_control(),
         _aerodynamics(aero, polar),
         "</fdm_config>\n",
@@ -958,7 +1262,9 @@ def generate_xml(
 
 
 def build(out_dir: Path | str = AIRCRAFT_DIR) -> Path:
-    """Write ``<out_dir>/ghame/ghame.xml`` and ``<out_dir>/planets/spherical_fixed.xml``.
+    """Write ``<out_dir>/ghame/ghame.xml``, its ``systems/autopilot.xml``, the stock-JSBSim
+    script ``scripts/alpha_hold.xml`` (with ``alpha_hold_init.xml``) and
+    ``<out_dir>/planets/spherical_fixed.xml``.
 
     Parameters
     ----------
@@ -971,8 +1277,17 @@ def build(out_dir: Path | str = AIRCRAFT_DIR) -> Path:
         The aircraft file written. Each write is atomic (temp file, then rename).
     """
     target = Path(out_dir) / MODEL_NAME / f"{MODEL_NAME}.xml"
+    system = Path(out_dir) / MODEL_NAME / "systems" / f"{AUTOPILOT_FILE}.xml"
     planet = Path(out_dir) / PLANET_DIR.name / f"{SPHERICAL_PLANET}.xml"
-    for path, text in ((target, generate_xml()), (planet, generate_planet_xml())):
+    init, script = generate_alpha_hold_xml()
+    scripts = Path(out_dir) / MODEL_NAME / "scripts" / "alpha_hold.xml"
+    for path, text in (
+        (target, generate_xml()),
+        (system, generate_autopilot_xml()),
+        (Path(out_dir) / MODEL_NAME / "alpha_hold_init.xml", init),
+        (scripts, script),
+        (planet, generate_planet_xml()),
+    ):
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(".xml.tmp")
         tmp.write_text(text, encoding="utf-8")

@@ -1,43 +1,48 @@
 """``harness check``: pass/fail of a run or campaign result against terminal and path bounds.
 
-A result row is within the bounds when the method finished (``status = "ok"``), its terminal
-errors are within the ``dh_m``, ``dv_mps`` and ``dgamma_deg`` tolerances, ``q_max_kpa`` is
-within the limit, and it issued no command outside the control bounds. The bounds are those
-stored in the result's ``summary.json`` (the scenario's ``[bounds]``), or a TOML file's
-``[bounds]`` validated by the scenario schema (a key it leaves out keeps its Table 1 default).
-Control-bound violations are the counts made during the run, against the run's own control
-bounds.
+A result row passes when :func:`harness.summary.judge` says so: the method finished
+(``status = "ok"``), its terminal errors are within the ``dh_m``, ``dv_mps`` and ``dgamma_deg``
+tolerances, ``q_max_kpa`` is within the limit, every one of these numbers is finite, and it
+issued no command outside the control bounds. The bounds are those stored in
+the result's ``summary.json`` (the scenario's ``[bounds]``), or a TOML file's ``[bounds]``
+validated by the scenario schema (a key it leaves out keeps its Table 1 default). Control-bound
+violations are the counts made during the run, against the run's own control bounds.
 
 The gate: each method has an expectation (the scenario's ``[expect]``, recorded in the
-result): ``within`` (every case within the bounds), ``outside`` (no case within) or ``any``.
-A method meets it or not. A judged number that is missing, empty, text or not finite in a row
-that says it finished is a violation of its own, named with the case and the field, whatever
-the expectation: the gate never passes a number it cannot read.
+result): ``within`` (every case within the bounds, or the probabilistic requirement of
+``--probability``/``--confidence``), ``outside`` (no case within) or ``any``. A method meets it
+or not. A judged number that is missing, empty, text or not finite in a row that says it
+finished is a violation of its own, named with the case and the field, whatever the
+expectation: the gate never passes a number it cannot read.
 """
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from harness.campaign import flatten
 from harness.errors import ResultsError, ScenarioError
-from harness.results import read_summary
-from harness.summary import EXPECTATIONS
+from harness.summary import (
+    BOUND_KEYS,
+    COMMANDED,
+    EXPECTATIONS,
+    JUDGED,
+    RESULTS,
+    SUMMARY,
+    clopper_pearson_upper,
+    flatten,
+    judge,
+    number,
+    read_results_csv,
+    read_summary,
+    value,
+)
 
 __all__ = ["MethodCheck", "check_results", "format_check", "load_bounds", "verdict_json"]
 
-_CRITERIA = (
-    ("dh_m", "terminal.dh_m"),
-    ("dv_mps", "terminal.dv_mps"),
-    ("dgamma_deg", "terminal.dgamma_deg"),
-    ("q_max_kpa", "q_max_kpa"),
-)
-_COMMANDED = tuple(f"violations.commanded.{k}" for k in ("alpha", "throttle", "alpha_rate"))
 #: Failing cases and unreadable numbers kept per method (the counts are exact).
 _KEEP = 1000
 
@@ -46,7 +51,10 @@ _KEEP = 1000
 class MethodCheck:
     """The check of one method over its cases (one case for a run).
 
-    ``passed`` says every case is within the bounds; ``meets`` says the method meets its
+    Each row is judged by :func:`harness.summary.judge`. Without a probabilistic requirement
+    ``passed`` says every case is within the bounds; with ``probability`` P and
+    ``confidence`` C it says the one-sided Clopper-Pearson upper bound on the failure
+    probability, at confidence C, is at most 1 - P. ``meets`` says the method meets its
     expectation (``expect``), which is what the exit code of ``harness check`` follows.
     """
 
@@ -56,19 +64,37 @@ class MethodCheck:
     failed: int = 0
     within: int = 0
     commanded_violations: int = 0
-    over: dict[str, int] = field(default_factory=lambda: {k: 0 for k, _ in _CRITERIA})
-    worst: dict[str, float] = field(default_factory=lambda: {k: math.nan for k, _ in _CRITERIA})
+    over: dict[str, int] = field(default_factory=lambda: dict.fromkeys(BOUND_KEYS, 0))
+    worst: dict[str, float] = field(default_factory=lambda: dict.fromkeys(BOUND_KEYS, math.nan))
     failing_cases: list[Any] = field(default_factory=list)
     #: ``(case, field, value as read)`` of each judged number that is not a finite number in a
     #: row whose status is "ok".
     bad_numbers: list[tuple[Any, str, Any]] = field(default_factory=list)
     n_bad_numbers: int = 0
     reasons: list[tuple[Any, str]] = field(default_factory=list)
+    probability: float | None = None
+    confidence: float | None = None
+
+    @property
+    def n_outside(self) -> int:
+        """Cases not within the bounds (failed runs included)."""
+        return self.n - self.within
+
+    @property
+    def p_fail_upper(self) -> float | None:
+        """The Clopper-Pearson bound at `confidence` (None without a requirement or cases)."""
+        if self.confidence is None or not self.n:
+            return None
+        return clopper_pearson_upper(self.n_outside, self.n, self.confidence)
 
     @property
     def passed(self) -> bool:
-        """Every case finished within the bounds, with every judged number readable."""
-        return self.n > 0 and not self.failing_cases and not self.n_bad_numbers
+        """The requirement holds (see the class docstring), every judged number readable."""
+        if self.n == 0 or self.n_bad_numbers:
+            return False
+        if self.probability is None:
+            return self.within == self.n
+        return self.p_fail_upper <= 1.0 - self.probability
 
     @property
     def meets(self) -> bool:
@@ -76,70 +102,51 @@ class MethodCheck:
         if self.n == 0 or self.n_bad_numbers:
             return False
         if self.expect == "within":
-            return self.within == self.n
+            return self.passed
         if self.expect == "outside":
             return self.within == 0
         return True
 
     def result(self) -> str:
-        """The verdict in words: ``PASS``, ``FAIL`` (``n of m`` cases for a campaign)."""
+        """The verdict in words: ``PASS``, ``FAIL`` or ``FAIL (unreadable numbers)``."""
         if self.n_bad_numbers:
             return "FAIL (unreadable numbers)"
         return "PASS" if self.passed else "FAIL"
 
     def add(self, case: Any, row: Mapping[str, Any], bounds: Mapping[str, float]) -> None:
+        """Judge one row (:func:`harness.summary.judge`) and fold it into the counts."""
         self.n += 1
         ok = row.get("status") == "ok"
         if not ok:
             self.failed += 1
             if len(self.reasons) < _KEEP:
                 self.reasons.append((case, str(row.get("reason") or row.get("status"))))
-        within = ok
-        for key, column in _CRITERIA:
-            x = _float(row.get(column))
+        for key, column in JUDGED:
+            x = abs(number(value(row, column)))
             if not math.isfinite(x):
-                within = False
                 if ok:
-                    self._bad(case, column, row.get(column))
+                    self._bad(case, column, value(row, column))
                 continue
-            x = abs(x)
             if math.isnan(self.worst[key]) or x > self.worst[key]:
                 self.worst[key] = x
-            if x > bounds[key]:
+            if not x <= bounds[key]:
                 self.over[key] += 1
-                within = False
-        n_cmd = 0
-        for column in _COMMANDED:
-            x = _float(row.get(column))
+        for column in COMMANDED:
+            x = number(value(row, column))
             if not math.isfinite(x):
                 if ok:
-                    within = False
-                    self._bad(case, column, row.get(column))
+                    self._bad(case, column, value(row, column))
                 continue
-            n_cmd += int(x)
-        self.commanded_violations += n_cmd
-        within = within and n_cmd == 0
+            self.commanded_violations += int(x)
+        within = judge(row, bounds)
         self.within += within
         if not within and len(self.failing_cases) < _KEEP:
             self.failing_cases.append(case)
 
-    def _bad(self, case: Any, column: str, value: Any) -> None:
+    def _bad(self, case: Any, column: str, x: Any) -> None:
         self.n_bad_numbers += 1
         if len(self.bad_numbers) < _KEEP:
-            self.bad_numbers.append((case, column, value))
-
-
-def _float(x: Any) -> float:
-    if x is None or isinstance(x, bool):
-        return math.nan
-    if isinstance(x, str):
-        x = x.strip()
-        if not x:
-            return math.nan
-    try:
-        return float(x)
-    except (TypeError, ValueError):
-        return math.nan
+            self.bad_numbers.append((case, column, x))
 
 
 def load_bounds(path: str | Path) -> dict[str, float]:
@@ -162,36 +169,18 @@ def load_bounds(path: str | Path) -> dict[str, float]:
     return bounds_dict(scenario_from_dict(data, path, require_reference=False).bounds)
 
 
-def _summary_file(results_dir: Path) -> Path:
-    return results_dir / "summary.json"
-
-
 def _rows(results_dir: Path, summary: dict[str, Any]) -> Iterator[tuple[Any, dict[str, Any]]]:
-    kind = summary.get("kind", "run")
-    where = _summary_file(results_dir)
-    if kind == "run":
+    if summary.get("kind", "run") == "run":
         runs = summary.get("runs")
         if not isinstance(runs, list):
-            raise ResultsError(f"{where}: runs: expected a list of run entries, got {_type(runs)}")
-        for i, run in enumerate(runs):
-            if not isinstance(run, dict):
-                raise ResultsError(f"{where}: runs[{i}]: expected a run entry, got {_type(run)}")
+            raise ResultsError(
+                f"{results_dir / SUMMARY}: runs: expected a list of run entries, got {_type(runs)}"
+            )
+        for run in runs:
             yield "-", flatten(run)
         return
-    if kind != "campaign":
-        raise ResultsError(f"{where}: unknown kind {kind!r}")
-    path = results_dir / "results.csv"
-    try:
-        with open(path, newline="") as fh:
-            reader = csv.DictReader(fh)
-            if reader.fieldnames is None or "method" not in reader.fieldnames:
-                raise ResultsError(f"{path}: no header with a method column")
-            for row in reader:
-                yield row.get("case_id"), row
-    except FileNotFoundError:
-        raise ResultsError(f"{path}: missing (the campaign's per-case results)") from None
-    except (OSError, UnicodeDecodeError, csv.Error) as exc:
-        raise ResultsError(f"{path}: cannot read: {exc}") from None
+    for row in read_results_csv(results_dir / RESULTS):
+        yield row.get("case_id"), row
 
 
 def _type(x: Any) -> str:
@@ -212,6 +201,9 @@ def check_results(
     results_dir: str | Path,
     bounds_file: str | Path | None = None,
     methods: Sequence[str] | None = None,
+    *,
+    probability: float | None = None,
+    confidence: float | None = None,
 ) -> tuple[dict[str, float], list[MethodCheck], dict[str, Any]]:
     """Check every row of a run or campaign against the bounds and the expectations.
 
@@ -223,6 +215,9 @@ def check_results(
         A TOML file whose ``[bounds]`` replace those stored in the summary.
     methods : sequence of str, optional
         Check only these methods (each must be in the result).
+    probability, confidence : float, optional
+        A probabilistic requirement: "a fraction `probability` of cases within the bounds,
+        shown with `confidence`". Given together; without them every case must pass.
 
     Returns
     -------
@@ -243,18 +238,16 @@ def check_results(
     """
     results_dir = Path(results_dir)
     summary = read_summary(results_dir)
-    where = _summary_file(results_dir)
-    if not isinstance(summary, dict):
-        raise ResultsError(f"{where}: expected a JSON object, got {_type(summary)}")
+    where = results_dir / SUMMARY
     if bounds_file is not None:
         bounds = load_bounds(bounds_file)
     else:
         bounds = summary.get("bounds")
-        if not isinstance(bounds, dict) or not all(k in bounds for k, _ in _CRITERIA):
+        if not isinstance(bounds, dict) or not all(k in bounds for k in BOUND_KEYS):
             raise ResultsError(f"{where}: bounds: missing or incomplete")
-        for key, _ in _CRITERIA:
+        for key in BOUND_KEYS:
             x = bounds[key]
-            if isinstance(x, bool) or not isinstance(x, int | float) or not math.isfinite(x):
+            if isinstance(x, str) or not math.isfinite(number(x)):
                 raise ResultsError(f"{where}: bounds: {key}: expected a number, got {x!r}")
     expect = _expectations(summary)
     checks: dict[str, MethodCheck] = {}
@@ -265,7 +258,9 @@ def check_results(
         if method not in checks:
             recorded = row.get("expect")
             chosen = recorded if recorded in EXPECTATIONS else expect.get(method, "within")
-            checks[method] = MethodCheck(method, expect=chosen)
+            checks[method] = MethodCheck(
+                method, expect=chosen, probability=probability, confidence=confidence
+            )
         checks[method].add(case, row, bounds)
     if methods is not None:
         missing = [m for m in methods if m not in checks]
@@ -293,10 +288,10 @@ def gate_messages(checks: Iterable[MethodCheck], campaign: bool) -> list[str]:
     """One line per method that does not meet its expectation, naming why."""
     lines = []
     for c in checks:
-        for case, column, value in c.bad_numbers[:10]:
+        for case, column, x in c.bad_numbers[:10]:
             lines.append(
                 f"{c.method}: {_case(case, campaign)}: {column}: not a finite number "
-                f"(got {value!r}); a missing number is never a pass"
+                f"(got {x!r}); a missing number is never a pass"
             )
         if c.n_bad_numbers > 10:
             lines.append(f"{c.method}: and {c.n_bad_numbers - 10} more unreadable numbers")
@@ -326,11 +321,12 @@ def verdict_json(
         ``bounds``, ``bounds_source`` and per method in ``methods``: ``method``, ``expect``,
         ``meets_expectation``, ``result``, ``cases``, ``failed``, ``within_bounds``, ``over``,
         ``worst`` (null where no number), ``commanded_violations``, ``failing_cases`` and
-        ``unreadable`` (case, field, value) lists (at most 1000 each) and ``messages``.
+        ``unreadable`` (case, field, value) lists (at most 1000 each), ``probability``,
+        ``confidence`` and ``p_fail_upper`` (null without a requirement), and ``messages``.
     """
 
-    def num(x: float) -> float | None:
-        return x if math.isfinite(x) else None
+    def num(x: float | None) -> float | None:
+        return x if x is not None and math.isfinite(x) else None
 
     return {
         "passed": all(c.meets for c in checks),
@@ -354,6 +350,9 @@ def verdict_json(
                     {"case": _jsonable_case(case), "field": col, "value": _jsonable_value(v)}
                     for case, col, v in c.bad_numbers
                 ],
+                "probability": c.probability,
+                "confidence": c.confidence,
+                "p_fail_upper": num(c.p_fail_upper),
             }
             for c in checks
         ],
@@ -368,10 +367,10 @@ def _jsonable_case(case: Any) -> Any:
         return case
 
 
-def _jsonable_value(value: Any) -> Any:
-    if isinstance(value, float) and not math.isfinite(value):
-        return str(value)
-    return value
+def _jsonable_value(x: Any) -> Any:
+    if isinstance(x, float) and not math.isfinite(x):
+        return str(x)
+    return x
 
 
 def format_check(
@@ -389,9 +388,10 @@ def format_check(
         f"{'|dgamma|_deg':>14s} {'q_max_kpa':>14s} {'viol_cmd':>8s}  result expect  gate"
     )
     lines += [head, "-" * len(head)]
+    checks = list(checks)
     for c in checks:
         cells = []
-        for key, _ in _CRITERIA:
+        for key in BOUND_KEYS:
             w = c.worst[key]
             text = "n/a" if math.isnan(w) else f"{w:.4g}"
             cells.append(f"{text + (f' ({c.over[key]}!)' if c.over[key] else ''):>14s}")
@@ -402,11 +402,18 @@ def format_check(
         )
         if campaign and c.failing_cases:
             shown = ", ".join(str(x) for x in c.failing_cases[:10])
-            n_out = c.n - c.within
-            more = f" and {n_out - 10} more" if n_out > 10 else ""
+            more = f" and {c.n_outside - 10} more" if c.n_outside > 10 else ""
             lines.append(f"{'':24s} failing cases: {shown}{more}")
     lines.append(
         "(worst absolute values; '(n!)': n cases over the bound; gate: the method's [expect], "
         "within / outside / any)"
     )
+    for c in checks:
+        if c.probability is not None:
+            lines.append(
+                f"{c.method}: {c.n_outside} of {c.n} cases outside the bounds; "
+                f"p_fail <= {100 * c.p_fail_upper:.3g} % at {100 * c.confidence:g} % confidence "
+                f"(requirement: <= {100 * (1 - c.probability):.3g} %) -> "
+                f"{'PASS' if c.passed else 'FAIL'}"
+            )
     return "\n".join(lines)

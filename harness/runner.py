@@ -26,12 +26,13 @@ from guidance.laws import (
     tmpsp_settings_for,
 )
 from guidance.reference import Reference
-from guidance.tmpsp import ControlBounds, TmpspSettings
+from guidance.tmpsp import ControlBounds
 from guidance.vehicle import GhameModel
 from harness.errors import HarnessError
 from harness.plants import make_plant
 from harness.scenario import Bounds, Scenario
 from harness.sensors import Sensors, sensor_std
+from harness.summary import run_row
 
 log = logging.getLogger(__name__)
 
@@ -40,36 +41,13 @@ log = logging.getLogger(__name__)
 VIOLATION_TOL = 1e-6
 
 
-def control_bounds(b: Bounds) -> ControlBounds:
-    """Table 1 control bounds of a scenario."""
-    return ControlBounds(
-        alpha_min_rad=b.alpha_min_rad,
-        alpha_max_rad=b.alpha_max_rad,
-        throttle_min=b.throttle_min,
-        throttle_max=b.throttle_max,
-        alpha_rate_max_radps=b.alpha_rate_max_radps,
-    )
-
-
-def tmpsp_settings(scenario: Scenario) -> TmpspSettings:
-    g = scenario.guidance
-    return TmpspSettings(
-        horizon=g.horizon,
-        step_s=g.window_step_s,
-        q_weights=tuple(g.q_weights),
-        r_weights=tuple(g.r_weights),
-        max_iterations=g.max_iterations,
-        tolerance=g.tolerance,
-        treatment=g.treatment,
-        sigma=tuple(g.sigma),
-        active_set_sigma=g.active_set_sigma,
-        active_set_max_passes=g.active_set_max_passes,
-    )
-
-
 def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference) -> GuidanceLaw:
-    """The guidance law named ``method``, configured from the scenario."""
-    bounds = control_bounds(scenario.bounds)
+    """The guidance law named ``method``, configured from the scenario.
+
+    The scenario's ``bounds`` is a :class:`~guidance.tmpsp.ControlBounds` and its ``guidance``
+    a :class:`~guidance.tmpsp.TmpspSettings`, so both go to the law as they are.
+    """
+    bounds = scenario.bounds
     period = scenario.guidance.period_s
     g = scenario.guidance
     if method == "open_loop":
@@ -86,7 +64,7 @@ def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference
             period,
         )
         return GuidanceLaw(method, MeasuredState(), ctrl, bounds, period)
-    settings = tmpsp_settings_for(method, tmpsp_settings(scenario))
+    settings = tmpsp_settings_for(method, scenario.guidance)
     ctrl = Tmpsp(model, ref, bounds, settings, period)
     if method == "tmpsp_classic":
         return GuidanceLaw(method, MeasuredState(), ctrl, bounds, period)
@@ -190,48 +168,36 @@ class RunResult:
 
     def summary(self, bounds: Bounds) -> dict:
         """The per-method entry of ``summary.json`` (file units: degrees, kPa)."""
-        term = self.terminal
-        ok = self.status == "ok"
-        within = bool(
-            ok
-            and abs(term["dh_m"]) <= bounds.dh_m
-            and abs(term["dv_mps"]) <= bounds.dv_mps
-            and abs(np.radians(term["dgamma_deg"])) <= bounds.dgamma_rad
-            and self.q_max_pa <= bounds.q_max_pa
-            and sum(self.violations["commanded"].values()) == 0
-        )
-        steps = np.array(self.step_ms) if self.step_ms else np.array([np.nan])
-        out = {
-            "method": self.method,
-            "status": self.status,
-            "reason": self.reason,
-            "terminal": term,
-            "q_max_kpa": self.q_max_pa / 1000.0,
-            "within_bounds": within,
-            "violations": self.violations,
-            "wall_s": self.wall_s,
-            "guidance_step_ms": {
-                "median": float(np.median(steps)),
-                "p95": float(np.percentile(steps, 95)),
-            },
-        }
-        out.update(self.plant_summary)
+        from harness.study import bounds_dict
+
+        extra = dict(self.plant_summary)
         if self.beta_hat and self.beta_true is not None:
             final = np.array(self.beta_hat[-1])
-            out["beta_estimate"] = dict(
+            extra["beta_estimate"] = dict(
                 zip(("drho", "dct", "dcl", "dcd"), final.tolist(), strict=True)
             )
-            out["beta_error"] = dict(
+            extra["beta_error"] = dict(
                 zip(("drho", "dct", "dcl", "dcd"), (final - self.beta_true).tolist(), strict=True)
             )
-            out["beta_std"] = dict(
+            extra["beta_std"] = dict(
                 zip(
                     ("drho", "dct", "dcl", "dcd"),
                     np.asarray(self.beta_std[-1]).tolist(),
                     strict=True,
                 )
             )
-        return out
+        return run_row(
+            self.method,
+            self.status,
+            self.reason,
+            self.terminal,
+            self.q_max_pa / 1000.0,
+            self.violations,
+            self.wall_s,
+            self.step_ms,
+            bounds_dict(bounds),
+            extra,
+        )
 
 
 def _count_violations(u: np.ndarray, u_prev: np.ndarray, b: ControlBounds, dt: float) -> dict:
@@ -276,7 +242,7 @@ def _run_method(
 ) -> RunResult:
     period = scenario.guidance.period_s
     n_steps = round(ref.t_final_s / period)
-    bounds = control_bounds(scenario.bounds)
+    bounds = scenario.bounds
     beta_true = scenario.deviations.as_array()
     u0 = ref.control_at(0.5 * period)
     plant = make_plant(
@@ -342,17 +308,3 @@ def _run_method(
     res.plant_summary = extra() if extra is not None else {}
     res.wall_s = time.perf_counter() - start
     return res
-
-
-def run_scenario(
-    scenario: Scenario,
-    model: GhameModel,
-    ref: Reference,
-    methods: tuple[str, ...] | None = None,
-) -> list[RunResult]:
-    """Run every method of the scenario (or ``methods``), each with the same noise sequence."""
-    results = []
-    for method in methods or scenario.methods:
-        rng = np.random.default_rng(scenario.seed)
-        results.append(run_method(method, scenario, model, ref, rng))
-    return results

@@ -8,32 +8,34 @@ suffix (``alpha_max_deg``, ``q_max_kpa``); the loader converts to SI with radian
 dataclasses below hold SI values whose field names carry the SI unit (``alpha_max_rad``,
 ``q_max_pa``).
 
-The schema is declarative: each dataclass field is declared with :func:`_key`, which records
-the file default, the accepted type and range, and the unit. The file key is the field name
-with its SI suffix replaced by the file suffix (``gamma0_rad`` <-> ``gamma0_deg``). Adding a
-key is one line in the dataclass; adding a table is one dataclass plus one :func:`_table` line
-in :class:`Scenario`. Checks that involve several keys are listed in a ``_checks`` class
-variable of the table that holds them.
+The schema is declarative (the engine is :mod:`harness.schema`): each dataclass field is
+declared with :func:`~harness.schema.key`, which records the file default, the accepted type
+and range, and the unit. Adding a key is one line in the dataclass; adding a table is one
+dataclass plus one :func:`~harness.schema.table` line in :class:`Scenario`. The guidance
+settings and the control bounds are the algorithm's own dataclasses
+(:class:`~guidance.tmpsp.TmpspSettings`, :class:`~guidance.tmpsp.ControlBounds`):
+:class:`GuidanceConfig` and :class:`Bounds` subclass them and give their fields kinds and units
+only, so each setting and its default is written once. Checks that involve several keys are
+listed in a ``_checks`` class variable of the table that holds them. This module holds the
+scenario's tables, its cross-key checks and the loader.
 """
 
 from __future__ import annotations
 
-import difflib
-import json
 import math
 import tomllib
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import MISSING, dataclass, field, fields
-from datetime import date, datetime, time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
 
-from guidance.laws import METHODS as LAW_NAMES
+from guidance.names import METHODS as LAW_NAMES
+from guidance.names import TREATMENTS as TMPSP_TREATMENTS
 from guidance.reference import ReferenceSettings
-from guidance.tmpsp import TREATMENTS as TMPSP_TREATMENTS
-from guidance.tmpsp import TmpspSettings
+from guidance.tmpsp import ControlBounds, TmpspSettings
 from harness.dispersions import (
     DISTRIBUTIONS,
     MAX_CASES,
@@ -42,10 +44,39 @@ from harness.dispersions import (
     parse_dispersion,
 )
 from harness.errors import ScenarioError
+
+# The engine under the private names this module has always used, so that tables written
+# against them (here and in parallel branches) read unchanged.
+from harness.schema import DEG as _DEG
+from harness.schema import DPS as _DPS
+from harness.schema import KPA as _KPA
+from harness.schema import Bool as _Bool
+from harness.schema import Choice as _Choice
+from harness.schema import ChoiceList as _ChoiceList
+from harness.schema import Context as _Context
+from harness.schema import FilePath as _FilePath
+from harness.schema import Integer as _Integer
+from harness.schema import Invalid as _Invalid
+from harness.schema import Key as _Key
+from harness.schema import Kind as _Kind
+from harness.schema import Number as _Number
+from harness.schema import NumberList as _NumberList
+from harness.schema import OpenUnit as _OpenUnit
+from harness.schema import String as _String
+from harness.schema import Sub as _Sub
+from harness.schema import did_you_mean as _did_you_mean
+from harness.schema import fmt_num as _num
+from harness.schema import inherited_keys
+from harness.schema import key as _key
+from harness.schema import parse_table as _parse_table
+from harness.schema import schema_of as _schema
+from harness.schema import schema_table as _schema_table
+from harness.schema import show as _show
+from harness.schema import table as _table
+from harness.schema import to_file as _to_file
 from harness.summary import EXPECTATIONS
 
 _REF = ReferenceSettings()
-_TMPSP = TmpspSettings()
 
 __all__ = [
     "METHODS",
@@ -79,291 +110,6 @@ PLANT_TYPES: tuple[str, ...] = ("point_mass", "jsbsim")
 #: Aerodynamic decks of the JSBSim plant and its Earth models.
 AERO_DECKS: tuple[str, ...] = ("ghame6", "ghame3")
 EARTH_MODELS: tuple[str, ...] = ("wgs84_rotating", "spherical_fixed")
-
-_META = "harness.scenario"
-
-
-# --------------------------------------------------------------------------------------------
-# Value display and validation primitives
-# --------------------------------------------------------------------------------------------
-
-
-class _Invalid(Exception):
-    """A value failed validation; `key` (dotted, relative to the table) locates it if set."""
-
-    def __init__(self, message: str, key: str | None = None) -> None:
-        super().__init__(message)
-        self.message = message
-        self.key = key
-
-
-@dataclass(frozen=True)
-class _Context:
-    """What a conversion needs to know besides the value."""
-
-    path: str  # the scenario file as the user gave it, for messages
-    directory: Path  # absolute directory of the scenario file
-    require_reference: bool
-
-
-def _show(value: Any) -> str:
-    """Render a TOML value the way the user wrote it (strings quoted, booleans lower case)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, float):
-        if math.isnan(value):
-            return "nan"
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        return repr(value)
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, list):
-        text = "[" + ", ".join(_show(v) for v in value) + "]"
-        return text if len(text) <= 80 else text[:76] + " ...]"
-    if isinstance(value, dict):
-        return "a table"
-    if isinstance(value, datetime | date | time):
-        return value.isoformat()
-    return repr(value)
-
-
-def _num(x: float) -> str:
-    """Format a range limit compactly (``80000`` rather than ``80000.0``)."""
-    if isinstance(x, float) and x.is_integer() and abs(x) < 1e15:
-        return str(int(x))
-    return repr(x)
-
-
-def _range_text(ge: float | None, gt: float | None, le: float | None) -> str:
-    low = ge if ge is not None else gt
-    if low is not None and le is not None:
-        left = "[" if ge is not None else "("
-        return f" in {left}{_num(low)}, {_num(le)}]"
-    if gt is not None:
-        return f" > {_num(gt)}"
-    if ge is not None:
-        return f" >= {_num(ge)}"
-    if le is not None:
-        return f" <= {_num(le)}"
-    return ""
-
-
-def _in_range(x: float, ge: float | None, gt: float | None, le: float | None) -> bool:
-    return (ge is None or x >= ge) and (gt is None or x > gt) and (le is None or x <= le)
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool)
-
-
-def _did_you_mean(word: str, candidates: Sequence[str], show: Callable[[str], str] = str) -> str:
-    """Return ``"; did you mean 'X'?"`` for a close match, else ``""``."""
-    match = difflib.get_close_matches(word, list(candidates), n=1, cutoff=0.6)
-    return f"; did you mean '{show(match[0])}'?" if match else ""
-
-
-# --------------------------------------------------------------------------------------------
-# Kinds: what a key accepts in the file
-# --------------------------------------------------------------------------------------------
-
-
-class _Kind:
-    """Accepted type and range of a key. `check` returns the value in file units."""
-
-    def describe(self) -> str:
-        raise NotImplementedError
-
-    def check(self, value: Any) -> Any:
-        raise NotImplementedError
-
-    def fail(self, value: Any) -> _Invalid:
-        return _Invalid(f"expected {self.describe()}, got {_show(value)}")
-
-    def to_si(self, value: Any, ctx: _Context) -> Any:
-        return value
-
-    def to_file(self, value: Any, ctx: _Context) -> Any:
-        return value
-
-
-@dataclass(frozen=True)
-class _Number(_Kind):
-    ge: float | None = None
-    gt: float | None = None
-    le: float | None = None
-
-    def describe(self) -> str:
-        return "a number" + _range_text(self.ge, self.gt, self.le)
-
-    def check(self, value: Any) -> float:
-        if not _is_number(value):
-            raise self.fail(value)
-        x = float(value)
-        if not math.isfinite(x):
-            raise _Invalid(f"expected a finite {self.describe()[2:]}, got {_show(value)}")
-        if not _in_range(x, self.ge, self.gt, self.le):
-            raise self.fail(value)
-        return x
-
-
-@dataclass(frozen=True)
-class _Integer(_Kind):
-    ge: int | None = None
-    le: int | None = None
-
-    def describe(self) -> str:
-        return "an integer" + _range_text(self.ge, None, self.le)
-
-    def check(self, value: Any) -> int:
-        if not isinstance(value, int) or isinstance(value, bool):
-            raise self.fail(value)
-        if not _in_range(value, self.ge, None, self.le):
-            raise self.fail(value)
-        return value
-
-
-@dataclass(frozen=True)
-class _Bool(_Kind):
-    def describe(self) -> str:
-        return "true or false"
-
-    def check(self, value: Any) -> bool:
-        if not isinstance(value, bool):
-            raise self.fail(value)
-        return value
-
-
-@dataclass(frozen=True)
-class _String(_Kind):
-    nonempty: bool = False
-
-    def describe(self) -> str:
-        return "a non-empty string" if self.nonempty else "a string"
-
-    def check(self, value: Any) -> str:
-        if not isinstance(value, str) or (self.nonempty and not value.strip()):
-            raise self.fail(value)
-        return value
-
-
-@dataclass(frozen=True)
-class _Choice(_Kind):
-    options: tuple[str, ...]
-
-    def describe(self) -> str:
-        return "one of " + ", ".join(_show(o) for o in self.options)
-
-    def check(self, value: Any) -> str:
-        if not isinstance(value, str):
-            raise self.fail(value)
-        if value not in self.options:
-            raise _Invalid(
-                f"expected {self.describe()}, got {_show(value)}"
-                + _did_you_mean(value, self.options)
-            )
-        return value
-
-
-@dataclass(frozen=True)
-class _NumberList(_Kind):
-    length: int
-    ge: float | None = None
-    gt: float | None = None
-
-    def describe(self) -> str:
-        return f"a list of {self.length} numbers" + _range_text(self.ge, self.gt, None)
-
-    def check(self, value: Any) -> tuple[float, ...]:
-        if not isinstance(value, list) or len(value) != self.length:
-            raise self.fail(value)
-        for v in value:
-            if not _is_number(v) or not math.isfinite(v):
-                raise self.fail(value)
-            if not _in_range(float(v), self.ge, self.gt, None):
-                raise self.fail(value)
-        return tuple(float(v) for v in value)
-
-    def to_file(self, value: Any, ctx: _Context) -> list[float]:
-        return list(value)
-
-
-@dataclass(frozen=True)
-class _ChoiceList(_Kind):
-    """A list of distinct names from `options`, non-empty unless `empty_ok`."""
-
-    options: tuple[str, ...]
-    what: str = "name"
-    empty_ok: bool = False
-
-    def describe(self) -> str:
-        return f"a {'' if self.empty_ok else 'non-empty '}list of {self.what}s"
-
-    def check(self, value: Any) -> tuple[str, ...]:
-        if not isinstance(value, list) or not (value or self.empty_ok):
-            raise self.fail(value)
-        seen: set[str] = set()
-        for v in value:
-            if not isinstance(v, str):
-                raise _Invalid(f"expected a list of {self.what}s (strings), got {_show(value)}")
-            if v not in self.options:
-                hint = _did_you_mean(v, self.options) or (
-                    " (known: " + ", ".join(self.options) + ")"
-                )
-                raise _Invalid(f"unknown {self.what} {_show(v)}{hint}")
-            if v in seen:
-                raise _Invalid(f"duplicate {self.what} {_show(v)}")
-            seen.add(v)
-        return tuple(value)
-
-    def to_file(self, value: Any, ctx: _Context) -> list[str]:
-        return list(value)
-
-
-@dataclass(frozen=True)
-class _FilePath(_Kind):
-    """A file named relative to the scenario's directory; resolved to an absolute path.
-
-    `reference=True` checks existence only when the loader is asked to require the reference
-    (``load_scenario(..., require_reference=True)``); otherwise the file must always exist.
-    """
-
-    reference: bool = False
-
-    def describe(self) -> str:
-        return "a file path (string)"
-
-    def check(self, value: Any) -> str:
-        if not isinstance(value, str) or not value.strip():
-            raise self.fail(value)
-        return value
-
-    def to_si(self, value: Any, ctx: _Context) -> Path:
-        p = Path(value).expanduser()
-        relative = not p.is_absolute()
-        if relative:
-            p = ctx.directory / p
-        try:
-            p = p.resolve()
-        except (OSError, RuntimeError) as exc:  # a symlink loop
-            raise _Invalid(f"cannot resolve {value!r}: {exc}") from None
-        if self.reference and relative and not p.is_relative_to(ctx.directory):
-            # `harness reference` writes this file: a relative path must stay in the folder.
-            raise _Invalid(
-                f"{value!r} resolves to {p}, outside the scenario's folder {ctx.directory}; "
-                "keep the reference beside its scenario (an absolute path is read-only)"
-            )
-        if (ctx.require_reference or not self.reference) and not p.is_file():
-            raise _Invalid(f"file not found: {p}")
-        return p
-
-    def to_file(self, value: Any, ctx: _Context) -> str:
-        try:
-            return Path(value).relative_to(ctx.directory).as_posix()
-        except ValueError:
-            return str(value)
 
 
 def _scalar_target(dotted: str) -> _Key:
@@ -463,145 +209,6 @@ class _Dispersions(_Kind):
 
 
 # --------------------------------------------------------------------------------------------
-# Units and the declarative field helpers
-# --------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class _Unit:
-    """A linear file -> SI conversion: ``si = file * factor``; field names swap the suffix."""
-
-    file_suffix: str
-    si_suffix: str
-    factor: float
-    label: str
-
-    def to_si(self, x: float) -> float:
-        return x * self.factor
-
-    def to_file(self, x: float) -> float:
-        # Round away the last-ulp noise of the round trip (0.5 deg -> rad -> 0.49999999999999994).
-        return float(f"{x / self.factor:.15g}")
-
-
-_DEG = _Unit("_deg", "_rad", math.pi / 180.0, "deg")
-_DPS = _Unit("_dps", "_radps", math.pi / 180.0, "deg/s")
-_KPA = _Unit("_kpa", "_pa", 1.0e3, "kPa")
-
-
-@dataclass(frozen=True)
-class _Key:
-    """Schema of one file key (stored in the dataclass field's metadata)."""
-
-    kind: _Kind
-    default: Any  # in file units; or a callable (ctx) -> value for context-dependent defaults
-    unit: _Unit | None
-    doc: str
-
-    def file_default(self, ctx: _Context) -> Any:
-        return self.default(ctx) if callable(self.default) else self.default
-
-    def to_si(self, value: Any, ctx: _Context) -> Any:
-        value = self.kind.to_si(value, ctx)
-        return self.unit.to_si(value) if self.unit is not None else value
-
-    def to_file(self, value: Any, ctx: _Context) -> Any:
-        if self.unit is not None:
-            value = self.unit.to_file(value)
-        return self.kind.to_file(value, ctx)
-
-
-@dataclass(frozen=True)
-class _Sub:
-    """Schema of a nested table (stored in the dataclass field's metadata)."""
-
-    cls: type
-    doc: str
-
-
-def _key(default: Any, kind: _Kind, unit: _Unit | None = None, *, doc: str = "") -> Any:
-    """Declare a scenario key as a dataclass field.
-
-    Parameters
-    ----------
-    default : object or callable
-        Default in file units (degrees, kPa, ...), or ``f(ctx)`` for a default that depends on
-        the file (the scenario name). A callable default or a path makes the field required
-        when the dataclass is built directly.
-    kind : _Kind
-        Accepted type and range, checked in file units.
-    unit : _Unit, optional
-        File -> SI conversion; the field name must end in the unit's SI suffix.
-    doc : str
-        One-line description, used in the generated class docstring.
-    """
-    spec = _Key(kind=kind, default=default, unit=unit, doc=doc)
-    meta = {_META: spec}
-    if callable(default) or isinstance(kind, _FilePath):
-        return field(metadata=meta)
-    si = unit.to_si(default) if unit is not None else default
-    return field(default=si, metadata=meta)
-
-
-def _table(cls: type, *, doc: str = "") -> Any:
-    """Declare a nested table as a dataclass field (default: all of its defaults)."""
-    meta = {_META: _Sub(cls=cls, doc=doc)}
-    complete = all(
-        f.default is not MISSING or f.default_factory is not MISSING for f in fields(cls)
-    )
-    return field(default_factory=cls, metadata=meta) if complete else field(metadata=meta)
-
-
-def _file_key(field_name: str, spec: _Key | _Sub) -> str:
-    if isinstance(spec, _Key) and spec.unit is not None:
-        return field_name.removesuffix(spec.unit.si_suffix) + spec.unit.file_suffix
-    return field_name
-
-
-def _schema(cls: type) -> dict[str, tuple[str, _Key | _Sub]]:
-    """Map file key -> (field name, spec) for a table dataclass, in declaration order."""
-    out: dict[str, tuple[str, _Key | _Sub]] = {}
-    for f in fields(cls):
-        spec = f.metadata.get(_META)
-        if spec is not None:
-            out[_file_key(f.name, spec)] = (f.name, spec)
-    return out
-
-
-def _schema_table(cls: type) -> type:
-    """Check a table dataclass's schema and append an Attributes section to its docstring."""
-    lines = ["", "    Attributes", "    ----------"]
-    for f in fields(cls):
-        spec = f.metadata.get(_META)
-        type_name = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", "")
-        if isinstance(spec, _Key):
-            if spec.unit is not None and not f.name.endswith(spec.unit.si_suffix):
-                raise TypeError(f"{cls.__name__}.{f.name} must end in {spec.unit.si_suffix}")
-            file_key = _file_key(f.name, spec)
-            default = "the file stem" if callable(spec.default) else _show_default(spec.default)
-            unit = f" [{spec.unit.label} in the file]" if spec.unit is not None else ""
-            lines.append(f"    {f.name} : {type_name}")
-            lines.append(
-                f"        {spec.doc} File key ``{file_key}``{unit}, default {default}, "
-                f"{spec.kind.describe()}."
-            )
-        elif isinstance(spec, _Sub):
-            lines.append(f"    {f.name} : {type_name}")
-            lines.append(f"        {spec.doc} File table ``[{f.name}]``.")
-        else:
-            lines.append(f"    {f.name} : {type_name}")
-            lines.append("        Not read from the file; see the class description.")
-    cls.__doc__ = (cls.__doc__ or "").rstrip() + "\n" + "\n".join(lines) + "\n"
-    return cls
-
-
-def _show_default(value: Any) -> str:
-    if isinstance(value, tuple):
-        value = list(value)
-    return f"``{_show(value)}``"
-
-
-# --------------------------------------------------------------------------------------------
 # Cross-key checks (each gets the table's validated values in file units)
 # --------------------------------------------------------------------------------------------
 
@@ -655,8 +262,8 @@ def _check_mismatch_needs_jsbsim(values: Mapping[str, Any]) -> None:
 
 
 def _default_aircraft(ctx: _Context) -> str:
-    """The repository's GHAME aircraft (``aircraft/ghame/ghame.xml``), absolute."""
-    return str(Path(__file__).resolve().parents[1] / "aircraft" / "ghame" / "ghame.xml")
+    """The shipped GHAME aircraft (``aircraft/ghame/ghame.xml``, package data), absolute."""
+    return str(resources.files("aircraft").joinpath("ghame", "ghame.xml"))
 
 
 # --------------------------------------------------------------------------------------------
@@ -802,47 +409,35 @@ class EkfConfig:
 
 @_schema_table
 @dataclass(frozen=True, kw_only=True)
-class GuidanceConfig:
-    """Guidance settings of the T-MPSP family (file table ``[guidance]``)."""
+class GuidanceConfig(TmpspSettings):
+    """Guidance settings of the T-MPSP family (file table ``[guidance]``).
+
+    The T-MPSP keys are the fields of :class:`~guidance.tmpsp.TmpspSettings` with its defaults;
+    this table adds the guidance period and the MPSP node count.
+    """
 
     # Upper limits: a period or window longer than a minute, or a horizon of hundreds of
     # windows, is not this law on this flight (and a huge horizon only allocates memory).
     period_s: float = _key(
         1.0, _Number(gt=0.0, le=60.0), doc="Guidance update period (shorter than the flight)."
     )
-    horizon: int = _key(
-        _TMPSP.horizon, _Integer(ge=2, le=100), doc="Prediction horizon N_y of (51)."
-    )
-    window_step_s: float = _key(
-        _TMPSP.step_s,
-        _Number(gt=0.0, le=60.0),
-        doc="Sampling step h inside the prediction window.",
-    )
-    q_weights: tuple[float, ...] = _key(
-        _TMPSP.q_weights,
-        _NumberList(3, gt=0.0),
-        doc="Q of (51) on h [m], v [m/s], gamma [rad] (no conversion).",
-    )
-    r_weights: tuple[float, ...] = _key(
-        _TMPSP.r_weights, _NumberList(2, gt=0.0), doc="R of (51) on alpha [rad], throttle."
-    )
-    max_iterations: int = _key(
-        _TMPSP.max_iterations, _Integer(ge=1, le=100), doc="Iterations per guidance update."
-    )
-    tolerance: float = _key(_TMPSP.tolerance, _Number(gt=0.0), doc="Convergence tolerance.")
-    treatment: str = _key(
-        _TMPSP.treatment, _Choice(TREATMENTS), doc="Constraint treatment used by ``proposed``."
-    )
-    sigma: tuple[float, ...] = _key(
-        _TMPSP.sigma,
-        _NumberList(4, ge=0.0),
-        doc="Penalty factors sigma1..sigma4 of (44).",
-    )
-    active_set_sigma: float = _key(
-        _TMPSP.active_set_sigma, _Number(gt=0.0), doc="Active-set penalty factor."
-    )
-    active_set_max_passes: int = _key(
-        _TMPSP.active_set_max_passes, _Integer(ge=1), doc="Active-set passes at most."
+
+    _inherited_keys: ClassVar[dict[str, _Key]] = inherited_keys(
+        TmpspSettings,
+        horizon=_Key(_Integer(ge=2, le=100), doc="Prediction horizon N_y of (51)."),
+        window_step_s=_Key(
+            _Number(gt=0.0, le=60.0), doc="Sampling step h inside the prediction window."
+        ),
+        q_weights=_Key(
+            _NumberList(3, gt=0.0), doc="Q of (51) on h [m], v [m/s], gamma [rad] (no conversion)."
+        ),
+        r_weights=_Key(_NumberList(2, gt=0.0), doc="R of (51) on alpha [rad], throttle."),
+        max_iterations=_Key(_Integer(ge=1, le=100), doc="Iterations per guidance update."),
+        tolerance=_Key(_Number(gt=0.0), doc="Convergence tolerance."),
+        treatment=_Key(_Choice(TREATMENTS), doc="Constraint treatment used by ``proposed``."),
+        sigma=_Key(_NumberList(4, ge=0.0), doc="Penalty factors sigma1..sigma4 of (44)."),
+        active_set_sigma=_Key(_Number(gt=0.0), doc="Active-set penalty factor."),
+        active_set_max_passes=_Key(_Integer(ge=1), doc="Active-set passes at most."),
     )
     mpsp_nodes: int = _key(
         25, _Integer(ge=2, le=1000), doc="Nodes of Padhi's terminal MPSP over the remaining time."
@@ -962,21 +557,26 @@ class MismatchConfig:
 
 @_schema_table
 @dataclass(frozen=True, kw_only=True)
-class Bounds:
-    """Terminal tolerances, path and control constraints of Table 1 (file table ``[bounds]``)."""
+class Bounds(ControlBounds):
+    """Terminal tolerances, path and control constraints of Table 1 (file table ``[bounds]``).
+
+    The control bounds (5)-(6) are the fields of :class:`~guidance.tmpsp.ControlBounds` with
+    its defaults, so a scenario's bounds are the guidance's and the plants' control bounds.
+    """
 
     dh_m: float = _key(500.0, _Number(gt=0.0), doc="Terminal altitude tolerance.")
     dv_mps: float = _key(50.0, _Number(gt=0.0), doc="Terminal speed tolerance.")
     dgamma_rad: float = _key(0.5, _Number(gt=0.0), _DEG, doc="Terminal gamma tolerance.")
     q_max_pa: float = _key(150.0, _Number(gt=0.0), _KPA, doc="Dynamic-pressure limit.")
-    alpha_min_rad: float = _key(-3.0, _Number(), _DEG, doc="Lower angle-of-attack limit.")
-    alpha_max_rad: float = _key(21.0, _Number(gt=0.0), _DEG, doc="Upper angle-of-attack limit.")
-    throttle_min: float = _key(0.0, _Number(), doc="Lower throttle limit.")
-    throttle_max: float = _key(2.0, _Number(gt=0.0), doc="Upper throttle limit.")
-    alpha_rate_max_radps: float = _key(
-        5.0, _Number(gt=0.0), _DPS, doc="Angle-of-attack rate limit."
-    )
 
+    _inherited_keys: ClassVar[dict[str, _Key]] = inherited_keys(
+        ControlBounds,
+        alpha_min_rad=_Key(_Number(), unit=_DEG, doc="Lower angle-of-attack limit."),
+        alpha_max_rad=_Key(_Number(gt=0.0), unit=_DEG, doc="Upper angle-of-attack limit."),
+        throttle_min=_Key(_Number(), doc="Lower throttle limit."),
+        throttle_max=_Key(_Number(gt=0.0), doc="Upper throttle limit."),
+        alpha_rate_max_radps=_Key(_Number(gt=0.0), unit=_DPS, doc="Angle-of-attack rate limit."),
+    )
     _checks: ClassVar[tuple[Callable[[Mapping[str, Any]], None], ...]] = (
         _check_min_below_max("alpha_min_deg", "alpha_max_deg"),
         _check_min_below_max("throttle_min", "throttle_max"),
@@ -1016,6 +616,16 @@ class CampaignConfig:
         doc="Methods run on each case (empty: the scenario's ``methods``).",
     )
     timeout_s: float = _key(600.0, _Number(gt=0.0), doc="Wall-time limit of one case.")
+    confidence: float = _key(
+        0.95,
+        _OpenUnit(),
+        doc="Confidence level of the campaign's failure-probability and order-statistic bounds.",
+    )
+    probability: float = _key(
+        0.99,
+        _OpenUnit(),
+        doc="Fraction of cases the order-statistic bounds cover (the requirement's P).",
+    )
     dispersions: tuple[Dispersion, ...] = _key(
         (),
         _Dispersions(),
@@ -1122,82 +732,6 @@ class Scenario:
 # --------------------------------------------------------------------------------------------
 # Loading
 # --------------------------------------------------------------------------------------------
-
-
-def _join(table: str, key: str) -> str:
-    return f"{table}.{key}" if table else key
-
-
-def _unknown(
-    name: str, value: Any, table: str, schema: Mapping[str, tuple[str, Any]], ctx: _Context
-) -> ScenarioError:
-    def show(candidate: str) -> str:
-        spec = schema[candidate][1]
-        return f"[{_join(table, candidate)}]" if isinstance(spec, _Sub) else candidate
-
-    hint = _did_you_mean(name, list(schema), show)
-    if isinstance(value, dict):
-        if not hint:
-            tables = [show(k) for k, (_, s) in schema.items() if isinstance(s, _Sub)]
-            hint = f" (known tables: {', '.join(tables)})" if tables else ""
-        return ScenarioError(ctx.path, None, "unknown table" + hint, table=_join(table, name))
-    if not hint:
-        keys = [k for k, (_, s) in schema.items() if isinstance(s, _Key)]
-        hint = f" (known keys: {', '.join(keys)})"
-    return ScenarioError(ctx.path, name, "unknown key" + hint, table=table)
-
-
-def _parse_table(
-    cls: type, data: Mapping[str, Any], table: str, ctx: _Context, **extra: Any
-) -> tuple[Any, dict[str, Any]]:
-    """Validate one table and build its dataclass.
-
-    Returns the instance and the validated values in file units (defaults filled in).
-    """
-    schema = _schema(cls)
-    for name, value in data.items():
-        if name not in schema:
-            raise _unknown(name, value, table, schema, ctx)
-
-    kwargs: dict[str, Any] = dict(extra)
-    values: dict[str, Any] = {}
-    for file_key, (field_name, spec) in schema.items():
-        if isinstance(spec, _Sub):
-            raw = data.get(file_key, {})
-            if not isinstance(raw, dict):
-                raise ScenarioError(
-                    ctx.path, file_key, f"expected a table, got {_show(raw)}", table=table
-                )
-            kwargs[field_name], values[file_key] = _parse_table(
-                spec.cls, raw, _join(table, file_key), ctx
-            )
-            continue
-        try:
-            if file_key in data:
-                value = spec.kind.check(data[file_key])
-            else:
-                value = spec.file_default(ctx)
-            values[file_key] = value
-            kwargs[field_name] = spec.to_si(value, ctx)
-        except _Invalid as exc:
-            raise ScenarioError(ctx.path, file_key, exc.message, table=table) from None
-
-    for check in getattr(cls, "_checks", ()):
-        try:
-            check(values)
-        except _Invalid as exc:
-            if exc.key is None:
-                raise ScenarioError(ctx.path, None, exc.message, table=table) from None
-            raise ScenarioError(ctx.path, _join(table, exc.key), exc.message) from None
-    return cls(**kwargs), values
-
-
-def _to_file(obj: Any, ctx: _Context) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for file_key, (field_name, spec) in _schema(type(obj)).items():
-        value = getattr(obj, field_name)
-        out[file_key] = _to_file(value, ctx) if isinstance(spec, _Sub) else spec.to_file(value, ctx)
-    return out
 
 
 def scenario_from_dict(

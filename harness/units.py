@@ -3,13 +3,15 @@
 The harness is SI inside; JSBSim properties are imperial. Every conversion the JSBSim adapter
 makes goes through one of these factors, defined from the exact international definitions
 (1 ft = 0.3048 m, 1 lb = 0.45359237 kg, g0 = 9.80665 m/s^2), so that each is exercised by
-``tests/harness/test_units.py``. Multiply an imperial value by ``X_TO_SI`` to get SI; divide an SI
+``tests/unit/test_units.py``. Multiply an imperial value by ``X_TO_SI`` to get SI; divide an SI
 value by it to get imperial.
 """
 
 from __future__ import annotations
 
 import math
+
+from guidance.ghame_constants import G0_MPS2
 
 __all__ = [
     "DEG_TO_RAD",
@@ -27,7 +29,6 @@ __all__ = [
     "SLUGFT3_TO_KGM3",
 ]
 
-G0_MPS2 = 9.80665
 FT_TO_M = 0.3048
 IN_TO_M = FT_TO_M / 12.0
 FT2_TO_M2 = FT_TO_M**2

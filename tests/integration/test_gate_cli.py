@@ -213,11 +213,11 @@ def test_campaign_table_with_a_missing_number_fails(folder, tmp_path, capsys, co
 @pytest.mark.parametrize(
     ("summary", "expected"),
     [
-        ([], "expected a JSON object, got a list"),
+        ([], "expected a JSON object, got list"),
         ({"kind": "run", "bounds": BOUNDS, "runs": "abc"}, "runs: expected a list"),
-        ({"kind": "run", "bounds": BOUNDS, "runs": [1]}, "runs[0]: expected a run entry"),
+        ({"kind": "run", "bounds": BOUNDS, "runs": [1]}, "runs[0]: expected an object"),
         ({"kind": "run", "bounds": dict(BOUNDS, dh_m="x"), "runs": []}, "bounds: dh_m"),
-        ({"kind": "run", "bounds": [1], "runs": []}, "bounds: missing"),
+        ({"kind": "run", "bounds": [1], "runs": []}, "bounds: expected an object"),
         ({"kind": 3, "bounds": BOUNDS}, "unknown kind 3"),
     ],
 )

@@ -25,6 +25,8 @@ AIRCRAFT_DIR = REPO_ROOT / "aircraft"
 XML_PATH = AIRCRAFT_DIR / "ghame" / "ghame.xml"
 DECK_DIR = REPO_ROOT / "harness" / "data" / "ghame"
 
+pytestmark = pytest.mark.jsbsim
+
 # exact conversions
 FT = 0.3048  # m
 LBF = 4.4482216152605  # N
@@ -41,7 +43,8 @@ CHORD = 22.86
 A_C = 27.87
 M0 = 136077.0
 M_FUEL = 81646.0
-I_FULL = np.array([1.573e6, 31.6e6, 32.54e6, 0.38e6])  # Ixx, Iyy, Izz, Ixz (kg m^2)
+# Ixx, Iyy, Izz and the tensor element J13 (kg m^2): CADAC GHAME6's IBBB0 (propulsion.cpp)
+I_FULL = np.array([1.573e6, 31.6e6, 32.54e6, 0.38e6])
 I_EMPTY = np.array([1.18e6, 19.25e6, 20.2e6, 0.24e6])
 MACH_BREAKPOINTS = [0.4, 0.6, 0.8, 0.9, 0.95, 1.05, 1.2, 1.5, 2, 3, 6, 12, 24]
 
@@ -126,14 +129,13 @@ def expected_thrust(decks, fdm) -> tuple[float, float]:
 
 
 def inertia_kgm2(fdm) -> np.ndarray:
-    """JSBSim's (Ixx, Iyy, Izz, Ixz) in kg m^2, Ixz = +integral(x z dm).
+    """JSBSim's (Ixx, Iyy, Izz, J13) in kg m^2, J13 the tensor element (1, 3).
 
     The ``inertia/i..-slugs_ft2`` properties are the tensor elements (the same numbers as
-    ``get_mass_balance().get_J()``, which returns a deprecated numpy.matrix), so the product
-    of inertia is ``-inertia/ixz-slugs_ft2``.
+    ``get_mass_balance().get_J()``, which returns a deprecated numpy.matrix).
     """
-    ixx, iyy, izz, ixz = (fdm[f"inertia/{k}-slugs_ft2"] for k in ("ixx", "iyy", "izz", "ixz"))
-    return np.array([ixx, iyy, izz, -ixz]) * SLUG_FT2
+    ixx, iyy, izz, j13 = (fdm[f"inertia/{k}-slugs_ft2"] for k in ("ixx", "iyy", "izz", "ixz"))
+    return np.array([ixx, iyy, izz, j13]) * SLUG_FT2
 
 
 # --------------------------------------------------------------------------------------------
@@ -345,20 +347,32 @@ def test_inertia_is_linear_in_fuel_expended(fdm, fill):
 # --------------------------------------------------------------------------------------------
 
 
-def test_engine_lag_and_elevator_actuator_responses(fdm):
+def _actuator_step(t: float, wn: float = 50.0, zeta: float = 0.7) -> float:
+    """Unit-step response of CADAC's second-order actuator (50 rad/s, 0.7) at t [s]."""
+    wd = wn * math.sqrt(1 - zeta**2)
+    return 1 - math.exp(-zeta * wn * t) * (math.cos(wd * t) + zeta * wn / wd * math.sin(wd * t))
+
+
+def _step_history(fdm, props, expected_at, n=30):
+    """Run n frames; return the properties' values and ``expected_at(t)`` after each."""
+    got, expected = [], []
+    for k in range(1, n + 1):
+        assert fdm.run()
+        got.append([fdm[p] for p in props])
+        expected.append(expected_at(k * fdm.get_delta_t()))
+    return got, expected
+
+
+def test_engine_lag_and_surface_actuator_responses(fdm):
     init(fdm, throttle=1.0, elevator_deg=0.0)
     dt = fdm.get_delta_t()
     fdm["ghame/throttle-cmd"] = 1.3
     fdm["fcs/elevator-cmd-deg"] = 4.0
-    wn, zeta = 50.0, 0.7
-    wd = wn * math.sqrt(1 - zeta**2)
-    got, expected = [], []
-    for n in range(1, 31):
-        assert fdm.run()
-        t = n * dt
-        step = 1 - math.exp(-zeta * wn * t) * (math.cos(wd * t) + zeta * wn / wd * math.sin(wd * t))
-        got.append((fdm["ghame/throttle-pos"], fdm["fcs/elevator-pos-deg"]))
-        expected.append((1.3 - 0.3 * math.exp(-t / 0.1), 4.0 * step))
+    got, expected = _step_history(
+        fdm,
+        ("ghame/throttle-pos", "fcs/elevator-pos-deg"),
+        lambda t: (1.3 - 0.3 * math.exp(-t / 0.1), 4.0 * _actuator_step(t)),
+    )
     np.testing.assert_allclose(got, expected, atol=1e-9, err_msg="(phi, de) expected vs got")
 
     fdm["fcs/elevator-cmd-deg"] = -35.0  # beyond the stop: rate then position limited
@@ -370,11 +384,19 @@ def test_engine_lag_and_elevator_actuator_responses(fdm):
     np.testing.assert_allclose(min(rates), -400.0, rtol=1e-9, err_msg="rate limit")
     np.testing.assert_allclose(fdm["fcs/elevator-pos-deg"], -20.0, err_msg="position limit")
 
+    # aileron and rudder: the same actuator as CADAC's (mact 2 on every surface)
+    fdm["fcs/aileron-cmd-deg"] = 3.0
+    fdm["fcs/rudder-cmd-deg"] = -2.0
+    got, expected = _step_history(
+        fdm,
+        ("fcs/left-aileron-pos-deg", "fcs/rudder-pos-deg"),
+        lambda t: (3.0 * _actuator_step(t), -2.0 * _actuator_step(t)),
+    )
+    np.testing.assert_allclose(got, expected, atol=1e-9, err_msg="(da, dr) expected vs got")
     fdm["fcs/aileron-cmd-deg"] = 25.0
-    fdm["fcs/rudder-cmd-deg"] = -7.0
-    fdm.run()
-    assert fdm["fcs/left-aileron-pos-deg"] == 20.0
-    assert fdm["fcs/rudder-pos-deg"] == -7.0
+    for _ in range(100):
+        fdm.run()
+    np.testing.assert_allclose(fdm["fcs/left-aileron-pos-deg"], 20.0, err_msg="aileron stop")
 
 
 # --------------------------------------------------------------------------------------------
