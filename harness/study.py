@@ -154,7 +154,7 @@ def format_table(summary: dict, paper: bool = True) -> str:
             f"{_mark(t['dv_mps'], b['dv_mps'])}{_mark(t['dgamma_deg'], b['dgamma_deg'])}"
             f"{_mark(q, b['q_max_kpa'])}{vc:8d}{'!' if vc else ' '}{va:8d} {r['wall_s']:7.2f} "
             f"{step['median']:6.2f}/{step['p95']:6.2f}  {'PASS' if r['within_bounds'] else 'FAIL'}"
-            f"   {r.get('expect', 'within'):7s} {_gate(r)}"
+            f"   {r.get('expect', 'within'):7s} {_gate(r):7s}"
         )
         if r["status"] != "ok":
             lines.append(f"{'':24s} reason: {r['reason']}")
