@@ -132,7 +132,7 @@ def format_table(summary: dict, paper: bool = True) -> str:
     head = (
         f"{'method':24s} {'status':6s} {'dh_m':>10s} {'dv_mps':>10s} {'dgamma_deg':>10s} "
         f"{'q_max_kpa':>10s} {'viol_cmd':>8s} {'viol_app':>8s} {'wall_s':>7s} "
-        f"{'step_ms':>13s}  result expect  gate"
+        f"{'step_ms':>13s}  result expect  {'gate':>7s}"
     )
     lines = [
         f"bounds: |dh| <= {b['dh_m']:g} m, |dv| <= {b['dv_mps']:g} m/s, "
@@ -154,7 +154,7 @@ def format_table(summary: dict, paper: bool = True) -> str:
             f"{_mark(t['dv_mps'], b['dv_mps'])}{_mark(t['dgamma_deg'], b['dgamma_deg'])}"
             f"{_mark(q, b['q_max_kpa'])}{vc:8d}{'!' if vc else ' '}{va:8d} {r['wall_s']:7.2f} "
             f"{step['median']:6.2f}/{step['p95']:6.2f}  {'PASS' if r['within_bounds'] else 'FAIL'}"
-            f"   {r.get('expect', 'within'):7s} {_gate(r):7s}"
+            f"   {r.get('expect', 'within'):7s} {_gate(r):>7s}"
         )
         if r["status"] != "ok":
             lines.append(f"{'':24s} reason: {r['reason']}")
