@@ -54,7 +54,7 @@ from typing import Any
 
 import numpy as np
 
-from harness.dispersions import case_seed, draw
+from harness.dispersions import MAX_CASES, WARN_CASES, case_seed, draw
 from harness.errors import HarnessError, ScenarioError
 from harness.executors import make_executor
 from harness.results import _jsonable, atomic_write_text, write_json
@@ -66,6 +66,7 @@ from harness.summary import (
     failed_row,
     flatten,
     judged_row,
+    record_expectation,
     write_results_csv,
     write_summary,
 )
@@ -162,6 +163,18 @@ def build_cases(scenario: Scenario, samples: int | None = None) -> CaseTable:
     """
     c = scenario.campaign
     n = samples if samples is not None else c.samples
+    size = 2 ** len(c.dispersions) + 1 if c.sampler == "corners" else n
+    if size > MAX_CASES:
+        raise ScenarioError(
+            scenario.path,
+            "samples" if c.sampler != "corners" else "sampler",
+            f"{size} cases is more than the {MAX_CASES} a campaign accepts",
+            table="campaign",
+        )
+    if size > WARN_CASES:
+        log.warning(
+            "%s: %d cases (more than %d): this will take long", scenario.path, size, WARN_CASES
+        )
     rng = np.random.default_rng(np.random.SeedSequence([c.seed]))
     values = draw(c.dispersions, c.sampler, n, rng)
     ids = np.arange(len(values))
@@ -301,7 +314,9 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
                     try:
                         rng = np.random.default_rng(scenario.seed)
                         result = run_method(method, scenario, model, ref, rng)
-                        rows[method] = result.summary(scenario.bounds)
+                        rows[method] = record_expectation(
+                            result.summary(scenario.bounds), scenario.expect.of(method)
+                        )
                         if task.get("histories"):
                             name = f"case_{task['case_id']:06d}_{method}.csv"
                             atomic_write_text(
@@ -335,11 +350,12 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
 # --------------------------------------------------------------------------------------------
 
 
-def _scan_manifest(path: Path, repair: bool = False) -> dict[int, int]:
+def _scan_manifest(path: Path, repair: bool = False, n_cases: int | None = None) -> dict[int, int]:
     """Map case_id -> byte offset of its line; a torn or unreadable last line is ignored.
 
     With `repair`, the file is truncated after its last complete line, so that appending
-    starts on a fresh line.
+    starts on a fresh line. With `n_cases`, a line whose case_id is outside the case table
+    (negative, or past its end) is dropped with a warning naming the line.
     """
     index: dict[int, int] = {}
     if not path.is_file():
@@ -347,7 +363,7 @@ def _scan_manifest(path: Path, repair: bool = False) -> dict[int, int]:
     good_end = 0
     with open(path, "rb") as fh:
         offset = 0
-        for line in fh:
+        for number, line in enumerate(fh, start=1):
             start, offset = offset, offset + len(line)
             if not line.endswith(b"\n"):
                 log.warning("%s: dropping a torn last line (%d bytes)", path, len(line))
@@ -356,6 +372,13 @@ def _scan_manifest(path: Path, repair: bool = False) -> dict[int, int]:
                 case_id = int(json.loads(line)["case_id"])
             except (ValueError, KeyError, TypeError):
                 log.warning("%s: dropping an unreadable line at byte %d", path, start)
+                continue
+            if n_cases is not None and not 0 <= case_id < n_cases:
+                log.warning(
+                    "%s: line %d: dropping case_id %d, outside the case table (0..%d)",
+                    path, number, case_id, n_cases - 1,
+                )  # fmt: skip
+                good_end = offset
                 continue
             index.setdefault(case_id, start)
             good_end = offset
@@ -411,12 +434,13 @@ def rebuild(
         The summary written.
     """
     manifest = out_dir / MANIFEST
-    index = _scan_manifest(manifest)
+    index = _scan_manifest(manifest, n_cases=len(cases))
     order = sorted(index)
     bounds = header["bounds"]
     stats = {m: MethodStats() for m in methods}
     columns: dict[str, None] = {}
     rank = {m: i for i, m in enumerate(methods)}
+    expect = (header.get("scenario", {}).get("settings") or {}).get("expect") or {}
 
     def records() -> Iterator[tuple[int, list[dict[str, Any]]]]:
         with open(manifest, "rb") as fh:
@@ -424,7 +448,16 @@ def rebuild(
                 rec = _read_record(fh, index[case_id])
                 rows = sorted(rec["rows"], key=lambda r: rank.get(r["method"], len(rank)))
                 # judged again here: one verdict, whatever code wrote the manifest line
-                yield case_id, [judged_row(r, bounds) for r in rows]
+                yield (
+                    case_id,
+                    [
+                        record_expectation(
+                            judged_row(r, bounds),
+                            r.get("expect") or expect.get(r["method"], "within"),
+                        )
+                        for r in rows
+                    ],
+                )
 
     if order:
         for case_id, rows in records():  # pass 1: columns and statistics
@@ -478,14 +511,17 @@ def _first_difference(a: Any, b: Any, prefix: str = "") -> str:
     return prefix.rstrip(".") or "(the whole file)"
 
 
-def _prepare_dir(out: Path, settings: dict, cases_csv: str, resume: bool, overwrite: bool) -> None:
+def _prepare_dir(
+    out: Path, settings: dict, cases_csv: str, resume: bool, overwrite: bool, n: int
+) -> None:
     if out.exists() and not out.is_dir():
         raise CampaignError(f"{out}: not a directory (--out names the campaign directory)")
     manifest = out / MANIFEST
     started = manifest.is_file() and manifest.stat().st_size > 0
     if started and not (resume or overwrite):
         raise CampaignError(
-            f"{manifest}: a campaign is already there ({len(_scan_manifest(manifest))} cases "
+            f"{manifest}: a campaign is already there "
+            f"({len(_scan_manifest(manifest, n_cases=n))} cases "
             "done); pass --resume to continue it or --overwrite to start again"
         )
     if overwrite:
@@ -581,14 +617,21 @@ def run_campaign(
     base = scenario.to_dict()
     settings = {
         "scenario": base,
-        "path": str(scenario.path),
+        # The file itself, however it was named (relative, absolute, from another directory).
+        "path": str(Path(scenario.path).resolve()),
         "campaign": _campaign_settings(scenario, cases, methods),
     }
     cases_csv = cases.to_csv()
-    _prepare_dir(out, settings, cases_csv, resume, overwrite)
+    _prepare_dir(out, settings, cases_csv, resume, overwrite, len(cases))
     manifest = out / MANIFEST
-    done = _scan_manifest(manifest, repair=True)
+    done = _scan_manifest(manifest, repair=True, n_cases=len(cases))
     todo = [i for i in cases.case_ids.tolist() if i not in done]
+    cores = os.cpu_count() or 1
+    if workers is not None and workers > cores and not scheduler:
+        log.warning("--workers %d is more than the %d cores of this machine", workers, cores)
+    if todo and pool.workers > len(todo) and not scheduler:
+        log.info("%d workers capped at the %d cases to run", pool.workers, len(todo))
+        pool.workers = len(todo)
     n_failed = 0
     if done:
         with open(manifest, "rb") as fh:
@@ -691,6 +734,17 @@ def run_campaign(
     return summary
 
 
+def discard_empty(out: Path) -> None:
+    """Remove a campaign directory in which no case finished (the caller created it)."""
+    for name in (MANIFEST, RESULTS, SUMMARY, CASES, SETTINGS):
+        (out / name).unlink(missing_ok=True)
+    for sub in (out / HISTORIES, out):
+        try:
+            sub.rmdir()
+        except OSError:
+            pass  # not empty, or absent: keep what is not ours
+
+
 def format_campaign(summary: dict[str, Any]) -> str:
     """A per-method table of a campaign summary: counts, worst cases and 95th percentiles."""
     b = summary["bounds"]
@@ -703,9 +757,10 @@ def format_campaign(summary: dict[str, Any]) -> str:
     head = (
         f"{'method':24s} {'ok':>6s} {'failed':>6s} {'within':>6s} {'max|dh|':>9s} "
         f"{'max|dv|':>9s} {'max|dg|':>9s} {'q_max':>9s} {'p95|dh|':>9s} {'p95|dv|':>9s} "
-        f"{'p95|dg|':>9s}"
+        f"{'p95|dg|':>9s}  expect"
     )
     lines += [head, "-" * len(head)]
+    expect = (summary.get("scenario", {}).get("settings") or {}).get("expect") or {}
 
     def f(x: Any, digits: int = 2) -> str:
         return f"{x:9.{digits}f}" if isinstance(x, int | float) else f"{'n/a':>9s}"
@@ -715,7 +770,8 @@ def format_campaign(summary: dict[str, Any]) -> str:
         lines.append(
             f"{method:24s} {s['n_ok']:6d} {s['n_failed']:6d} {s['n_within_bounds']:6d} "
             f"{f(m['dh_m'])} {f(m['dv_mps'])} {f(m['dgamma_deg'], 4)} {f(s['q_max_kpa'])} "
-            f"{f(p['dh_m'])} {f(p['dv_mps'])} {f(p['dgamma_deg'], 4)}"
+            f"{f(p['dh_m'])} {f(p['dv_mps'])} {f(p['dgamma_deg'], 4)}  "
+            f"{expect.get(method, 'within')}"
         )
     lines.append("")
     lines += [confidence_text(method, s) for method, s in summary["methods"].items()]

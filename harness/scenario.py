@@ -36,7 +36,13 @@ from guidance.names import DEFAULT_METHODS
 from guidance.names import METHODS as LAW_NAMES
 from guidance.names import TREATMENTS as TMPSP_TREATMENTS
 from guidance.settings import ControlBounds, ReferenceSettings, TmpspSettings
-from harness.dispersions import DISTRIBUTIONS, SAMPLERS, Dispersion, parse_dispersion
+from harness.dispersions import (
+    DISTRIBUTIONS,
+    MAX_CASES,
+    SAMPLERS,
+    Dispersion,
+    parse_dispersion,
+)
 from harness.errors import ScenarioError
 
 # The engine under the private names this module has always used, so that tables written
@@ -68,6 +74,7 @@ from harness.schema import schema_table as _schema_table
 from harness.schema import show as _show
 from harness.schema import table as _table
 from harness.schema import to_file as _to_file
+from harness.summary import EXPECTATIONS
 
 _REF = ReferenceSettings()
 
@@ -79,6 +86,7 @@ __all__ = [
     "CampaignConfig",
     "Deviations",
     "EkfConfig",
+    "ExpectConfig",
     "GuidanceConfig",
     "InitialOffsets",
     "MismatchConfig",
@@ -88,6 +96,7 @@ __all__ = [
     "Scenario",
     "SensorConfig",
     "load_scenario",
+    "read_toml",
     "scenario_from_dict",
 ]
 
@@ -340,10 +349,13 @@ class ReferenceConfig:
 class InitialOffsets:
     """Offsets of the initial truth state from the reference start (file table ``[initial]``)."""
 
-    dh_m: float = _key(0.0, _Number(), doc="Altitude offset.")
-    dv_mps: float = _key(0.0, _Number(), doc="Speed offset.")
-    dgamma_rad: float = _key(0.0, _Number(), _DEG, doc="Flight-path-angle offset.")
-    dm_kg: float = _key(0.0, _Number(), doc="Mass offset.")
+    # Ranges: offsets a navigation hand-over can give, well inside the 0-86 km atmosphere
+    # around the 20 km start and the 136 t vehicle (the scenario is the law's problem, not a
+    # different flight).
+    dh_m: float = _key(0.0, _Number(ge=-10000.0, le=10000.0), doc="Altitude offset.")
+    dv_mps: float = _key(0.0, _Number(ge=-500.0, le=500.0), doc="Speed offset.")
+    dgamma_rad: float = _key(0.0, _Number(ge=-10.0, le=10.0), _DEG, doc="Flight-path-angle offset.")
+    dm_kg: float = _key(0.0, _Number(ge=-30000.0, le=30000.0), doc="Mass offset.")
 
 
 @_schema_table
@@ -420,17 +432,23 @@ class GuidanceConfig(TmpspSettings):
     this table adds the guidance period and the MPSP node count.
     """
 
-    period_s: float = _key(1.0, _Number(gt=0.0), doc="Guidance update period.")
+    # Upper limits: a period or window longer than a minute, or a horizon of hundreds of
+    # windows, is not this law on this flight (and a huge horizon only allocates memory).
+    period_s: float = _key(
+        1.0, _Number(gt=0.0, le=60.0), doc="Guidance update period (shorter than the flight)."
+    )
 
     _inherited_keys: ClassVar[dict[str, _Key]] = inherited_keys(
         TmpspSettings,
-        horizon=_Key(_Integer(ge=2), doc="Prediction horizon N_y of (51)."),
-        window_step_s=_Key(_Number(gt=0.0), doc="Sampling step h inside the prediction window."),
+        horizon=_Key(_Integer(ge=2, le=100), doc="Prediction horizon N_y of (51)."),
+        window_step_s=_Key(
+            _Number(gt=0.0, le=60.0), doc="Sampling step h inside the prediction window."
+        ),
         q_weights=_Key(
             _NumberList(3, gt=0.0), doc="Q of (51) on h [m], v [m/s], gamma [rad] (no conversion)."
         ),
         r_weights=_Key(_NumberList(2, gt=0.0), doc="R of (51) on alpha [rad], throttle."),
-        max_iterations=_Key(_Integer(ge=1), doc="Iterations per guidance update."),
+        max_iterations=_Key(_Integer(ge=1, le=100), doc="Iterations per guidance update."),
         tolerance=_Key(_Number(gt=0.0), doc="Convergence tolerance."),
         treatment=_Key(_Choice(TREATMENTS), doc="Constraint treatment used by ``proposed``."),
         sigma=_Key(_NumberList(4, ge=0.0), doc="Penalty factors sigma1..sigma4 of (44)."),
@@ -438,7 +456,7 @@ class GuidanceConfig(TmpspSettings):
         active_set_max_passes=_Key(_Integer(ge=1), doc="Active-set passes at most."),
     )
     mpsp_nodes: int = _key(
-        25, _Integer(ge=2), doc="Nodes of Padhi's terminal MPSP over the remaining time."
+        25, _Integer(ge=2, le=1000), doc="Nodes of Padhi's terminal MPSP over the remaining time."
     )
     q_margin_pa: float = _key(
         2.0,
@@ -508,9 +526,15 @@ class MismatchConfig:
     the others only on the JSBSim plant, and ``harness/plants/jsbsim_plant.py`` says how.
     """
 
-    wind_north_mps: float = _key(0.0, _Number(), doc="Constant wind towards north.")
-    wind_east_mps: float = _key(0.0, _Number(), doc="Constant wind towards east.")
-    wind_down_mps: float = _key(0.0, _Number(), doc="Constant wind downwards.")
+    # +-300 m/s: above the strongest stratospheric jets (~100-150 m/s) with margin; a wind of
+    # thousands of m/s is a typo, not a mismatch.
+    wind_north_mps: float = _key(
+        0.0, _Number(ge=-300.0, le=300.0), doc="Constant wind towards north."
+    )
+    wind_east_mps: float = _key(
+        0.0, _Number(ge=-300.0, le=300.0), doc="Constant wind towards east."
+    )
+    wind_down_mps: float = _key(0.0, _Number(ge=-100.0, le=100.0), doc="Constant wind downwards.")
     turbulence_severity: float = _key(
         0.0,
         _Number(ge=0.0, le=7.0),
@@ -588,6 +612,16 @@ class Bounds(ControlBounds):
     )
 
 
+def _check_corners_size(values: Mapping[str, Any]) -> None:
+    n = len(values["dispersions"])
+    if values["sampler"] == "corners" and 2**n + 1 > MAX_CASES:
+        raise _Invalid(
+            f"the corners sampler over {n} dispersions gives 2^{n} + 1 cases, more than the "
+            f"{MAX_CASES} a campaign accepts; disperse fewer keys or use lhs",
+            key="sampler",
+        )
+
+
 @_schema_table
 @dataclass(frozen=True, kw_only=True)
 class CampaignConfig:
@@ -599,7 +633,9 @@ class CampaignConfig:
     """
 
     samples: int = _key(
-        100, _Integer(ge=1), doc="Number of cases (``corners`` ignores it: 2^n + 1 cases)."
+        100,
+        _Integer(ge=1, le=MAX_CASES),
+        doc="Number of cases (``corners`` ignores it: 2^n + 1 cases).",
     )
     seed: int = _key(0, _Integer(ge=0), doc="Root seed of the sampler and of every case seed.")
     sampler: str = _key("lhs", _Choice(SAMPLERS), doc="Case sampler.")
@@ -626,6 +662,44 @@ class CampaignConfig:
         "high = 0.05 }``; dists uniform (low, high), normal (mean, std), truncnorm (mean, "
         "std, low, high).",
     )
+
+    _checks: ClassVar[tuple[Callable[[Mapping[str, Any]], None], ...]] = (_check_corners_size,)
+
+
+@_schema_table
+@dataclass(frozen=True, kw_only=True)
+class ExpectConfig:
+    """What the gate expects of each method (file table ``[expect]``).
+
+    ``within`` (default): inside the bounds; ``outside``: misses them (a law flown to show
+    what happens without adaptation); ``any``: flown for comparison, never fails the gate.
+    ``harness run`` and ``harness check`` exit 0 when every method meets its expectation.
+    """
+
+    open_loop: str = _key("within", _Choice(EXPECTATIONS), doc="Expectation of open_loop.")
+    tmpsp_classic: str = _key("within", _Choice(EXPECTATIONS), doc="Expectation of tmpsp_classic.")
+    mpsp: str = _key("within", _Choice(EXPECTATIONS), doc="Expectation of mpsp.")
+    proposed: str = _key("within", _Choice(EXPECTATIONS), doc="Expectation of proposed.")
+    proposed_paper_penalty: str = _key(
+        "within", _Choice(EXPECTATIONS), doc="Expectation of proposed_paper_penalty."
+    )
+    proposed_q: str = _key("within", _Choice(EXPECTATIONS), doc="Expectation of proposed_q.")
+    nmpc: str = _key("within", _Choice(EXPECTATIONS), doc="Expectation of nmpc.")
+
+    def of(self, method: str) -> str:
+        """The expectation of `method` (``within`` for a name this table does not know)."""
+        return getattr(self, method, "within")
+
+
+def _check_period_within_flight(values: Mapping[str, Any]) -> None:
+    period = values["guidance"]["period_s"]
+    duration = values["reference"]["generator"]["duration_s"]
+    if period >= duration:
+        raise _Invalid(
+            f"must be shorter than the flight ([reference.generator] duration_s = "
+            f"{_num(duration)}), got {_num(period)}",
+            key="guidance.period_s",
+        )
 
 
 def _stem(ctx: _Context) -> str:
@@ -660,6 +734,7 @@ class Scenario:
     mismatch: MismatchConfig = _table(MismatchConfig, doc="Truth-plant mismatch catalogue.")
     bounds: Bounds = _table(Bounds, doc="Table 1 bounds.")
     campaign: CampaignConfig = _table(CampaignConfig, doc="Monte Carlo campaign.")
+    expect: ExpectConfig = _table(ExpectConfig, doc="Per-method expectations of the gate.")
     path: Path
     directory: Path
 
@@ -667,6 +742,7 @@ class Scenario:
         _check_rk4_divides_period,
         _check_jsbsim_step_divides_period,
         _check_mismatch_needs_jsbsim,
+        _check_period_within_flight,
     )
 
     def to_dict(self) -> dict[str, Any]:
@@ -729,6 +805,39 @@ def scenario_from_dict(
     return scenario
 
 
+def read_toml(path: str | Path, what: str = "scenario file") -> dict[str, Any]:
+    """Read a TOML file (a UTF-8 byte-order mark is skipped); every failure is one line.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file; messages start with it as given.
+    what : str
+        What the file is, for messages (``"scenario file"``, ``"bounds file (--bounds)"``).
+
+    Raises
+    ------
+    ScenarioError
+        If the file is missing, a directory, unreadable, not UTF-8 or not valid TOML.
+    """
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read()
+        # A UTF-8 byte-order mark (Windows editors) is not TOML; read the text after it.
+        return tomllib.loads(raw.removeprefix(b"\xef\xbb\xbf").decode("utf-8"))
+    except FileNotFoundError:
+        raise ScenarioError(path, None, f"{what} not found") from None
+    except IsADirectoryError:
+        raise ScenarioError(path, None, f"is a directory, not a {what}") from None
+    except tomllib.TOMLDecodeError as exc:
+        text = " ".join(str(exc).split())  # one line, whatever the parser put in its message
+        raise ScenarioError(path, None, f"invalid TOML: {text}") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(path, None, f"not valid UTF-8 text: {exc.reason}") from None
+    except OSError as exc:
+        raise ScenarioError(path, None, f"cannot read: {exc.strerror or exc}") from None
+
+
 def load_scenario(path: str | Path, *, require_reference: bool = True) -> Scenario:
     """Load, validate and convert a scenario TOML file to SI.
 
@@ -750,17 +859,5 @@ def load_scenario(path: str | Path, *, require_reference: bool = True) -> Scenar
         If the file is missing or unreadable, is not valid TOML, or fails validation (see
         :func:`scenario_from_dict`).
     """
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise ScenarioError(path, None, "scenario file not found") from None
-    except IsADirectoryError:
-        raise ScenarioError(path, None, "is a directory, not a scenario file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(path, None, f"invalid TOML: {exc}") from None
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(path, None, f"not valid UTF-8 text: {exc.reason}") from None
-    except OSError as exc:
-        raise ScenarioError(path, None, f"cannot read: {exc.strerror or exc}") from None
+    data = read_toml(path)
     return scenario_from_dict(data, path, require_reference=require_reference)

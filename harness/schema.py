@@ -212,17 +212,18 @@ class OpenUnit(Kind):
 
 @dataclass(frozen=True)
 class Integer(Kind):
-    """An integer (a TOML integer, not a float), optionally ``>= ge``."""
+    """An integer (a TOML integer, not a float), optionally ``>= ge`` and ``<= le``."""
 
     ge: int | None = None
+    le: int | None = None
 
     def describe(self) -> str:  # noqa: D102
-        return "an integer" + _range_text(self.ge, None, None)
+        return "an integer" + _range_text(self.ge, None, self.le)
 
     def check(self, value: Any) -> int:  # noqa: D102
         if not isinstance(value, int) or isinstance(value, bool):
             raise self.fail(value)
-        if self.ge is not None and value < self.ge:
+        if not _in_range(value, self.ge, None, self.le):
             raise self.fail(value)
         return value
 
@@ -351,9 +352,19 @@ class FilePath(Kind):
 
     def to_si(self, value: Any, ctx: Context) -> Path:  # noqa: D102
         p = Path(value).expanduser()
-        if not p.is_absolute():
+        relative = not p.is_absolute()
+        if relative:
             p = ctx.directory / p
-        p = p.resolve()
+        try:
+            p = p.resolve()
+        except (OSError, RuntimeError) as exc:  # a symlink loop
+            raise Invalid(f"cannot resolve {value!r}: {exc}") from None
+        if self.reference and relative and not p.is_relative_to(ctx.directory):
+            # `harness reference` writes this file: a relative path must stay in the folder.
+            raise Invalid(
+                f"{value!r} resolves to {p}, outside the scenario's folder {ctx.directory}; "
+                "keep the reference beside its scenario (an absolute path is read-only)"
+            )
         if (ctx.require_reference or not self.reference) and not p.is_file():
             raise Invalid(f"file not found: {p}")
         return p

@@ -10,6 +10,15 @@ A run row (``summary.json`` ``runs[i]``; flattened, a ``results.csv`` row) holds
 ``dh_m``, ``dv_mps``, ``dgamma_deg``, ``q_max_kpa``). A row may be nested (``row["terminal"]
 ["dh_m"]``) or flat (``row["terminal.dh_m"]``, values possibly CSV strings); every function
 here accepts both.
+
+A scenario's ``[expect]`` table says, per method, what the gate expects of it
+(:data:`EXPECTATIONS`):
+
+- ``within`` (default): the method finishes inside the bounds (every case of a campaign);
+- ``outside``: the method misses the bounds (e.g. ``open_loop``, which replays the reference
+  controls on a perturbed plant and misses Table 1 by design);
+- ``any``: the method is flown for comparison only; its verdict, and a failed run, never fail
+  the gate.
 """
 
 from __future__ import annotations
@@ -29,6 +38,7 @@ from harness.results import atomic_writer, write_json
 __all__ = [
     "BOUND_KEYS",
     "COMMANDED",
+    "EXPECTATIONS",
     "FAILED_ROBUSTNESS",
     "JUDGED",
     "PAPER_TABLE2",
@@ -50,11 +60,13 @@ __all__ = [
     "flatten",
     "judge",
     "judged_row",
+    "meets_expectation",
     "number",
     "order_statistic_bound",
     "percentile",
     "read_results_csv",
     "read_summary",
+    "record_expectation",
     "robustness",
     "run_row",
     "samples_needed",
@@ -107,6 +119,8 @@ PERCENTILES = (50, 95, 99)
 ROBUSTNESS_FLOOR = -100.0
 #: Robustness of a failed run (status "failed" or a judged number not finite): below any other.
 FAILED_ROBUSTNESS = -1000.0
+#: Values of an ``[expect]`` key, the default first.
+EXPECTATIONS: tuple[str, ...] = ("within", "outside", "any")
 
 #: The paper's Table 2 (Ou et al. 2023; another vehicle and scenario), for display only:
 #: method -> (dh_m, dv_mps, dgamma_deg).
@@ -265,6 +279,61 @@ def robustness(row: Mapping[str, Any], bounds: Mapping[str, Any]) -> tuple[float
         terms.append((1.0 if n == 0 else -n, f"commanded.{kind}"))
     term, name = min(terms, key=lambda t: t[0])  # min keeps the first of equal terms
     return max(float(term), ROBUSTNESS_FLOOR), name
+
+
+# --------------------------------------------------------------------------------------------
+# Expectations (a scenario's [expect])
+# --------------------------------------------------------------------------------------------
+
+
+def meets_expectation(within_bounds: bool, expect: str) -> bool:
+    """Whether a run's verdict meets the method's expectation.
+
+    Parameters
+    ----------
+    within_bounds : bool
+        The run's verdict (``judge``): finished, every judged number finite and inside the
+        bounds.
+    expect : str
+        One of :data:`EXPECTATIONS`.
+
+    Returns
+    -------
+    bool
+        ``within``: `within_bounds`; ``outside``: not `within_bounds`; ``any``: True.
+
+    Raises
+    ------
+    ValueError
+        For an `expect` that is not one of :data:`EXPECTATIONS`.
+    """
+    if expect == "within":
+        return bool(within_bounds)
+    if expect == "outside":
+        return not within_bounds
+    if expect == "any":
+        return True
+    raise ValueError(f"expect: expected one of {', '.join(EXPECTATIONS)}, got {expect!r}")
+
+
+def record_expectation(entry: dict, expect: str) -> dict:
+    """Add ``expect`` and ``meets_expectation`` to a run entry (in place); return it.
+
+    Parameters
+    ----------
+    entry : dict
+        A run entry with its ``within_bounds`` verdict.
+    expect : str
+        The method's expectation, one of :data:`EXPECTATIONS`.
+
+    Returns
+    -------
+    dict
+        `entry`.
+    """
+    entry["expect"] = expect
+    entry["meets_expectation"] = meets_expectation(bool(entry.get("within_bounds")), expect)
+    return entry
 
 
 # --------------------------------------------------------------------------------------------
@@ -700,15 +769,20 @@ def read_results_csv(path: str | Path) -> Iterator[dict[str, str]]:
     Raises
     ------
     SummaryError
-        The file is missing or has no ``method`` column.
+        The file is missing, unreadable (not text, not CSV) or has no ``method`` column.
     """
     path = Path(path)
     try:
         fh = open(path, newline="")
     except FileNotFoundError:
         raise SummaryError(f"{path}: missing (the campaign's per-case results)") from None
+    except OSError as exc:
+        raise SummaryError(f"{path}: cannot read: {exc.strerror or exc}") from None
     with fh:
-        reader = csv.DictReader(fh)
-        if reader.fieldnames and "method" not in reader.fieldnames:
-            raise SummaryError(f"{path}: no 'method' column")
-        yield from reader
+        try:
+            reader = csv.DictReader(fh)
+            if reader.fieldnames and "method" not in reader.fieldnames:
+                raise SummaryError(f"{path}: no 'method' column")
+            yield from reader
+        except (OSError, UnicodeDecodeError, csv.Error) as exc:
+            raise SummaryError(f"{path}: cannot read: {exc}") from None
