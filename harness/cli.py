@@ -375,6 +375,30 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     return 0 if failed == 0 else 1
 
 
+def add_case_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register ``harness case DIR CASE_ID [--out FILE]``."""
+    parser = subparsers.add_parser(
+        "case",
+        help="write one case of a campaign as a scenario that `harness run` reproduces",
+        description="Write case CASE_ID of the campaign in DIR as a scenario TOML file: the "
+        "stored base scenario with the case's drawn values and seed, and the campaign's "
+        "methods. `harness run FILE` flies it exactly as the campaign did.",
+    )
+    parser.add_argument("campaign", metavar="DIR", help="a campaign directory")
+    parser.add_argument("case_id", metavar="CASE_ID", type=int, help="the case (cases.csv)")
+    parser.add_argument("--out", metavar="FILE", help="output file (default: DIR/case_<id>.toml)")
+    parser.set_defaults(func=cmd_case)
+    return parser
+
+
+def cmd_case(args: argparse.Namespace) -> int:
+    """Write the case's scenario; print its path."""
+    from harness.case import write_case
+
+    print(f"scenario: {write_case(args.campaign, args.case_id, args.out)}")
+    return 0
+
+
 # --------------------------------------------------------------------------------------------
 # check
 # --------------------------------------------------------------------------------------------
@@ -478,6 +502,9 @@ def add_compare_parser(subparsers: argparse._SubParsersAction) -> argparse.Argum
     )
     parser.add_argument("results", nargs="+", metavar="DIR", help="run or campaign directories")
     parser.add_argument("--labels", metavar="A,B", help="one label per DIR (default: dir names)")
+    parser.add_argument(
+        "--methods", metavar="A,B", help="compare only these methods (default: every method)"
+    )
     _add_format_out(parser, "./comparison")
     parser.set_defaults(func=cmd_compare)
     return parser
@@ -489,7 +516,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
     labels = parse_labels(args.labels, len(args.results))
     formats = parse_formats(args.format)
-    _print_written(write_report(args.results, args.out, formats, labels))
+    methods = _methods_arg(args.methods)
+    _print_written(write_report(args.results, args.out, formats, labels, methods))
     return 0
 
 
@@ -504,6 +532,7 @@ SUBCOMMANDS: tuple[Callable[[argparse._SubParsersAction], argparse.ArgumentParse
     add_reference_parser,
     add_bench_parser,
     add_campaign_parser,
+    add_case_parser,
     add_check_parser,
     add_report_parser,
     add_compare_parser,

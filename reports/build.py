@@ -13,7 +13,7 @@ from pathlib import Path
 from harness.errors import HarnessError, ResultsError
 from harness.results import atomic_write_text, atomic_writer
 from reports.content import build_document
-from reports.load import CampaignResults, RunResults, load_results
+from reports.load import CampaignResults, RunResults, load_results, select_methods
 
 __all__ = ["FORMATS", "default_output", "parse_formats", "parse_labels", "write_report"]
 
@@ -82,6 +82,7 @@ def write_report(
     out: str | Path | None = None,
     formats: Sequence[str] = FORMATS,
     labels: Sequence[str] | None = None,
+    methods: Sequence[str] | None = None,
 ) -> dict[str, Path]:
     """Build the report of one results directory, or the comparison of several.
 
@@ -96,6 +97,9 @@ def write_report(
         Any of :data:`FORMATS`.
     labels : sequence of str, optional
         One label per directory (default: the directory names).
+    methods : sequence of str, optional
+        Report only these methods (``harness compare --methods``); each result keeps those
+        it has.
 
     Returns
     -------
@@ -114,6 +118,8 @@ def write_report(
     results: list[RunResults | CampaignResults] = [
         load_results(d, lab) for d, lab in zip(dirs, labels, strict=True)
     ]
+    if methods:
+        results = [select_methods(r, methods) for r in results]
     targets = _targets(Path(out) if out is not None else default_output(dirs), formats)
     report = build_document(results)
     try:

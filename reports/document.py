@@ -63,11 +63,16 @@ class Paragraph:
 
 @dataclass
 class Figure:
-    """A matplotlib figure with its title and caption (the figure has its own suptitle)."""
+    """A matplotlib figure with its title and caption (the figure has its own suptitle).
+
+    ``narrow`` is the same figure drawn for a phone (stacked panels, narrower), which the
+    HTML shows below its breakpoint; the PDF uses ``figure``.
+    """
 
     title: str
     figure: MplFigure
     caption: str = ""
+    narrow: MplFigure | None = None
 
 
 Block = Table | Facts | Paragraph | Figure
@@ -111,3 +116,5 @@ class Report:
 
         for f in self.figures:
             plt.close(f.figure)
+            if f.narrow is not None:
+                plt.close(f.narrow)

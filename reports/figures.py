@@ -20,8 +20,10 @@ from reports.load import CampaignResults, RunResults
 from reports.style import (
     BOUND_STYLE,
     FIG_WIDTH_IN,
+    NARROW_WIDTH_IN,
     REFERENCE_STYLE,
     method_colour,
+    method_linestyle,
     mpl_text,
     result_linestyle,
     result_marker,
@@ -31,8 +33,16 @@ from reports.style import (
 __all__ = [
     "BETA_NAMES",
     "JSBSIM_COLUMNS",
+    "MAX_CASE_HISTORIES",
+    "beta_truth",
     "campaign_distributions",
+    "campaign_drivers",
     "campaign_scatter",
+    "case_histories",
+    "differences",
+    "elevator_stop_deg",
+    "near_methods",
+    "saturation_fraction",
     "controls",
     "ekf_estimates",
     "jsbsim_tracking",
@@ -61,23 +71,61 @@ JSBSIM_COLUMNS = {
 }
 
 
-def _panels(n: int, title: str, height_per_panel: float = 2.45) -> tuple[Figure, list[Axes]]:
-    fig = Figure(figsize=(FIG_WIDTH_IN, 1.1 + height_per_panel * n), layout="constrained")
+def _width(narrow: bool) -> float:
+    return NARROW_WIDTH_IN if narrow else FIG_WIDTH_IN
+
+
+def _panels(
+    n: int, title: str, height_per_panel: float = 2.45, narrow: bool = False
+) -> tuple[Figure, list[Axes]]:
+    h = height_per_panel * (0.95 if narrow else 1.0)
+    fig = Figure(figsize=(_width(narrow), 1.1 + h * n), layout="constrained")
     axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
-    fig.suptitle(title)  # titles are the harness's own (mathtext allowed)
+    fig.suptitle(title, wrap=True)  # titles are the harness's own (mathtext allowed)
     return fig, list(axes)
 
 
+def _grid(
+    n: int, title: str, narrow: bool, height: float = 3.4, ncols: int = 2, **kw
+) -> tuple[Figure, list[Axes]]:
+    """`n` panels: `ncols` per row on a page, one per row (stacked) in the phone version."""
+    cols = 1 if narrow else ncols
+    rows = -(-n // cols)
+    per = height * (0.8 if narrow else 1.0)
+    fig = Figure(figsize=(_width(narrow), 1.2 + per * rows), layout="constrained")
+    axes = fig.subplots(rows, cols, squeeze=False, **kw).ravel()
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    fig.suptitle(title, wrap=True)
+    return fig, list(axes[:n])
+
+
+def _ncols(fig: Figure, n: int) -> int:
+    return min(2 if fig.get_figwidth() < 6 else 4, n)
+
+
 def _legend(fig: Figure, methods: Sequence[str], labels: Sequence[str], extra=()) -> None:
-    """Figure legend: a colour per method, a line style per compared result, then `extra`."""
-    handles = [Line2D([], [], color=method_colour(m), lw=2.2, label=m) for m in methods]
-    if len(labels) > 1:
+    """Figure legend: a colour (and, in one result, a line style) per method, a line style per
+    compared result, then `extra`."""
+    single = len(labels) <= 1
+    handles = [
+        Line2D(
+            [],
+            [],
+            color=method_colour(m),
+            lw=2.0,
+            ls=method_linestyle(m) if single else "-",
+            label=m,
+        )
+        for m in methods
+    ]
+    if not single:
         handles += [
             Line2D([], [], color="0.25", lw=1.4, ls=result_linestyle(i), label=mpl_text(lab))
             for i, lab in enumerate(labels)
         ]
     handles += list(extra)
-    fig.legend(handles=handles, loc="outside lower center", ncols=min(4, len(handles)))
+    fig.legend(handles=handles, loc="outside lower center", ncols=_ncols(fig, len(handles)))
 
 
 def _ref_handle() -> Line2D:
@@ -102,7 +150,17 @@ def _methods(results: Sequence[RunResults | CampaignResults]) -> list[str]:
 
 
 def _line(ax: Axes, i: int, method: str, x, y, **kw) -> None:
-    ax.plot(x, y, color=method_colour(method), ls=result_linestyle(i), **kw)
+    """A method's line: `i` is the result's index, or None in a single result (then the
+    method's own line style keeps overlapping laws apart)."""
+    ls = method_linestyle(method) if i is None else result_linestyle(i)
+    ax.plot(x, y, color=method_colour(method), ls=ls, **kw)
+
+
+def _styled(results: Sequence[RunResults]):
+    """:func:`_histories` with the result index None for a single result (see :func:`_line`)."""
+    single = len(results) == 1
+    for i, res, method, run, hist in _histories(results):
+        yield (None if single else i), res, method, run, hist
 
 
 def _draw_reference(ax: Axes, results: Sequence[RunResults], column: str, scale: float) -> None:
@@ -120,19 +178,19 @@ def _draw_reference(ax: Axes, results: Sequence[RunResults], column: str, scale:
         drawn.append(y)
 
 
-def trajectory(results: Sequence[RunResults]) -> Figure | None:
+def trajectory(results: Sequence[RunResults], narrow: bool = False) -> Figure | None:
     """h, V and gamma against time for every method, with the reference (Fig. 2 a-c)."""
     if not any(True for _ in _histories(results)):
         return None
-    fig, axes = _panels(3, "Trajectory: altitude, velocity, flight-path angle")
+    fig, axes = _panels(3, "Trajectory: altitude, velocity, flight-path angle", narrow=narrow)
     spec = (
         ("h_m", "h_ref_m", 1e-3, "altitude h (km)"),
         ("v_mps", "v_ref_mps", 1.0, "velocity V (m/s)"),
-        ("gamma_deg", "gamma_ref_deg", 1.0, r"flight-path angle $\gamma$ (deg)"),
+        ("gamma_deg", "gamma_ref_deg", 1.0, r"$\gamma$ (deg)"),
     )
     for ax, (col, ref, scale, ylabel) in zip(axes, spec, strict=True):
         _draw_reference(ax, results, ref, scale)
-        for i, _, method, _, hist in _histories(results):
+        for i, _, method, _, hist in _styled(results):
             _line(ax, i, method, hist["t_s"], hist[col] * scale)
         ax.set_ylabel(ylabel)
     axes[-1].set_xlabel("time t (s)")
@@ -140,38 +198,94 @@ def trajectory(results: Sequence[RunResults]) -> Figure | None:
     return fig
 
 
-def tracking_errors(results: Sequence[RunResults]) -> Figure | None:
-    """Truth minus reference of h, V and gamma, with the terminal tolerance at the final time.
+#: Tracking errors: history column, reference column, bound key, axis label.
+TRACKED = (
+    ("h_m", "h_ref_m", "dh_m", r"$\Delta h$ (m)"),
+    ("v_mps", "v_ref_mps", "dv_mps", r"$\Delta V$ (m/s)"),
+    ("gamma_deg", "gamma_ref_deg", "dgamma_deg", r"$\Delta\gamma$ (deg)"),
+)
 
-    The y axes are symmetric-log (linear within a tenth of the tolerance), so a law that tracks
-    to metres and one that misses by kilometres are both readable.
+
+def near_methods(results: Sequence[RunResults]) -> list[str]:
+    """The laws under test: methods that finished within every terminal tolerance in some
+    result. The others (open loop, a failed law) are "far off" and get their own panels."""
+    near = []
+    for res in results:
+        b = res.summary["bounds"]
+        for run in res.runs:
+            t = run.get("terminal", {}) or {}
+            vals = [t.get(k) for _, _, k, _ in TRACKED]
+            if run.get("status") == "ok" and all(
+                isinstance(v, int | float) and np.isfinite(v) and abs(v) <= b[k]
+                for v, (_, _, k, _) in zip(vals, TRACKED, strict=True)
+            ):
+                near.append(run["method"])
+    return list(dict.fromkeys(near))
+
+
+def tracking_errors(results: Sequence[RunResults], narrow: bool = False) -> Figure | None:
+    """Truth minus reference of h, V and gamma: the laws under test on linear axes of their
+    own, the far-off laws in separate panels, the terminal tolerance at the final time.
+
+    Returns None without histories. Each panel is linear, so a few metres are not flattened
+    onto zero by a law that misses by kilometres.
     """
-    if not any(True for _ in _histories(results)):
+    drawn = list(_styled(results))
+    if not drawn:
         return None
     b = results[0].summary["bounds"]
-    fig, axes = _panels(3, "Tracking error (truth minus reference) and terminal tolerance")
-    spec = (
-        ("h_m", "h_ref_m", b["dh_m"], r"$\Delta h$ (m)"),
-        ("v_mps", "v_ref_mps", b["dv_mps"], r"$\Delta V$ (m/s)"),
-        ("gamma_deg", "gamma_ref_deg", b["dgamma_deg"], r"$\Delta\gamma$ (deg)"),
+    near = set(near_methods(results))
+    groups = [
+        ("laws under test", [d for d in drawn if d[2] in near]),
+        ("far-off laws", [d for d in drawn if d[2] not in near]),
+    ]
+    groups = [(name, g) for name, g in groups if g]
+    n = len(TRACKED) * len(groups)
+    fig, axes = _grid(
+        n,
+        "Tracking error (truth minus reference) and terminal tolerance",
+        narrow,
+        2.6,
+        ncols=len(groups),
     )
-    t_end = max(float(h["t_s"].iloc[-1]) for *_, h in _histories(results))
-    for ax, (col, ref, bound, ylabel) in zip(axes, spec, strict=True):
-        worst = 0.0
-        for i, _, method, _, hist in _histories(results):
-            err = (hist[col] - hist[ref]).to_numpy(dtype=float)
-            _line(ax, i, method, hist["t_s"], err)
-            if np.isfinite(err).any():
-                worst = max(worst, float(np.nanmax(np.abs(err))))
-        ax.axhline(0.0, **REFERENCE_STYLE)
-        ax.set_yscale("symlog", linthresh=bound / 10.0)
-        limit = max(2.0 * bound, 1.5 * worst)
-        strip = (t_end * 0.97, t_end * 1.01)
-        for lo, hi in ((bound, 10 * limit), (-10 * limit, -bound)):
-            ax.fill_between(strip, lo, hi, **BOUND_STYLE)
-        ax.set_ylim(-limit, limit)
-        ax.set_ylabel(ylabel + "  (symlog)")
-    axes[-1].set_xlabel("time t (s)")
+    t_end = max(float(h["t_s"].iloc[-1]) for *_, h in drawn)
+    for q, (col, ref, key, ylabel) in enumerate(TRACKED):
+        bound = b[key]
+        for g, (name, group) in enumerate(groups):
+            ax = axes[q * len(groups) + g]
+            worst = 0.0
+            for i, _, method, _, hist in group:
+                err = (hist[col] - hist[ref]).to_numpy(dtype=float)
+                _line(ax, i, method, hist["t_s"], err)
+                if np.isfinite(err).any():
+                    worst = max(worst, float(np.nanmax(np.abs(err))))
+            ax.axhline(0.0, **REFERENCE_STYLE)
+            limit = 1.15 * worst if worst > 0 else bound
+            if bound <= 3 * limit:  # the tolerance is in view: draw it at the final time
+                limit = max(limit, 1.15 * bound)
+                strip = (t_end * 0.96, t_end * 1.01)
+                for lo, hi in ((bound, 10 * limit), (-10 * limit, -bound)):
+                    ax.fill_between(strip, lo, hi, **BOUND_STYLE)
+                ax.hlines(
+                    (-bound, bound), t_end * 0.9, t_end * 1.01, color=BOUND_STYLE["color"], lw=1.0
+                )
+            else:
+                ax.text(
+                    0.99,
+                    0.96,
+                    f"terminal tolerance ±{bound:g}: beyond this view",
+                    transform=ax.transAxes,
+                    ha="right",
+                    va="top",
+                    fontsize=8.5,
+                    color=BOUND_STYLE["color"],
+                )
+            ax.set_ylim(-limit, limit)
+            ax.set_ylabel(ylabel)
+            if q == 0:
+                ax.set_title(name)
+            if q == len(TRACKED) - 1 or narrow:
+                ax.set_xlabel("time t (s)")
     _legend(
         fig,
         _methods(results),
@@ -181,20 +295,16 @@ def tracking_errors(results: Sequence[RunResults]) -> Figure | None:
     return fig
 
 
-def controls(results: Sequence[RunResults]) -> Figure | None:
+def controls(results: Sequence[RunResults], narrow: bool = False) -> Figure | None:
     """Angle of attack and throttle, commanded (thin) and applied (thick), with their bounds."""
     if not any(True for _ in _histories(results)):
         return None
     b = results[0].summary["bounds"]
-    fig, axes = _panels(2, r"Controls: angle of attack $\alpha$ and throttle $\varphi$")
+    fig, axes = _panels(
+        2, r"Controls: angle of attack $\alpha$ and throttle $\varphi$", narrow=narrow
+    )
     spec = (
-        (
-            "alpha_deg",
-            "alpha_cmd_deg",
-            b["alpha_min_deg"],
-            b["alpha_max_deg"],
-            r"angle of attack $\alpha$ (deg)",
-        ),
+        ("alpha_deg", "alpha_cmd_deg", b["alpha_min_deg"], b["alpha_max_deg"], r"$\alpha$ (deg)"),
         (
             "throttle",
             "throttle_cmd",
@@ -204,7 +314,7 @@ def controls(results: Sequence[RunResults]) -> Figure | None:
         ),
     )
     for ax, (applied, commanded, lo, hi, ylabel) in zip(axes, spec, strict=True):
-        for i, _, method, _, hist in _histories(results):
+        for i, _, method, _, hist in _styled(results):
             _line(
                 ax,
                 i,
@@ -228,7 +338,7 @@ def controls(results: Sequence[RunResults]) -> Figure | None:
     return fig
 
 
-def rate_and_q(results: Sequence[RunResults]) -> Figure | None:
+def rate_and_q(results: Sequence[RunResults], narrow: bool = False) -> Figure | None:
     """Angle-of-attack rate with its bound, and dynamic pressure with the q_max line.
 
     The commanded rate is the command against the angle applied at the previous step (what the
@@ -237,9 +347,9 @@ def rate_and_q(results: Sequence[RunResults]) -> Figure | None:
     if not any(True for _ in _histories(results)):
         return None
     b = results[0].summary["bounds"]
-    fig, axes = _panels(2, r"Angle-of-attack rate $\dot\alpha$ and dynamic pressure q")
+    fig, axes = _panels(2, r"$\alpha$ rate and dynamic pressure q", narrow=narrow)
     ax_rate, ax_q = axes
-    for i, _, method, _, hist in _histories(results):
+    for i, _, method, _, hist in _styled(results):
         t = hist["t_s"].to_numpy()
         if len(t) < 2:
             continue
@@ -251,11 +361,11 @@ def rate_and_q(results: Sequence[RunResults]) -> Figure | None:
         _line(ax_rate, i, method, t[1:], rate_app, lw=1.6, drawstyle="steps-pre")
     shade_outside(ax_rate, -b["alpha_rate_max_dps"], b["alpha_rate_max_dps"])
     ax_rate.set_ylabel(r"$\dot\alpha$ (deg/s)")
-    for i, _, method, _, hist in _histories(results):
+    for i, _, method, _, hist in _styled(results):
         _line(ax_q, i, method, hist["t_s"], hist["q_kpa"])
     ax_q.axhline(b["q_max_kpa"], color=BOUND_STYLE["color"], lw=1.0)
     shade_outside(ax_q, None, b["q_max_kpa"])
-    ax_q.set_ylabel("dynamic pressure q (kPa)")
+    ax_q.set_ylabel("q (kPa)")
     ax_q.set_xlabel("time t (s)")
     extra = [
         Line2D([], [], color="0.3", lw=1.6, label="applied"),
@@ -266,67 +376,204 @@ def rate_and_q(results: Sequence[RunResults]) -> Figure | None:
     return fig
 
 
-def _beta_truth(res: RunResults) -> dict[str, float]:
+def beta_truth(res: RunResults, run: dict) -> dict[str, float]:
+    """The truth an estimate is judged against: estimate minus ``beta_error`` (the effective
+    truth where the plant flies drifts); none where ``beta_truth`` is ``"none"``."""
+    if run.get("beta_truth") == "none":
+        return {}
+    est, err = run.get("beta_estimate"), run.get("beta_error")
+    if isinstance(est, dict) and isinstance(err, dict):
+        out = {}
+        for k in BETA_NAMES:
+            e, d = est.get(k), err.get(k)
+            if isinstance(e, int | float) and isinstance(d, int | float):
+                out[k] = float(e) - float(d)
+        if out:
+            return out
     settings = res.summary.get("scenario", {}).get("settings", {})
     dev = settings.get("deviations", {}) if isinstance(settings, dict) else {}
     return {k: float(dev[k]) for k in BETA_NAMES if isinstance(dev.get(k), int | float)}
 
 
-def ekf_estimates(results: Sequence[RunResults]) -> Figure | None:
-    """The EKF's estimate of each deviation against the truth, with +/-2 sigma bands (Fig. 2)."""
-    ekf = [(i, res, m, h) for i, res, m, _, h in _histories(results) if "drho_est" in h]
+#: Fraction of the flight left out when zooming the estimate panels (the initial sigma of the
+#: EKF's prior sets the scale of the first seconds and would flatten the rest).
+EKF_ZOOM_AFTER = 0.05
+
+
+def ekf_estimates(results: Sequence[RunResults], narrow: bool = False) -> Figure | None:
+    """The EKF's estimate of each deviation against the truth with its +/-2 sigma band, the
+    sigmas on a log axis, and the NEES with its band where the history has it (Fig. 2)."""
+    ekf = [(i, res, m, run, h) for i, res, m, run, h in _styled(results) if "drho_est" in h]
     if not ekf:
         return None
+    has_std = any(f"{n}_std" in h for *_, h in ekf for n in BETA_NAMES)
+    has_nees = any("beta_nees" in h for *_, h in ekf)
+    n = 4 + int(has_std) + int(has_nees)
     fig, axes = _panels(
-        4, "EKF estimates of the deviations (7) against truth, with ±2σ bands", height_per_panel=2.2
+        n, "EKF estimates of the deviations (7), ±2σ bands", height_per_panel=2.1, narrow=narrow
     )
-    for ax, (name, label) in zip(axes, BETA_NAMES.items(), strict=True):
+    t_end = max(float(h["t_s"].iloc[-1]) for *_, h in ekf)
+    for ax, (name, label) in zip(axes, BETA_NAMES.items(), strict=False):
         truths: set[float] = set()
-        for i, res, method, hist in ekf:
+        lo, hi = np.inf, -np.inf
+        for i, res, method, run, hist in ekf:
             t, est = hist["t_s"], hist[f"{name}_est"]
             colour = method_colour(method)
+            late = (t >= EKF_ZOOM_AFTER * t_end).to_numpy()
+            band = [est, est]
             if f"{name}_std" in hist:
                 two = 2.0 * hist[f"{name}_std"]
-                ax.fill_between(
-                    t, est - two, est + two, color=colour, alpha=0.13, lw=0, step="post"
-                )
+                band = [est - two, est + two]
+                ax.fill_between(t, *band, color=colour, alpha=0.16, lw=0, step="post")
             _line(ax, i, method, t, est, drawstyle="steps-post")
-            truth = _beta_truth(res).get(name)
+            if late.any():
+                lo = min(lo, float(np.nanmin(band[0][late])))
+                hi = max(hi, float(np.nanmax(band[1][late])))
+            truth = beta_truth(res, run).get(name)
             if truth is not None and truth not in truths:
                 ax.axhline(truth, **REFERENCE_STYLE)
                 truths.add(truth)
+                lo, hi = min(lo, truth), max(hi, truth)
+        if np.isfinite(lo) and np.isfinite(hi):
+            pad = 0.12 * max(hi - lo, 1e-6)
+            ax.set_ylim(lo - pad, hi + pad)
         ax.set_ylabel(label)
+    k = 4
+    if has_std:
+        ax = axes[k]
+        k += 1
+        for name, ls in zip(BETA_NAMES, ("-", "--", ":", "-."), strict=True):
+            for _, _, method, _, hist in ekf:
+                if f"{name}_std" in hist:
+                    ax.plot(
+                        hist["t_s"], hist[f"{name}_std"], color=method_colour(method), ls=ls, lw=1.1
+                    )
+        ax.set_yscale("log")
+        ax.set_ylabel("σ (log)")
+        ax.legend(
+            handles=[
+                Line2D([], [], color="0.3", ls=ls, label=nm)
+                for nm, ls in zip(BETA_NAMES, ("-", "--", ":", "-."), strict=True)
+            ],
+            ncols=4,
+            fontsize=8,
+            loc="upper right",
+        )
+    if has_nees:
+        ax = axes[k]
+        for i, _, method, _, hist in ekf:
+            if "beta_nees" in hist:
+                _line(ax, i, method, hist["t_s"], hist["beta_nees"], lw=1.0)
+        lo, hi = NEES_BAND_95
+        ax.axhspan(lo, hi, color="#4DAF4A", alpha=0.12, lw=0)
+        ax.set_yscale("log")
+        ax.set_ylabel("NEES (log)")
     axes[-1].set_xlabel("time t (s)")
     extra = [
         Line2D([], [], label="truth", **REFERENCE_STYLE),
         Patch(color="0.5", alpha=0.25, label="±2σ (EKF)"),
     ]
-    _legend(fig, list(dict.fromkeys(m for _, _, m, _ in ekf)), [r.label for r in results], extra)
+    if has_nees:
+        extra.append(Patch(color="#4DAF4A", alpha=0.3, label="one-step NEES 95 % band"))
+    _legend(fig, list(dict.fromkeys(m for _, _, m, _, _ in ekf)), [r.label for r in results], extra)
     return fig
+
+
+#: The 95 % band of one step's NEES of the four deviations: chi-square, 4 degrees of freedom.
+NEES_BAND_95 = (0.4844, 11.143)
+#: The elevator stop of the GHAME model (harness.plants.autopilot.SURFACE_LIMIT_DEG), used
+#: when a summary does not record its own.
+ELEVATOR_STOP_DEG = 20.0
+
+
+def elevator_stop_deg(run: dict) -> float:
+    """The elevator stop of a JSBSim run (the recorded one, else the GHAME model's)."""
+    for key in ("elevator_stop_deg", "elevator_limit_deg"):
+        if isinstance(run.get(key), int | float):
+            return float(run[key])
+    return ELEVATOR_STOP_DEG
+
+
+def saturation_fraction(run: dict, hist: pd.DataFrame | None) -> float | None:
+    """Fraction of the flight at the elevator stop: the recorded field, else from the history."""
+    v = run.get("elevator_saturation_fraction")
+    if isinstance(v, int | float):
+        return float(v)
+    col = _jsbsim_column(hist, "elevator_deg") if hist is not None else None
+    if col is None or not len(hist):
+        return None
+    de = np.abs(hist[col].to_numpy(dtype=float))
+    return float(np.mean(de >= elevator_stop_deg(run) - 1e-6))
 
 
 def _jsbsim_column(hist: pd.DataFrame, quantity: str) -> str | None:
     return next((c for c in JSBSIM_COLUMNS[quantity][0] if c in hist), None)
 
 
-def jsbsim_tracking(results: Sequence[RunResults]) -> Figure | None:
-    """JSBSim runs: the autopilot's alpha tracking error and the elevator deflection."""
+def jsbsim_tracking(results: Sequence[RunResults], narrow: bool = False) -> Figure | None:
+    """JSBSim runs: the autopilot's alpha tracking error and the elevator with its stops."""
     quantities = [
         q for q in JSBSIM_COLUMNS if any(_jsbsim_column(h, q) for *_, h in _histories(results))
     ]
     if not quantities:
         return None
-    fig, axes = _panels(len(quantities), "JSBSim plant: attitude-autopilot tracking")
+    fig, axes = _panels(len(quantities), "JSBSim plant: attitude-autopilot tracking", narrow=narrow)
+    stops: set[float] = set()
     for ax, quantity in zip(axes, quantities, strict=True):
-        for i, _, method, _, hist in _histories(results):
+        for i, _, method, run, hist in _styled(results):
             col = _jsbsim_column(hist, quantity)
             if col is not None:
                 _line(ax, i, method, hist["t_s"], hist[col])
+                if quantity == "elevator_deg":
+                    stops.add(elevator_stop_deg(run))
         if quantity == "alpha_error_deg":
             ax.axhline(0.0, **REFERENCE_STYLE)
+        if quantity == "elevator_deg":
+            for stop in stops:
+                ax.axhline(stop, color=BOUND_STYLE["color"], lw=1.2, ls="--")
+                ax.axhline(-stop, color=BOUND_STYLE["color"], lw=1.2, ls="--")
+            shade_outside(ax, -max(stops), max(stops), label=None)
         ax.set_ylabel(JSBSIM_COLUMNS[quantity][1])
     axes[-1].set_xlabel("time t (s)")
-    _legend(fig, _methods(results), [r.label for r in results])
+    extra = [Line2D([], [], color=BOUND_STYLE["color"], lw=1.2, ls="--", label="elevator stop")]
+    _legend(fig, _methods(results), [r.label for r in results], extra if stops else ())
+    return fig
+
+
+def differences(results: Sequence[RunResults], narrow: bool = False) -> Figure | None:
+    """Each later result minus the first (B − A) of h, V and gamma, per shared method, on the
+    first result's time grid (linear interpolation)."""
+    if len(results) < 2:
+        return None
+    base = {m: h for _, _, m, _, h in _histories(results[:1])}
+    pairs = []
+    for j, res in enumerate(results[1:], start=1):
+        for _, _, m, _, h in _histories([res]):
+            if m in base:
+                pairs.append((j, res, m, h))
+    if not pairs:
+        return None
+    fig, axes = _panels(
+        3,
+        mpl_text(f"Differences from {results[0].label} (B − A), per shared method"),
+        narrow=narrow,
+    )
+    labels = ("h: B − A (m)", "V: B − A (m/s)", r"$\gamma$: B − A (deg)")
+    for ax, (col, _, _, _), ylabel in zip(axes, TRACKED, labels, strict=True):
+        for j, _, m, h in pairs:
+            a = base[m]
+            t = a["t_s"].to_numpy(dtype=float)
+            t = t[t <= float(h["t_s"].iloc[-1])]
+            diff = np.interp(t, h["t_s"], h[col]) - np.interp(t, a["t_s"], a[col])
+            _line(ax, j - 1, m, t, diff)
+        ax.axhline(0.0, **REFERENCE_STYLE)
+        ax.set_ylabel(ylabel)
+    axes[-1].set_xlabel("time t (s)")
+    _legend(
+        fig,
+        list(dict.fromkeys(m for _, _, m, _ in pairs)),
+        [mpl_text(r.label) for r in results[1:]],
+    )
     return fig
 
 
@@ -349,7 +596,9 @@ def _ok_rows(res: CampaignResults, method: str) -> pd.DataFrame:
     return rows.dropna(subset=cols) if cols else rows.iloc[:0]
 
 
-def campaign_scatter(results: Sequence[CampaignResults], method: str) -> Figure | None:
+def campaign_scatter(
+    results: Sequence[CampaignResults], method: str, narrow: bool = False
+) -> Figure | None:
     """Terminal deviations of `method` over every case: 3-D scatter, its three projections and
     the tolerance box (Figs. 3-5). Axes are zoomed to the data; the box's half-widths are
     written in each panel when it lies beyond the view."""
@@ -363,9 +612,10 @@ def campaign_scatter(results: Sequence[CampaignResults], method: str) -> Figure 
     for j, (col, _, _) in enumerate(TERMINAL):
         m = max(float(np.abs(d[col]).max()) for _, d in data)
         span.append(1.15 * m if m > 0 else 0.1 * half[j])
-    fig = Figure(figsize=(FIG_WIDTH_IN, 8.0), layout="constrained")
-    fig.suptitle(mpl_text(f"Terminal deviations over the cases: {method}"))
-    ax3 = fig.add_subplot(2, 2, 1, projection="3d")
+    rows, cols = (4, 1) if narrow else (2, 2)
+    fig = Figure(figsize=(_width(narrow), 13.0 if narrow else 8.0), layout="constrained")
+    fig.suptitle(mpl_text(f"Terminal deviations over the cases: {method}"), wrap=True)
+    ax3 = fig.add_subplot(rows, cols, 1, projection="3d")
     colour = method_colour(method)
     for i, d in data:
         ax3.scatter(
@@ -386,7 +636,7 @@ def campaign_scatter(results: Sequence[CampaignResults], method: str) -> Figure 
     ax3.tick_params(labelsize=7)
     ax3.set_box_aspect(None, zoom=0.82)  # keep the z label clear of the next panel
     for slot, (a, c) in zip((2, 3, 4), ((0, 1), (0, 2), (1, 2)), strict=True):
-        ax = fig.add_subplot(2, 2, slot)
+        ax = fig.add_subplot(rows, cols, slot)
         ax.add_patch(
             Rectangle(
                 (-half[a], -half[c]),
@@ -413,17 +663,13 @@ def campaign_scatter(results: Sequence[CampaignResults], method: str) -> Figure 
         ax.set_ylim(-span[c], span[c])
         ax.set_xlabel(TERMINAL[a][2])
         ax.set_ylabel(TERMINAL[c][2])
-        beyond = [f"±{half[k]:g}" for k in (a, c) if span[k] < half[k]]
+        beyond = [k for k in (a, c) if span[k] < half[k]]
         if beyond:
             ax.text(
                 0.02,
                 0.97,
                 "tolerance box beyond view\n("
-                + ", ".join(
-                    f"{TERMINAL[k][2]} {'±' + format(half[k], 'g')}"
-                    for k in (a, c)
-                    if span[k] < half[k]
-                )
+                + ", ".join(f"{TERMINAL[k][2]} ±{half[k]:g}" for k in beyond)
                 + ")",
                 transform=ax.transAxes,
                 va="top",
@@ -439,10 +685,19 @@ def campaign_scatter(results: Sequence[CampaignResults], method: str) -> Figure 
             for i, r in enumerate(results)
         ] + handles
     n = sum(len(d) for _, d in data)
+    total = sum(len(r.method_rows(method)) for r in results)
     handles.insert(
-        0, Line2D([], [], ls="", marker="o", color=colour, label=f"{method}: {n} finished case(s)")
+        0,
+        Line2D(
+            [],
+            [],
+            ls="",
+            marker="o",
+            color=colour,
+            label=f"{method}: {n} of {total} cases finished",
+        ),
     )
-    fig.legend(handles=handles, loc="outside lower center", ncols=min(4, len(handles)))
+    fig.legend(handles=handles, loc="outside lower center", ncols=_ncols(fig, len(handles)))
     return fig
 
 
@@ -456,44 +711,157 @@ def _box3d(ax, half: list[float], lims: list[tuple[float, float]]) -> None:
                 ax.plot(*zip(corners[p], corners[q], strict=True), color="#2E7D32", lw=0.9)
 
 
-def _ecdf(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _ecdf(values: np.ndarray, total: int) -> tuple[np.ndarray, np.ndarray]:
+    """ECDF of the finished cases' `values` over all `total` cases: a failed case never
+    reaches any bound, so the curve stops at the finished fraction."""
     x = np.sort(values)
-    return x, np.arange(1, len(x) + 1) / len(x)
+    return x, np.arange(1, len(x) + 1) / max(total, len(x), 1)
 
 
-def campaign_distributions(results: Sequence[CampaignResults]) -> Figure | None:
-    """ECDFs of |terminal deviation| (log scale) and of q_max, per method, bounds shaded."""
+#: Campaign quantities judged against a bound: results column, bound key, axis label, |.|?
+JUDGED = (
+    ("terminal.dh_m", "dh_m", r"$|\Delta h|$ (m)", True),
+    ("terminal.dv_mps", "dv_mps", r"$|\Delta V|$ (m/s)", True),
+    ("terminal.dgamma_deg", "dgamma_deg", r"$|\Delta\gamma|$ (deg)", True),
+    ("q_max_kpa", "q_max_kpa", r"$q_\max$ (kPa)", False),
+)
+
+
+def campaign_distributions(
+    results: Sequence[CampaignResults], narrow: bool = False
+) -> Figure | None:
+    """ECDFs over all cases of |terminal deviation| (log scale) and of q_max, per method,
+    bounds shaded; failed cases keep each curve below 1."""
     methods = _methods(results)
     if not any(len(_ok_rows(r, m)) for r in results for m in methods):
         return None
     b = results[0].summary["bounds"]
-    fig = Figure(figsize=(FIG_WIDTH_IN, 7.6), layout="constrained")
-    fig.suptitle("Distribution over the cases: empirical CDFs")
-    axes = fig.subplots(2, 2).ravel()
-    abs_labels = (r"$|\Delta h|$ (m)", r"$|\Delta V|$ (m/s)", r"$|\Delta\gamma|$ (deg)")
-    spec = [
-        (col, b[key], lab, True) for (col, key, _), lab in zip(TERMINAL, abs_labels, strict=True)
-    ]
-    spec.append(("q_max_kpa", b["q_max_kpa"], r"$q_\max$ (kPa)", False))
-    for ax, (col, bound, xlabel, log) in zip(axes, spec, strict=True):
+    fig, axes = _grid(4, "Distribution over all cases: empirical CDFs", narrow, 3.5)
+    for ax, (col, key, xlabel, log) in zip(axes, JUDGED, strict=True):
+        bound = b[key]
         for i, res in enumerate(results):
             for method in methods:
                 rows = _ok_rows(res, method)
                 if col not in rows or not len(rows):
                     continue
                 v = rows[col].to_numpy(dtype=float)
-                x, y = _ecdf(np.abs(v) if log else v)
+                x, y = _ecdf(np.abs(v) if log else v, len(res.method_rows(method)))
                 if log:
                     x = np.maximum(x, bound * 1e-6)
-                ax.step(x, y, where="post", color=method_colour(method), ls=result_linestyle(i))
+                ls = method_linestyle(method) if len(results) == 1 else result_linestyle(i)
+                ax.step(x, y, where="post", color=method_colour(method), ls=ls)
         if log:
             ax.set_xscale("log")
             lo, hi = ax.get_xlim()
             ax.set_xlim(max(lo, bound * 1e-6), hi)
         shade_outside(ax, None, bound, axis="x")
         ax.axvline(bound, color=BOUND_STYLE["color"], lw=1.0)
+        ax.axhline(1.0, color="0.5", lw=0.8, ls=":")
         ax.set_xlabel(xlabel)
-        ax.set_ylabel("fraction of cases")
-        ax.set_ylim(0, 1.02)
+        ax.set_ylabel("fraction of all cases")
+        ax.set_ylim(0, 1.04)
     _legend(fig, methods, [r.label for r in results], [_bound_handle()])
+    return fig
+
+
+def campaign_drivers(
+    results: Sequence[CampaignResults], key: str, narrow: bool = False
+) -> Figure | None:
+    """Each terminal error and q_max against the dispersed `key`, per method: the picture the
+    drivers are read from. A failed case is a red cross on the top edge of each panel."""
+    data = [r for r in results if key in r.results]
+    if not data:
+        return None
+    b = results[0].summary["bounds"]
+    fig, axes = _grid(4, mpl_text(f"Terminal errors and q_max against {key}"), narrow, 2.9)
+    methods = _methods(results)
+    for ax, (col, bkey, ylabel, absolute) in zip(axes, JUDGED, strict=True):
+        top = b[bkey]
+        for i, res in enumerate(data):
+            for method in methods:
+                rows = res.method_rows(method)
+                if col not in rows or not len(rows):
+                    continue
+                ok = rows[rows["status"] == "ok"] if "status" in rows else rows
+                y = ok[col].to_numpy(dtype=float)
+                y = np.abs(y) if absolute else y
+                ax.scatter(
+                    ok[key],
+                    y,
+                    s=12,
+                    color=method_colour(method),
+                    marker=result_marker(i),
+                    alpha=0.8,
+                    lw=0,
+                )
+                if np.isfinite(y).any():
+                    top = max(top, float(np.nanmax(y)))
+        for m, rows in [(m, r.method_rows(m)) for r in data for m in methods]:
+            bad = rows[rows["status"] != "ok"] if "status" in rows else rows.iloc[:0]
+            if len(bad):
+                ax.scatter(
+                    bad[key],
+                    np.full(len(bad), 1.08 * top),
+                    marker="x",
+                    s=28,
+                    color=method_colour(m),
+                    lw=1.6,
+                    clip_on=False,
+                )
+        ax.axhline(b[bkey], color=BOUND_STYLE["color"], lw=1.0)
+        ax.set_ylim(0, 1.14 * top)
+        shade_outside(ax, None, b[bkey], label=None)
+        ax.set_ylim(0, 1.14 * top)
+        ax.set_xlabel(mpl_text(key))
+        ax.set_ylabel(ylabel)
+    extra = [
+        Line2D([], [], ls="", marker="x", color="0.3", label="failed case (top edge)"),
+        Line2D([], [], color=BOUND_STYLE["color"], lw=1.0, label="bound"),
+    ]
+    _legend(fig, methods, [r.label for r in results], extra)
+    return fig
+
+
+#: At most this many case histories per method in a campaign report: the worst case and the
+#: first failed cases (by case id).
+MAX_CASE_HISTORIES = 6
+
+
+def case_histories(
+    res: CampaignResults,
+    method: str,
+    cases: Sequence[tuple[int, str]],
+    narrow: bool = False,
+) -> Figure | None:
+    """Tracking errors, q and alpha of the saved histories of `cases` ((case id, why) pairs:
+    the worst case and failed cases) of `method` in one campaign."""
+    hists = [(cid, why, res.case_history(cid, method)) for cid, why in cases]
+    hists = [(cid, why, h) for cid, why, h in hists if h is not None and len(h) and "t_s" in h]
+    if not hists:
+        return None
+    b = res.summary["bounds"]
+    fig, axes = _panels(5, mpl_text(f"Case histories: {method}"), 1.9, narrow=narrow)
+    styles = ("-", "--", ":", "-.", (0, (5, 1, 1, 1)), (0, (1, 1)))
+    palette = ("#000000", "#D55E00", "#0072B2", "#009E73", "#CC79A7", "#E69F00")
+    labels = []
+    for k, (cid, why, h) in enumerate(hists):
+        style = {"color": palette[k % len(palette)], "ls": styles[k % len(styles)], "lw": 1.3}
+        for ax, (col, ref, _, _) in zip(axes, TRACKED, strict=False):
+            if col in h and ref in h:
+                ax.plot(h["t_s"], h[col] - h[ref], **style)
+        if "q_kpa" in h:
+            axes[3].plot(h["t_s"], h["q_kpa"], **style)
+        if "alpha_deg" in h:
+            axes[4].plot(h["t_s"], h["alpha_deg"], **style)
+        labels.append(Line2D([], [], label=f"case {cid} ({why})", **style))
+    for ax, (_, _, _, ylabel) in zip(axes, TRACKED, strict=False):
+        ax.set_ylabel(ylabel)
+        ax.axhline(0.0, **REFERENCE_STYLE)
+    axes[3].axhline(b["q_max_kpa"], color=BOUND_STYLE["color"], lw=1.0)
+    axes[3].set_ylabel("q (kPa)")
+    for lim in (b["alpha_min_deg"], b["alpha_max_deg"]):
+        axes[4].axhline(lim, color=BOUND_STYLE["color"], lw=1.0)
+    axes[4].set_ylabel(r"$\alpha$ (deg)")
+    axes[-1].set_xlabel("time t (s)")
+    fig.legend(handles=labels, loc="outside lower center", ncols=_ncols(fig, len(labels)))
     return fig

@@ -2,7 +2,9 @@
 
 Figures are embedded as SVG data URIs; the page loads nothing (its Content-Security-Policy
 forbids any fetch and any script); every string is escaped with :func:`html.escape`; the layout
-reflows to a phone's width (wide tables scroll sideways inside their box).
+reflows to a phone's width: below 640 px each table row becomes a card of labelled values (no
+sideways scrolling) and each figure is swapped for its phone version (stacked, narrower
+panels, so its text stays about as large as the page's).
 """
 
 from __future__ import annotations
@@ -51,12 +53,32 @@ figure img { display: block; width: 100%; max-width: 820px; height: auto; }
 figcaption { font-size: 0.88rem; max-width: 820px; margin-top: 0.3rem; }
 p.failure { color: var(--fail-ink); overflow-wrap: anywhere; }
 footer { margin-top: 3rem; color: var(--muted); font-size: 0.8rem; }
+section#verdict { background: #f6f8fa; border: 1px solid var(--rule); border-radius: 6px;
+                  padding: 0.2rem 1rem 0.8rem; margin-top: 1rem; }
+section#verdict h2 { margin-top: 0.8rem; }
+section#verdict > p { font-weight: 600; font-size: 1.05rem; }
 @media (max-width: 640px) {
   body { font-size: 14px; padding: 0 0.6rem 2rem; }
   h1 { font-size: 1.25rem; }
   dl.facts { grid-template-columns: 1fr; }
   dl.facts dt { margin-top: 0.35rem; }
-  table { font-size: 0.8rem; }
+  table.cards, table.cards thead, table.cards tbody, table.cards tr, table.cards td {
+    display: block; }
+  table { font-size: 0.85rem; }
+  table.cards { border: 0; }
+  table.cards thead { display: none; }
+  table.cards tr { border: 1px solid var(--rule); border-radius: 4px; margin: 0 0 0.5rem; }
+  table.cards td { border: 0; border-bottom: 1px solid #eef0f2; display: grid;
+       grid-template-columns: minmax(6.5em, 42%) 1fr; gap: 0.5rem; text-align: left;
+       white-space: normal; overflow-wrap: anywhere; }
+  table.cards td.num { text-align: left; white-space: normal; }
+  table.cards td::before { content: attr(data-label); color: var(--muted); font-weight: 400; }
+  table.cards td.fail::before { content: attr(data-label) " \2717"; }
+  table.cards td.fail::after { content: none; }
+  table.cards td:first-child { font-weight: 600; background: #f1f3f5; }
+  td { overflow-wrap: anywhere; }
+  .table-wrap { overflow-x: visible; }
+  section#verdict { padding: 0.1rem 0.5rem 0.5rem; }
 }
 @media print { nav.toc { display: none; } figure { break-inside: avoid; } }
 """
@@ -68,17 +90,21 @@ def _e(text: object) -> str:
     return html.escape(str(text), quote=True)
 
 
-def figure_svg(block: Figure) -> bytes:
-    """The figure as SVG (text kept as text; no timestamp, so the output is reproducible)."""
+def figure_svg(block: Figure, narrow: bool = False) -> bytes:
+    """The figure (or its phone version) as SVG (text kept as text; no timestamp, so the
+    output is reproducible)."""
     buf = io.BytesIO()
+    fig = block.narrow if narrow and block.narrow is not None else block.figure
     with figure_style():
-        block.figure.savefig(buf, format="svg", metadata={"Date": None})
+        fig.savefig(buf, format="svg", metadata={"Date": None})
     return buf.getvalue()
 
 
-def _cell(cell: Cell, tag: str = "td") -> str:
+def _cell(cell: Cell, tag: str = "td", label: str = "") -> str:
     classes = [c for c in (cell.status, "num" if cell.numeric else None) if c]
     attrs = f' class="{" ".join(classes)}"' if classes else ""
+    if label:
+        attrs += f' data-label="{_e(label)}"'
     if cell.status == "fail":
         attrs += ' title="breaks a bound"'
     elif cell.status == "differs":
@@ -91,10 +117,15 @@ def _table(t: Table) -> str:
         note = f'<p class="note">{_e(t.note)}</p>'
         return f'<div class="block table"><h3>{_e(t.title)}</h3>{note}</div>'
     head = "".join(f"<th>{_e(c)}</th>" for c in t.columns)
-    body = "\n".join("<tr>" + "".join(_cell(c) for c in row) + "</tr>" for row in t.rows)
+    body = "\n".join(
+        "<tr>" + "".join(_cell(c, label=h) for c, h in zip(row, t.columns, strict=True)) + "</tr>"
+        for row in t.rows
+    )
     note = f'<p class="note">{_e(t.note)}</p>' if t.note else ""
+    # Below the breakpoint a table of more than three columns becomes one card per row.
+    cls = ' class="cards"' if len(t.columns) > 3 else ""
     return (
-        f'<div class="block table"><h3>{_e(t.title)}</h3><div class="table-wrap"><table>'
+        f'<div class="block table"><h3>{_e(t.title)}</h3><div class="table-wrap"><table{cls}>'
         f"<thead><tr>{head}</tr></thead><tbody>\n{body}\n</tbody></table></div>{note}</div>"
     )
 
@@ -106,8 +137,13 @@ def _facts(f: Facts) -> str:
 
 def _figure(f: Figure) -> str:
     data = base64.b64encode(figure_svg(f)).decode("ascii")
+    source = ""
+    if f.narrow is not None:
+        small = base64.b64encode(figure_svg(f, narrow=True)).decode("ascii")
+        source = f'<source media="(max-width: 640px)" srcset="data:image/svg+xml;base64,{small}">'
     return (
-        f'<figure><img src="data:image/svg+xml;base64,{data}" alt="{_e(f.title)}">'
+        f'<figure><picture>{source}<img src="data:image/svg+xml;base64,{data}" '
+        f'alt="{_e(f.title)}"></picture>'
         f"<figcaption><strong>{_e(f.title)}.</strong> {_e(f.caption)}</figcaption></figure>"
     )
 

@@ -9,6 +9,7 @@ results table ``results.csv`` (one row per (case_id, method), flattened field na
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -17,12 +18,14 @@ import pandas as pd
 from harness.errors import ResultsError
 from harness.results import read_summary
 
-__all__ = ["CampaignResults", "RunResults", "load_results"]
+__all__ = ["CampaignResults", "RunResults", "load_results", "select_methods"]
 
 #: Names the campaign's case table may have (first found wins).
 CASE_TABLE_NAMES = ("cases.csv", "case_table.csv")
 #: The campaign's per-(case, method) results table.
 CAMPAIGN_RESULTS = "results.csv"
+#: The campaign's saved histories (``--save-histories``): ``case_000017_proposed.csv``.
+HISTORIES = "histories"
 #: Result fields a run entry must have for the report.
 _RUN_FIELDS = ("method", "status", "terminal", "q_max_kpa", "within_bounds", "violations")
 
@@ -118,6 +121,44 @@ class CampaignResults:
     def method_rows(self, method: str) -> pd.DataFrame:
         """The rows of ``results`` for `method`."""
         return self.results[self.results["method"] == method]
+
+    @property
+    def has_histories(self) -> bool:
+        """Whether the campaign saved its time histories (``--save-histories``)."""
+        return (self.path / HISTORIES).is_dir()
+
+    def case_history(self, case_id: int, method: str) -> pd.DataFrame | None:
+        """The saved time history of one case and method, or None if it was not saved."""
+        path = self.path / HISTORIES / f"case_{int(case_id):06d}_{method}.csv"
+        return _read_csv(path) if path.is_file() else None
+
+
+def select_methods(
+    res: RunResults | CampaignResults, methods: Sequence[str]
+) -> RunResults | CampaignResults:
+    """`res` restricted to `methods` (``harness compare --methods``), in their order.
+
+    Raises
+    ------
+    ResultsError
+        None of `methods` is in `res`.
+    """
+    keep = [m for m in methods if m in res.methods]
+    if not keep:
+        raise ResultsError(
+            f"{res.path}: --methods: none of {', '.join(methods)} in this result "
+            f"(it has {', '.join(res.methods)})"
+        )
+    summary = dict(res.summary)
+    if isinstance(res, RunResults):
+        summary["runs"] = [r for m in keep for r in res.runs if r["method"] == m]
+        hist = {m: h for m, h in res.histories.items() if m in keep}
+        return RunResults(res.path, res.label, summary, hist)
+    per = summary.get("methods")
+    if isinstance(per, dict):
+        summary["methods"] = {m: per[m] for m in keep if m in per}
+    rows = res.results[res.results["method"].isin(keep)] if "method" in res.results else res.results
+    return CampaignResults(res.path, res.label, summary, rows, res.cases)
 
 
 def load_results(path: str | Path, label: str | None = None) -> RunResults | CampaignResults:

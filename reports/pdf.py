@@ -3,7 +3,8 @@
 Text pages (A4 portrait) carry the headings, facts, tables and paragraphs, laid out top to
 bottom; tables are drawn as text (monospace, wrapped, pass/fail cells shaded and a failing value
 marked ✗) and split across pages with their header repeated. Each figure is a vector page of
-its own. Fonts are embedded as TrueType, so the PDF's text is searchable and extractable.
+its own, also A4: every page has one size. Fonts are embedded as TrueType, so the PDF's text
+is searchable and extractable.
 """
 
 from __future__ import annotations
@@ -52,13 +53,15 @@ class _Pages:
             return self.new_page()
         return self.page
 
-    def _footer(self, fig: MplFigure) -> None:
+    def _footer(self, fig: MplFigure, top: float | None = None) -> None:
+        """The page footer; on a figure page under the caption, `top` inches from the top
+        (the figure's legend owns the bottom of the page)."""
         fig.text(
-            0.5,
-            0.22 / fig.get_figheight(),
+            0.5 if top is None else 1 - 0.5 / PAGE_W,
+            0.22 / fig.get_figheight() if top is None else 1 - top / PAGE_H,
             mpl_text(f"{self.footer} · page {self.n}"),
-            ha="center",
-            va="bottom",
+            ha="center" if top is None else "right",
+            va="bottom" if top is None else "baseline",
             fontsize=7,
             color="0.45",
         )
@@ -71,10 +74,11 @@ class _Pages:
             self.page = None
 
     def figure(self, block: Figure, name: str) -> None:
-        """`block` as a page of its own: its title, its caption under the title, the footer.
+        """`block` as an A4 page of its own: its title, its caption under the title, the footer.
 
-        The shared figure is grown by the caption's height for the page (the layout keeps a
-        strip under the suptitle) and put back as it was afterwards (the HTML renders it too).
+        The shared figure is set to the page size for the page, its layout kept below the
+        caption (the layout keeps a strip under the suptitle), and put back as it was
+        afterwards (the HTML renders it too). Every page of the PDF is A4.
         """
         self.flush()
         self.n += 1
@@ -82,24 +86,24 @@ class _Pages:
         w, h = fig.get_size_inches()
         caption = _wrap(
             f"{name} (page {self.n}): {block.title}. {block.caption}",
-            int((w - 1.0) * 72 / (8.5 * 0.55)),
+            int((PAGE_W - 1.0) * 72 / (8.5 * 0.55)),
         )
-        extra = 0.5 + 0.17 * len(caption)  # the suptitle keeps its room at the top of the rect
-        total = h + extra
+        extra = 0.62 + 0.17 * len(caption)  # the suptitle keeps its room at the top of the rect
         engine = fig.get_layout_engine()
         n_texts = len(fig.texts)
-        fig.set_size_inches(w, total)
+        fig.set_size_inches(PAGE_W, PAGE_H)
         if engine is not None:
-            engine.set(rect=(0, 0, 1, 1 - extra / total))
+            engine.set(rect=(0, 0, 1, 1 - extra / PAGE_H))
         for k, line in enumerate(caption):
             fig.text(
-                0.5 / w,
-                1 - (0.42 + 0.17 * (k + 1)) / total,
+                0.5 / PAGE_W,
+                1 - (0.42 + 0.17 * (k + 1)) / PAGE_H,
                 mpl_text(line),
                 fontsize=8.5,
                 color="0.2",
                 va="baseline",
             )
+        self._footer(fig, top=0.42 + 0.17 * (len(caption) + 1))
         try:
             self.pdf.savefig(fig)
         finally:

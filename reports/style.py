@@ -22,10 +22,12 @@ from matplotlib.axes import Axes  # noqa: E402
 __all__ = [
     "BOUND_STYLE",
     "FIG_WIDTH_IN",
+    "NARROW_WIDTH_IN",
     "REFERENCE_STYLE",
     "figure_style",
     "mpl_text",
     "method_colour",
+    "method_linestyle",
     "result_linestyle",
     "result_marker",
     "shade_outside",
@@ -33,17 +35,29 @@ __all__ = [
 
 #: Width of every figure (A4 portrait width), inches; heights follow the number of panels.
 FIG_WIDTH_IN = 8.27
+#: Width of the phone version of a figure (HTML below 640 px), inches: at 10 pt the text is
+#: about 12 px high on a 390 px screen.
+NARROW_WIDTH_IN = 4.3
 
 #: Colours of the known methods (colour-blind safe, Okabe-Ito), fixed everywhere.
 METHOD_COLOURS: dict[str, str] = {
     "proposed": "#0072B2",  # blue
-    "proposed_paper_penalty": "#56B4E9",  # sky blue
+    "proposed_paper_penalty": "#E69F00",  # orange: never a shade of proposed's blue
     "tmpsp_classic": "#D55E00",  # vermillion
     "mpsp": "#009E73",  # green
     "open_loop": "#CC79A7",  # purple
 }
+#: Line styles of the known methods in a single result: where two laws overlap (proposed and
+#: proposed_paper_penalty track to within metres), the gaps of the later one show the other.
+METHOD_LINESTYLES: dict[str, str | tuple] = {
+    "proposed": "-",
+    "proposed_paper_penalty": (0, (6, 2, 1, 2)),
+    "tmpsp_classic": (0, (1, 1.5)),
+    "mpsp": "-.",
+    "open_loop": (0, (3, 1, 1, 1, 1, 1)),
+}
 # Any other method gets one of these, chosen by a stable hash of its name.
-_SPARE_COLOURS = ("#E69F00", "#8C564B", "#7F7F7F", "#BCBD22", "#17BECF", "#9467BD")
+_SPARE_COLOURS = ("#56B4E9", "#8C564B", "#7F7F7F", "#BCBD22", "#17BECF", "#9467BD")
 
 #: The reference trajectory: black, dashed, over the methods (a law that tracks it hides it).
 REFERENCE_STYLE: dict = {"color": "black", "linestyle": (0, (5, 3)), "linewidth": 1.0, "zorder": 3}
@@ -59,10 +73,10 @@ _RC = {
     "font.size": 10,
     "axes.titlesize": 11,
     "axes.labelsize": 10,
-    "legend.fontsize": 8.5,
+    "legend.fontsize": 9,
     "xtick.labelsize": 9,
     "ytick.labelsize": 9,
-    "figure.titlesize": 13,
+    "figure.titlesize": 12,
     "axes.grid": True,
     "grid.alpha": 0.35,
     "grid.linewidth": 0.6,
@@ -88,6 +102,13 @@ def method_colour(method: str) -> str:
     if method in METHOD_COLOURS:
         return METHOD_COLOURS[method]
     return _SPARE_COLOURS[zlib.crc32(method.encode()) % len(_SPARE_COLOURS)]
+
+
+def method_linestyle(method: str) -> str | tuple:
+    """The line style of `method` in a single result (a comparison styles by result)."""
+    if method in METHOD_LINESTYLES:
+        return METHOD_LINESTYLES[method]
+    return _RESULT_LINESTYLES[zlib.crc32(method.encode()) % len(_RESULT_LINESTYLES)]
 
 
 def result_linestyle(index: int) -> str | tuple:
