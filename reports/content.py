@@ -541,7 +541,7 @@ def _verdict_run(results: Sequence[RunResults]) -> Section:
     if n_expect:
         lead += f"; {n_meet} of {n_expect} meet their expectation"
     table = Table(
-        "Verdict",
+        "Per method",
         [
             "method",
             *(["result"] if compare else []),
@@ -772,8 +772,11 @@ def _ekf_consistency(results: Sequence[RunResults]) -> Table | None:
     """Per method: steps the estimate was clipped, and the mean NEES against its band."""
     compare = len(results) > 1
     rows = []
+    recorded = any(
+        k in r for _, r in _run_rows(results) for k in ("beta_clipped_steps", "beta_nees_mean")
+    )
     for res, r in _run_rows(results):
-        if not isinstance(r.get("beta_estimate"), dict):
+        if not recorded or not isinstance(r.get("beta_estimate"), dict):
             continue
         clipped = r.get("beta_clipped_steps")
         clip = (

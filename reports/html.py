@@ -73,7 +73,7 @@ section#verdict > p { font-weight: 600; font-size: 1.05rem; }
        white-space: normal; overflow-wrap: anywhere; }
   table.cards td.num { text-align: left; white-space: normal; }
   table.cards td::before { content: attr(data-label); color: var(--muted); font-weight: 400; }
-  table.cards td.fail::before { content: attr(data-label) " \2717"; }
+  table.cards td.fail::before { content: attr(data-label) " \\2717"; }
   table.cards td.fail::after { content: none; }
   table.cards td:first-child { font-weight: 600; background: #f1f3f5; }
   td { overflow-wrap: anywhere; }
