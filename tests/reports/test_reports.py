@@ -19,7 +19,7 @@ from harness.cli import main
 from reports.build import write_report
 from reports.content import fmt
 from reports.load import load_results
-from reports.style import METHOD_COLOURS, method_colour
+from reports.style import METHOD_COLOURS, METHOD_LINESTYLES, method_colour, method_linestyle
 
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "paper_comparison.toml"
 HOSTILE_NAME = "<script>alert(1)</script>"  # as the hostile_dir fixture names its scenario
@@ -139,7 +139,7 @@ def test_run_html_has_every_section_figure_and_row(run_dir, run_report):
     page = _parse(run_report["html"])
     loaded = load_results(run_dir)
     summary = _summary(run_dir)
-    assert page.sections == ["header", "run", "figures"], page.sections
+    assert page.sections == ["verdict", "header", "run", "figures", "provenance"], page.sections
     n_fig = _expected_run_figures(summary, loaded.histories)
     assert page.figures == n_fig, f"expected {n_fig} figures, got {page.figures}"
     assert len(page.images) == n_fig
@@ -158,6 +158,8 @@ def test_run_html_cells_are_judged_against_the_bounds(run_dir, run_report):
     rows = {r[0][0]: r for r in _parse(run_report["html"]).tables[RUN_TABLE]}
     for run in summary["runs"]:
         cells = rows[run["method"]]
+        verdict = cells[1]  # judged columns first: the verdict, then what it judges
+        assert verdict[0] == ("PASS" if run["within_bounds"] else "FAIL")
         for k, key, digits in ((2, "dh_m", 3), (3, "dv_mps", 3), (4, "dgamma_deg", 4)):
             value = run["terminal"][key]
             text, cls = cells[k]
@@ -167,8 +169,6 @@ def test_run_html_cells_are_judged_against_the_bounds(run_dir, run_report):
             assert text == fmt(value, digits), f"{run['method']} {key}: {text!r} vs {value}"
             expected = "pass" if abs(value) <= b[key] else "fail"
             assert expected in cls.split(), f"{run['method']} {key}: expected {expected}, {cls}"
-        verdict = cells[-1]
-        assert verdict[0] == ("PASS" if run["within_bounds"] else "FAIL")
     failed = [r for r in summary["runs"] if r["status"] != "ok"]
     assert failed, "the fixture's mpsp run was expected to fail (leaving the atmosphere)"
     html = run_report["html"].read_text()
@@ -184,8 +184,10 @@ def test_run_pdf_pages_and_table_text(run_dir, run_report):
     figure_pages = _figure_pages(pages)
     assert len(figure_pages) == n_fig, f"expected {n_fig} figure pages, got {figure_pages}"
     text_pages = [t for i, t in enumerate(pages) if i not in figure_pages]
-    assert 1 <= len(text_pages) <= 3 and len(pages) == len(text_pages) + n_fig
-    assert figure_pages == list(range(len(text_pages), len(pages))), "figures follow the text"
+    assert 1 <= len(text_pages) <= 4 and len(pages) == len(text_pages) + n_fig
+    # The figures follow the text; the provenance page closes the report.
+    assert figure_pages == list(range(len(text_pages) - 1, len(pages) - 1)), figure_pages
+    assert "Provenance" in pages[-1]
     text = "\n".join(text_pages)
     assert summary["scenario"]["name"] in text
     for run in summary["runs"]:
@@ -210,6 +212,9 @@ def test_figures_share_one_style(run_dir):
     assert len(ref) == 1 and ref[0].get_linestyle() in ("--", "-."), "one dashed reference"
     colours = {ln.get_color() for ln in lines} - {REFERENCE_STYLE["color"]}
     assert colours == {method_colour(m) for m in res.histories}
+    assert len({str(v) for v in METHOD_LINESTYLES.values()}) == len(METHOD_LINESTYLES)
+    for a, b in (("proposed", "proposed_paper_penalty"), ("proposed", "tmpsp_classic")):
+        assert method_colour(a) != method_colour(b) and method_linestyle(a) != method_linestyle(b)
     assert len(set(METHOD_COLOURS.values())) == len(METHOD_COLOURS), "distinct known colours"
     assert method_colour("someone_elses_law") == method_colour("someone_elses_law")
     for ax in fig.axes:
@@ -245,13 +250,14 @@ def test_compare_two_runs(run_dir, run_dir_b, compare_report):
     for s, label in ((a, "drho 10%"), (b, "5%")):
         for run in s["runs"]:
             assert (run["method"], label) in pairs
-    header = page.tables["Results compared (a shaded value differs between results)"]
+    header = page.tables["What differs between the results (shaded)"]
     by_key = {r[0][0]: r[1:] for r in header}
     drho = by_key["[deviations] drho (fraction)"]
     assert [c[0] for c in drho] == ["0.1", "0.05"] and all("differs" in c[1] for c in drho)
-    assert not any("differs" in c[1] for c in by_key["[deviations] dct (fraction)"])
+    assert "[deviations] dct (fraction)" not in by_key, "only what differs"
+    assert [r[0][0] for r in header].count("plant") == 1, "the plant once"
     loaded = [load_results(run_dir), load_results(run_dir_b)]
-    n_fig = max(_expected_run_figures(x.summary, x.histories) for x in loaded)
+    n_fig = max(_expected_run_figures(x.summary, x.histories) for x in loaded) + 1  # B - A
     assert page.figures == n_fig
     text = "\n".join(_pdf_pages(compare_report["pdf"]))
     assert "drho 10%" in text and "5%" in text
@@ -275,24 +281,23 @@ def test_compare_refuses_a_run_and_a_campaign(run_dir, campaign_dir, tmp_path, c
 def test_campaign_report_sections_tables_figures(campaign_dir, campaign_report):
     summary = _summary(campaign_dir)
     page = _parse(campaign_report["html"])
-    assert page.sections == ["header", "campaign", "campaign-figures"]
+    assert page.sections == ["verdict", "header", "campaign", "campaign-figures", "provenance"]
     methods = list(summary["methods"])
-    assert page.figures == len(methods) + 1, "a scatter per method and the distributions"
+    keys = list(summary["campaign"]["dispersions"])
+    assert page.figures == len(methods) + 1 + len(keys), "scatters, distributions, drivers"
     rows = page.tables[CAMPAIGN_TABLE]
     assert [r[0][0] for r in rows] == methods
     b = summary["bounds"]
     for row, method in zip(rows, methods, strict=True):
         s = summary["methods"][method]
-        assert [c[0] for c in row[1:5]] == [
-            str(s["n_cases"]),
-            str(s["n_ok"]),
-            str(s["n_failed"]),
-            str(s["n_within_bounds"]),
+        assert [c[0] for c in row[1:3]] == [
+            f"{s['n_ok']} of {s['n_cases']}",
+            f"{s['n_within_bounds']} of {s['n_cases']}",
         ]
         worst = s["max_abs"]["dh_m"]
-        assert row[5][0] == fmt(worst, 3)
-        assert ("pass" if worst <= b["dh_m"] else "fail") in row[5][1]
-    pct = page.tables["Percentiles over the finished cases"]
+        assert row[3][0] == fmt(worst, 3)
+        assert ("pass" if worst <= b["dh_m"] else "fail") in row[3][1]
+    pct = page.tables["Percentiles over all cases"]
     assert len(pct) == 4 * len(methods)
     worst_rows = page.tables["Worst cases, with their drawn parameters"]
     for method in methods:
@@ -310,7 +315,7 @@ def test_campaign_report_sections_tables_figures(campaign_dir, campaign_report):
 def test_campaign_pdf_text_has_the_summary_values(campaign_dir, campaign_report):
     summary = _summary(campaign_dir)
     pages = _pdf_pages(campaign_report["pdf"])
-    n_fig = len(summary["methods"]) + 1
+    n_fig = len(summary["methods"]) + 1 + len(summary["campaign"]["dispersions"])
     figure_pages = _figure_pages(pages)
     assert len(figure_pages) == n_fig
     text = "\n".join(pages)
@@ -424,5 +429,5 @@ def test_campaign_report_lists_failed_cases_with_their_reasons(tmp_path):
     paths = write_report([out], tmp_path / "rep" / "campaign")
     html = paths["html"].read_text()
     assert f"{len(failed)} failed (case, method) runs" in html
-    assert html.count("AtmosphereRangeError") >= len(failed), "expected every reason listed"
+    assert "AtmosphereRangeError" in html, "expected the reason listed"
     assert "No case failed." not in html
