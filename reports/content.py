@@ -297,7 +297,7 @@ def _provenance_table(results: Sequence[Results], env: dict[str, str]) -> Table:
     single = len(results) == 1
     columns = ["", *(["recorded with the results"] if single else [r.label for r in results])]
     return Table(
-        "Provenance",
+        "Recorded with the results, and this report's build",
         [*columns, "this report built with"],
         rows,
         "A shaded value differs between the results and the report's build.",

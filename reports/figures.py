@@ -282,15 +282,15 @@ def tracking_errors(results: Sequence[RunResults], narrow: bool = False) -> Figu
                 )
             ax.set_ylim(-limit, limit)
             ax.set_ylabel(ylabel)
-            if q == 0:
-                ax.set_title(name)
+            if q == 0 or narrow:
+                ax.set_title(name, fontsize=10)
             if q == len(TRACKED) - 1 or narrow:
                 ax.set_xlabel("time t (s)")
     _legend(
         fig,
         _methods(results),
         [r.label for r in results],
-        [_ref_handle(), _bound_handle("outside terminal tolerance (at the final time)")],
+        [_ref_handle(), _bound_handle("outside tolerance (final time)")],
     )
     return fig
 

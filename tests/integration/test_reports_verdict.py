@@ -156,7 +156,7 @@ def test_run_report_opens_with_the_verdict_and_ends_with_provenance(run_dir, run
     # Provenance once: one table, not "recorded" and "built with" twice.
     text = " ".join(page.text)
     assert text.count("harness version") == 1, "provenance is shown once"
-    assert "Provenance" in page.tables
+    assert "Recorded with the results, and this report's build" in page.tables
     # PDF: the verdict is on the first page, before the scenario.
     first = pypdf.PdfReader(run_report["pdf"]).pages[0].extract_text()
     assert first.index("Verdict") < first.index("Scenario and bounds"), first[:400]
