@@ -429,6 +429,9 @@ def ekf_estimates(results: Sequence[RunResults], narrow: bool = False) -> Figure
             if late.any():
                 lo = min(lo, float(np.nanmin(band[0][late])))
                 hi = max(hi, float(np.nanmax(band[1][late])))
+            if f"{name}_truth" in hist:  # the effective truth over time, where recorded
+                ax.plot(t, hist[f"{name}_truth"], **REFERENCE_STYLE)
+                continue
             truth = beta_truth(res, run).get(name)
             if truth is not None and truth not in truths:
                 ax.axhline(truth, **REFERENCE_STYLE)

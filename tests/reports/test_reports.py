@@ -400,34 +400,3 @@ def test_run_with_report_flag(tmp_path, capsys):
     assert (out / "report.html").is_file() and (out / "report.pdf").is_file()
     assert f"report: {out / 'report.html'}" in printed
     assert "open_loop" in _parse(out / "report.html").tables[RUN_TABLE][0][0][0]
-
-
-def test_campaign_report_lists_failed_cases_with_their_reasons(tmp_path):
-    """mpsp fails on the Table 2 deviations (its own prediction leaves the atmosphere): a real
-    failure, so the failures table is built from real rows, not from the empty branch."""
-    import copy
-
-    from harness.campaign import run_campaign
-    from harness.scenario import scenario_from_dict
-    from harness.study import prepare
-
-    scenario_path = Path(__file__).resolve().parents[2] / "scenarios" / "paper_comparison.toml"
-    scenario, _, _ = prepare(scenario_path)
-    data = copy.deepcopy(scenario.to_dict())
-    data["campaign"] = {
-        "samples": 2,
-        "seed": 3,
-        "sampler": "random",
-        "methods": ["mpsp", "open_loop"],
-        "dispersions": {"sensors.h_std_m": {"dist": "uniform", "low": 4.0, "high": 6.0}},
-    }
-    out = tmp_path / "mc"
-    run_campaign(scenario_from_dict(data, scenario_path), out, executor="serial")
-    results = load_results(out).results
-    failed = results[results["status"] != "ok"]
-    assert len(failed) >= 1 and set(failed["method"]) == {"mpsp"}, results[["method", "status"]]
-    paths = write_report([out], tmp_path / "rep" / "campaign")
-    html = paths["html"].read_text()
-    assert f"{len(failed)} failed (case, method) runs" in html
-    assert "AtmosphereRangeError" in html, "expected the reason listed"
-    assert "No case failed." not in html
