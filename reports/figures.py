@@ -568,7 +568,7 @@ def differences(results: Sequence[RunResults], narrow: bool = False) -> Figure |
             t = a["t_s"].to_numpy(dtype=float)
             t = t[t <= float(h["t_s"].iloc[-1])]
             diff = np.interp(t, h["t_s"], h[col]) - np.interp(t, a["t_s"], a[col])
-            _line(ax, j - 1, m, t, diff)
+            _line(ax, None if len(results) == 2 else j - 1, m, t, diff)
         ax.axhline(0.0, **REFERENCE_STYLE)
         ax.set_ylabel(ylabel)
     axes[-1].set_xlabel("time t (s)")
