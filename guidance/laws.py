@@ -14,6 +14,10 @@ Law names used in results and the CLI:
 ``mpsp``                    terminal MPSP over the remaining time, nominal model, measured state
 ``proposed``                EKF + improved T-MPSP with a treatment that honours the bounds
 ``proposed_paper_penalty``  EKF + improved T-MPSP with the literal penalties of (44)
+``proposed_q``              ``proposed`` (QP treatment) plus q <= q_max - margin at every window
+                            node (guidance/path_constraint.py; an extension beyond the paper)
+``nmpc``                    EKF + the window problem of ``proposed`` solved to convergence by
+                            IPOPT (guidance/nmpc.py; CasADi, the ``[nmpc]`` extra)
 """
 
 from __future__ import annotations
@@ -25,14 +29,15 @@ import numpy as np
 
 from guidance.ekf import ParameterEKF
 from guidance.mpsp import solve_terminal
+from guidance.path_constraint import DynamicPressureLimit
 from guidance.reference import Reference, interp_columns
 from guidance.tmpsp import ControlBounds, TmpspSettings, solve_window
 from guidance.vehicle import GhameModel
 
-METHODS = ("open_loop", "tmpsp_classic", "mpsp", "proposed", "proposed_paper_penalty")
 # The EKF's beta is clipped before it enters the guidance model: a transient estimate of, say,
-# -100 % density would put the model outside any meaningful range.
+# -100 % density would put the model outside any meaningful range. Default of [ekf] beta_limit.
 BETA_LIMIT = 0.5
+BETA_NAMES = ("drho", "dct", "dcl", "dcd")
 
 
 class Estimator(Protocol):
@@ -58,23 +63,51 @@ class MeasuredState:
 
 
 class EkfEstimator:
-    """The EKF of Section 3.1, initialised from the first measurement with beta = 0."""
+    """The EKF of Section 3.1, initialised from the first measurement with beta = 0.
+
+    The beta handed to the controller is the filter's clipped to ``+-beta_limit``; the guidance
+    steps at the clip are counted per parameter (``clipped_steps``; the runner warns about
+    them): an estimate at the clip is not an estimate.
+    """
 
     def __init__(
-        self, model: GhameModel, p0: np.ndarray, process_cov: np.ndarray, meas_cov: np.ndarray
+        self,
+        model: GhameModel,
+        p0: np.ndarray,
+        process_cov: np.ndarray,
+        meas_cov: np.ndarray,
+        beta_limit: float = BETA_LIMIT,
+        first_update_iterations: int = 1,
     ):
         self._args = (model, p0, process_cov, meas_cov)
+        self.first_update_iterations = first_update_iterations
+        self._n_updates = 0
         self.ekf: ParameterEKF | None = None
+        self.beta_limit = beta_limit
+        self.clipped_steps = np.zeros(4, dtype=int)
 
     def update(self, y: np.ndarray, u_prev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if self.ekf is None:
             model, p0, qc, rc = self._args
             self.ekf = ParameterEKF(model, np.concatenate([y[:4], np.zeros(4)]), p0, qc, rc)
+        elif self._n_updates == 0 and self.first_update_iterations > 1:
+            self.ekf.update_measurement_iterated(y, u_prev, self.first_update_iterations)
+            self._n_updates += 1
         else:
             self.ekf.update_measurement(y, u_prev)
+            self._n_updates += 1
         xa = self.ekf.x
         self.beta_std = np.sqrt(np.diag(self.ekf.P)[4:])
-        return xa[:4].copy(), np.clip(xa[4:], -BETA_LIMIT, BETA_LIMIT)
+        clipped = np.abs(xa[4:]) >= self.beta_limit
+        self.clipped_steps += clipped
+        return xa[:4].copy(), np.clip(xa[4:], -self.beta_limit, self.beta_limit)
+
+    def extra_summary(self) -> dict:
+        """Estimator fields of the run summary: the clip and the steps spent at it."""
+        return {
+            "beta_limit": self.beta_limit,
+            "beta_clipped_steps": dict(zip(BETA_NAMES, self.clipped_steps.tolist(), strict=True)),
+        }
 
     def predict(self, u: np.ndarray, dt_s: float) -> None:
         self.ekf.predict(u, dt_s)
@@ -100,11 +133,13 @@ class Tmpsp:
         bounds: ControlBounds,
         settings: TmpspSettings,
         period_s: float,
+        path: DynamicPressureLimit | None = None,
     ):
         self.model, self.reference, self.bounds = model, reference, bounds
         self.settings, self.period_s = settings, period_s
+        self.path = path
         n = settings.horizon
-        self._node_offsets = np.arange(n) * settings.step_s
+        self._node_offsets = np.arange(n) * settings.window_step_s
         self._prev_t: float | None = None
         self._prev_du: np.ndarray | None = None
         self.last_solution = None
@@ -120,9 +155,11 @@ class Tmpsp:
 
     def command(self, t_s, x, beta, u_prev):
         t_nodes = t_s + self._node_offsets
-        mid = t_nodes[:-1] + 0.5 * self.settings.step_s
+        mid = t_nodes[:-1] + 0.5 * self.settings.window_step_s
         u_ref = self.reference.control_at(mid)
         y_ref = self.reference.state_at(t_nodes[1:])[:, :3]
+        if self.path is not None:
+            self.path.begin_step()
         sol = solve_window(
             self.model,
             x,
@@ -133,10 +170,19 @@ class Tmpsp:
             self.settings,
             alpha_prev_rad=None if u_prev is None else float(u_prev[0]),
             period_s=self.period_s,
+            path=self.path,
         )
+        if self.path is not None:
+            self.path.end_step()
         self._prev_t, self._prev_du = t_s, sol.u - u_ref
         self.last_solution = sol
         return sol.u[0].copy()
+
+    def extra_summary(self) -> dict:
+        """Controller fields of the run summary: with q rows, the steps that needed the slack."""
+        if self.path is None:
+            return {}
+        return {"q_slack_steps": self.path.slack_steps}
 
 
 class Mpsp:
@@ -152,8 +198,10 @@ class Mpsp:
         max_iterations: int,
         tolerance: float,
         period_s: float,
+        trust_fraction: float | None = None,
     ):
         self.model, self.reference, self.bounds = model, reference, bounds
+        self.trust_fraction = trust_fraction
         self.n_nodes, self.r_weights = n_nodes, r_weights
         self.max_iterations, self.tolerance, self.period_s = max_iterations, tolerance, period_s
         self._prev: tuple[np.ndarray, np.ndarray] | None = None
@@ -187,6 +235,7 @@ class Mpsp:
             self.bounds,
             self.max_iterations,
             self.tolerance,
+            trust_fraction=self.trust_fraction,
         )
         self._prev = (seg_start, u - u_ref)
         return u[0].copy()
@@ -234,4 +283,6 @@ def tmpsp_settings_for(method: str, base: TmpspSettings) -> TmpspSettings:
         return replace(base, treatment="none")
     if method == "proposed_paper_penalty":
         return replace(base, treatment="paper")
+    if method in ("proposed_q", "nmpc"):  # the q rows are QP rows; nmpc's start is the QP's
+        return replace(base, treatment="qp")
     return base

@@ -5,7 +5,7 @@ over each interval and the model is discretised by Euler (50). Each iteration li
 rollout, forms the output sensitivities ``dY_k = sum_j B^k_j dU_j`` (31)-(33), solves for ``dU``
 and sets ``U <- U + dU`` (49), until ``|dU|`` is small or the iteration limit is reached.
 
-Constraint treatments (NOTES.md point 5):
+Constraint treatments (docs/decisions.md D5):
 
 ``none``
     Tracking law (35) only; ``U + dU`` is clipped to the box afterwards (classic T-MPSP).
@@ -21,9 +21,9 @@ Constraint treatments (NOTES.md point 5):
     The exact QP (43), solved by DAQP (dual active-set, exact to round-off) via ``qpsolvers``.
 
 The alpha-rate rows include the window's first control against the alpha applied last
-(NOTES.md point 7); the throttle has no rate bound in Table 1, so only alpha has rate rows. The
-rate inequalities are the corrected form of (42) (NOTES.md point 4), summed over k = 1..Ny-2
-(point 6).
+(docs/decisions.md D7); the throttle has no rate bound in Table 1, so only alpha has rate rows. The
+rate inequalities are the corrected form of (42) (docs/decisions.md D4), summed over k = 1..Ny-2
+(D6).
 """
 
 from __future__ import annotations
@@ -31,12 +31,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import qpsolvers
 
 from guidance.dynamics import state_derivative_jacobians
+from guidance.names import TREATMENTS
 from guidance.vehicle import GhameModel
 
-TREATMENTS = ("none", "paper", "active_set", "qp")
 _N_OUT = 3  # Y = [h, v, gamma]
 
 
@@ -77,7 +76,7 @@ class TmpspSettings:
     # h is not given in the paper. 2 s (a 12 s window) rather than 1 s: with 1 s the
     # alpha -> gamma -> h chain is only two Euler steps deep and the law turns sensor noise
     # into period-2 alpha chatter (+-0.1 deg of gamma at the final time).
-    step_s: float = 2.0
+    window_step_s: float = 2.0
     q_weights: tuple[float, float, float] = (1.11, 1.96, 5000.0)
     r_weights: tuple[float, float] = (1000.0, 90000.0)
     max_iterations: int = 3
@@ -266,7 +265,7 @@ def solve_increment(
     treatment = settings.treatment
     if treatment in ("none", "paper"):
         if treatment == "paper":
-            h_pen, g_pen = _paper_penalty(u, bounds, settings.step_s, settings.sigma)
+            h_pen, g_pen = _paper_penalty(u, bounds, settings.window_step_s, settings.sigma)
             hess, grad = hess + h_pen, grad + g_pen
         du = np.linalg.solve(hess, -grad)
         if treatment == "none":
@@ -278,8 +277,10 @@ def solve_increment(
                 - uf
             )
         return du, 1
-    a, b = constraint_rows(u, bounds, settings.step_s, alpha_prev_rad, period_s)
+    a, b = constraint_rows(u, bounds, settings.window_step_s, alpha_prev_rad, period_s)
     if treatment == "qp":
+        import qpsolvers  # deferred: the scenario schema imports this module for its settings
+
         du = qpsolvers.solve_qp(hess, grad, a, b, solver="daqp")
         if du is None:  # infeasible: only possible with an inconsistent start row
             raise FloatingPointError("T-MPSP window QP (43) is infeasible")
@@ -337,6 +338,7 @@ def solve_window(
     settings: TmpspSettings,
     alpha_prev_rad: float | None = None,
     period_s: float | None = None,
+    path=None,
 ) -> WindowSolution:
     """Iterate the T-MPSP update (49) on one window.
 
@@ -357,13 +359,17 @@ def solve_window(
     alpha_prev_rad : float, optional
         Alpha applied last, for the start-of-window rate row.
     period_s : float, optional
-        Time between the last applied alpha and the window's first (default ``settings.step_s``).
+        Time between the last applied alpha and the window's first (default
+        ``settings.window_step_s``).
+    path : guidance.path_constraint.DynamicPressureLimit, optional
+        Path-constraint rows solved with the QP instead of :func:`solve_increment`
+        (``proposed_q``); it needs the rollout and the sensitivities of each iteration.
 
     Returns
     -------
     WindowSolution
     """
-    period = settings.step_s if period_s is None else period_s
+    period = settings.window_step_s if period_s is None else period_s
     q_bar = np.tile(np.asarray(settings.q_weights, float), y_ref.shape[0])
     r_bar = np.tile(np.asarray(settings.r_weights, float), u_init.shape[0])
     # The model's tables end at the box, so a warm start outside it is brought back first.
@@ -378,13 +384,18 @@ def solve_window(
     iterations = 0
     for iterations in range(1, settings.max_iterations + 1):  # noqa: B007
         u_fly = np.clip(u, bounds.u_min, bounds.u_max) if limit_rollout else u
-        x, f_x, f_u = rollout(model, x1, u_fly, beta, settings.step_s)
+        x, f_x, f_u = rollout(model, x1, u_fly, beta, settings.window_step_s)
         big_g = sensitivity_matrix(f_x, f_u)
         err = (y_ref - x[1:, :_N_OUT]).reshape(-1)  # Delta Y*_k of (34)
         gq = big_g.T * q_bar
         hess = gq @ big_g + np.diag(r_bar)
         grad = -gq @ err
-        du, npass = solve_increment(hess, grad, u, bounds, settings, alpha_prev_rad, period)
+        if path is None:
+            du, npass = solve_increment(hess, grad, u, bounds, settings, alpha_prev_rad, period)
+        else:
+            du, npass = path.solve_increment(
+                hess, grad, u, x, big_g, beta, bounds, settings, alpha_prev_rad, period
+            )
         passes.append(npass)
         u = u + du.reshape(u.shape)
         if np.max(np.abs(du)) < settings.tolerance:

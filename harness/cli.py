@@ -16,7 +16,7 @@ and registering it is one line: append ``add_<name>_parser`` to :data:`SUBCOMMAN
 
 A :class:`~harness.errors.HarnessError` raised by a subcommand is printed as one line,
 ``error: <message>``, on stderr with exit code 2 and no traceback; the message itself starts
-with the offending file (see ``STYLE.md``). Ctrl-C exits with 130. Any other exception is a
+with the offending file (or the offending option). Ctrl-C exits with 130. Any other exception is a
 bug and propagates with its traceback.
 """
 
@@ -245,7 +245,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
     methods = _methods_arg(args.methods) or scenario.methods
     if "tmpsp_classic" not in methods:
         methods = ("tmpsp_classic", *methods)
-    rows = {}
+    if "nmpc" in methods and "proposed" not in methods:  # nmpc is read against proposed
+        methods = (*methods, "proposed")
+    rows, terminal = {}, {}
     for method in methods:
         steps, walls = [], []
         for _ in range(args.repeat):
@@ -253,16 +255,31 @@ def cmd_bench(args: argparse.Namespace) -> int:
             steps.extend(r.step_ms)
             walls.append(r.wall_s)
         rows[method] = (np.median(steps), np.percentile(steps, 95), np.median(walls))
+        terminal[method] = (r.status, r.terminal, r.q_max_pa / 1000.0)
     base = rows["tmpsp_classic"]
     print(f"{scenario.name}: {args.repeat} run(s) per method, ratios against tmpsp_classic")
     print(
         f"{'method':24s} {'step_med_ms':>11s} {'step_p95_ms':>11s} {'run_wall_s':>10s}"
         f" {'x med':>7s} {'x p95':>7s} {'x wall':>7s}"
+        f" {'dh_m':>9s} {'dv_mps':>9s} {'dgamma_deg':>10s} {'q_max_kpa':>9s}"
     )
     for method, (med, p95, wall) in rows.items():
+        status, t, q = terminal[method]
+        acc = (
+            f" {t['dh_m']:9.3f} {t['dv_mps']:9.3f} {t['dgamma_deg']:10.4f} {q:9.2f}"
+            if status == "ok"
+            else f" {'failed':>9s}"
+        )
         print(
             f"{method:24s} {med:11.3f} {p95:11.3f} {wall:10.3f} "
-            f"{med / base[0]:7.2f} {p95 / base[1]:7.2f} {wall / base[2]:7.2f}"
+            f"{med / base[0]:7.2f} {p95 / base[1]:7.2f} {wall / base[2]:7.2f}" + acc
+        )
+    if "nmpc" in rows:
+        (nm, np95, _), (pm, pp95, _) = rows["nmpc"], rows["proposed"]
+        print(
+            f"\nnmpc (IPOPT to convergence) vs proposed (T-MPSP), same process: "
+            f"median step {nm:.2f} vs {pm:.2f} ms ({nm / pm:.1f}x), "
+            f"p95 {np95:.2f} vs {pp95:.2f} ms ({np95 / pp95:.1f}x)"
         )
     return 0
 
@@ -405,18 +422,32 @@ def cmd_case(args: argparse.Namespace) -> int:
 
 
 def add_check_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    """Register ``harness check RESULTS_DIR [--bounds FILE]``."""
+    """Register ``harness check RESULTS_DIR [--bounds FILE] [--probability P --confidence C]``."""
     parser = subparsers.add_parser(
         "check",
         help="pass/fail of a run or campaign against its bounds (for CI)",
         description="Check every method (every case of a campaign) against the terminal "
         "tolerances, the q limit and the control bounds: the scenario's [bounds] stored in "
         "the result, or FILE's [bounds]. Exit code 0 when all pass, 1 on any violation or "
-        "failed run, 2 on bad input.",
+        "failed run, 2 on bad input. With --probability P and --confidence C a method passes "
+        "when the Clopper-Pearson upper bound on its failure probability at confidence C is "
+        "at most 1 - P, instead of when every case passes.",
     )
     parser.add_argument("results", metavar="RESULTS_DIR", help="a run or campaign directory")
     parser.add_argument(
         "--bounds", metavar="FILE", help="TOML file whose [bounds] replace the stored ones"
+    )
+    parser.add_argument(
+        "--probability",
+        type=float,
+        metavar="P",
+        help="required fraction of cases within the bounds, in (0, 1) (e.g. 0.99)",
+    )
+    parser.add_argument(
+        "--confidence",
+        type=float,
+        metavar="C",
+        help="confidence level of the requirement, in (0, 1) (default 0.95 with --probability)",
     )
     parser.set_defaults(func=cmd_check)
     return parser
@@ -426,7 +457,17 @@ def cmd_check(args: argparse.Namespace) -> int:
     """Print the pass/fail table; 0 if everything passes, 1 otherwise."""
     from harness.check import check_results, format_check
 
-    bounds, checks, summary = check_results(args.results, args.bounds)
+    probability, confidence = args.probability, args.confidence
+    if confidence is not None and probability is None:
+        raise HarnessError("--confidence: needs --probability (the requirement it qualifies)")
+    if probability is not None and confidence is None:
+        confidence = 0.95
+    for name, level in (("--probability", probability), ("--confidence", confidence)):
+        if level is not None and not 0.0 < level < 1.0:
+            raise HarnessError(f"{name}: expected a number in (0, 1), got {level:g}")
+    bounds, checks, summary = check_results(
+        args.results, args.bounds, probability=probability, confidence=confidence
+    )
     source = args.bounds or "summary.json"
     print(format_check(bounds, checks, source, summary.get("kind") == "campaign"))
     return 0 if all(c.passed for c in checks) else 1

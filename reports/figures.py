@@ -433,9 +433,9 @@ def ekf_estimates(results: Sequence[RunResults], narrow: bool = False) -> Figure
                 ax.plot(t, hist[f"{name}_truth"], **REFERENCE_STYLE)
                 continue
             truth = beta_truth(res, run).get(name)
-            if truth is not None and truth not in truths:
+            if truth is not None and round(truth, 9) not in truths:
                 ax.axhline(truth, **REFERENCE_STYLE)
-                truths.add(truth)
+                truths.add(round(truth, 9))
                 lo, hi = min(lo, truth), max(hi, truth)
         if np.isfinite(lo) and np.isfinite(hi):
             pad = 0.12 * max(hi - lo, 1e-6)
@@ -467,7 +467,11 @@ def ekf_estimates(results: Sequence[RunResults], narrow: bool = False) -> Figure
         for i, _, method, _, hist in ekf:
             if "beta_nees" in hist:
                 _line(ax, i, method, hist["t_s"], hist["beta_nees"], lw=1.0)
-        lo, hi = NEES_BAND_95
+        band = next(
+            (run["beta_nees_band_95"] for *_, run, _ in ekf if run.get("beta_nees_band_95")),
+            NEES_BAND_95,
+        )
+        lo, hi = band
         ax.axhspan(lo, hi, color="#4DAF4A", alpha=0.12, lw=0)
         ax.set_yscale("log")
         ax.set_ylabel("NEES (log)")

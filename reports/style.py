@@ -46,6 +46,8 @@ METHOD_COLOURS: dict[str, str] = {
     "tmpsp_classic": "#D55E00",  # vermillion
     "mpsp": "#009E73",  # green
     "open_loop": "#CC79A7",  # purple
+    "proposed_q": "#6A3D9A",  # dark violet: proposed with the q path constraint
+    "nmpc": "#56B4E9",  # sky blue: the converged optimum proposed is measured against
 }
 #: Line styles of the known methods in a single result: where two laws overlap (proposed and
 #: proposed_paper_penalty track to within metres), the gaps of the later one show the other.
@@ -55,9 +57,11 @@ METHOD_LINESTYLES: dict[str, str | tuple] = {
     "tmpsp_classic": (0, (1, 1.5)),
     "mpsp": "-.",
     "open_loop": (0, (3, 1, 1, 1, 1, 1)),
+    "proposed_q": (0, (4, 1.5)),
+    "nmpc": (0, (8, 2, 2, 2)),
 }
 # Any other method gets one of these, chosen by a stable hash of its name.
-_SPARE_COLOURS = ("#56B4E9", "#8C564B", "#7F7F7F", "#BCBD22", "#17BECF", "#9467BD")
+_SPARE_COLOURS = ("#8C564B", "#7F7F7F", "#BCBD22", "#17BECF", "#9467BD")
 
 #: The reference trajectory: black, dashed, over the methods (a law that tracks it hides it).
 REFERENCE_STYLE: dict = {"color": "black", "linestyle": (0, (5, 3)), "linewidth": 1.0, "zorder": 3}

@@ -93,19 +93,6 @@ def _scenario_data() -> dict:
 
 
 @pytest.fixture(scope="module")
-def run_dir(tmp_path_factory) -> Path:
-    from harness.scenario import scenario_from_dict
-    from harness.study import prepare, run_and_store
-
-    _, model, ref = prepare(SCENARIO)
-    out = tmp_path_factory.mktemp("verdict") / "run"
-    run_and_store(
-        scenario_from_dict(_scenario_data(), SCENARIO), model, ref, out, ("open_loop", "mpsp")
-    )
-    return out
-
-
-@pytest.fixture(scope="module")
 def campaign_dir(tmp_path_factory) -> Path:
     """The corners of dcd in [-0.1, 0.1] (3 cases) of open_loop and mpsp, histories saved:
     mpsp finishes at dcd = -0.1 and leaves the atmosphere model at dcd = +0.1."""
@@ -113,6 +100,7 @@ def campaign_dir(tmp_path_factory) -> Path:
     from harness.scenario import scenario_from_dict
 
     data = _scenario_data()
+    data["guidance"]["mpsp_trust_fraction"] = 0.0  # Padhi's full step: a real failure
     data["campaign"] = {
         "seed": 3,
         "sampler": "corners",
@@ -122,11 +110,6 @@ def campaign_dir(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("verdict") / "mc"
     run_campaign(scenario_from_dict(data, SCENARIO), out, executor="serial", save_histories=True)
     return out
-
-
-@pytest.fixture(scope="module")
-def run_report(run_dir, tmp_path_factory) -> dict[str, Path]:
-    return write_report([run_dir], tmp_path_factory.mktemp("rep") / "run")
 
 
 @pytest.fixture(scope="module")
@@ -213,7 +196,7 @@ def test_ecdf_counts_failed_cases_as_never_within(campaign_dir):
 
 def test_worst_and_failed_case_histories_are_drawn(campaign_dir, campaign_report):
     from reports import figures
-    from reports.content import _history_cases
+    from reports.campaign_content import _history_cases
     from reports.style import figure_style
 
     res = load_results(campaign_dir)

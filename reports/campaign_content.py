@@ -1,0 +1,500 @@
+"""What a campaign report says: its verdict with the summary's confidence statistics, the
+statistics over all cases, the failures grouped by reason, the worst cases, and the figures."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from typing import Any
+
+from harness.errors import ResultsError
+from harness.summary import confidence_text
+from reports import figures
+from reports.cells import (
+    _BOUND_ROWS,
+    _TERMINAL_DIGITS,
+    _WORST_NAMES,
+    _dispersed,
+    _expect_cells,
+    _figure,
+    _judged,
+    _num,
+    _plain,
+    clean_reason,
+    fmt,
+)
+from reports.document import Cell, Facts, Paragraph, Section, Table
+from reports.load import CampaignResults
+from reports.style import figure_style
+
+__all__ = ["campaign_sections", "verdict_campaign"]
+
+
+def _pfail_text(stats: dict) -> str | None:
+    """The summary's Clopper-Pearson bound on a method's failure probability, if recorded."""
+    c = stats.get("confidence")
+    if not isinstance(c, dict) or not isinstance(c.get("p_fail_upper"), int | float):
+        return None
+    conf = c.get("confidence")
+    tail = f" at {100 * conf:g} % confidence" if isinstance(conf, int | float) else ""
+    return (
+        f"P(fail) ≤ {100 * c['p_fail_upper']:.3g} %{tail} "
+        f"({c.get('failures', '?')} of {stats.get('n_cases', '?')} outside)"
+    )
+
+
+def _finished(stats: dict) -> tuple[int, int]:
+    """(finished, total) cases of a campaign method."""
+    n = int(stats.get("n_cases", 0) or 0)
+    done = stats.get("n_finished", stats.get("n_ok", 0))
+    return int(done or 0), n
+
+
+def verdict_campaign(results: Sequence[CampaignResults]) -> Section:
+    compare = len(results) > 1
+    rows = []
+    for method in dict.fromkeys(m for r in results for m in r.methods):
+        for res in results:
+            if method not in res.methods:
+                continue
+            s = _stats(res, method)
+            done, n = _finished(s)
+            within = int(s.get("n_within_bounds", 0) or 0)
+            expect, meets = _expect_cells(s)
+            rows.append(
+                [Cell(method)]
+                + ([Cell(res.label)] if compare else [])
+                + [
+                    Cell(f"{within} of {n}", "pass" if within == n and n else "fail"),
+                    Cell(f"{done} of {n}", "pass" if done == n else "fail"),
+                    Cell(_pfail_text(s) or "not computed"),
+                    expect,
+                    meets,
+                ]
+            )
+    lines = [
+        Paragraph(
+            (f"{res.label}: " if compare else "") + confidence_text(method, _stats(res, method))
+        )
+        for method in dict.fromkeys(m for r in results for m in r.methods)
+        for res in results
+        if method in res.methods and isinstance(_stats(res, method).get("confidence"), dict)
+    ]
+    return Section(
+        "verdict",
+        "Verdict",
+        [
+            *lines,
+            Table(
+                "Verdict over the cases",
+                [
+                    "method",
+                    *(["result"] if compare else []),
+                    "within bounds",
+                    "finished",
+                    "failure probability bound",
+                    "expected",
+                    "as expected",
+                ],
+                rows,
+                "A failed case counts as outside the bounds in every statistic of this report.",
+            ),
+        ],
+    )
+
+
+def _stats(res: CampaignResults, method: str) -> dict:
+    s = res.summary.get("methods", {}).get(method)
+    if not isinstance(s, dict):
+        raise ResultsError(f"{res.path / 'summary.json'}: methods: no entry for {method!r}")
+    return s
+
+
+def _stat_cell(value: Any, limit: float, digits: int, n_failed: int) -> Cell:
+    """A campaign statistic as the summary recorded it, over all cases: null where failed
+    cases (+inf) reach into it, which is a failure."""
+    if value is None and n_failed > 0:
+        return Cell("failed case", "fail", numeric=True)
+    return _judged(value, limit, digits)
+
+
+def _order_table(results: Sequence[CampaignResults]) -> Table | None:
+    """The summary's order-statistic bounds (Hanson & Beard) per method and quantity."""
+    compare = len(results) > 1
+    rows, head = [], ""
+    for method in dict.fromkeys(m for r in results for m in r.methods):
+        for res in results:
+            if method not in res.methods:
+                continue
+            c = _stats(res, method).get("confidence")
+            if not isinstance(c, dict) or not isinstance(c.get("order_statistics"), dict):
+                continue
+            b = res.summary["bounds"]
+            head = f"{100 * c['probability']:g} % of cases, {100 * c['confidence']:g} % confidence"
+            for key, label, unit, _ in _BOUND_ROWS[:4]:
+                o = c["order_statistics"].get(key)
+                if not isinstance(o, dict):
+                    continue
+                cells = [Cell(method)] + ([Cell(res.label)] if compare else [])
+                cells.append(Cell(f"{label} ({unit})"))
+                if o.get("too_small"):
+                    cells += [
+                        Cell(f"too few cases: {o.get('n')} of {o.get('n_needed')} needed"),
+                        Cell("—"),
+                        Cell("—"),
+                    ]
+                else:
+                    bound = o.get("bound")
+                    cells += [
+                        Cell("failed case", "fail", numeric=True)
+                        if bound is None
+                        else _judged(bound, b[key], _TERMINAL_DIGITS[key]),
+                        Cell(f"{o.get('m')}-th largest of {o.get('n')}"),
+                        _plain(_num(o.get("achieved_confidence")), 3),
+                    ]
+                cells.append(Cell(f"{b[key]:g}", numeric=True))
+                rows.append(cells)
+    if not rows:
+        return None
+    return Table(
+        f"Order-statistic bounds ({head})",
+        [
+            "method",
+            *(["result"] if compare else []),
+            "quantity",
+            "bound",
+            "from",
+            "achieved confidence",
+            "limit",
+        ],
+        rows,
+        "The value below which the stated share of all cases lies, with the stated confidence "
+        "(Hanson & Beard, as the campaign summary computed it); a failed case counts as +inf.",
+    )
+
+
+def _campaign_tables(results: Sequence[CampaignResults]) -> list:
+    compare = len(results) > 1
+    lead = ["method", *(["result"] if compare else [])]
+    summary_rows, pct_rows = [], []
+    for method in dict.fromkeys(m for r in results for m in r.methods):
+        for res in results:
+            if method not in res.methods:
+                continue
+            s, b = _stats(res, method), res.summary["bounds"]
+            m = s.get("max_abs", {}) or {}
+            head = [Cell(method)] + ([Cell(res.label)] if compare else [])
+            done, n = _finished(s)
+            n_failed = n - done
+            within = int(s.get("n_within_bounds", 0) or 0)
+            finished = Cell(f"{done} of {n}", "pass" if done == n else "fail", numeric=True)
+            summary_rows.append(
+                head
+                + [
+                    finished,
+                    Cell(f"{within} of {n}", "pass" if within == n else "fail", numeric=True),
+                    _stat_cell(m.get("dh_m"), b["dh_m"], 3, n_failed),
+                    _stat_cell(m.get("dv_mps"), b["dv_mps"], 3, n_failed),
+                    _stat_cell(m.get("dgamma_deg"), b["dgamma_deg"], 4, n_failed),
+                    _stat_cell(s.get("q_max_kpa"), b["q_max_kpa"], 3, n_failed),
+                ]
+            )
+            pct = s.get("percentiles", {}) or {}
+            for key, label, unit, _ in _BOUND_ROWS[:4]:
+                cells = [
+                    _stat_cell((pct.get(p) or {}).get(key), b[key], _TERMINAL_DIGITS[key], n_failed)
+                    for p in ("p50", "p95", "p99")
+                ]
+                worst = m.get(key) if key != "q_max_kpa" else s.get("q_max_kpa")
+                pct_rows.append(
+                    head
+                    + [
+                        Cell(f"{label} ({unit})"),
+                        Cell(f"{done} of {n}", "pass" if done == n else "fail", numeric=True),
+                        *cells,
+                        _stat_cell(worst, b[key], _TERMINAL_DIGITS[key], n_failed),
+                        Cell(f"{b[key]:g}", numeric=True),
+                    ]
+                )
+    summary = Table(
+        "Per-method summary over the cases",
+        lead
+        + [
+            "finished",
+            "within bounds",
+            "max |Δh| (m)",
+            "max |ΔV| (m/s)",
+            "max |Δγ| (deg)",
+            "max q_max (kPa)",
+        ],
+        summary_rows,
+        "The summary's statistics over all cases: a failed case counts as +inf, so a maximum "
+        "is 'failed case' (a failure) whenever a case failed. 'within bounds' counts cases "
+        "whose terminal deviations, q_max and commands are all within.",
+    )
+    of = next(
+        (
+            str(r.summary["methods"][m].get("percentiles_of"))
+            for r in results
+            for m in r.methods
+            if isinstance(r.summary.get("methods", {}).get(m), dict)
+            and r.summary["methods"][m].get("percentiles_of")
+        ),
+        "",
+    )
+    pct = Table(
+        "Percentiles over all cases",
+        lead + ["quantity", "finished", "p50", "p95", "p99", "max", "bound"],
+        pct_rows,
+        "A percentile that reaches the failed cases (+inf) is 'failed case' (a failure). "
+        + (f"Values as the campaign recorded them: {of}." if of else ""),
+    )
+    order = _order_table(results)
+    return [summary, pct, *([order] if order is not None else [])]
+
+
+def _drawn_columns(res: CampaignResults) -> list[str]:
+    keys = [c for c in res.cases.columns if c not in ("case_id", "seed")]
+    return keys or [
+        c
+        for c in res.results.columns
+        if "." in c and c.split(".")[0] in ("deviations", "initial", "sensors", "mismatch", "plant")
+    ]
+
+
+def _worst_table(results: Sequence[CampaignResults]) -> Table | None:
+    """The worst case of each terminal quantity and of q_max, per method, with its draw."""
+    compare = len(results) > 1
+    drawn = list(dict.fromkeys(k for r in results for k in _drawn_columns(r)))
+    rows = []
+    for method in dict.fromkeys(m for r in results for m in r.methods):
+        for res in results:
+            if method not in res.methods:
+                continue
+            ids = _stats(res, method).get("worst_case_id", {}) or {}
+            b = res.summary["bounds"]
+            table = res.method_rows(method)
+            for quantity, case_id in ids.items():
+                if case_id is None:
+                    continue
+                row = table[table["case_id"] == case_id]
+                if not len(row):
+                    continue
+                r = row.iloc[0]
+                cells = [Cell(method)] + ([Cell(res.label)] if compare else [])
+                cells += [Cell(_WORST_NAMES.get(quantity, quantity)), _plain(int(case_id))]
+                cells += [_plain(_num(r.get(k)), 4) for k in drawn]
+                cells += [
+                    _judged(r.get("terminal.dh_m"), b["dh_m"], 3),
+                    _judged(r.get("terminal.dv_mps"), b["dv_mps"], 3),
+                    _judged(r.get("terminal.dgamma_deg"), b["dgamma_deg"], 4),
+                    _judged(r.get("q_max_kpa"), b["q_max_kpa"], 3),
+                ]
+                rows.append(cells)
+    if not rows:
+        return None
+    columns = [
+        "method",
+        *(["result"] if compare else []),
+        "worst in",
+        "case",
+        *drawn,
+        "Δh (m)",
+        "ΔV (m/s)",
+        "Δγ (deg)",
+        "q_max (kPa)",
+    ]
+    return Table("Worst cases, with their drawn parameters", columns, rows)
+
+
+_NUMBER = re.compile(r"-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
+
+
+def _id_list(ids: Sequence[int], limit: int = 20) -> str:
+    shown = ", ".join(str(int(i)) for i in ids[:limit])
+    return shown + (f", … ({len(ids) - limit} more)" if len(ids) > limit else "")
+
+
+def _failure_table(results: Sequence[CampaignResults]) -> Table:
+    """Failed (case, method) runs grouped by reason: one row per method and reason (numbers
+    aside), with the count and the case ids."""
+    compare = len(results) > 1
+    groups: dict[tuple, dict] = {}
+    total = 0
+    for res in results:
+        t = res.results
+        if not len(t) or "status" not in t:
+            continue
+        failed = t[t["status"] != "ok"]
+        total += len(failed)
+        for _, r in failed.iterrows():
+            reason = clean_reason(r.get("reason"))
+            key = (res.label, str(r["method"]), _NUMBER.sub("#", reason))
+            g = groups.setdefault(key, {"reasons": [], "ids": []})
+            g["reasons"].append(reason)
+            g["ids"].append(int(r["case_id"]))
+    rows = []
+    for (label, method, _), g in groups.items():
+        reason = g["reasons"][0]
+        if len(set(g["reasons"])) > 1:
+            reason += " (numbers differ between the cases; the first case's shown)"
+        rows.append(
+            [Cell(method)]
+            + ([Cell(label)] if compare else [])
+            + [
+                Cell(str(len(g["ids"])), "fail", numeric=True),
+                Cell(_id_list(sorted(g["ids"]))),
+                Cell(reason),
+            ]
+        )
+    note = (
+        "No case failed."
+        if total == 0
+        else f"{total} failed (case, method) runs in {len(rows)} group(s) of one reason."
+    )
+    return Table(
+        "Failed cases, grouped by reason",
+        ["method", *(["result"] if compare else []), "count", "cases", "reason"],
+        rows,
+        note,
+    )
+
+
+def _history_cases(res: CampaignResults, method: str) -> tuple[list[tuple[int, str]], int]:
+    """(case id, why) of the histories to show for `method` — its worst finished case, then
+    its failed cases by id, at most :data:`figures.MAX_CASE_HISTORIES` — and how many failed
+    cases were left out."""
+    rows = res.method_rows(method)
+    if not len(rows):
+        return [], 0
+    ok = rows[rows["status"] == "ok"] if "status" in rows else rows
+    out: list[tuple[int, str]] = []
+    if len(ok):
+        if "robustness" in ok and ok["robustness"].notna().any():
+            worst = int(ok.loc[ok["robustness"].idxmin(), "case_id"])
+            why = "worst robustness"
+        else:
+            ids = _stats(res, method).get("worst_case_id", {}) or {}
+            worst = ids.get("dh_m")
+            if worst is None and "terminal.dh_m" in ok:
+                worst = int(ok.loc[ok["terminal.dh_m"].abs().idxmax(), "case_id"])
+            why = "worst |Δh|"
+        if worst is not None:
+            out.append((int(worst), why))
+    failed = (
+        sorted(int(i) for i in rows.loc[rows["status"] != "ok", "case_id"])
+        if "status" in rows
+        else []
+    )
+    room = figures.MAX_CASE_HISTORIES - len(out)
+    out += [(i, "failed") for i in failed[:room]]
+    return out, max(0, len(failed) - room)
+
+
+def _case_history_blocks(results: Sequence[CampaignResults]) -> list:
+    blocks: list = []
+    for res in results:
+        if not res.has_histories:
+            continue
+        for method in res.methods:
+            cases, left = _history_cases(res, method)
+            block = _figure(
+                figures.case_histories,
+                f"Case histories: {method}" + (f" ({res.label})" if len(results) > 1 else ""),
+                f"Tracking errors, q and α of {method}'s worst finished case and its failed "
+                f"cases (at most {figures.MAX_CASE_HISTORIES} per method"
+                + (f"; {left} more failed cases not shown" if left else "")
+                + "), from the saved histories.",
+                res,
+                method,
+                cases,
+            )
+            if block is not None:
+                blocks.append(block)
+    return blocks
+
+
+def _timing_items(res: CampaignResults) -> list[tuple[str, str]]:
+    s, ex = res.summary, res.summary.get("execution", {}) or {}
+    items = [
+        ("wall time (s)", fmt(_num(s.get("wall_s")), 1)),
+        ("cases per second", fmt(_num(s.get("cases_per_s")), 2)),
+    ]
+    for key in ("executor", "workers", "scheduler", "cases_run", "cases_resumed", "interrupted"):
+        if key in ex and ex[key] is not None:
+            items.append((key.replace("_", " "), fmt(ex[key])))
+    if isinstance(ex.get("overhead_fraction"), int | float):
+        items.append(("campaign overhead", f"{100 * ex['overhead_fraction']:.1f} % of wall"))
+    return items
+
+
+def campaign_sections(results: Sequence[CampaignResults]) -> list[Section]:
+    blocks: list = _campaign_tables(results)
+    blocks.append(_failure_table(results))
+    if (w := _worst_table(results)) is not None:
+        blocks.append(w)
+    if len(results) > 1:
+        per = [dict(_timing_items(r)) for r in results]
+        keys = list(dict.fromkeys(k for d in per for k in d))
+        blocks.append(
+            Table(
+                "Wall time and throughput",
+                ["", *(r.label for r in results)],
+                [[Cell(k)] + [Cell(d.get(k, "—"), numeric=True) for d in per] for k in keys],
+            )
+        )
+    else:
+        blocks.append(Facts("Wall time and throughput", _timing_items(results[0])))
+    tables = Section("campaign", "Campaign: summary over the cases", blocks)
+    figs = Section(
+        "campaign-figures",
+        "Campaign: terminal deviations (Figs. 3-5), distributions, drivers, worst and failed cases",
+    )
+    b = results[0].summary["bounds"]
+    box = f"±{b['dh_m']:g} m, ±{b['dv_mps']:g} m/s, ±{b['dgamma_deg']:g} deg"
+    with figure_style():
+        for method in dict.fromkeys(m for r in results for m in r.methods):
+            block = _figure(
+                figures.campaign_scatter,
+                f"Terminal deviations: {method}",
+                f"Each finished case of {method}: 3-D scatter and its three projections, "
+                f"with the Table 1 tolerance box ({box}).",
+                results,
+                method,
+            )
+            if block is not None:
+                figs.blocks.append(block)
+        block = _figure(
+            figures.campaign_distributions,
+            "Distributions",
+            "Empirical CDFs over all cases of |Δh|, |ΔV|, |Δγ| (log scale) and q_max, with the "
+            "region beyond each bound shaded; a failed case never counts as within, so a "
+            "method with failed cases stays below 1.",
+            results,
+        )
+        if block is not None:
+            figs.blocks.append(block)
+        for key in dict.fromkeys(k for r in results for k in _dispersed(r)):
+            block = _figure(
+                figures.campaign_drivers,
+                f"Drivers: {key}",
+                f"|Δh|, |ΔV|, |Δγ| and q_max of every finished case against the drawn {key}, "
+                "with each bound; failed cases are crosses on the top edge.",
+                results,
+                key,
+            )
+            if block is not None:
+                figs.blocks.append(block)
+    with figure_style():
+        hist = _case_history_blocks(results)
+    if hist:
+        figs.blocks += hist
+    elif not any(r.has_histories for r in results):
+        figs.blocks.append(
+            Paragraph(
+                "No case histories: the campaign ran without --save-histories. "
+                "`harness case DIR CASE_ID` writes any case as a scenario that `harness run` "
+                "reproduces."
+            )
+        )
+    return [tables, figs]
