@@ -83,6 +83,7 @@ def write_report(
     formats: Sequence[str] = FORMATS,
     labels: Sequence[str] | None = None,
     methods: Sequence[str] | None = None,
+    phone: bool = True,
 ) -> dict[str, Path]:
     """Build the report of one results directory, or the comparison of several.
 
@@ -100,6 +101,9 @@ def write_report(
     methods : sequence of str, optional
         Report only these methods (``harness compare --methods``); each result keeps those
         it has.
+    phone : bool
+        Embed the phone version of each figure in the HTML (default); False draws each
+        figure once, for a report read on a wide screen or as PDF.
 
     Returns
     -------
@@ -127,7 +131,7 @@ def write_report(
             if fmt == "html":
                 from reports.html import render_html
 
-                atomic_write_text(path, render_html(report))
+                atomic_write_text(path, render_html(report, phone=phone))
             else:
                 from reports.pdf import render_pdf
 

@@ -9,7 +9,7 @@ from typing import Any
 
 from harness.errors import ResultsError
 from harness.summary import confidence_text
-from reports import figures
+from reports import campaign_figures
 from reports.cells import (
     _BOUND_ROWS,
     _TERMINAL_DIGITS,
@@ -72,7 +72,12 @@ def verdict_campaign(results: Sequence[CampaignResults]) -> Section:
                     meets,
                 ]
             )
-    lines = [
+    n_runs = sum(int(_stats(r, m).get("n_cases", 0) or 0) for r in results for m in r.methods)
+    n_within = sum(
+        int(_stats(r, m).get("n_within_bounds", 0) or 0) for r in results for m in r.methods
+    )
+    lines = [Paragraph(f"{n_within} of {n_runs} (case, method) runs within bounds.")]
+    lines += [
         Paragraph(
             (f"{res.label}: " if compare else "") + confidence_text(method, _stats(res, method))
         )
@@ -131,8 +136,23 @@ def _order_table(results: Sequence[CampaignResults]) -> Table | None:
                 continue
             b = res.summary["bounds"]
             head = f"{100 * c['probability']:g} % of cases, {100 * c['confidence']:g} % confidence"
+            stats = c["order_statistics"]
+            if stats and all(isinstance(o, dict) and o.get("too_small") for o in stats.values()):
+                o = next(iter(stats.values()))
+                rows.append(
+                    [Cell(method)]
+                    + ([Cell(res.label)] if compare else [])
+                    + [
+                        Cell("every quantity"),
+                        Cell(f"too few cases: {o.get('n')} of {o.get('n_needed')} needed"),
+                        Cell("—"),
+                        Cell("—"),
+                        Cell("—"),
+                    ]
+                )
+                continue
             for key, label, unit, _ in _BOUND_ROWS[:4]:
-                o = c["order_statistics"].get(key)
+                o = stats.get(key)
                 if not isinstance(o, dict):
                     continue
                 cells = [Cell(method)] + ([Cell(res.label)] if compare else [])
@@ -282,7 +302,13 @@ def _worst_table(results: Sequence[CampaignResults]) -> Table | None:
                     continue
                 r = row.iloc[0]
                 cells = [Cell(method)] + ([Cell(res.label)] if compare else [])
-                cells += [Cell(_WORST_NAMES.get(quantity, quantity)), _plain(int(case_id))]
+                failed = str(r.get("status", "ok")) != "ok"
+                cells += [
+                    Cell(_WORST_NAMES.get(quantity, quantity)),
+                    Cell(f"{int(case_id)} (failed)", "fail", numeric=True)
+                    if failed
+                    else _plain(int(case_id)),
+                ]
                 cells += [_plain(_num(r.get(k)), 4) for k in drawn]
                 cells += [
                     _judged(r.get("terminal.dh_m"), b["dh_m"], 3),
@@ -362,8 +388,8 @@ def _failure_table(results: Sequence[CampaignResults]) -> Table:
 
 def _history_cases(res: CampaignResults, method: str) -> tuple[list[tuple[int, str]], int]:
     """(case id, why) of the histories to show for `method` — its worst finished case, then
-    its failed cases by id, at most :data:`figures.MAX_CASE_HISTORIES` — and how many failed
-    cases were left out."""
+    its failed cases by id, at most :data:`campaign_figures.MAX_CASE_HISTORIES` — and how many
+    failed cases were left out."""
     rows = res.method_rows(method)
     if not len(rows):
         return [], 0
@@ -386,7 +412,7 @@ def _history_cases(res: CampaignResults, method: str) -> tuple[list[tuple[int, s
         if "status" in rows
         else []
     )
-    room = figures.MAX_CASE_HISTORIES - len(out)
+    room = campaign_figures.MAX_CASE_HISTORIES - len(out)
     out += [(i, "failed") for i in failed[:room]]
     return out, max(0, len(failed) - room)
 
@@ -399,10 +425,10 @@ def _case_history_blocks(results: Sequence[CampaignResults]) -> list:
         for method in res.methods:
             cases, left = _history_cases(res, method)
             block = _figure(
-                figures.case_histories,
+                campaign_figures.case_histories,
                 f"Case histories: {method}" + (f" ({res.label})" if len(results) > 1 else ""),
                 f"Tracking errors, q and α of {method}'s worst finished case and its failed "
-                f"cases (at most {figures.MAX_CASE_HISTORIES} per method"
+                f"cases (at most {campaign_figures.MAX_CASE_HISTORIES} per method"
                 + (f"; {left} more failed cases not shown" if left else "")
                 + "), from the saved histories.",
                 res,
@@ -455,7 +481,7 @@ def campaign_sections(results: Sequence[CampaignResults]) -> list[Section]:
     with figure_style():
         for method in dict.fromkeys(m for r in results for m in r.methods):
             block = _figure(
-                figures.campaign_scatter,
+                campaign_figures.campaign_scatter,
                 f"Terminal deviations: {method}",
                 f"Each finished case of {method}: 3-D scatter and its three projections, "
                 f"with the Table 1 tolerance box ({box}).",
@@ -465,7 +491,7 @@ def campaign_sections(results: Sequence[CampaignResults]) -> list[Section]:
             if block is not None:
                 figs.blocks.append(block)
         block = _figure(
-            figures.campaign_distributions,
+            campaign_figures.campaign_distributions,
             "Distributions",
             "Empirical CDFs over all cases of |Δh|, |ΔV|, |Δγ| (log scale) and q_max, with the "
             "region beyond each bound shaded; a failed case never counts as within, so a "
@@ -476,7 +502,7 @@ def campaign_sections(results: Sequence[CampaignResults]) -> list[Section]:
             figs.blocks.append(block)
         for key in dict.fromkeys(k for r in results for k in _dispersed(r)):
             block = _figure(
-                figures.campaign_drivers,
+                campaign_figures.campaign_drivers,
                 f"Drivers: {key}",
                 f"|Δh|, |ΔV|, |Δγ| and q_max of every finished case against the drawn {key}, "
                 "with each bound; failed cases are crosses on the top edge.",

@@ -149,8 +149,9 @@ def _expect_cells(entry: dict) -> tuple[Cell, Cell]:
 
 
 def _figure(make: Callable, title: str, caption: str, *args) -> Figure | None:
-    """The figure `make(*args)` with its phone version (stacked, narrower), or None."""
+    """The figure `make(*args)` with its phone version (stacked, narrower; drawn when the
+    HTML needs it), or None."""
     fig = make(*args)
     if fig is None:
         return None
-    return Figure(title, fig, caption, narrow=make(*args, narrow=True))
+    return Figure(title, fig, caption, make_narrow=lambda: make(*args, narrow=True))

@@ -7,6 +7,7 @@ string here is plain text (from a scenario, a result or the harness); the render
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -66,13 +67,22 @@ class Figure:
     """A matplotlib figure with its title and caption (the figure has its own suptitle).
 
     ``narrow`` is the same figure drawn for a phone (stacked panels, narrower), which the
-    HTML shows below its breakpoint; the PDF uses ``figure``.
+    HTML shows below its breakpoint; the PDF uses ``figure``. ``make_narrow`` draws it on
+    first use (:meth:`phone`), so a report that never shows it never draws it.
     """
 
     title: str
     figure: MplFigure
     caption: str = ""
     narrow: MplFigure | None = None
+    make_narrow: Callable[[], MplFigure | None] | None = None
+
+    def phone(self) -> MplFigure | None:
+        """The phone version, drawn now if it was not yet (None if the figure has none)."""
+        if self.narrow is None and self.make_narrow is not None:
+            self.narrow = self.make_narrow()
+            self.make_narrow = None
+        return self.narrow
 
 
 Block = Table | Facts | Paragraph | Figure

@@ -56,7 +56,7 @@ footer { margin-top: 3rem; color: var(--muted); font-size: 0.8rem; }
 section#verdict { background: #f6f8fa; border: 1px solid var(--rule); border-radius: 6px;
                   padding: 0.2rem 1rem 0.8rem; margin-top: 1rem; }
 section#verdict h2 { margin-top: 0.8rem; }
-section#verdict > p { font-weight: 600; font-size: 1.05rem; }
+section#verdict > p:first-of-type { font-weight: 600; font-size: 1.05rem; }
 @media (max-width: 640px) {
   body { font-size: 14px; padding: 0 0.6rem 2rem; }
   h1 { font-size: 1.25rem; }
@@ -94,8 +94,9 @@ def figure_svg(block: Figure, narrow: bool = False) -> bytes:
     """The figure (or its phone version) as SVG (text kept as text; no timestamp, so the
     output is reproducible)."""
     buf = io.BytesIO()
-    fig = block.narrow if narrow and block.narrow is not None else block.figure
     with figure_style():
+        small = block.phone() if narrow else None
+        fig = small if small is not None else block.figure
         fig.savefig(buf, format="svg", metadata={"Date": None})
     return buf.getvalue()
 
@@ -135,10 +136,13 @@ def _facts(f: Facts) -> str:
     return f'<div class="block facts"><h3>{_e(f.title)}</h3><dl class="facts">{items}</dl></div>'
 
 
-def _figure(f: Figure) -> str:
+def _figure(f: Figure, phone: bool) -> str:
     data = base64.b64encode(figure_svg(f)).decode("ascii")
     source = ""
-    if f.narrow is not None:
+    if phone:
+        with figure_style():  # drawn on first use, in the report's style
+            f.phone()
+    if phone and f.narrow is not None:
         small = base64.b64encode(figure_svg(f, narrow=True)).decode("ascii")
         source = f'<source media="(max-width: 640px)" srcset="data:image/svg+xml;base64,{small}">'
     return (
@@ -148,28 +152,37 @@ def _figure(f: Figure) -> str:
     )
 
 
-def _block(b) -> str:
+def _block(b, phone: bool) -> str:
     if isinstance(b, Table):
         return _table(b)
     if isinstance(b, Facts):
         return _facts(b)
     if isinstance(b, Figure):
-        return _figure(b)
+        return _figure(b, phone)
     if isinstance(b, Paragraph):
         cls = ' class="failure"' if " failed: " in b.text else ""
         return f"<p{cls}>{_e(b.text)}</p>"
     raise TypeError(f"unknown report block {type(b).__name__}")
 
 
-def _section(s: Section) -> str:
-    inner = "\n".join(_block(b) for b in s.blocks)
+def _section(s: Section, phone: bool) -> str:
+    inner = "\n".join(_block(b, phone) for b in s.blocks)
     return f'<section id="{_e(s.key)}">\n<h2>{_e(s.title)}</h2>\n{inner}\n</section>'
 
 
-def render_html(report: Report) -> str:
-    """The whole report as one HTML document (a string)."""
+def render_html(report: Report, phone: bool = True) -> str:
+    """The whole report as one HTML document (a string).
+
+    Parameters
+    ----------
+    report : Report
+        The report to render.
+    phone : bool
+        Embed each figure's phone version too (shown below the breakpoint); without it a
+        phone shows the wide figure scaled down.
+    """
     toc = "".join(f'<li><a href="#{_e(s.key)}">{_e(s.title)}</a></li>' for s in report.sections)
-    sections = "\n".join(_section(s) for s in report.sections)
+    sections = "\n".join(_section(s, phone) for s in report.sections)
     return f"""<!DOCTYPE html>
 <html lang="en">
 <head>

@@ -383,7 +383,9 @@ def _plant_table(results: Sequence[RunResults]) -> Table | None:
         ["method", *(["result"] if compare else []), *fields],
         rows,
         "elevator_saturation_fraction: the fraction of the flight with the elevator at its "
-        "stop (the recorded field, else from the elevator history).",
+        "stop (the recorded field, else from the elevator history)."
+        if "elevator_saturation_fraction" in fields
+        else "",
     )
 
 

@@ -115,7 +115,9 @@ def test_report_says_none_for_no_truth_and_warns_about_the_clip(loaded, tmp_path
     data = copy.deepcopy(scenario.to_dict())
     data["plant"]["type"] = "jsbsim"
     run_and_store(scenario_from_dict(data, SCENARIO), model, ref, tmp_path / "j", ("proposed",))
-    html = write_report([tmp_path / "j"], tmp_path / "j" / "r", formats=("html",))["html"]
+    html = write_report([tmp_path / "j"], tmp_path / "j" / "r", formats=("html",), phone=False)[
+        "html"
+    ]
     text = html.read_text()
     assert ">none<" in text, "expected the truth column to say none"
     s = _variant(scenario, deviations={"dcd": 0.7})

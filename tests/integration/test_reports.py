@@ -104,13 +104,17 @@ def _figure_pages(pages: list[str]) -> list[int]:
 
 @pytest.fixture(scope="module")
 def campaign_report(campaign_dir: Path, tmp_path_factory) -> dict[str, Path]:
-    return write_report([campaign_dir], tmp_path_factory.mktemp("rep") / "campaign")
+    # The phone figures are drawn (and checked) in test_reports_verdict.py.
+    return write_report([campaign_dir], tmp_path_factory.mktemp("rep") / "campaign", phone=False)
 
 
 @pytest.fixture(scope="module")
 def compare_report(run_dir: Path, run_dir_b: Path, tmp_path_factory) -> dict[str, Path]:
     return write_report(
-        [run_dir, run_dir_b], tmp_path_factory.mktemp("rep") / "cmp", labels=["drho 10%", "5%"]
+        [run_dir, run_dir_b],
+        tmp_path_factory.mktemp("rep") / "cmp",
+        labels=["drho 10%", "5%"],
+        phone=False,
     )
 
 
@@ -218,7 +222,7 @@ def test_figures_share_one_style(run_dir):
 
 
 def test_hostile_scenario_strings_are_escaped(hostile_dir, tmp_path):
-    written = write_report([hostile_dir], tmp_path / "r")
+    written = write_report([hostile_dir], tmp_path / "r", phone=False)
     html = written["html"].read_text()
     page = _parse(written["html"])
     assert "script" not in page.tags and "b" not in page.tags, page.tags
@@ -321,12 +325,12 @@ def test_campaign_pdf_text_has_the_summary_values(campaign_dir, campaign_report)
 
 
 def test_campaign_scatter_draws_every_finished_case(campaign_dir):
-    from reports import figures
+    from reports import campaign_figures
     from reports.style import figure_style
 
     res = load_results(campaign_dir)
     with figure_style():
-        fig = figures.campaign_scatter([res], "proposed")
+        fig = campaign_figures.campaign_scatter([res], "proposed")
     n_ok = int(((res.results["method"] == "proposed") & (res.results["status"] == "ok")).sum())
     projections = [ax for ax in fig.axes if ax.name != "3d"]
     assert len(projections) == 3
@@ -346,10 +350,10 @@ def test_campaign_scatter_draws_every_finished_case(campaign_dir):
 
 
 def test_cli_report_writes_the_chosen_format(run_dir, tmp_path, capsys):
-    code = main(["report", str(run_dir), "--format", "html", "--out", str(tmp_path / "a.pdf")])
+    code = main(["report", str(run_dir), "--format", "pdf", "--out", str(tmp_path / "a.html")])
     out = capsys.readouterr().out
-    assert code == 0 and f"report: {tmp_path / 'a.html'}" in out, out
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.html"], "atomic, no temp left"
+    assert code == 0 and f"report: {tmp_path / 'a.pdf'}" in out, out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.pdf"], "atomic, no temp left"
 
 
 @pytest.mark.parametrize(

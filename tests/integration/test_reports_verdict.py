@@ -114,7 +114,8 @@ def campaign_dir(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def campaign_report(campaign_dir, tmp_path_factory) -> dict[str, Path]:
-    return write_report([campaign_dir], tmp_path_factory.mktemp("rep") / "mc")
+    # phone figures are checked in the run report and on the campaign figures directly
+    return write_report([campaign_dir], tmp_path_factory.mktemp("rep") / "mc", phone=False)
 
 
 def _failed(results: pd.DataFrame, method: str) -> list[int]:
@@ -176,14 +177,14 @@ def test_failed_cases_count_in_the_statistics(campaign_dir, campaign_report):
 
 
 def test_ecdf_counts_failed_cases_as_never_within(campaign_dir):
-    from reports import figures
+    from reports import campaign_figures
     from reports.style import figure_style, method_colour
 
     res = load_results(campaign_dir)
     n_ok = len(res.cases) - len(_failed(res.results, "mpsp"))
     assert 0 < n_ok < len(res.cases), "the fixture's mpsp was expected to fail in some cases"
     with figure_style():
-        fig = figures.campaign_distributions([res])
+        fig = campaign_figures.campaign_distributions([res])
     for ax in fig.axes:
         lines = [ln for ln in ax.get_lines() if ln.get_color() == method_colour("mpsp")]
         assert len(lines) == 1, f"{ax.get_xlabel()}: one mpsp ECDF"
@@ -195,7 +196,7 @@ def test_ecdf_counts_failed_cases_as_never_within(campaign_dir):
 
 
 def test_worst_and_failed_case_histories_are_drawn(campaign_dir, campaign_report):
-    from reports import figures
+    from reports import campaign_figures
     from reports.campaign_content import _history_cases
     from reports.style import figure_style
 
@@ -206,7 +207,7 @@ def test_worst_and_failed_case_histories_are_drawn(campaign_dir, campaign_report
     cases, _ = _history_cases(res, "mpsp")
     assert [c for c, why in cases if why == "failed"] == _failed(res.results, "mpsp")
     with figure_style():
-        fig = figures.case_histories(res, "mpsp", cases)
+        fig = campaign_figures.case_histories(res, "mpsp", cases)
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
     assert labels == [f"case {c} ({why})" for c, why in cases], labels
     # The drawn Δh of a failed case is its saved history's, point for point.
@@ -225,6 +226,45 @@ def test_every_pdf_page_is_a4(run_report, campaign_report):
             for p in pypdf.PdfReader(rep["pdf"]).pages
         }
         assert sizes == {A4_PT}, f"{rep['pdf'].name}: expected every page A4, got {sizes}"
+
+
+def _svg_width_pt(b64: str) -> float:
+    import base64
+
+    head = base64.b64decode(b64)[:2000].decode("utf-8", "replace")
+    return float(re.search(r'<svg[^>]*\swidth="([0-9.]+)pt"', head).group(1))
+
+
+def test_every_figure_has_a_narrower_phone_version(run_report, campaign_dir):
+    from reports import campaign_figures
+    from reports.campaign_content import _history_cases
+    from reports.style import figure_style
+
+    res = load_results(campaign_dir)
+    cases, _ = _history_cases(res, "mpsp")
+    key = next(iter(res.summary["campaign"]["dispersions"]))
+    for make, args in (
+        (campaign_figures.campaign_scatter, ([res], "mpsp")),
+        (campaign_figures.campaign_distributions, ([res],)),
+        (campaign_figures.campaign_drivers, ([res], key)),
+        (campaign_figures.case_histories, (res, "mpsp", cases)),
+    ):
+        with figure_style():
+            wide, small = make(*args), make(*args, narrow=True)
+        ww, ws = wide.get_size_inches()[0], small.get_size_inches()[0]
+        assert ws < ww, f"{make.__name__}: phone width {ws} in not below {ww} in"
+    for rep in (run_report,):
+        html = rep["html"].read_text(encoding="utf-8")
+        n = html.count("<figure>")
+        pairs = re.findall(
+            r'<source media="\(max-width: 640px\)" srcset="data:image/svg\+xml;base64,([^"]+)">'
+            r'<img src="data:image/svg\+xml;base64,([^"]+)"',
+            html,
+        )
+        assert n > 0 and len(pairs) == n, f"{rep['html'].name}: {len(pairs)} phone versions of {n}"
+        for small, wide in pairs:
+            ws, ww = _svg_width_pt(small), _svg_width_pt(wide)
+            assert ws < ww, f"{rep['html'].name}: phone figure {ws} pt not narrower than {ww} pt"
 
 
 def test_harness_case_reproduces_the_case_exactly(campaign_dir, tmp_path, capsys):
@@ -261,15 +301,8 @@ def test_harness_case_errors_are_one_line(campaign_dir, tmp_path, capsys):
     assert len(err) == 1 and "no case 999" in err[0], err
 
 
-def test_compare_methods_and_differences(run_dir, tmp_path):
-    from harness.scenario import scenario_from_dict
-    from harness.study import prepare, run_and_store
-
-    _, model, ref = prepare(SCENARIO)
-    data = _scenario_data()
-    data["deviations"]["drho"] = 0.05
-    other = tmp_path / "b"
-    run_and_store(scenario_from_dict(data, SCENARIO), model, ref, other, ("open_loop",))
+def test_compare_methods_and_differences(run_dir, run_dir_b, tmp_path):
+    other = run_dir_b  # the same scenario with drho 0.05: open_loop and proposed
     code = main(
         [
             "compare",

@@ -1,0 +1,338 @@
+"""The campaign figures, in the style of the paper's Figs. 3-5: terminal-deviation scatters,
+distributions over all cases, driver scatters, and the worst and failed cases' histories.
+
+Figures are created inside :func:`reports.style.figure_style`; the shared layout helpers live
+in :mod:`reports.figures`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch, Rectangle
+from matplotlib.ticker import MaxNLocator
+
+from reports.figures import (
+    TRACKED,
+    _bound_handle,
+    _grid,
+    _legend,
+    _methods,
+    _ncols,
+    _panels,
+    _width,
+)
+from reports.load import CampaignResults
+from reports.style import (
+    BOUND_STYLE,
+    REFERENCE_STYLE,
+    method_colour,
+    method_linestyle,
+    mpl_text,
+    result_linestyle,
+    result_marker,
+    shade_outside,
+)
+
+__all__ = [
+    "MAX_CASE_HISTORIES",
+    "campaign_distributions",
+    "campaign_drivers",
+    "campaign_scatter",
+    "case_histories",
+]
+
+
+# --------------------------------------------------------------------------------------------
+# Campaigns
+# --------------------------------------------------------------------------------------------
+
+#: Terminal deviations of a campaign: results column, bound key, axis label.
+TERMINAL = (
+    ("terminal.dh_m", "dh_m", r"$\Delta h$ (m)"),
+    ("terminal.dv_mps", "dv_mps", r"$\Delta V$ (m/s)"),
+    ("terminal.dgamma_deg", "dgamma_deg", r"$\Delta\gamma$ (deg)"),
+)
+
+
+def _ok_rows(res: CampaignResults, method: str) -> pd.DataFrame:
+    rows = res.method_rows(method)
+    rows = rows[rows["status"] == "ok"] if "status" in rows else rows
+    cols = [c for c, _, _ in TERMINAL if c in rows]
+    return rows.dropna(subset=cols) if cols else rows.iloc[:0]
+
+
+def campaign_scatter(
+    results: Sequence[CampaignResults], method: str, narrow: bool = False
+) -> Figure | None:
+    """Terminal deviations of `method` over every case: 3-D scatter, its three projections and
+    the tolerance box (Figs. 3-5). Axes are zoomed to the data; the box's half-widths are
+    written in each panel when it lies beyond the view."""
+    data = [(i, _ok_rows(r, method)) for i, r in enumerate(results)]
+    data = [(i, d) for i, d in data if len(d) and all(c in d for c, _, _ in TERMINAL)]
+    if not data:
+        return None
+    b = results[0].summary["bounds"]
+    half = [b[k] for _, k, _ in TERMINAL]
+    span = []
+    for j, (col, _, _) in enumerate(TERMINAL):
+        m = max(float(np.abs(d[col]).max()) for _, d in data)
+        span.append(1.15 * m if m > 0 else 0.1 * half[j])
+    rows, cols = (4, 1) if narrow else (2, 2)
+    fig = Figure(figsize=(_width(narrow), 13.0 if narrow else 8.0), layout="constrained")
+    fig.suptitle(mpl_text(f"Terminal deviations over the cases: {method}"), wrap=True)
+    ax3 = fig.add_subplot(rows, cols, 1, projection="3d")
+    colour = method_colour(method)
+    for i, d in data:
+        ax3.scatter(
+            *(d[c] for c, _, _ in TERMINAL),
+            s=7,
+            color=colour,
+            marker=result_marker(i),
+            depthshade=False,
+            alpha=0.75,
+        )
+    lims = [(-s, s) for s in span]
+    _box3d(ax3, half, lims)
+    for setter, (lo, hi) in zip((ax3.set_xlim, ax3.set_ylim, ax3.set_zlim), lims, strict=True):
+        setter(lo, hi)
+    ax3.set_xlabel(TERMINAL[0][2], labelpad=2)
+    ax3.set_ylabel(TERMINAL[1][2], labelpad=2)
+    ax3.set_zlabel(TERMINAL[2][2], labelpad=2)
+    ax3.tick_params(labelsize=7)
+    ax3.set_box_aspect(None, zoom=0.82)  # keep the z label clear of the next panel
+    for slot, (a, c) in zip((2, 3, 4), ((0, 1), (0, 2), (1, 2)), strict=True):
+        ax = fig.add_subplot(rows, cols, slot)
+        ax.add_patch(
+            Rectangle(
+                (-half[a], -half[c]),
+                2 * half[a],
+                2 * half[c],
+                fill=True,
+                facecolor="#4DAF4A",
+                alpha=0.10,
+                edgecolor="#2E7D32",
+                lw=1.2,
+            )
+        )
+        for i, d in data:
+            ax.scatter(
+                d[TERMINAL[a][0]],
+                d[TERMINAL[c][0]],
+                s=8,
+                color=colour,
+                marker=result_marker(i),
+                alpha=0.75,
+                lw=0,
+            )
+        ax.set_xlim(-span[a], span[a])
+        ax.set_ylim(-span[c], span[c])
+        ax.set_xlabel(TERMINAL[a][2])
+        ax.set_ylabel(TERMINAL[c][2])
+        beyond = [k for k in (a, c) if span[k] < half[k]]
+        if beyond:
+            ax.text(
+                0.02,
+                0.97,
+                "tolerance box beyond view\n("
+                + ", ".join(f"{TERMINAL[k][2]} ±{half[k]:g}" for k in beyond)
+                + ")",
+                transform=ax.transAxes,
+                va="top",
+                fontsize=7.5,
+                color="#2E7D32",
+            )
+    handles = [
+        Patch(facecolor="#4DAF4A", alpha=0.25, edgecolor="#2E7D32", label="tolerance box (Table 1)")
+    ]
+    if len(results) > 1:
+        handles = [
+            Line2D([], [], ls="", marker=result_marker(i), color=colour, label=mpl_text(r.label))
+            for i, r in enumerate(results)
+        ] + handles
+    n = sum(len(d) for _, d in data)
+    total = sum(len(r.method_rows(method)) for r in results)
+    handles.insert(
+        0,
+        Line2D(
+            [],
+            [],
+            ls="",
+            marker="o",
+            color=colour,
+            label=f"{method}: {n} of {total} cases finished",
+        ),
+    )
+    fig.legend(handles=handles, loc="outside lower center", ncols=_ncols(fig, len(handles)))
+    return fig
+
+
+def _box3d(ax, half: list[float], lims: list[tuple[float, float]]) -> None:
+    """The edges of the tolerance box, clipped to the view."""
+    clip = [(max(-h, lo), min(h, hi)) for h, (lo, hi) in zip(half, lims, strict=True)]
+    corners = np.array([[x, y, z] for x in clip[0] for y in clip[1] for z in clip[2]])
+    for p in range(8):
+        for q in range(p + 1, 8):
+            if np.count_nonzero(corners[p] != corners[q]) == 1:
+                ax.plot(*zip(corners[p], corners[q], strict=True), color="#2E7D32", lw=0.9)
+
+
+def _ecdf(values: np.ndarray, total: int) -> tuple[np.ndarray, np.ndarray]:
+    """ECDF of the finished cases' `values` over all `total` cases: a failed case never
+    reaches any bound, so the curve stops at the finished fraction."""
+    x = np.sort(values)
+    return x, np.arange(1, len(x) + 1) / max(total, len(x), 1)
+
+
+#: Campaign quantities judged against a bound: results column, bound key, axis label, |.|?
+JUDGED = (
+    ("terminal.dh_m", "dh_m", r"$|\Delta h|$ (m)", True),
+    ("terminal.dv_mps", "dv_mps", r"$|\Delta V|$ (m/s)", True),
+    ("terminal.dgamma_deg", "dgamma_deg", r"$|\Delta\gamma|$ (deg)", True),
+    ("q_max_kpa", "q_max_kpa", r"$q_\max$ (kPa)", False),
+)
+
+
+def campaign_distributions(
+    results: Sequence[CampaignResults], narrow: bool = False
+) -> Figure | None:
+    """ECDFs over all cases of |terminal deviation| (log scale) and of q_max, per method,
+    bounds shaded; failed cases keep each curve below 1."""
+    methods = _methods(results)
+    if not any(len(_ok_rows(r, m)) for r in results for m in methods):
+        return None
+    b = results[0].summary["bounds"]
+    fig, axes = _grid(4, "Distribution over all cases: empirical CDFs", narrow, 3.5)
+    for ax, (col, key, xlabel, log) in zip(axes, JUDGED, strict=True):
+        bound = b[key]
+        for i, res in enumerate(results):
+            for method in methods:
+                rows = _ok_rows(res, method)
+                if col not in rows or not len(rows):
+                    continue
+                v = rows[col].to_numpy(dtype=float)
+                x, y = _ecdf(np.abs(v) if log else v, len(res.method_rows(method)))
+                if log:
+                    x = np.maximum(x, bound * 1e-6)
+                ls = method_linestyle(method) if len(results) == 1 else result_linestyle(i)
+                ax.step(x, y, where="post", color=method_colour(method), ls=ls)
+        if log:
+            ax.set_xscale("log")
+            lo, hi = ax.get_xlim()
+            ax.set_xlim(max(lo, bound * 1e-6), hi)
+        shade_outside(ax, None, bound, axis="x")
+        ax.axvline(bound, color=BOUND_STYLE["color"], lw=1.0)
+        ax.axhline(1.0, color="0.5", lw=0.8, ls=":")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("fraction of all cases")
+        ax.set_ylim(0, 1.04)
+    _legend(fig, methods, [r.label for r in results], [_bound_handle()])
+    return fig
+
+
+def campaign_drivers(
+    results: Sequence[CampaignResults], key: str, narrow: bool = False
+) -> Figure | None:
+    """Each terminal error and q_max against the dispersed `key`, per method: the picture the
+    drivers are read from. A failed case is a red cross on the top edge of each panel."""
+    data = [r for r in results if key in r.results]
+    if not data:
+        return None
+    b = results[0].summary["bounds"]
+    fig, axes = _grid(4, mpl_text(f"Terminal errors and q_max against {key}"), narrow, 2.9)
+    methods = _methods(results)
+    for ax, (col, bkey, ylabel, absolute) in zip(axes, JUDGED, strict=True):
+        top = b[bkey]
+        for i, res in enumerate(data):
+            for method in methods:
+                rows = res.method_rows(method)
+                if col not in rows or not len(rows):
+                    continue
+                ok = rows[rows["status"] == "ok"] if "status" in rows else rows
+                y = ok[col].to_numpy(dtype=float)
+                y = np.abs(y) if absolute else y
+                ax.scatter(
+                    ok[key],
+                    y,
+                    s=12,
+                    color=method_colour(method),
+                    marker=result_marker(i),
+                    alpha=0.8,
+                    lw=0,
+                )
+                if np.isfinite(y).any():
+                    top = max(top, float(np.nanmax(y)))
+        for m, rows in [(m, r.method_rows(m)) for r in data for m in methods]:
+            bad = rows[rows["status"] != "ok"] if "status" in rows else rows.iloc[:0]
+            if len(bad):
+                ax.scatter(
+                    bad[key],
+                    np.full(len(bad), 1.08 * top),
+                    marker="x",
+                    s=28,
+                    color=method_colour(m),
+                    lw=1.6,
+                    clip_on=False,
+                )
+        ax.axhline(b[bkey], color=BOUND_STYLE["color"], lw=1.0)
+        ax.set_ylim(0, 1.14 * top)
+        shade_outside(ax, None, b[bkey], label=None)
+        ax.set_ylim(0, 1.14 * top)
+        ax.set_xlabel(mpl_text(key))
+        ax.xaxis.set_major_locator(MaxNLocator(nbins=5))  # keep the tick labels apart
+        ax.set_ylabel(ylabel)
+    extra = [
+        Line2D([], [], ls="", marker="x", color="0.3", label="failed case (top edge)"),
+        Line2D([], [], color=BOUND_STYLE["color"], lw=1.0, label="bound"),
+    ]
+    _legend(fig, methods, [r.label for r in results], extra)
+    return fig
+
+
+#: At most this many case histories per method in a campaign report: the worst case and the
+#: first failed cases (by case id).
+MAX_CASE_HISTORIES = 6
+
+
+def case_histories(
+    res: CampaignResults,
+    method: str,
+    cases: Sequence[tuple[int, str]],
+    narrow: bool = False,
+) -> Figure | None:
+    """Tracking errors, q and alpha of the saved histories of `cases` ((case id, why) pairs:
+    the worst case and failed cases) of `method` in one campaign."""
+    hists = [(cid, why, res.case_history(cid, method)) for cid, why in cases]
+    hists = [(cid, why, h) for cid, why, h in hists if h is not None and len(h) and "t_s" in h]
+    if not hists:
+        return None
+    b = res.summary["bounds"]
+    fig, axes = _panels(5, mpl_text(f"Case histories: {method}"), 1.9, narrow=narrow)
+    styles = ("-", "--", ":", "-.", (0, (5, 1, 1, 1)), (0, (1, 1)))
+    palette = ("#000000", "#D55E00", "#0072B2", "#009E73", "#CC79A7", "#E69F00")
+    labels = []
+    for k, (cid, why, h) in enumerate(hists):
+        style = {"color": palette[k % len(palette)], "ls": styles[k % len(styles)], "lw": 1.3}
+        for ax, (col, ref, _, _) in zip(axes, TRACKED, strict=False):
+            if col in h and ref in h:
+                ax.plot(h["t_s"], h[col] - h[ref], **style)
+        if "q_kpa" in h:
+            axes[3].plot(h["t_s"], h["q_kpa"], **style)
+        if "alpha_deg" in h:
+            axes[4].plot(h["t_s"], h["alpha_deg"], **style)
+        labels.append(Line2D([], [], label=f"case {cid} ({why})", **style))
+    for ax, (_, _, _, ylabel) in zip(axes, TRACKED, strict=False):
+        ax.set_ylabel(ylabel)
+        ax.axhline(0.0, **REFERENCE_STYLE)
+    axes[3].axhline(b["q_max_kpa"], color=BOUND_STYLE["color"], lw=1.0)
+    axes[3].set_ylabel("q (kPa)")
+    for lim in (b["alpha_min_deg"], b["alpha_max_deg"]):
+        axes[4].axhline(lim, color=BOUND_STYLE["color"], lw=1.0)
+    axes[4].set_ylabel(r"$\alpha$ (deg)")
+    axes[-1].set_xlabel("time t (s)")
+    fig.legend(handles=labels, loc="outside lower center", ncols=_ncols(fig, len(labels)))
+    return fig
