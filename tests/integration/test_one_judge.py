@@ -19,7 +19,7 @@ from harness.runner import RunResult
 from harness.scenario import scenario_from_dict
 from harness.study import bounds_dict
 from harness.summary import RESULTS, flatten, judge, write_results_csv, write_summary
-from reports import content
+from reports import run_content
 from reports.load import load_results
 
 SCENARIO = scenario_from_dict({}, "defaults.toml", require_reference=False)
@@ -88,10 +88,14 @@ def test_check_on_campaign_rows_with_empty_cells(tmp_path, rows):
 
 def test_the_run_report_verdicts(tmp_path, rows):
     write_summary(tmp_path, {"kind": "run", "scenario": {}, "bounds": B, "runs": rows})
-    table = content._table2([load_results(tmp_path)])
-    got = {row[0].text: row[-1].text for row in table.rows}
+    loaded = [load_results(tmp_path)]
+    table = run_content._table2(loaded)
+    got = {row[0].text: row[1].text for row in table.rows}  # the verdict comes first
     want = {k: "PASS" if v else "FAIL" for k, v in EXPECTED.items()}
     assert got == want, f"report verdicts: expected {want}, got {got}"
+    block = run_content.verdict_run(loaded).tables[0]
+    got = {row[0].text: row[1].text for row in block.rows}
+    assert got == want, f"report verdict block: expected {want}, got {got}"
 
 
 def _nan(v: object) -> bool:
