@@ -13,7 +13,7 @@ from pathlib import Path
 from harness.errors import HarnessError, ResultsError
 from harness.results import atomic_write_text, atomic_writer
 from reports.content import build_document
-from reports.load import CampaignResults, RunResults, load_results
+from reports.load import CampaignResults, RunResults, load_results, select_methods
 
 __all__ = ["FORMATS", "default_output", "parse_formats", "parse_labels", "write_report"]
 
@@ -82,6 +82,8 @@ def write_report(
     out: str | Path | None = None,
     formats: Sequence[str] = FORMATS,
     labels: Sequence[str] | None = None,
+    methods: Sequence[str] | None = None,
+    phone: bool = True,
 ) -> dict[str, Path]:
     """Build the report of one results directory, or the comparison of several.
 
@@ -96,6 +98,12 @@ def write_report(
         Any of :data:`FORMATS`.
     labels : sequence of str, optional
         One label per directory (default: the directory names).
+    methods : sequence of str, optional
+        Report only these methods (``harness compare --methods``); each result keeps those
+        it has.
+    phone : bool
+        Embed the phone version of each figure in the HTML (default); False draws each
+        figure once, for a report read on a wide screen or as PDF.
 
     Returns
     -------
@@ -114,6 +122,8 @@ def write_report(
     results: list[RunResults | CampaignResults] = [
         load_results(d, lab) for d, lab in zip(dirs, labels, strict=True)
     ]
+    if methods:
+        results = [select_methods(r, methods) for r in results]
     targets = _targets(Path(out) if out is not None else default_output(dirs), formats)
     report = build_document(results)
     try:
@@ -121,7 +131,7 @@ def write_report(
             if fmt == "html":
                 from reports.html import render_html
 
-                atomic_write_text(path, render_html(report))
+                atomic_write_text(path, render_html(report, phone=phone))
             else:
                 from reports.pdf import render_pdf
 

@@ -7,8 +7,8 @@ in ``fixtures/`` by topic and are registered here, so every tier can use them:
 - ``fixtures/scenarios.py``: ``repo_root``, ``tmp_scenario``;
 - ``fixtures/vehicle.py``: ``ghame`` (the GHAME3 guidance model);
 - ``fixtures/acceptance.py``: ``meets_table1`` (the shared Table 1 check);
-- ``fixtures/results.py``: ``run_dir``, ``run_dir_b``, ``hostile_dir``, ``campaign_dir`` (real
-  small results, made once per session, for the report tests).
+- ``fixtures/results.py``: ``run_dir``, ``run_dir_b``, ``hostile_dir``, ``campaign_dir``
+  (real small results, made once per session, for the report tests) and ``run_report``.
 
 Markers (registered in ``pyproject.toml``): ``jsbsim`` on every test that runs JSBSim,
 ``slow`` on long studies, left out of the default run (``pytest -m slow`` runs them).

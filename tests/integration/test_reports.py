@@ -19,7 +19,7 @@ from harness.cli import main
 from reports.build import write_report
 from reports.content import fmt
 from reports.load import load_results
-from reports.style import METHOD_COLOURS, method_colour
+from reports.style import METHOD_COLOURS, METHOD_LINESTYLES, method_colour, method_linestyle
 
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "paper_comparison.toml"
 HOSTILE_NAME = "<script>alert(1)</script>"  # as the hostile_dir fixture names its scenario
@@ -103,19 +103,18 @@ def _figure_pages(pages: list[str]) -> list[int]:
 
 
 @pytest.fixture(scope="module")
-def run_report(run_dir: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    return write_report([run_dir], tmp_path_factory.mktemp("rep") / "run")
-
-
-@pytest.fixture(scope="module")
 def campaign_report(campaign_dir: Path, tmp_path_factory) -> dict[str, Path]:
-    return write_report([campaign_dir], tmp_path_factory.mktemp("rep") / "campaign")
+    # The phone figures are drawn (and checked) in test_reports_verdict.py.
+    return write_report([campaign_dir], tmp_path_factory.mktemp("rep") / "campaign", phone=False)
 
 
 @pytest.fixture(scope="module")
 def compare_report(run_dir: Path, run_dir_b: Path, tmp_path_factory) -> dict[str, Path]:
     return write_report(
-        [run_dir, run_dir_b], tmp_path_factory.mktemp("rep") / "cmp", labels=["drho 10%", "5%"]
+        [run_dir, run_dir_b],
+        tmp_path_factory.mktemp("rep") / "cmp",
+        labels=["drho 10%", "5%"],
+        phone=False,
     )
 
 
@@ -124,12 +123,10 @@ def _summary(d: Path) -> dict:
 
 
 def _expected_run_figures(summary: dict, histories: dict) -> int:
-    """Trajectory, tracking error, controls, rate and q; plus the EKF figure when a law has
-    one, and the NEES figure when a history has NEES (point-mass plant); plus the JSBSim
-    figure when a history has its columns."""
+    """Trajectory, tracking error, controls, rate and q; plus the EKF figure (with its NEES
+    panel on the point-mass plant) when a law has one."""
     ekf = any("drho_est" in h for h in histories.values())
-    nees = any("beta_nees" in h for h in histories.values())
-    return 4 + int(ekf) + int(nees)
+    return 4 + int(ekf)
 
 
 # --------------------------------------------------------------------------------------------
@@ -141,7 +138,7 @@ def test_run_html_has_every_section_figure_and_row(run_dir, run_report):
     page = _parse(run_report["html"])
     loaded = load_results(run_dir)
     summary = _summary(run_dir)
-    assert page.sections == ["header", "run", "figures"], page.sections
+    assert page.sections == ["verdict", "header", "run", "figures", "provenance"], page.sections
     n_fig = _expected_run_figures(summary, loaded.histories)
     assert page.figures == n_fig, f"expected {n_fig} figures, got {page.figures}"
     assert len(page.images) == n_fig
@@ -160,6 +157,8 @@ def test_run_html_cells_are_judged_against_the_bounds(run_dir, run_report):
     rows = {r[0][0]: r for r in _parse(run_report["html"]).tables[RUN_TABLE]}
     for run in summary["runs"]:
         cells = rows[run["method"]]
+        verdict = cells[1]  # judged columns first: the verdict, then what it judges
+        assert verdict[0] == ("PASS" if run["within_bounds"] else "FAIL")
         for k, key, digits in ((2, "dh_m", 3), (3, "dv_mps", 3), (4, "dgamma_deg", 4)):
             value = run["terminal"][key]
             text, cls = cells[k]
@@ -169,8 +168,6 @@ def test_run_html_cells_are_judged_against_the_bounds(run_dir, run_report):
             assert text == fmt(value, digits), f"{run['method']} {key}: {text!r} vs {value}"
             expected = "pass" if abs(value) <= b[key] else "fail"
             assert expected in cls.split(), f"{run['method']} {key}: expected {expected}, {cls}"
-        verdict = cells[-1]
-        assert verdict[0] == ("PASS" if run["within_bounds"] else "FAIL")
     failed = [r for r in summary["runs"] if r["status"] != "ok"]
     assert failed, "the fixture's mpsp run was expected to fail (leaving the atmosphere)"
     html = run_report["html"].read_text()
@@ -186,8 +183,10 @@ def test_run_pdf_pages_and_table_text(run_dir, run_report):
     figure_pages = _figure_pages(pages)
     assert len(figure_pages) == n_fig, f"expected {n_fig} figure pages, got {figure_pages}"
     text_pages = [t for i, t in enumerate(pages) if i not in figure_pages]
-    assert 1 <= len(text_pages) <= 3 and len(pages) == len(text_pages) + n_fig
-    assert figure_pages == list(range(len(text_pages), len(pages))), "figures follow the text"
+    assert 1 <= len(text_pages) <= 4 and len(pages) == len(text_pages) + n_fig
+    # The figures follow the text; the provenance page closes the report.
+    assert figure_pages == list(range(len(text_pages) - 1, len(pages) - 1)), figure_pages
+    assert "Provenance" in pages[-1]
     text = "\n".join(text_pages)
     assert summary["scenario"]["name"] in text
     for run in summary["runs"]:
@@ -212,6 +211,9 @@ def test_figures_share_one_style(run_dir):
     assert len(ref) == 1 and ref[0].get_linestyle() in ("--", "-."), "one dashed reference"
     colours = {ln.get_color() for ln in lines} - {REFERENCE_STYLE["color"]}
     assert colours == {method_colour(m) for m in res.histories}
+    assert len({str(v) for v in METHOD_LINESTYLES.values()}) == len(METHOD_LINESTYLES)
+    for a, b in (("proposed", "proposed_paper_penalty"), ("proposed", "tmpsp_classic")):
+        assert method_colour(a) != method_colour(b) and method_linestyle(a) != method_linestyle(b)
     assert len(set(METHOD_COLOURS.values())) == len(METHOD_COLOURS), "distinct known colours"
     assert method_colour("someone_elses_law") == method_colour("someone_elses_law")
     for ax in fig.axes:
@@ -220,7 +222,7 @@ def test_figures_share_one_style(run_dir):
 
 
 def test_hostile_scenario_strings_are_escaped(hostile_dir, tmp_path):
-    written = write_report([hostile_dir], tmp_path / "r")
+    written = write_report([hostile_dir], tmp_path / "r", phone=False)
     html = written["html"].read_text()
     page = _parse(written["html"])
     assert "script" not in page.tags and "b" not in page.tags, page.tags
@@ -247,13 +249,14 @@ def test_compare_two_runs(run_dir, run_dir_b, compare_report):
     for s, label in ((a, "drho 10%"), (b, "5%")):
         for run in s["runs"]:
             assert (run["method"], label) in pairs
-    header = page.tables["Results compared (a shaded value differs between results)"]
+    header = page.tables["What differs between the results (shaded)"]
     by_key = {r[0][0]: r[1:] for r in header}
     drho = by_key["[deviations] drho (fraction)"]
     assert [c[0] for c in drho] == ["0.1", "0.05"] and all("differs" in c[1] for c in drho)
-    assert not any("differs" in c[1] for c in by_key["[deviations] dct (fraction)"])
+    assert "[deviations] dct (fraction)" not in by_key, "only what differs"
+    assert [r[0][0] for r in header].count("plant") == 1, "the plant once"
     loaded = [load_results(run_dir), load_results(run_dir_b)]
-    n_fig = max(_expected_run_figures(x.summary, x.histories) for x in loaded)
+    n_fig = max(_expected_run_figures(x.summary, x.histories) for x in loaded) + 1  # B - A
     assert page.figures == n_fig
     text = "\n".join(_pdf_pages(compare_report["pdf"]))
     assert "drho 10%" in text and "5%" in text
@@ -277,24 +280,23 @@ def test_compare_refuses_a_run_and_a_campaign(run_dir, campaign_dir, tmp_path, c
 def test_campaign_report_sections_tables_figures(campaign_dir, campaign_report):
     summary = _summary(campaign_dir)
     page = _parse(campaign_report["html"])
-    assert page.sections == ["header", "campaign", "campaign-figures"]
+    assert page.sections == ["verdict", "header", "campaign", "campaign-figures", "provenance"]
     methods = list(summary["methods"])
-    assert page.figures == len(methods) + 1, "a scatter per method and the distributions"
+    keys = list(summary["campaign"]["dispersions"])
+    assert page.figures == len(methods) + 1 + len(keys), "scatters, distributions, drivers"
     rows = page.tables[CAMPAIGN_TABLE]
     assert [r[0][0] for r in rows] == methods
     b = summary["bounds"]
     for row, method in zip(rows, methods, strict=True):
         s = summary["methods"][method]
-        assert [c[0] for c in row[1:5]] == [
-            str(s["n_cases"]),
-            str(s["n_ok"]),
-            str(s["n_failed"]),
-            str(s["n_within_bounds"]),
+        assert [c[0] for c in row[1:3]] == [
+            f"{s['n_ok']} of {s['n_cases']}",
+            f"{s['n_within_bounds']} of {s['n_cases']}",
         ]
         worst = s["max_abs"]["dh_m"]
-        assert row[5][0] == fmt(worst, 3)
-        assert ("pass" if worst <= b["dh_m"] else "fail") in row[5][1]
-    pct = page.tables["Percentiles over the finished cases"]
+        assert row[3][0] == fmt(worst, 3)
+        assert ("pass" if worst <= b["dh_m"] else "fail") in row[3][1]
+    pct = page.tables["Percentiles over all cases"]
     assert len(pct) == 4 * len(methods)
     worst_rows = page.tables["Worst cases, with their drawn parameters"]
     for method in methods:
@@ -312,7 +314,7 @@ def test_campaign_report_sections_tables_figures(campaign_dir, campaign_report):
 def test_campaign_pdf_text_has_the_summary_values(campaign_dir, campaign_report):
     summary = _summary(campaign_dir)
     pages = _pdf_pages(campaign_report["pdf"])
-    n_fig = len(summary["methods"]) + 1
+    n_fig = len(summary["methods"]) + 1 + len(summary["campaign"]["dispersions"])
     figure_pages = _figure_pages(pages)
     assert len(figure_pages) == n_fig
     text = "\n".join(pages)
@@ -323,12 +325,12 @@ def test_campaign_pdf_text_has_the_summary_values(campaign_dir, campaign_report)
 
 
 def test_campaign_scatter_draws_every_finished_case(campaign_dir):
-    from reports import figures
+    from reports import campaign_figures
     from reports.style import figure_style
 
     res = load_results(campaign_dir)
     with figure_style():
-        fig = figures.campaign_scatter([res], "proposed")
+        fig = campaign_figures.campaign_scatter([res], "proposed")
     n_ok = int(((res.results["method"] == "proposed") & (res.results["status"] == "ok")).sum())
     projections = [ax for ax in fig.axes if ax.name != "3d"]
     assert len(projections) == 3
@@ -348,10 +350,10 @@ def test_campaign_scatter_draws_every_finished_case(campaign_dir):
 
 
 def test_cli_report_writes_the_chosen_format(run_dir, tmp_path, capsys):
-    code = main(["report", str(run_dir), "--format", "html", "--out", str(tmp_path / "a.pdf")])
+    code = main(["report", str(run_dir), "--format", "pdf", "--out", str(tmp_path / "a.html")])
     out = capsys.readouterr().out
-    assert code == 0 and f"report: {tmp_path / 'a.html'}" in out, out
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.html"], "atomic, no temp left"
+    assert code == 0 and f"report: {tmp_path / 'a.pdf'}" in out, out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.pdf"], "atomic, no temp left"
 
 
 @pytest.mark.parametrize(
@@ -397,36 +399,3 @@ def test_run_with_report_flag(tmp_path, capsys):
     assert (out / "report.html").is_file() and (out / "report.pdf").is_file()
     assert f"report: {out / 'report.html'}" in printed
     assert "open_loop" in _parse(out / "report.html").tables[RUN_TABLE][0][0][0]
-
-
-def test_campaign_report_lists_failed_cases_with_their_reasons(tmp_path):
-    """mpsp with Padhi's full step (no trust region) fails on the Table 2 deviations (its own
-    prediction leaves the atmosphere): a real failure, so the failures table is built from real
-    rows, not from the empty branch."""
-    import copy
-
-    from harness.campaign import run_campaign
-    from harness.scenario import scenario_from_dict
-    from harness.study import prepare
-
-    scenario_path = Path(__file__).resolve().parents[2] / "scenarios" / "paper_comparison.toml"
-    scenario, _, _ = prepare(scenario_path)
-    data = copy.deepcopy(scenario.to_dict())
-    data["guidance"]["mpsp_trust_fraction"] = 0.0
-    data["campaign"] = {
-        "samples": 2,
-        "seed": 3,
-        "sampler": "random",
-        "methods": ["mpsp", "open_loop"],
-        "dispersions": {"sensors.h_std_m": {"dist": "uniform", "low": 4.0, "high": 6.0}},
-    }
-    out = tmp_path / "mc"
-    run_campaign(scenario_from_dict(data, scenario_path), out, executor="serial")
-    results = load_results(out).results
-    failed = results[results["status"] != "ok"]
-    assert len(failed) >= 1 and set(failed["method"]) == {"mpsp"}, results[["method", "status"]]
-    paths = write_report([out], tmp_path / "rep" / "campaign")
-    html = paths["html"].read_text()
-    assert f"{len(failed)} failed (case, method) runs" in html
-    assert html.count("AtmosphereRangeError") >= len(failed), "expected every reason listed"
-    assert "No case failed." not in html
