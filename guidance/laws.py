@@ -41,24 +41,65 @@ BETA_NAMES = ("drho", "dct", "dcl", "dcd")
 
 
 class Estimator(Protocol):
-    def update(self, y: np.ndarray, u_prev: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+    """The estimator half of a law: the state and beta it hands the controller (Step 2)."""
 
-    def predict(self, u: np.ndarray, dt_s: float) -> None: ...
+    def update(self, y: np.ndarray, u_prev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Measurement update at a guidance instant.
+
+        Parameters
+        ----------
+        y : numpy.ndarray, shape (7,)
+            Measurement.
+        u_prev : numpy.ndarray, shape (2,)
+            The control [alpha_rad, throttle] the law expects in effect up to now.
+
+        Returns
+        -------
+        x : numpy.ndarray, shape (4,)
+            State estimate [h, v, gamma, m].
+        beta : numpy.ndarray, shape (4,)
+            Deviation estimate [d_rho, d_CT, d_CL, d_CD] handed to the guidance model.
+        """
+
+    def predict(self, u: np.ndarray, dt_s: float) -> None:
+        """Time update over ``dt_s`` with the control ``u`` (shape (2,)) the law expects."""
 
 
 class Controller(Protocol):
+    """The controller half of a law: a command from the estimated state (Steps 3-4)."""
+
     def command(
         self, t_s: float, x: np.ndarray, beta: np.ndarray, u_prev: np.ndarray
-    ) -> np.ndarray: ...
+    ) -> np.ndarray:
+        """Command at ``t_s`` from the estimate.
+
+        Parameters
+        ----------
+        t_s : float
+            Guidance instant.
+        x : numpy.ndarray, shape (4,)
+            State estimate [h, v, gamma, m].
+        beta : numpy.ndarray, shape (4,)
+            Deviation estimate [d_rho, d_CT, d_CL, d_CD].
+        u_prev : numpy.ndarray, shape (2,) or None
+            The control the law expects in effect up to ``t_s``.
+
+        Returns
+        -------
+        numpy.ndarray, shape (2,)
+            The command [alpha_rad, throttle], before any limiting.
+        """
 
 
 class MeasuredState:
     """No estimator: the measured state, with the nominal model (beta = 0)."""
 
     def update(self, y: np.ndarray, u_prev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The measured [h, v, gamma, m] (``y[:4]``) and beta = 0."""
         return np.array(y[:4], dtype=float), np.zeros(4)
 
     def predict(self, u: np.ndarray, dt_s: float) -> None:
+        """Nothing to predict: the next measurement replaces the state."""
         return None
 
 
@@ -87,6 +128,12 @@ class EkfEstimator:
         self.clipped_steps = np.zeros(4, dtype=int)
 
     def update(self, y: np.ndarray, u_prev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """EKF measurement update (17)-(20); the first call only initialises the filter from ``y``.
+
+        Returns the state estimate [h, v, gamma, m] and beta clipped to ``+-beta_limit`` (see
+        :meth:`Estimator.update`). The first measurement update may be iterated
+        (``first_update_iterations``).
+        """
         if self.ekf is None:
             model, p0, qc, rc = self._args
             self.ekf = ParameterEKF(model, np.concatenate([y[:4], np.zeros(4)]), p0, qc, rc)
@@ -110,6 +157,7 @@ class EkfEstimator:
         }
 
     def predict(self, u: np.ndarray, dt_s: float) -> None:
+        """EKF prediction (15)-(16) over ``dt_s`` with the control the law expects."""
         self.ekf.predict(u, dt_s)
 
 
@@ -120,6 +168,7 @@ class OpenLoop:
         self.reference, self.period_s = reference, period_s
 
     def command(self, t_s, x, beta, u_prev):
+        """The reference control at the middle of the period starting at ``t_s``."""
         return self.reference.control_at(t_s + 0.5 * self.period_s)
 
 
@@ -154,6 +203,12 @@ class Tmpsp:
         return u_ref + du
 
     def command(self, t_s, x, beta, u_prev):
+        """First control of the T-MPSP window solved at ``t_s`` (Steps 3-4, (31)-(49)).
+
+        The window's nodes are ``horizon`` points ``window_step_s`` apart from ``t_s``; the
+        outputs [h, v, gamma] track the reference at the nodes after the first. See
+        :meth:`Controller.command` for the arguments.
+        """
         t_nodes = t_s + self._node_offsets
         mid = t_nodes[:-1] + 0.5 * self.settings.window_step_s
         u_ref = self.reference.control_at(mid)
@@ -207,6 +262,12 @@ class Mpsp:
         self._prev: tuple[np.ndarray, np.ndarray] | None = None
 
     def command(self, t_s, x, beta, u_prev):
+        """First control of the terminal MPSP solved from ``t_s`` to the final time.
+
+        The remaining time is cut into at most ``n_nodes - 1`` control segments of whole
+        guidance periods; with fewer than two segments left the previous command is held. See
+        :meth:`Controller.command` for the arguments.
+        """
         remaining = self.reference.t_final_s - t_s
         n_steps = int(np.floor(remaining / self.period_s + 1e-9))
         n_seg = min(self.n_nodes - 1, n_steps)

@@ -305,6 +305,11 @@ class NmpcController(Tmpsp):
         self.iterations: list[int] = []
 
     def command(self, t_s, x, beta, u_prev):
+        """First control of the window problem solved by IPOPT at ``t_s``.
+
+        Same window and warm start as :meth:`guidance.laws.Tmpsp.command`; see
+        :meth:`guidance.laws.Controller.command` for the arguments.
+        """
         t_nodes = t_s + self._node_offsets
         u_ref = self.reference.control_at(t_nodes[:-1] + 0.5 * self.settings.window_step_s)
         y_ref = self.reference.state_at(t_nodes[1:])[:, :3]

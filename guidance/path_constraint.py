@@ -34,7 +34,7 @@ SLACK_TOL_KPA = 1e-6
 
 
 def node_dynamic_pressure(x: np.ndarray, drho: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """q = 1/2 rho(h) (1 + drho) v^2 at each row of ``x`` and its partials in h and v.
+    """Dynamic pressure q = 1/2 rho(h) (1 + drho) v^2 at each row of ``x``, its h and v partials.
 
     Parameters
     ----------

@@ -31,10 +31,12 @@ class ControlBounds:
 
     @property
     def u_min(self) -> np.ndarray:
+        """Lower corner of the box (5), ``[alpha_min_rad, throttle_min]``."""
         return np.array([self.alpha_min_rad, self.throttle_min])
 
     @property
     def u_max(self) -> np.ndarray:
+        """Upper corner of the box (5), ``[alpha_max_rad, throttle_max]``."""
         return np.array([self.alpha_max_rad, self.throttle_max])
 
     def limit(self, u: np.ndarray, u_prev: np.ndarray, hold_s: float) -> np.ndarray:

@@ -1,0 +1,1 @@
+"""Verification harness: scenarios, truth plants, closed-loop runs, campaigns and checks."""

@@ -132,7 +132,10 @@ def equations_of_motion(ft, h, v, gam, m, alpha):
 
 @njit(cache=True)
 def rate(tab, h, v, gam, m, alpha, throttle, d_rho, d_ct, d_cl, d_cd):
-    """f(x, u, beta) of (10) on floats: ``(status, bad_value, (dh, dv, dgamma, dm)/dt)``."""
+    """Right-hand side f(x, u, beta) of (10) on floats.
+
+    Returns ``(status, bad_value, (dh, dv, dgamma, dm)/dt)``.
+    """
     st, bad, ft = force_terms(tab, h, v, alpha, throttle, d_rho, d_ct, d_cl, d_cd, False)
     if st != OK:
         return st, bad, (0.0, 0.0, 0.0, 0.0)
@@ -141,7 +144,7 @@ def rate(tab, h, v, gam, m, alpha, throttle, d_rho, d_ct, d_cl, d_cd):
 
 @njit(cache=True)
 def derivative_jacobians(tab, x, u, beta, f, f_x, f_u, f_beta):
-    """f of (10) and its Jacobians df/dx, df/du, df/dbeta, written into the given arrays.
+    """Right-hand side f of (10) and its Jacobians df/dx, df/du, df/dbeta, into given arrays.
 
     ``x`` (4,), ``u`` (2,), ``beta`` (4,) in; ``f`` (4,), ``f_x`` (4, 4), ``f_u`` (4, 2),
     ``f_beta`` (4, 4) out. Returns ``(status, bad_value)``.
