@@ -338,7 +338,8 @@ def ixz_pointmass_full_kg() -> float:
     """Weight w (kg) of each quadrupole point mass at full fuel: -4 w a^2 = dJ13.
 
     The quadrupole adds ``integral(x z dm) = 4 w a^2`` and so ``-4 w a^2`` to the tensor
-    element J13, which is what ``INERTIA_*_KGM2`` give (CADAC's sign)."""
+    element J13, which is what ``INERTIA_*_KGM2`` give (CADAC's sign).
+    """
     d_j13 = INERTIA_FULL_KGM2[3] - INERTIA_EMPTY_KGM2[3]
     return -d_j13 / (4.0 * IXZ_ARM_M**2)
 
@@ -1167,8 +1168,11 @@ HOLD_DAMPING = 0.8
 
 
 def alpha_hold_gains(alpha_deg: float = HOLD_ALPHA_DEG) -> dict[str, float]:
-    """The harness's scheduled gains (``harness/plants/autopilot.py``) at the script's start,
-    full fuel, the README's full-fuel inertia and the deck's thrust, ``ghame/ap/*`` names."""
+    """The harness's scheduled gains at the script's start, by their ``ghame/ap/*`` names.
+
+    The schedule of ``harness/plants/autopilot.py`` at full fuel, the README's full-fuel
+    inertia and the deck's thrust.
+    """
     from guidance.atmosphere import us76_density_sound
     from harness.plants.autopilot import AttitudeAutopilot, FlightCondition, NominalTables
 
@@ -1309,8 +1313,10 @@ def generate_xml(
 
 
 def build(out_dir: Path | str = AIRCRAFT_DIR) -> Path:
-    """Write ``<out_dir>/ghame/ghame.xml``, its ``systems/autopilot.xml``, the stock-JSBSim
-    script ``scripts/alpha_hold.xml`` (with ``alpha_hold_init.xml``) and
+    """Write the GHAME aircraft, its autopilot, its stock-JSBSim script and the planet.
+
+    The files are ``<out_dir>/ghame/ghame.xml``, its ``systems/autopilot.xml``, the script
+    ``scripts/alpha_hold.xml`` (with ``alpha_hold_init.xml``) and
     ``<out_dir>/planets/spherical_fixed.xml``.
 
     Parameters

@@ -1,10 +1,10 @@
-"""Peak memory of a whole campaign: the driver plus every worker process, sampled.
+r"""Peak memory of a whole campaign: the driver plus every worker process, sampled.
 
 Runs ``python -m harness campaign ARGS...`` as a child and samples the resident set size of its
 whole process tree (driver, forkserver, workers) every ``--interval`` seconds with psutil,
 then prints the peak of the sum and the peak of the driver alone::
 
-    python benchmarks/campaign_memory.py -- scenarios/paper_montecarlo.toml --methods proposed \\
+    python benchmarks/campaign_memory.py -- scenarios/paper_montecarlo.toml --methods proposed \
         --workers 2 --out results/mem300 --quiet --overwrite
 
 A sampled peak can miss a spike shorter than the interval; the campaign's own output follows.
@@ -39,6 +39,7 @@ def _tree_rss(proc: psutil.Process) -> tuple[int, int]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the campaign as a child and print its peak memory; returns its exit code."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--interval", type=float, default=0.2, help="sampling period, s")
     parser.add_argument("campaign", nargs=argparse.REMAINDER, help="arguments of the campaign")

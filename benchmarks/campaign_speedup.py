@@ -1,4 +1,4 @@
-"""Process-pool speed-up over serial, and the campaign overhead, measured in one run.
+r"""Process-pool speed-up over serial, and the campaign overhead, measured in one run.
 
 Runs the same campaign (the first ``--samples`` cases of a scenario's case table) with the
 ``serial`` executor and with the ``process`` executor, one after the other in this process,
@@ -6,7 +6,7 @@ and prints both wall times, the speed-up ratio, and each run's overhead (setup a
 task dispatch, manifest appends, rebuilding results.csv and summary.json) as a fraction of its
 wall time. It also checks that both gave the same results. Nothing here is asserted by a test::
 
-    python benchmarks/campaign_speedup.py scenarios/paper_montecarlo.toml --samples 20 \\
+    python benchmarks/campaign_speedup.py scenarios/paper_montecarlo.toml --samples 20 \
         --methods proposed --workers 2
 
 The process wall time includes starting the pool (a second or two of imports per worker):
@@ -34,6 +34,7 @@ TIMING = ["wall_s", "guidance_step_ms.median", "guidance_step_ms.p95"]
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the campaign serially and on the pool; returns 0 when both gave the same results."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scenario")
     parser.add_argument("--samples", type=int, default=20)

@@ -33,6 +33,7 @@ VARIANTS = {
 
 
 def main() -> None:
+    """Print the beta NEES and the terminal errors of each EKF variant over the seeds."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scenario")
     parser.add_argument("--seeds", type=int, default=10)

@@ -23,6 +23,7 @@ from harness.study import prepare
 
 
 def main() -> None:
+    """Compare the T-MPSP and NMPC solutions of the same windows along a proposed run."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scenario")
     parser.add_argument("--transient-s", type=float, default=10.0)

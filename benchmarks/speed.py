@@ -106,6 +106,7 @@ def run_child(checkout: Path, figure: str, repeat: int, samples: int, env_extra:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Time each figure on the old checkout and on this one, and print them against targets."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("old_checkout", type=Path, help="a checkout of the code before the core")
     parser.add_argument("--samples", type=int, default=300, help="Monte Carlo cases (300)")

@@ -376,8 +376,11 @@ def _jsonable_value(x: Any) -> Any:
 def format_check(
     bounds: dict[str, float], checks: Iterable[MethodCheck], source: str, campaign: bool
 ) -> str:
-    """The pass/fail table: per method, cases, failures, worst values and cases over each bound,
-    the verdict and the expectation it is held to."""
+    """The pass/fail table of ``harness check``, one row per method.
+
+    Per method: cases, failures, worst values and cases over each bound, the verdict and the
+    expectation it is held to.
+    """
     lines = [
         f"bounds ({source}): |dh| <= {bounds['dh_m']:g} m, |dv| <= {bounds['dv_mps']:g} m/s, "
         f"|dgamma| <= {bounds['dgamma_deg']:g} deg, q <= {bounds['q_max_kpa']:g} kPa, "

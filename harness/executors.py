@@ -66,6 +66,7 @@ class SerialExecutor:
         self.workers = 1
 
     def run(self, fn: Callable[[Task], Any], tasks: Iterable[Task]) -> Iterator[tuple[Task, Any]]:
+        """Yield ``(task, fn(task))`` in task order; an exception of ``fn`` propagates."""
         for task in tasks:
             yield task, fn(task)
 
@@ -93,6 +94,11 @@ class ProcessExecutor:
         self.preload = list(preload)
 
     def run(self, fn: Callable[[Task], Any], tasks: Iterable[Task]) -> Iterator[tuple[Task, Any]]:
+        """Yield ``(task, fn(task))`` (or ``(task, exception)``) as the pool finishes tasks.
+
+        At most ``2 * workers`` tasks are in flight. A dead worker process raises
+        :class:`ExecutorError`; stopping the iteration (or Ctrl-C) terminates the workers.
+        """
         ctx = multiprocessing.get_context(_start_method())
         if ctx.get_start_method() == "forkserver" and self.preload:
             ctx.set_forkserver_preload(self.preload)
@@ -182,6 +188,12 @@ class DaskExecutor:
         return Client(cluster), cluster
 
     def run(self, fn: Callable[[Task], Any], tasks: Iterable[Task]) -> Iterator[tuple[Task, Any]]:
+        """Yield ``(task, fn(task))`` (or ``(task, exception)``) as the cluster finishes tasks.
+
+        At most ``max(2 * threads, 4)`` tasks are in flight; a task whose worker died
+        (``KilledWorker``) yields the exception. The client, and a cluster started here, are
+        closed at the end. A failed connection to `scheduler` raises :class:`ExecutorError`.
+        """
         from dask.distributed import as_completed
 
         client, cluster = self._connect()

@@ -36,6 +36,7 @@ def settings_from_config(cfg: ReferenceGeneratorConfig) -> ReferenceSettings:
 
 
 def sidecar_path(csv_path: Path) -> Path:
+    """The JSON sidecar beside a reference CSV: the same name with ``.json``."""
     return csv_path.with_suffix(".json")
 
 

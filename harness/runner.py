@@ -120,6 +120,10 @@ def _nmpc_controller(model, ref, bounds, settings, period):
 
 
 def initial_truth_state(scenario: Scenario, ref: Reference) -> np.ndarray:
+    """Truth initial state: the reference's at t = 0 plus the scenario's ``[initial]`` offsets.
+
+    Returns ``[h_m, v_mps, gamma_rad, m_kg]``, shape (4,).
+    """
     o = scenario.initial
     return ref.state_at(0.0) + np.array([o.dh_m, o.dv_mps, o.dgamma_rad, o.dm_kg])
 

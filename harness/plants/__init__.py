@@ -1,5 +1,7 @@
-"""Truth plants behind one interface. A plant sees only commands; the runner reads its state
-and noise-free measurement for the sensors and the records, never the guidance law.
+"""Truth plants behind one interface.
+
+A plant sees only commands; the runner reads its state and noise-free measurement for the
+sensors and the records, never the guidance law.
 
 A plant provides:
 
@@ -36,21 +38,29 @@ from guidance.vehicle import GhameModel
 
 
 class Plant(Protocol):
+    """The interface of a truth plant (the table in the module docstring)."""
+
     u: np.ndarray
     step_hook: Callable[[float], None] | None
 
     @property
-    def state(self) -> np.ndarray: ...
+    def state(self) -> np.ndarray:
+        """Truth ``[h_m, v_mps, gamma_rad, m_kg]``, shape (4,)."""
 
-    def true_measurement(self) -> np.ndarray: ...
+    def true_measurement(self) -> np.ndarray:
+        """Noise-free measurement (13), shape (7,)."""
 
-    def dynamic_pressure_pa(self) -> float: ...
+    def dynamic_pressure_pa(self) -> float:
+        """Truth dynamic pressure now, Pa."""
 
-    def command(self, u_cmd: np.ndarray, hold_s: float) -> np.ndarray: ...
+    def command(self, u_cmd: np.ndarray, hold_s: float) -> np.ndarray:
+        """Limit ``u_cmd`` (shape (2,)) and apply it for the next ``hold_s``; returns it applied."""
 
-    def advance(self, duration_s: float) -> float: ...
+    def advance(self, duration_s: float) -> float:
+        """Integrate over ``duration_s``; returns the largest dynamic pressure met, Pa."""
 
-    def physical_failure(self) -> str | None: ...
+    def physical_failure(self) -> str | None:
+        """Why the vehicle has failed physically by now, or None."""
 
 
 def make_plant(

@@ -1,6 +1,8 @@
-"""JSBSim truth plant: the GHAME 6-DoF aircraft (``aircraft/ghame``) flown through its attitude
-autopilot (``aircraft/ghame/systems/autopilot.xml``, gains scheduled by
-``harness/plants/autopilot.py`` once per guidance step), behind the point-mass plant's interface.
+"""JSBSim truth plant: the GHAME 6-DoF aircraft behind the point-mass plant's interface.
+
+The aircraft (``aircraft/ghame``) is flown through its attitude autopilot
+(``aircraft/ghame/systems/autopilot.xml``, gains scheduled by ``harness/plants/autopilot.py``
+once per guidance step).
 
 Boundary. JSBSim is imperial; the harness is SI. Every conversion happens here, with the
 factors of :mod:`harness.units` (each tested in ``tests/unit/test_units.py``).
@@ -531,8 +533,11 @@ class JsbsimPlant:
             ap[name].set_double_value(value)
 
     def _engage_autopilot(self, de_trim_deg: float, q0_radps: float) -> None:
-        """Hand the surfaces to the aircraft's autopilot, in equilibrium: the alpha command at
-        the trimmed alpha, the integrator holding ``de_trim`` (pitch-rate term included)."""
+        """Hand the surfaces to the aircraft's autopilot, in equilibrium.
+
+        The alpha command is the trimmed alpha, the integrator holds ``de_trim`` (pitch-rate
+        term included).
+        """
         ap, g = self._ap, self.autopilot.gains
         i0 = (de_trim_deg - g.de_ff_deg + g.k_q * q0_radps) / g.k_i if g.k_i else 0.0
         ap["integral-init-rad-s"].set_double_value(i0)
@@ -675,8 +680,11 @@ class JsbsimPlant:
         )
 
     def history_row(self) -> dict:
-        """Plant columns of the time history at this instant: the alpha the vehicle flies,
-        its error against the command in effect, and the elevator deflection."""
+        """Plant columns of the time history at this instant.
+
+        The alpha the vehicle flies, its error against the command in effect, and the elevator
+        deflection.
+        """
         alpha = self._alpha.get_double_value()
         return {
             "alpha_true_deg": math.degrees(alpha),
@@ -700,8 +708,11 @@ class JsbsimPlant:
         return d
 
     def extra_summary(self) -> dict:
-        """Plant fields of the run summary: alpha-tracking RMS, the largest elevator, the trim
-        and the fraction of JSBSim steps that ended with the elevator at its stop."""
+        """Plant fields of the run summary.
+
+        Alpha-tracking RMS, the largest elevator, the trim and the fraction of JSBSim steps
+        that ended with the elevator at its stop.
+        """
         n = self._n_steps
         rms = math.sqrt(self._alpha_err_sq / n) if n else 0.0
         return {
