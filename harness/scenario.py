@@ -442,6 +442,79 @@ class _Dispersions(_Kind):
         return {d.key: d.to_file() for d in value}
 
 
+#: Parameters of one ``[margin]`` axis (``harness margin``).
+_MARGIN_PARAMS = ("toward", "tolerance", "from")
+#: The ``[margin]`` axis that scales the whole ``[campaign.dispersions]`` box about its centre.
+BOX_SCALE = "box_scale"
+
+
+@dataclass(frozen=True)
+class _MarginAxes(_Kind):
+    """``[margin]``: dotted numeric scenario keys (or ``box_scale``) -> ``{ toward, tolerance,
+    from }`` (file units; ``tolerance`` and ``from`` optional). In SI: ``((key, ((param, value), ...)), ...)``."""
+
+    def describe(self) -> str:
+        return "a table of dotted scenario keys -> { toward = ..., tolerance = ... }"
+
+    def check(self, value: Any) -> dict[str, dict[str, float]]:
+        if not isinstance(value, dict):
+            raise self.fail(value)
+        flat: dict[str, Any] = {}
+
+        def walk(table: Mapping[str, Any], prefix: str) -> None:
+            for name, v in table.items():
+                nested = not (prefix == "" and name == BOX_SCALE)
+                if nested and isinstance(v, dict) and v and not set(_MARGIN_PARAMS) & set(v):
+                    walk(v, prefix + name + ".")
+                else:
+                    flat[prefix + name] = v
+
+        walk(value, "")
+        out: dict[str, dict[str, float]] = {}
+        for path, axis in flat.items():
+            if not isinstance(axis, dict):
+                raise _Invalid(
+                    f"{path}: expected {{ toward = <value>, tolerance = <value> }}, "
+                    f"got {_show(axis)}"
+                )
+            for name in axis:
+                if name not in _MARGIN_PARAMS:
+                    hint = _did_you_mean(name, _MARGIN_PARAMS)
+                    raise _Invalid(f"{path}: unknown parameter '{name}'{hint}")
+            if "toward" not in axis:
+                raise _Invalid(f"{path}: missing 'toward' (the value the search goes to)")
+            if path == BOX_SCALE:
+                spec_kind: _Kind = _Number(ge=0.0)
+            else:
+                spec_kind = _scalar_target(path).kind
+            checked: dict[str, float] = {}
+            for name in ("toward", "from"):
+                if name in axis:
+                    try:
+                        checked[name] = spec_kind.check(axis[name])
+                    except _Invalid as exc:
+                        raise _Invalid(f"{path}: {name}: {exc.message}") from None
+            if "tolerance" in axis:
+                try:
+                    checked["tolerance"] = _Number(gt=0.0).check(axis["tolerance"])
+                except _Invalid as exc:
+                    raise _Invalid(f"{path}: tolerance: {exc.message}") from None
+            out[path] = checked
+        return out
+
+    def to_si(
+        self, value: Any, ctx: _Context
+    ) -> tuple[tuple[str, tuple[tuple[str, float], ...]], ...]:
+        return tuple((k, tuple(v.items())) for k, v in (value or {}).items())
+
+    def to_file(self, value: Any, ctx: _Context) -> dict[str, dict[str, float]]:
+        return {k: dict(v) for k, v in value}
+
+
+def _no_margin(ctx: _Context) -> dict:
+    return {}
+
+
 # --------------------------------------------------------------------------------------------
 # Units and the declarative field helpers
 # --------------------------------------------------------------------------------------------
@@ -1006,6 +1079,12 @@ class Scenario:
     mismatch: MismatchConfig = _table(MismatchConfig, doc="JSBSim plant mismatch catalogue.")
     bounds: Bounds = _table(Bounds, doc="Table 1 bounds.")
     campaign: CampaignConfig = _table(CampaignConfig, doc="Monte Carlo campaign.")
+    margin: tuple = _key(
+        _no_margin,
+        _MarginAxes(),
+        doc="Axes of ``harness margin``: ``deviations.drho = { toward = 0.4, tolerance = "
+        "0.005 }``, or ``box_scale = { toward = 3 }`` for the dispersion box.",
+    )
     path: Path
     directory: Path
 
