@@ -31,7 +31,6 @@ from pathlib import Path
 from typing import Any
 
 from harness.campaign import (
-    CampaignError,
     _append,
     _failed_row,
     _first_difference,
@@ -266,6 +265,11 @@ class Evaluator:
         write_json(out / SETTINGS, mine)
 
     # ----------------------------------------------------------------------------------------
+
+    @property
+    def n_evaluations(self) -> int:
+        """Distinct evaluations recorded in the study (run now or before a resume)."""
+        return len(self._cache)
 
     def _outcome(self, ev: Evaluation, row: dict[str, Any]) -> Outcome:
         r, binding = robustness(row, _bounds_of(self.bounds, dict(ev.values)))
