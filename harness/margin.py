@@ -10,7 +10,8 @@ The search brackets, then bisects: it tests ``from`` (a failure there ends the a
 ``from + f (toward - from)`` for f = 1/4, 1/2, 1; if even ``toward`` passes, the axis holds
 (``first_fail`` null). Otherwise it bisects between the last passing and the first failing
 value until they are within the axis's ``tolerance`` (default 1/100 of the range). A value is
-tested on the first seed, and on the others only if that passes. The axis ``box_scale``
+tested on the first seed (the point that failed last first, then the others), and on the other
+seeds only if that passes. The axis ``box_scale``
 scales the whole ``[campaign.dispersions]`` box about its centre (its range ends, a normal's
 mean -/+ 3 std): k fails when any of the 2^d corners of the scaled box fails; its ``from``
 defaults to 0 (the centre point) and its tolerance to 0.05.
@@ -92,20 +93,25 @@ def margin_search(
         (distinct evaluations flown) and ``within_tolerance``.
     """
     flown: set[str] = set()
+    first = [0]  # the point that failed last: tried first (a box fails at the same corner)
 
     def test(x: float):
-        worst: Outcome | None = None
-        for group in ([seeds[0]], list(seeds[1:])):
-            if not group:
+        pts = points(x)
+        lead = min(first[0], len(pts) - 1)
+        rest = [p for i, p in enumerate(pts) if i != lead]
+        stages = [([pts[lead]], seeds[:1]), (rest, seeds[:1]), (pts, list(seeds[1:]))]
+        for group, group_seeds in stages:
+            batch = [Evaluation.of(p, s, method) for p in group for s in group_seeds]
+            if not batch:
                 continue
-            batch = [Evaluation.of(p, s, method) for p in points(x) for s in group]
             flown.update(ev.key for ev in batch)
             outcomes = yield batch
-            failing = [o for o in outcomes if not o.passed]
+            failing = [(o, i) for i, o in enumerate(outcomes) if not o.passed]
             if failing:
-                worst = min(failing, key=lambda o: o.robustness)
+                worst, i = min(failing, key=lambda oi: oi[0].robustness)
+                first[0] = pts.index(group[i // len(group_seeds)])
                 return worst
-        return worst
+        return None
 
     result: dict[str, Any] = {"last_pass": None, "first_fail": None}
     fail = yield from test(start)

@@ -111,11 +111,16 @@ def write_report(
     if not dirs:
         raise ResultsError("no results directory given")
     labels = list(labels) if labels is not None else _unique_labels(dirs)
-    results: list[RunResults | CampaignResults] = [
-        load_results(d, lab) for d, lab in zip(dirs, labels, strict=True)
-    ]
+    from reports.verification import study_report  # margin, falsify, sensitivity
+
+    report = study_report(dirs)
+    if report is None:
+        results: list[RunResults | CampaignResults] = [
+            load_results(d, lab) for d, lab in zip(dirs, labels, strict=True)
+        ]
     targets = _targets(Path(out) if out is not None else default_output(dirs), formats)
-    report = build_document(results)
+    if report is None:
+        report = build_document(results)
     try:
         for fmt, path in targets.items():
             if fmt == "html":
