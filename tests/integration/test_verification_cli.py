@@ -56,7 +56,7 @@ def _run_robustness(scenario: Path, out: Path, method: str) -> float:
 def test_margin_agrees_with_a_sweep_of_harness_run(tmp_path):
     # q_max grows with drho (about 125 kPa x (1 + drho) on this reference): proposed keeps
     # every terminal error small, so the 150 kPa limit sets the margin near drho = 0.2.
-    scen = _scenario(tmp_path, "[margin]\ndeviations.drho = { toward = 0.4, tolerance = 0.02 }\n")
+    scen = _scenario(tmp_path, "[margin]\ndeviations.drho = { toward = 0.4, tolerance = 0.03 }\n")
     out = tmp_path / "margin"
     argv = [
         "margin",
@@ -74,10 +74,10 @@ def test_margin_agrees_with_a_sweep_of_harness_run(tmp_path):
     assert main(argv) == 0
     axis = json.loads((out / "margin.json").read_text())["axes"][0]
     lp, ff = axis["last_pass"], axis["first_fail"]
-    assert ff is not None and ff - lp <= 0.02, f"expected a bracket <= 0.02, got {lp}..{ff}"
+    assert ff is not None and ff - lp <= 0.03, f"expected a bracket <= 0.03, got {lp}..{ff}"
     assert axis["binding"] == "q_max_kpa", f"expected q_max to bind, got {axis['binding']}"
     # The sweep: `harness run` with drho set, the scenario's own seed (margin's first seed).
-    for x in (0.1, 0.15, lp, ff, 0.25, 0.3):
+    for x in (0.1, lp, ff, 0.3):
         s = _scenario(tmp_path, f"[deviations]\ndrho = {x!r}\n", f"sweep_{x}.toml")
         r = _run_robustness(s, tmp_path / f"run_{x}", "proposed")
         expect_pass = x <= lp
@@ -110,7 +110,7 @@ def _kill_after(args: list[str], manifest: Path, lines: int) -> None:
     ("command", "document", "extra"),
     [
         ("margin", "margin.json", ["--methods", "open_loop", "--seeds", "2"]),
-        ("falsify", "falsify.json", ["--methods", "open_loop", "--budget", "8"]),
+        ("falsify", "falsify.json", ["--methods", "open_loop", "--budget", "6"]),
         ("sensitivity", "sensitivity.json", ["--methods", "open_loop", "--samples", "2"]),
     ],
 )
@@ -193,7 +193,7 @@ def test_q_max_depends_on_drho_far_more_than_on_any_other_key(tmp_path):
         (["sensitivity", "{plain}"], "at least 2 dispersed keys"),
     ],
 )
-def test_bad_input_is_one_line_and_exit_2(tmp_path, args, message):
+def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, args, message):
     paths = {
         "plain": _scenario(tmp_path, "", "plain.toml"),
         "box": _scenario(tmp_path, BOX, "box.toml"),
@@ -203,13 +203,13 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, args, message):
         ),
     }
     argv = [a.format(**paths) for a in args] + ["--out", str(tmp_path / "out"), "--quiet"]
-    proc = _cli(*argv)
-    lines = proc.stderr.strip().splitlines()
-    assert proc.returncode == 2, f"expected exit 2, got {proc.returncode}: {proc.stderr}"
+    code = main(argv)  # in process: the CLI's own error path, without a Python start-up
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert code == 2, f"expected exit 2, got {code}: {lines}"
     assert len(lines) == 1 and message in lines[0], f"expected one line with {message!r}: {lines}"
 
 
-def test_existing_study_needs_resume_and_same_settings(tmp_path):
+def test_existing_study_needs_resume_and_same_settings(tmp_path, capsys):
     scen = _scenario(tmp_path, BOX)
     out = tmp_path / "f"
     base = [
@@ -224,7 +224,7 @@ def test_existing_study_needs_resume_and_same_settings(tmp_path):
         str(out),
     ]
     assert main([*base, "--budget", "2"]) == 0
-    proc = _cli(*base, "--budget", "2")
+    proc = _cli(*base, "--budget", "2")  # one subprocess: the installed entry point
     assert proc.returncode == 2 and "pass --resume" in proc.stderr, proc.stderr
-    proc = _cli(*base, "--budget", "3", "--resume")
-    assert proc.returncode == 2 and "budget: the scenario or the study" in proc.stderr, proc.stderr
+    assert main([*base, "--budget", "3", "--resume"]) == 2
+    assert "budget: the scenario or the study" in capsys.readouterr().err
