@@ -271,6 +271,20 @@ class Evaluator:
         """Distinct evaluations recorded in the study (run now or before a resume)."""
         return len(self._cache)
 
+    def _key(self, ev: Evaluation) -> str:
+        """The record key: `ev` without the values equal to the base scenario's (so the
+        scenario's own point is one evaluation, whichever axis asks for it)."""
+        kept = tuple((k, v) for k, v in ev.values if self._base_value(k) != v)
+        return Evaluation(kept, ev.seed, ev.method).key
+
+    def _base_value(self, dotted: str) -> Any:
+        data: Any = self.base
+        for part in dotted.split("."):
+            if not isinstance(data, dict) or part not in data:
+                return None
+            data = data[part]
+        return data
+
     def _outcome(self, ev: Evaluation, row: dict[str, Any]) -> Outcome:
         r, binding = robustness(row, _bounds_of(self.bounds, dict(ev.values)))
         return Outcome(ev, row, r, binding)
@@ -284,7 +298,7 @@ class Evaluator:
             "methods": [ev.method],
             "timeout_s": self.scenario.campaign.timeout_s,
             "histories": None,
-            "key": ev.key,
+            "key": self._key(ev),
         }
 
     def evaluate(self, batch: Sequence[Evaluation]) -> list[Outcome]:
@@ -317,23 +331,24 @@ class Evaluator:
                     waiting.pop(i, None)
                     return
                 request = list(request)
-                if all(ev.key in self._cache for ev in request):
+                if all(self._key(ev) in self._cache for ev in request):
                     self.n_cached += len(request)
-                    send = [self._outcome(ev, self._cache[ev.key]) for ev in request]
+                    send = [self._outcome(ev, self._cache[self._key(ev)]) for ev in request]
                     continue
                 waiting[i] = request
                 for ev in request:
-                    if ev.key not in self._cache and ev.key not in queued:
-                        queued.add(ev.key)
+                    k = self._key(ev)
+                    if k not in self._cache and k not in queued:
+                        queued.add(k)
                         queue.append(ev)
                 return
 
         def wake() -> None:
             for i in sorted(waiting):
                 request = waiting[i]
-                if all(ev.key in self._cache for ev in request):
+                if all(self._key(ev) in self._cache for ev in request):
                     del waiting[i]
-                    advance(i, [self._outcome(ev, self._cache[ev.key]) for ev in request])
+                    advance(i, [self._outcome(ev, self._cache[self._key(ev)]) for ev in request])
 
         for i in range(n):
             advance(i, None)
