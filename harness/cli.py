@@ -537,6 +537,9 @@ def _run_study(args: argparse.Namespace, what: str, run: Callable) -> tuple[obje
         bar.update(n_run - bar.n)
         bar.set_postfix_str(f"failed {n_failed}", refresh=False)
 
+    import time
+
+    tic = time.perf_counter()
     try:
         doc = run(
             scenario,
@@ -554,6 +557,7 @@ def _run_study(args: argparse.Namespace, what: str, run: Callable) -> tuple[obje
         )
         raise SystemExit(EXIT_INTERRUPTED) from None
     bar.close()
+    print(f"{bar.n} runs flown in {time.perf_counter() - tic:.1f} s ({args.executor})")
     return out, doc
 
 
