@@ -533,7 +533,10 @@ def _run_study(args: argparse.Namespace, what: str, run: Callable) -> tuple[obje
     out = Path(args.out) if args.out else Path("results") / f"{scenario.name}_{what}"
     bar = tqdm(desc=f"{scenario.name} {what}", unit="run", disable=args.quiet, leave=False)
 
+    flown = [0]  # a disabled (--quiet) bar does not count
+
     def progress(n_run: int, n_failed: int) -> None:
+        flown[0] = n_run
         bar.update(n_run - bar.n)
         bar.set_postfix_str(f"failed {n_failed}", refresh=False)
 
@@ -557,7 +560,7 @@ def _run_study(args: argparse.Namespace, what: str, run: Callable) -> tuple[obje
         )
         raise SystemExit(EXIT_INTERRUPTED) from None
     bar.close()
-    print(f"{bar.n} runs flown in {time.perf_counter() - tic:.1f} s ({args.executor})")
+    print(f"{flown[0]} runs flown in {time.perf_counter() - tic:.1f} s ({args.executor})")
     return out, doc
 
 
