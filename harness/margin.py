@@ -33,7 +33,7 @@ from typing import Any
 from harness.campaign import case_scenario_dict
 from harness.dispersions import case_seed
 from harness.errors import ScenarioError
-from harness.evaluations import Evaluation, Evaluator, Outcome, Search, StudyError, box_ends
+from harness.evaluations import Evaluation, Evaluator, Search, StudyError, box_ends
 from harness.results import atomic_write_text, write_json
 from harness.scenario import BOX_SCALE, Scenario, scenario_from_dict
 
@@ -120,7 +120,7 @@ def margin_search(
     else:
         lo, hi, hi_fail = start, None, None
         for f in BRACKET_FRACTIONS:
-            x = start + f * (toward - start)
+            x = toward if f == 1.0 else start + f * (toward - start)  # toward exactly
             fail = yield from test(x)
             if fail is None:
                 lo = x

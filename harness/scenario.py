@@ -451,7 +451,10 @@ BOX_SCALE = "box_scale"
 @dataclass(frozen=True)
 class _MarginAxes(_Kind):
     """``[margin]``: dotted numeric scenario keys (or ``box_scale``) -> ``{ toward, tolerance,
-    from }`` (file units; ``tolerance`` and ``from`` optional). In SI: ``((key, ((param, value), ...)), ...)``."""
+    from }`` (file units; ``tolerance`` and ``from`` optional).
+
+    In SI: ``((key, ((param, value), ...)), ...)`` (hashable, like the rest of the scenario).
+    """
 
     def describe(self) -> str:
         return "a table of dotted scenario keys -> { toward = ..., tolerance = ... }"

@@ -101,6 +101,13 @@ def test_margin_holds_and_fails_at_start_and_goes_downwards():
     assert res["first_fail"] <= -0.3 < res["last_pass"], f"-0.3 not bracketed: {res}"
 
 
+def test_margin_tries_toward_exactly():
+    # 1 + 1.0 * (0.2 - 1) is 0.19999999999999996, outside a key whose range starts at 0.2.
+    _, calls = _drive(margin_search(lambda x: [{"x": x}], [1], "m", 1.0, 0.2, 0.1), _ramp({1: 9}))
+    tried = [dict(b[0].values)["x"] for b in calls]
+    assert tried[-1] == 0.2, f"expected the last value tried to be 0.2 exactly, got {tried}"
+
+
 def test_box_scale_fails_when_any_corner_fails():
     # Two keys, box [-1, 1]^2; only the (+, +) corner fails, when a + b > 1.2 (k > 0.6).
     def corners(k):
