@@ -48,9 +48,13 @@ def _cli(*args: str, **kw) -> subprocess.CompletedProcess:
 
 
 def _run_robustness(scenario: Path, out: Path, method: str) -> float:
-    assert main(["run", str(scenario), "--out", str(out), "--methods", method, "--quiet"]) == 0
+    # Exit 1 is the gate saying the method missed its expectation (within): a valid result.
+    rc = main(["run", str(scenario), "--out", str(out), "--methods", method, "--quiet"])
     summary = json.loads((out / "summary.json").read_text())
-    return robustness(summary["runs"][0], summary["bounds"])[0]
+    r = robustness(summary["runs"][0], summary["bounds"])[0]
+    assert rc == (0 if r >= 0 else 1), f"expected exit {0 if r >= 0 else 1} for robustness {r}"
+    assert summary["runs"][0]["robustness"] == r, "the run row's robustness is the judge's"
+    return r
 
 
 def test_margin_agrees_with_a_sweep_of_harness_run(tmp_path):
