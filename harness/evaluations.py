@@ -271,8 +271,10 @@ class Evaluator:
         return len(self._cache)
 
     def _key(self, ev: Evaluation) -> str:
-        """The record key: `ev` without the values equal to the base scenario's (so the
-        scenario's own point is one evaluation, whichever axis asks for it)."""
+        """The record key: `ev` without the values equal to the base scenario's.
+
+        So the scenario's own point is one evaluation, whichever axis asks for it.
+        """
         kept = tuple((k, v) for k, v in ev.values if self._base_value(k) != v)
         return Evaluation(kept, ev.seed, ev.method).key
 

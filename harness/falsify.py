@@ -106,7 +106,7 @@ class _BudgetSpent(Exception):
 
 
 def de_search(d: int, budget: int, seed: int, evaluation: Callable[[np.ndarray, int], Any]):
-    """scipy differential evolution over the unit box (a :data:`~harness.evaluations.Search`).
+    """Differential evolution (scipy) over the unit box (a :data:`~harness.evaluations.Search`).
 
     scipy drives the loop, so it runs in a thread whose vectorised objective hands each
     population to this generator and waits for the outcomes. Same parameters and return as

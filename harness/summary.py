@@ -572,7 +572,7 @@ def order_statistic_bound(
 
 
 def percentile(a: np.ndarray, p: float) -> float:
-    """numpy's linear percentile, with +inf values ordered last (numpy's gives NaN near them).
+    """Linear percentile like numpy's, with +inf values last (numpy's gives NaN near them).
 
     Equal to :func:`numpy.percentile` on finite data; inf when the percentile touches an
     infinite value; NaN for an empty array.

@@ -57,8 +57,10 @@ def _atomic_write_bytes(path: Path, data: bytes) -> None:
 
 
 def default_output(dirs: Sequence[Path]) -> Path:
-    """Where a report goes without ``--out``: ``DIR/report`` for one result, else
-    ``./comparison`` (the format's suffix is added)."""
+    """Where a report goes without ``--out``.
+
+    ``DIR/report`` for one result, else ``./comparison`` (the format's suffix is added).
+    """
     return Path(dirs[0]) / "report" if len(dirs) == 1 else Path("comparison")
 
 

@@ -1,5 +1,8 @@
-"""What a campaign report says: its verdict with the summary's confidence statistics, the
-statistics over all cases, the failures grouped by reason, the worst cases, and the figures."""
+"""What a campaign report says: its verdict, statistics, failures, worst cases and figures.
+
+The verdict carries the summary's confidence statistics; then come the statistics over all
+cases, the failures grouped by reason, the worst cases, and the figures.
+"""
 
 from __future__ import annotations
 
@@ -51,6 +54,20 @@ def _finished(stats: dict) -> tuple[int, int]:
 
 
 def verdict_campaign(results: Sequence[CampaignResults]) -> Section:
+    """The verdict section of a campaign report (or of a comparison of campaigns).
+
+    Parameters
+    ----------
+    results : sequence of CampaignResults
+        The loaded campaigns; more than one adds a ``result`` column.
+
+    Returns
+    -------
+    Section
+        A lead paragraph (runs within bounds, each method's confidence statement) and one
+        table row per method and campaign: cases within bounds, cases finished, the failure
+        probability bound and whether the method meets its expectation.
+    """
     compare = len(results) > 1
     rows = []
     for method in dict.fromkeys(m for r in results for m in r.methods):
@@ -116,8 +133,10 @@ def _stats(res: CampaignResults, method: str) -> dict:
 
 
 def _stat_cell(value: Any, limit: float, digits: int, n_failed: int) -> Cell:
-    """A campaign statistic as the summary recorded it, over all cases: null where failed
-    cases (+inf) reach into it, which is a failure."""
+    """A campaign statistic as the summary recorded it, over all cases.
+
+    Null where failed cases (+inf) reach into it, which is a failure.
+    """
     if value is None and n_failed > 0:
         return Cell("failed case", "fail", numeric=True)
     return _judged(value, limit, digits)
@@ -342,8 +361,10 @@ def _id_list(ids: Sequence[int], limit: int = 20) -> str:
 
 
 def _failure_table(results: Sequence[CampaignResults]) -> Table:
-    """Failed (case, method) runs grouped by reason: one row per method and reason (numbers
-    aside), with the count and the case ids."""
+    """Failed (case, method) runs grouped by reason.
+
+    One row per method and reason (numbers aside), with the count and the case ids.
+    """
     compare = len(results) > 1
     groups: dict[tuple, dict] = {}
     total = 0
@@ -387,9 +408,11 @@ def _failure_table(results: Sequence[CampaignResults]) -> Table:
 
 
 def _history_cases(res: CampaignResults, method: str) -> tuple[list[tuple[int, str]], int]:
-    """(case id, why) of the histories to show for `method` — its worst finished case, then
-    its failed cases by id, at most :data:`campaign_figures.MAX_CASE_HISTORIES` — and how many
-    failed cases were left out."""
+    """The (case id, why) pairs of the histories to show for `method`, and how many were left out.
+
+    Its worst finished case, then its failed cases by id, at most
+    :data:`campaign_figures.MAX_CASE_HISTORIES`; the count is of the failed cases left out.
+    """
     rows = res.method_rows(method)
     if not len(rows):
         return [], 0
@@ -455,6 +478,20 @@ def _timing_items(res: CampaignResults) -> list[tuple[str, str]]:
 
 
 def campaign_sections(results: Sequence[CampaignResults]) -> list[Section]:
+    """The body of a campaign report (or of a comparison of campaigns), after the verdict.
+
+    Parameters
+    ----------
+    results : sequence of CampaignResults
+        The loaded campaigns.
+
+    Returns
+    -------
+    list of Section
+        The tables (statistics over the cases, failures by reason, worst cases, wall time and
+        throughput), then the figures (terminal scatters, distributions, drivers, and the
+        worst and failed cases' histories, or a note when none were saved).
+    """
     blocks: list = _campaign_tables(results)
     blocks.append(_failure_table(results))
     if (w := _worst_table(results)) is not None:

@@ -1,5 +1,7 @@
-"""The campaign figures, in the style of the paper's Figs. 3-5: terminal-deviation scatters,
-distributions over all cases, driver scatters, and the worst and failed cases' histories.
+"""The campaign figures, in the style of the paper's Figs. 3-5.
+
+Terminal-deviation scatters, distributions over all cases, driver scatters, and the worst and
+failed cases' histories.
 
 Figures are created inside :func:`reports.style.figure_style`; the shared layout helpers live
 in :mod:`reports.figures`.
@@ -69,9 +71,11 @@ def _ok_rows(res: CampaignResults, method: str) -> pd.DataFrame:
 def campaign_scatter(
     results: Sequence[CampaignResults], method: str, narrow: bool = False
 ) -> Figure | None:
-    """Terminal deviations of `method` over every case: 3-D scatter, its three projections and
-    the tolerance box (Figs. 3-5). Axes are zoomed to the data; the box's half-widths are
-    written in each panel when it lies beyond the view."""
+    """Terminal deviations of `method` over every case (Figs. 3-5).
+
+    A 3-D scatter, its three projections and the tolerance box. Axes are zoomed to the data;
+    the box's half-widths are written in each panel when it lies beyond the view.
+    """
     data = [(i, _ok_rows(r, method)) for i, r in enumerate(results)]
     data = [(i, d) for i, d in data if len(d) and all(c in d for c, _, _ in TERMINAL)]
     if not data:
@@ -182,8 +186,10 @@ def _box3d(ax, half: list[float], lims: list[tuple[float, float]]) -> None:
 
 
 def _ecdf(values: np.ndarray, total: int) -> tuple[np.ndarray, np.ndarray]:
-    """ECDF of the finished cases' `values` over all `total` cases: a failed case never
-    reaches any bound, so the curve stops at the finished fraction."""
+    """ECDF of the finished cases' `values` over all `total` cases.
+
+    A failed case never reaches any bound, so the curve stops at the finished fraction.
+    """
     x = np.sort(values)
     return x, np.arange(1, len(x) + 1) / max(total, len(x), 1)
 
@@ -200,8 +206,10 @@ JUDGED = (
 def campaign_distributions(
     results: Sequence[CampaignResults], narrow: bool = False
 ) -> Figure | None:
-    """ECDFs over all cases of |terminal deviation| (log scale) and of q_max, per method,
-    bounds shaded; failed cases keep each curve below 1."""
+    """ECDFs over all cases of |terminal deviation| (log scale) and of q_max, per method.
+
+    The bounds are shaded; failed cases keep each curve below 1.
+    """
     methods = _methods(results)
     if not any(len(_ok_rows(r, m)) for r in results for m in methods):
         return None
@@ -237,8 +245,11 @@ def campaign_distributions(
 def campaign_drivers(
     results: Sequence[CampaignResults], key: str, narrow: bool = False
 ) -> Figure | None:
-    """Each terminal error and q_max against the dispersed `key`, per method: the picture the
-    drivers are read from. A failed case is a red cross on the top edge of each panel."""
+    """Each terminal error and q_max against the dispersed `key`, per method.
+
+    The picture the drivers are read from. A failed case is a red cross on the top edge of
+    each panel.
+    """
     data = [r for r in results if key in r.results]
     if not data:
         return None
@@ -304,8 +315,10 @@ def case_histories(
     cases: Sequence[tuple[int, str]],
     narrow: bool = False,
 ) -> Figure | None:
-    """Tracking errors, q and alpha of the saved histories of `cases` ((case id, why) pairs:
-    the worst case and failed cases) of `method` in one campaign."""
+    """Tracking errors, q and alpha of the saved histories of `cases` of `method`.
+
+    `cases` are (case id, why) pairs of one campaign: the worst case and failed cases.
+    """
     hists = [(cid, why, res.case_history(cid, method)) for cid, why in cases]
     hists = [(cid, why, h) for cid, why, h in hists if h is not None and len(h) and "t_s" in h]
     if not hists:

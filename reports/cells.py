@@ -131,8 +131,10 @@ _FLOAT = re.compile(r"-?\d+\.\d{4,}(?:[eE][-+]?\d+)?")
 
 
 def clean_reason(text: Any) -> str:
-    """A failure reason as the report prints it: long floats rounded to 6 significant digits
-    (``86820.84846447305 m`` -> ``86820.8 m``)."""
+    """A failure reason as the report prints it.
+
+    Long floats are rounded to 6 significant digits (``86820.84846447305 m`` -> ``86820.8 m``).
+    """
     if not isinstance(text, str) or not text.strip():
         return "no reason recorded"
     return _FLOAT.sub(lambda m: f"{float(m.group()):.6g}", text.strip())
@@ -149,8 +151,10 @@ def _expect_cells(entry: dict) -> tuple[Cell, Cell]:
 
 
 def _figure(make: Callable, title: str, caption: str, *args) -> Figure | None:
-    """The figure `make(*args)` with its phone version (stacked, narrower; drawn when the
-    HTML needs it), or None."""
+    """The figure `make(*args)` with its phone version, or None.
+
+    The phone version is stacked and narrower, and drawn only when the HTML needs it.
+    """
     fig = make(*args)
     if fig is None:
         return None

@@ -99,8 +99,10 @@ def _ncols(fig: Figure, n: int) -> int:
 
 
 def _legend(fig: Figure, methods: Sequence[str], labels: Sequence[str], extra=()) -> None:
-    """Figure legend: a colour (and, in one result, a line style) per method, a line style per
-    compared result, then `extra`."""
+    """Figure legend: one entry per method, per compared result, then `extra`.
+
+    A method gets a colour (and, in one result, a line style), a compared result a line style.
+    """
     single = len(labels) <= 1
     handles = [
         Line2D(
@@ -144,8 +146,11 @@ def _methods(results: Sequence[RunResults | CampaignResults]) -> list[str]:
 
 
 def _line(ax: Axes, i: int, method: str, x, y, **kw) -> None:
-    """A method's line: `i` is the result's index, or None in a single result (then the
-    method's own line style keeps overlapping laws apart)."""
+    """Plot a method's line.
+
+    `i` is the result's index, or None in a single result (then the method's own line style
+    keeps overlapping laws apart).
+    """
     ls = method_linestyle(method) if i is None else result_linestyle(i)
     ax.plot(x, y, color=method_colour(method), ls=ls, **kw)
 
@@ -201,8 +206,10 @@ TRACKED = (
 
 
 def near_methods(results: Sequence[RunResults]) -> list[str]:
-    """The laws under test: methods that finished within every terminal tolerance in some
-    result. The others (open loop, a failed law) are "far off" and get their own panels."""
+    """The laws under test: methods that finished within every terminal tolerance in some result.
+
+    The others (open loop, a failed law) are "far off" and get their own panels.
+    """
     near = []
     for res in results:
         b = res.summary["bounds"]
@@ -218,9 +225,9 @@ def near_methods(results: Sequence[RunResults]) -> list[str]:
 
 
 def tracking_errors(results: Sequence[RunResults], narrow: bool = False) -> Figure | None:
-    """Truth minus reference of h, V and gamma: the laws under test on linear axes of their
-    own, the far-off laws in separate panels, the terminal tolerance at the final time.
+    """Truth minus reference of h, V and gamma, with the terminal tolerance at the final time.
 
+    The laws under test are on linear axes of their own, the far-off laws in separate panels.
     Returns None without histories. Each panel is linear, so a few metres are not flattened
     onto zero by a law that misses by kilometres.
     """
@@ -371,8 +378,11 @@ def rate_and_q(results: Sequence[RunResults], narrow: bool = False) -> Figure | 
 
 
 def beta_truth(res: RunResults, run: dict) -> dict[str, float]:
-    """The truth an estimate is judged against: estimate minus ``beta_error`` (the effective
-    truth where the plant flies drifts); none where ``beta_truth`` is ``"none"``."""
+    """The truth an estimate is judged against.
+
+    The estimate minus ``beta_error`` (the effective truth where the plant flies drifts); none
+    where ``beta_truth`` is ``"none"``.
+    """
     if run.get("beta_truth") == "none":
         return {}
     est, err = run.get("beta_estimate"), run.get("beta_error")
@@ -395,8 +405,10 @@ EKF_ZOOM_AFTER = 0.05
 
 
 def ekf_estimates(results: Sequence[RunResults], narrow: bool = False) -> Figure | None:
-    """The EKF's estimate of each deviation against the truth with its +/-2 sigma band, the
-    sigmas on a log axis, and the NEES with its band where the history has it (Fig. 2)."""
+    """The EKF's estimate of each deviation against the truth, with its +/-2 sigma band (Fig. 2).
+
+    Also the sigmas on a log axis, and the NEES with its band where the history has it.
+    """
     ekf = [(i, res, m, run, h) for i, res, m, run, h in _styled(results) if "drho_est" in h]
     if not ekf:
         return None
@@ -542,8 +554,10 @@ def jsbsim_tracking(results: Sequence[RunResults], narrow: bool = False) -> Figu
 
 
 def differences(results: Sequence[RunResults], narrow: bool = False) -> Figure | None:
-    """Each later result minus the first (B − A) of h, V and gamma, per shared method, on the
-    first result's time grid (linear interpolation)."""
+    """Each later result minus the first (B − A) of h, V and gamma, per shared method.
+
+    On the first result's time grid (linear interpolation).
+    """
     if len(results) < 2:
         return None
     base = {m: h for _, _, m, _, h in _histories(results[:1])}

@@ -91,8 +91,10 @@ def _e(text: object) -> str:
 
 
 def figure_svg(block: Figure, narrow: bool = False) -> bytes:
-    """The figure (or its phone version) as SVG (text kept as text; no timestamp, so the
-    output is reproducible)."""
+    """The figure (or its phone version) as SVG.
+
+    Text is kept as text, and there is no timestamp, so the output is reproducible.
+    """
     buf = io.BytesIO()
     with figure_style():
         small = block.phone() if narrow else None

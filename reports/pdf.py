@@ -54,8 +54,11 @@ class _Pages:
         return self.page
 
     def _footer(self, fig: MplFigure, top: float | None = None) -> None:
-        """The page footer; on a figure page under the caption, `top` inches from the top
-        (the figure's legend owns the bottom of the page)."""
+        """Write the page footer.
+
+        On a figure page it goes under the caption, `top` inches from the top (the figure's
+        legend owns the bottom of the page).
+        """
         fig.text(
             0.5 if top is None else 1 - 0.5 / PAGE_W,
             0.22 / fig.get_figheight() if top is None else 1 - top / PAGE_H,

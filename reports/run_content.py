@@ -1,5 +1,8 @@
-"""What a run report says: its verdict, the Table 2 analogue, the EKF and plant tables, and
-the time-history figures (one run, or several compared)."""
+"""What a run report says: its verdict, tables and time-history figures.
+
+The verdict, the Table 2 analogue, the EKF and plant tables, and the time-history figures, of
+one run or of several compared.
+"""
 
 from __future__ import annotations
 
@@ -48,8 +51,11 @@ _BINDING_NAMES = {
 
 
 def _robustness(run: dict, bounds: dict) -> tuple[float | None, str | None]:
-    """The run's recorded robustness and binding term, else :func:`harness.summary.robustness`
-    where it exists, else (None, None)."""
+    """The run's robustness and binding term.
+
+    As recorded in the run, else from :func:`harness.summary.robustness` where it exists, else
+    (None, None).
+    """
     rob, binding = run.get("robustness"), run.get("binding")
     if isinstance(binding, str):
         return (_num(rob) if rob is not None else None), binding
@@ -74,8 +80,10 @@ def _binding_text(run: dict, bounds: dict) -> str:
 
 
 def _run_flags(res: RunResults, run: dict) -> list[str]:
-    """What a reader must know beside PASS/FAIL: a failure, an elevator at its stop, a
-    clipped or inconsistent estimator."""
+    """What a reader must know beside PASS/FAIL.
+
+    A failure, an elevator at its stop, a clipped or inconsistent estimator.
+    """
     flags = []
     if run.get("status") != "ok":
         flags.append(f"failed: {clean_reason(run.get('reason'))}")
@@ -103,6 +111,20 @@ def _run_flags(res: RunResults, run: dict) -> list[str]:
 
 
 def verdict_run(results: Sequence[RunResults]) -> Section:
+    """The verdict section of a run report (or of a comparison of runs).
+
+    Parameters
+    ----------
+    results : sequence of RunResults
+        The loaded runs; more than one adds a ``result`` column.
+
+    Returns
+    -------
+    Section
+        A lead paragraph (runs within bounds, runs meeting their expectation) and one table
+        row per method and run: PASS/FAIL against the bounds (:func:`harness.summary.judge`),
+        the expectation and whether it is met, the binding bound and the flags.
+    """
     compare = len(results) > 1
     rows, n_pass, n_meet, n_expect, n_total = [], 0, 0, 0, 0
     for res, r in _run_rows(results):
@@ -315,8 +337,10 @@ def _ekf_consistency(results: Sequence[RunResults]) -> Table | None:
 
 
 def _estimator_warnings(results: Sequence[RunResults]) -> list[Paragraph]:
-    """A warning per run whose beta estimate sat at its clip (then it is the clip, not an
-    estimate)."""
+    """A warning per run whose beta estimate sat at its clip.
+
+    Then the value is the clip, not an estimate.
+    """
     out = []
     for res, r in _run_rows(results):
         who = f"{r['method']} ({res.label})" if len(results) > 1 else r["method"]
@@ -399,6 +423,20 @@ def _failures(results: Sequence[RunResults]) -> list[Paragraph]:
 
 
 def run_sections(results: Sequence[RunResults]) -> list[Section]:
+    """The body of a run report (or of a comparison of runs), after the verdict.
+
+    Parameters
+    ----------
+    results : sequence of RunResults
+        The loaded runs.
+
+    Returns
+    -------
+    list of Section
+        The tables (the Table 2 analogue, failures, the beta, EKF-consistency and plant
+        tables, estimator warnings, the paper's Table 2), then the time-history figures in the
+        style of the paper's Fig. 2.
+    """
     blocks: list = [_table2(results), *_failures(results)]
     for extra in (_beta_table(results), _ekf_consistency(results), _plant_table(results)):
         if extra is not None:
