@@ -11,14 +11,14 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 from pathlib import Path
 from typing import Any
 
 from harness.campaign import CASES, SETTINGS, CampaignError, case_scenario_dict
 from harness.results import atomic_write_text
+from harness.toml_writer import format_toml
 
-__all__ = ["case_scenario", "dumps_toml", "write_case"]
+__all__ = ["case_scenario", "write_case"]
 
 # Keys of a scenario that name a file, relative to the scenario's directory.
 _PATH_KEYS = (("reference", "file"), ("plant", "aircraft"))
@@ -88,45 +88,6 @@ def case_scenario(directory: str | Path, case_id: int) -> dict[str, Any]:
     return data
 
 
-def _value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        if math.isnan(v):
-            return "nan"
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        return repr(v)  # the shortest text that reads back to the same float
-    if isinstance(v, str):
-        return json.dumps(v, ensure_ascii=False)  # a JSON string is a TOML basic string
-    if isinstance(v, list | tuple):
-        return "[" + ", ".join(_value(x) for x in v) + "]"
-    raise TypeError(f"cannot write {type(v).__name__} to TOML")
-
-
-def _key(k: str) -> str:
-    return k if k.replace("_", "").replace("-", "").isalnum() else json.dumps(k)
-
-
-def dumps_toml(data: dict[str, Any]) -> str:
-    """A nested dict of str, int, float, bool and lists as TOML (tables after the keys)."""
-    lines: list[str] = []
-
-    def table(d: dict[str, Any], prefix: str) -> None:
-        scalars = [(k, v) for k, v in d.items() if not isinstance(v, dict)]
-        tables = [(k, v) for k, v in d.items() if isinstance(v, dict)]
-        if prefix and (scalars or not tables):
-            lines.append(f"\n[{prefix}]")
-        lines.extend(f"{_key(k)} = {_value(v)}" for k, v in scalars)
-        for k, v in tables:
-            table(v, f"{prefix}.{_key(k)}" if prefix else _key(k))
-
-    table(data, "")
-    return "\n".join(lines).lstrip("\n") + "\n"
-
-
 def write_case(directory: str | Path, case_id: int, out: str | Path | None = None) -> Path:
     """Write case `case_id` of a campaign as a scenario TOML file that ``harness run`` flies.
 
@@ -157,7 +118,7 @@ def write_case(directory: str | Path, case_id: int, out: str | Path | None = Non
     header = f"# written by `harness case {directory} {int(case_id)}`\n"
     if target.exists() and not target.read_text().startswith("# written by `harness case"):
         raise CampaignError(f"{target}: exists and was not written by `harness case`; use --out")
-    text = header + dumps_toml(data)
+    text = header + format_toml(data)
     scenario_from_dict(data, target)  # the case must load (it did in the campaign's worker)
     atomic_write_text(target, text)
     return target

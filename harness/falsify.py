@@ -40,10 +40,10 @@ from harness.evaluations import (
     StudyError,
     box_ends,
     runnable_scenario,
-    write_toml,
 )
 from harness.results import write_json
 from harness.scenario import Scenario
+from harness.toml_writer import write_toml
 
 __all__ = ["OPTIMIZERS", "cma_search", "de_search", "run_falsify"]
 

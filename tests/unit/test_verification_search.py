@@ -12,7 +12,8 @@ import tomllib
 import numpy as np
 import pytest
 
-from harness.evaluations import Evaluation, Outcome, format_toml
+from harness.evaluations import Evaluation, Outcome
+from harness.toml_writer import format_toml
 from harness.falsify import cma_search, de_search
 from harness.margin import margin_search
 from harness.sensitivity import indices, sample_points
