@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 from harness.evaluations import Evaluation, Outcome
-from harness.toml_writer import format_toml
 from harness.falsify import cma_search, de_search
 from harness.margin import margin_search
 from harness.sensitivity import indices, sample_points
 from harness.summary import FAILED_ROBUSTNESS, ROBUSTNESS_FLOOR, robustness
+from harness.toml_writer import format_toml
 
 BOUNDS = {"dh_m": 500.0, "dv_mps": 50.0, "dgamma_deg": 0.5, "q_max_kpa": 150.0}
 
