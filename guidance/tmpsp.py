@@ -30,6 +30,7 @@ rate inequalities are the corrected form of (42) (docs/decisions.md D4), summed 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import daqp
 import numpy as np
@@ -182,15 +183,38 @@ def _paper_penalty(
     return hess, lin
 
 
+@lru_cache(maxsize=32)
+def _weights(
+    q_weights: tuple[float, ...], r_weights: tuple[float, ...], n: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Diagonals of Q and R over a window of ``n`` controls (cached: the same every step)."""
+    q_bar = np.tile(np.asarray(q_weights, float), n)
+    r_bar = np.tile(np.asarray(r_weights, float), n)
+    q_bar.flags.writeable = r_bar.flags.writeable = False
+    return q_bar, r_bar
+
+
+@lru_cache(maxsize=32)
+def _box(bounds: ControlBounds) -> tuple[np.ndarray, np.ndarray]:
+    """``bounds.u_min, bounds.u_max`` (cached, read-only)."""
+    u_min, u_max = bounds.u_min, bounds.u_max
+    u_min.flags.writeable = u_max.flags.writeable = False
+    return u_min, u_max
+
+
+@lru_cache(maxsize=32)
+def _daqp_lower(n_rows: int) -> tuple[np.ndarray, np.ndarray]:
+    """DAQP's lower bounds (none: -1e30) and senses (inequality) for ``n_rows`` rows, cached."""
+    return np.full(n_rows, -1e30), np.zeros(n_rows, dtype=np.intc)
+
+
 def solve_qp(hess: np.ndarray, grad: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
     """``min 1/2 z' H z + g' z`` subject to ``A z <= b`` by DAQP; ``None`` when infeasible.
 
     The call ``qpsolvers.solve_qp(hess, grad, a, b, solver="daqp")`` makes, without its checks
     (sense as np.intc, which is ctypes' c_int: converting c_int costs more than the solve).
     """
-    z, _, exitflag, _ = daqp.solve(
-        hess, grad, a, b, np.full(b.size, -1e30), np.zeros(b.size, dtype=np.intc)
-    )
+    z, _, exitflag, _ = daqp.solve(hess, grad, a, b, *_daqp_lower(b.size))
     return z if exitflag > 0 else None
 
 
@@ -317,10 +341,11 @@ def solve_window(
     WindowSolution
     """
     period = settings.window_step_s if period_s is None else period_s
-    q_bar = np.tile(np.asarray(settings.q_weights, float), y_ref.shape[0])
-    r_bar = np.tile(np.asarray(settings.r_weights, float), u_init.shape[0])
+    n = u_init.shape[0]
+    q_bar, r_bar = _weights(settings.q_weights, settings.r_weights, n)
+    u_min, u_max = _box(bounds)
     # The model's tables end at the box, so a warm start outside it is brought back first.
-    u = np.clip(np.array(u_init, dtype=float), bounds.u_min, bounds.u_max)
+    u = np.clip(np.array(u_init, dtype=float), u_min, u_max)
     # The paper's penalties do not keep U in the box, but the model's tables end at the box
     # (alpha -3..21 deg, throttle 0..2): its rollout flies the box-limited U, while U itself,
     # the command, is left as the law computed it, so its violations are counted.
@@ -329,14 +354,38 @@ def solve_window(
     passes = []
     x = None
     iterations = 0
+    # QP (43) of the plain qp treatment: DAQP on the kernel's A, b (what solve_increment does)
+    direct_qp = path is None and settings.treatment == "qp"
+    has_prev = alpha_prev_rad is not None
+    alpha_prev = float(alpha_prev_rad) if has_prev else 0.0
+    y_ref = _vec(y_ref)
+    x1, beta = _vec(x1), _vec(beta)
     for iterations in range(1, settings.max_iterations + 1):  # noqa: B007
-        u_fly = np.clip(u, bounds.u_min, bounds.u_max) if limit_rollout else u
-        x, big_g = _window_linearisation(model, x1, u_fly, beta, settings.window_step_s)
-        err = (y_ref - x[1:, :_N_OUT]).reshape(-1)  # Delta Y*_k of (34)
-        gq = big_g.T * q_bar
-        hess = gq @ big_g + np.diag(r_bar)
-        grad = -gq @ err
-        if path is None:
+        u_fly = np.clip(u, u_min, u_max) if limit_rollout else u
+        # rollout, G, H = G'QG + R, g = -G'Q Delta Y* ((34)) and the rows A dU <= b in one call
+        status, bad, x, big_g, hess, grad, a, b = _core.window_qp(
+            model.arrays,
+            x1,
+            u_fly,
+            beta,
+            float(settings.window_step_s),
+            y_ref,
+            q_bar,
+            r_bar,
+            u_min,
+            u_max,
+            float(bounds.alpha_rate_max_radps),
+            has_prev,
+            alpha_prev,
+            float(period),
+        )
+        raise_status(status, bad, model)
+        if direct_qp:
+            du = solve_qp(hess, grad, a, b)
+            if du is None:  # infeasible: only possible with an inconsistent start row
+                raise FloatingPointError("T-MPSP window QP (43) is infeasible")
+            npass = 1
+        elif path is None:
             du, npass = solve_increment(hess, grad, u, bounds, settings, alpha_prev_rad, period)
         else:
             du, npass = path.solve_increment(

@@ -162,3 +162,45 @@ def constraint_rows(u, u_min, u_max, rate_max, step_s, has_prev, alpha_prev, per
         b[r1] = alpha_prev + lim0 - u[0, 0]
         b[r1 + 1] = u[0, 0] - (alpha_prev - lim0)
     return a, b
+
+
+@njit(cache=True)
+def window_qp(
+    tab,
+    x1,
+    u,
+    beta,
+    step_s,
+    y_ref,
+    q_bar,
+    r_bar,
+    u_min,
+    u_max,
+    rate_max,
+    has_prev,
+    alpha_prev,
+    period_s,
+):
+    """One T-MPSP iteration's problem in one call: rollout, G, the QP's H and g, and ``A dU <= b``.
+
+    ``H = G' Q G + R`` and ``g = -G' Q dY*`` as :func:`guidance.tmpsp.solve_window` forms them
+    (the products by BLAS, like numpy's ``@``), ``A, b`` of :func:`constraint_rows`. Returns
+    ``(status, bad_value, x, G, H, g, A, b)``; on a status only ``x`` is meaningful.
+    """
+    st, bad, x, big_g = window_linearisation(tab, x1, u, beta, step_s)
+    if st != OK:
+        e2 = np.empty((0, 0))
+        e1 = np.empty(0)
+        return st, bad, x, big_g, e2, e1, e2, e1
+    n = u.shape[0]
+    err = np.empty(N_OUT * n)
+    for k in range(n):
+        for i in range(N_OUT):
+            err[N_OUT * k + i] = y_ref[k, i] - x[k + 1, i]
+    gq = np.ascontiguousarray(big_g.T) * q_bar
+    hess = gq @ big_g
+    for i in range(2 * n):
+        hess[i, i] += r_bar[i]
+    grad = -gq @ err
+    a, b = constraint_rows(u, u_min, u_max, rate_max, step_s, has_prev, alpha_prev, period_s)
+    return OK, 0.0, x, big_g, hess, grad, a, b
