@@ -44,10 +44,12 @@ class ControlBounds:
 
         Returns a new array, shape (2,).
         """
-        out = np.clip(np.asarray(u, dtype=float), self.u_min, self.u_max)
+        # np.clip's numbers (NaN kept) with scalar arithmetic: this runs twice per guidance step.
+        alpha = min(max(float(u[0]), self.alpha_min_rad), self.alpha_max_rad)
+        throttle = min(max(float(u[1]), self.throttle_min), self.throttle_max)
         step = self.alpha_rate_max_radps * hold_s
-        out[0] = min(max(out[0], u_prev[0] - step), u_prev[0] + step)
-        return out
+        alpha = min(max(alpha, u_prev[0] - step), u_prev[0] + step)
+        return np.array([alpha, throttle])
 
 
 @dataclass(frozen=True)

@@ -8,12 +8,13 @@ range and integrates with RK4 to ``t_k + period``. The law never sees the plant'
 from __future__ import annotations
 
 import logging
+import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from guidance.errors import EnvelopeError
 from guidance.laws import (
@@ -255,16 +256,16 @@ class RunResult:
         )
 
 
-def _count_violations(u: np.ndarray, u_prev: np.ndarray, b: ControlBounds, dt: float) -> dict:
-    return {
-        "alpha": int(
-            u[0] < b.alpha_min_rad - VIOLATION_TOL or u[0] > b.alpha_max_rad + VIOLATION_TOL
-        ),
-        "throttle": int(
-            u[1] < b.throttle_min - VIOLATION_TOL or u[1] > b.throttle_max + VIOLATION_TOL
-        ),
-        "alpha_rate": int(abs(u[0] - u_prev[0]) > b.alpha_rate_max_radps * dt + VIOLATION_TOL),
-    }
+def _violated(
+    u: np.ndarray, u_prev: np.ndarray, b: ControlBounds, dt: float
+) -> tuple[bool, bool, bool]:
+    """Whether ``u`` breaks the alpha box, the throttle box and the alpha rate from ``u_prev``."""
+    alpha, throttle = float(u[0]), float(u[1])
+    return (
+        alpha < b.alpha_min_rad - VIOLATION_TOL or alpha > b.alpha_max_rad + VIOLATION_TOL,
+        throttle < b.throttle_min - VIOLATION_TOL or throttle > b.throttle_max + VIOLATION_TOL,
+        abs(alpha - float(u_prev[0])) > b.alpha_rate_max_radps * dt + VIOLATION_TOL,
+    )
 
 
 def _beta_nees(est: EkfEstimator, beta_true: np.ndarray) -> float:
@@ -307,8 +308,18 @@ def run_method(
     results must not depend on what runs them (a Dask worker has one BLAS thread, a serial
     run as many as cores). For matrices this small one thread is also the fastest.
     """
-    with threadpool_limits(limits=1, user_api="blas"):
+    with _threadpools().limit(limits=1, user_api="blas"):
         return _run_method(method, scenario, model, ref, rng)
+
+
+_CONTROLLER: list[ThreadpoolController] = []
+
+
+def _threadpools() -> ThreadpoolController:
+    """The process's BLAS/OpenMP pools, found once (a search reads /proc: ~3 ms a run)."""
+    if not _CONTROLLER:
+        _CONTROLLER.append(ThreadpoolController())
+    return _CONTROLLER[0]
 
 
 def _run_method(
@@ -341,7 +352,16 @@ def _run_method(
     law = build_law(method, scenario, model, ref)
     q_max = plant.dynamic_pressure_pa()
     u_law_prev = u0.copy()
-    start = time.perf_counter()
+    # Per-step constants, found once: the reference states (the same numbers as state_at(t)
+    # per step), whether an EKF is to be logged, the violation counters.
+    x_refs = ref.state_at(np.arange(n_steps) * period) if n_steps else np.empty((0, 4))
+    ekf_est = law.estimator if isinstance(law.estimator, EkfEstimator) else None
+    nees = ekf_est is not None and plant.name == "point_mass"  # truth known: consistency
+    history_row = getattr(plant, "history_row", None)
+    n_cmd = [0, 0, 0]
+    n_app = [0, 0, 0]
+    perf = time.perf_counter
+    start = perf()
     stage = "plant"  # which part failed, for the reason: the law's model or the truth plant
     try:
         for k in range(n_steps):
@@ -349,33 +369,32 @@ def _run_method(
             stage = "plant"
             y = sensors.measure(plant.true_measurement())
             x_truth = plant.state
-            history_row = getattr(plant, "history_row", None)
             if history_row is not None:  # before the new command: how the last one was flown
                 res.plant_history.append(history_row())
             u_applied_prev = plant.u.copy()
             stage = "guidance"
-            tic = time.perf_counter()
+            tic = perf()
             u_cmd = law.step(t, y, u_law_prev)
-            res.step_ms.append((time.perf_counter() - tic) * 1000.0)
-            if not np.all(np.isfinite(u_cmd)):
+            res.step_ms.append((perf() - tic) * 1000.0)
+            if not (math.isfinite(u_cmd[0]) and math.isfinite(u_cmd[1])):
                 raise FloatingPointError(f"guidance command is not finite at t = {t:.1f} s")
             stage = "plant"
             u_app = plant.command(u_cmd, period)
-            for kind, u in (("commanded", u_cmd), ("applied", u_app)):
-                for key, n in _count_violations(u, u_applied_prev, bounds, period).items():
-                    counts[kind][key] += n
+            for n, u in ((n_cmd, u_cmd), (n_app, u_app)):
+                for i, bad in enumerate(_violated(u, u_applied_prev, bounds, period)):
+                    n[i] += bad
             res.t_s.append(t)
             res.x.append(x_truth)
-            res.x_ref.append(ref.state_at(t))
+            res.x_ref.append(x_refs[k])
             res.u_cmd.append(u_cmd)
             res.u_applied.append(u_app)
             res.q_pa.append(plant.dynamic_pressure_pa())
-            if isinstance(law.estimator, EkfEstimator):
+            if ekf_est is not None:
                 res.x_hat.append(law.x_hat)
                 res.beta_hat.append(law.beta_hat)
-                res.beta_std.append(law.estimator.beta_std)
-                if plant.name == "point_mass":  # truth known exactly: filter consistency
-                    res.beta_nees.append(_beta_nees(law.estimator, plant.effective_beta()))
+                res.beta_std.append(ekf_est.beta_std)
+                if nees:
+                    res.beta_nees.append(_beta_nees(ekf_est, plant.effective_beta()))
             q_max = max(q_max, plant.advance(period))
             u_law_prev = law.u_expected
         x_f = plant.state
@@ -390,6 +409,8 @@ def _run_method(
         res.status, res.reason = "failed", failure_reason(stage, exc, plant)
         res.terminal = dict.fromkeys(("dh_m", "dv_mps", "dgamma_deg"), float("nan"))
         log.info("%s failed: %s", method, res.reason)
+    for kind, n in (("commanded", n_cmd), ("applied", n_app)):
+        counts[kind].update(zip(("alpha", "throttle", "alpha_rate"), n, strict=True))
     res.q_max_pa = q_max
     res.violations = counts
     extra = getattr(plant, "extra_summary", None)
