@@ -27,6 +27,7 @@ from typing import Protocol
 
 import numpy as np
 
+from guidance.core import ekf as _core_ekf
 from guidance.ekf import ParameterEKF
 from guidance.mpsp import solve_terminal
 from guidance.path_constraint import DynamicPressureLimit
@@ -143,11 +144,10 @@ class EkfEstimator:
         else:
             self.ekf.update_measurement(y, u_prev)
             self._n_updates += 1
-        xa = self.ekf.x
-        self.beta_std = np.sqrt(np.diag(self.ekf.P)[4:])
-        clipped = np.abs(xa[4:]) >= self.beta_limit
-        self.clipped_steps += clipped
-        return xa[:4].copy(), np.clip(xa[4:], -self.beta_limit, self.beta_limit)
+        x, beta, self.beta_std = _core_ekf.clipped_estimate(
+            self.ekf.x, self.ekf.P, float(self.beta_limit), self.clipped_steps
+        )
+        return x, beta
 
     def extra_summary(self) -> dict:
         """Estimator fields of the run summary: the clip and the steps spent at it."""

@@ -82,6 +82,8 @@ class Reference:
 def interp_columns(t: float | np.ndarray, grid: np.ndarray, values: np.ndarray) -> np.ndarray:
     """Linear interpolation of every column of ``values`` (shape (N, k)) on ``grid`` at ``t``."""
     # One compiled call (guidance.core.tables.interp_columns) computing np.interp's numbers.
+    if isinstance(t, (float, int)):  # the common scalar case without numpy's conversions
+        return _core_tables.interp_columns(np.array([float(t)]), _vec(grid), _vec(values))[0]
     scalar = np.ndim(t) == 0
     out = _core_tables.interp_columns(
         np.atleast_1d(np.asarray(t, dtype=float)), _vec(grid), _vec(values)

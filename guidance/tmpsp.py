@@ -393,7 +393,7 @@ def solve_window(
             )
         passes.append(npass)
         u = u + du.reshape(u.shape)
-        if np.max(np.abs(du)) < settings.tolerance:
+        if np.abs(du).max() < settings.tolerance:
             converged = True
             break
     return WindowSolution(u=u, x=x, iterations=iterations, converged=converged, passes=passes)

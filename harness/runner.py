@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 from threadpoolctl import ThreadpoolController
 
+from guidance.core import ekf as _core_ekf
 from guidance.errors import EnvelopeError
 from guidance.laws import (
     BETA_NAMES,
@@ -270,8 +271,9 @@ def _violated(
 
 def _beta_nees(est: EkfEstimator, beta_true: np.ndarray) -> float:
     """NEES of the filter's (unclipped) beta against the truth, with its own covariance."""
-    err = est.ekf.x[4:] - beta_true
-    return float(err @ np.linalg.solve(est.ekf.P[4:, 4:], err))
+    return float(
+        _core_ekf.beta_nees(est.ekf.x, est.ekf.P, np.ascontiguousarray(beta_true, dtype=float))
+    )
 
 
 def failure_reason(stage: str, exc: Exception, plant) -> str:

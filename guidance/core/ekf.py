@@ -182,3 +182,34 @@ def update_iterated(tab, xa, p, r, z, u, iterations):
             x_new[i] += acc
         xi = x_new
     return OK, 0.0, xi, joseph_covariance(p, r, k, big_h)
+
+
+@njit(cache=True)
+def clipped_estimate(xa, p, limit, clipped_steps):
+    """The estimate handed to the controller: ``(x (4,), beta clipped to +-limit, beta std)``.
+
+    Like ``np.clip`` (a NaN stays NaN). ``clipped_steps`` (4,) int is incremented in place
+    where ``|beta| >= limit``.
+    """
+    x = xa[:4].copy()
+    beta = np.empty(4)
+    std = np.empty(4)
+    for i in range(4):
+        b = xa[4 + i]
+        std[i] = np.sqrt(p[4 + i, 4 + i])
+        if abs(b) >= limit:
+            clipped_steps[i] += 1
+        if b < -limit:
+            b = -limit
+        elif b > limit:
+            b = limit
+        beta[i] = b
+    return x, beta, std
+
+
+@njit(cache=True)
+def beta_nees(xa, p, beta_true):
+    """NEES of the filter's beta against ``beta_true``: ``e' P_beta^-1 e`` (LAPACK solve)."""
+    err = xa[4:] - beta_true
+    sol = np.linalg.solve(np.ascontiguousarray(p[4:, 4:]), err)
+    return np.dot(err, sol)
