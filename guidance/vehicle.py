@@ -53,7 +53,7 @@ class GhameModel:
     spi: Table2D
     s_ref_m2: float = S_REF_M2
     capture_area_m2: float = CAPTURE_AREA_M2
-    arrays: tuple = field(default=(), init=False, repr=False, compare=False)
+    arrays: np.ndarray = field(default=(), init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         # The compiled core (guidance.core.tables) holds the tables as arrays and locates Mach
@@ -62,14 +62,14 @@ class GhameModel:
         bp = self.cd0.x
         if not (all(t.x == bp for t in mach_tables) and self.ca.x2 == bp and self.spi.x2 == bp):
             raise ValueError("GHAME3 tables must share one set of Mach breakpoints")
-        arrays = (
-            np.array(bp, dtype=float),
-            np.array([t.y for t in mach_tables], dtype=float),
-            np.array(self.ca.x1, dtype=float),
-            np.array(self.ca.z, dtype=float),
-            np.array(self.spi.x1, dtype=float),
-            np.array(self.spi.z, dtype=float),
-            np.array([self.s_ref_m2, self.capture_area_m2], dtype=float),
+        arrays = _core.pack(
+            bp,
+            [t.y for t in mach_tables],
+            self.ca.x1,
+            self.ca.z,
+            self.spi.x1,
+            self.spi.z,
+            (self.s_ref_m2, self.capture_area_m2),
         )
         object.__setattr__(self, "arrays", arrays)
 

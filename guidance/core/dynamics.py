@@ -1,7 +1,7 @@
 """Point-mass forces (2), (7), equations of motion (1)/(10), measurement (13)-(14), compiled.
 
 State ``[h, v, gamma, m]``, control ``[alpha, throttle]``, deviations ``[d_rho, d_CT, d_CL,
-d_CD]`` of (7)-(8). ``tab`` is the GHAME3 array tuple of :mod:`guidance.core.tables`. The
+d_CD]`` of (7)-(8). ``tab`` is the GHAME3 table array of :mod:`guidance.core.tables`. The
 formulas, and the order of every floating-point operation, are those of
 :mod:`guidance.dynamics` before the core, so the results agree to the last bit.
 """
@@ -50,8 +50,8 @@ def force_terms(tab, h_m, v_mps, alpha_rad, throttle, d_rho, d_ct, d_cl, d_cd, p
     cd_star = cd0 + ckk * dcl * dcl
 
     f_rho, f_t, f_l, f_d = 1.0 + d_rho, 1.0 + d_ct, 1.0 + d_cl, 1.0 + d_cd
-    s = tab[6][0]
-    capture = tab[6][1]
+    s = tab[0, 3]
+    capture = tab[0, 4]
     qs = 0.5 * rho_s * v_mps * v_mps  # dynamic pressure on the nominal density
     lift0 = qs * s * cl_star
     drag0 = qs * s * cd_star

@@ -1,6 +1,6 @@
 """EKF prediction (15)-(16), measurement update (17)-(20) and the Jacobian of (11), compiled.
 
-``tab`` is the GHAME3 array tuple of :mod:`guidance.core.tables`. See :mod:`guidance.ekf`.
+``tab`` is the GHAME3 table array of :mod:`guidance.core.tables`. See :mod:`guidance.ekf`.
 """
 
 from __future__ import annotations

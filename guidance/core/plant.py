@@ -1,6 +1,6 @@
 """Classical RK4 of the equations of motion (10), for the truth plant and the reference, compiled.
 
-``tab`` is the GHAME3 array tuple of :mod:`guidance.core.tables`. The stage arithmetic is that of
+``tab`` is the GHAME3 table array of :mod:`guidance.core.tables`. The stage arithmetic is that of
 :func:`guidance.reference.rk4_step` before the core, operation for operation.
 """
 

@@ -1,15 +1,19 @@
 """GHAME3 point-mass tables as arrays, and their piecewise-(bi)linear lookups, compiled.
 
 The seven GHAME3 tables share one set of Mach breakpoints, so Mach is located once per
-evaluation. ``tab`` is the tuple built by :meth:`guidance.vehicle.GhameModel` (``model.arrays``):
+evaluation. ``tab`` is the one 2-D array built by :func:`pack` (``model.arrays`` of
+:class:`guidance.vehicle.GhameModel`; one array, not a tuple of seven, because unboxing a tuple
+costs about a microsecond per kernel call), its rows:
 
-``mach_bp`` (nM,)          Mach breakpoints shared by all tables
-``mach_y`` (5, nM)         cd0, cl0, ckk, cla, cla0 of the drag polar, rows in that order
-``ca_bp`` (nA,)            alpha_deg breakpoints of the capture-area ratio ca(alpha, Mach)
-``ca_z`` (nA, nM)          ca, the thrust coefficient C_T of (2)
-``spi_bp`` (nT,)           throttle breakpoints of the specific impulse spi(throttle, Mach)
-``spi_z`` (nT, nM)         spi [s]
-``consts`` (2,)            S_ref [m^2], capture area [m^2]
+``0``                      header ``[nM, nA, nT, S_ref m^2, capture area m^2]``
+``1``                      ``mach_bp`` (nM,), Mach breakpoints shared by all tables
+``2 .. 6``                 ``mach_y`` (5, nM), cd0, cl0, ckk, cla, cla0 of the drag polar
+``7``                      ``ca_bp`` (nA,), alpha_deg breakpoints of the capture-area ratio
+``8 .. 8+nA-1``            ``ca_z`` (nA, nM), ca, the thrust coefficient C_T of (2)
+``8+nA``                   ``spi_bp`` (nT,), throttle breakpoints of the specific impulse
+``9+nA .. 9+nA+nT-1``      ``spi_z`` (nT, nM), spi [s]
+
+Rows are padded with zeros to the widest; the header gives the lengths.
 """
 
 from __future__ import annotations
@@ -23,6 +27,25 @@ from guidance.core.errors import ALPHA, MACH, OK, THROTTLE
 # (e.g. alpha = -3 deg converted through radians) is not reported as leaving the table.
 END_SLACK = 1e-9
 _ZERO = (0.0,) * 16
+
+
+def pack(mach_bp, mach_y, ca_bp, ca_z, spi_bp, spi_z, consts) -> np.ndarray:
+    """The tables as the one array ``tab`` the kernels take (layout in the module docstring)."""
+    mach_bp, mach_y = np.asarray(mach_bp, float), np.asarray(mach_y, float)
+    ca_bp, ca_z = np.asarray(ca_bp, float), np.asarray(ca_z, float)
+    spi_bp, spi_z = np.asarray(spi_bp, float), np.asarray(spi_z, float)
+    n_m, n_a, n_t = mach_bp.size, ca_bp.size, spi_bp.size
+    if mach_y.shape != (5, n_m) or ca_z.shape != (n_a, n_m) or spi_z.shape != (n_t, n_m):
+        raise ValueError("GHAME3 table shapes do not match their breakpoints")
+    tab = np.zeros((9 + n_a + n_t, max(n_m, n_a, n_t, 5)))
+    tab[0, :5] = n_m, n_a, n_t, consts[0], consts[1]
+    tab[1, :n_m] = mach_bp
+    tab[2:7, :n_m] = mach_y
+    tab[7, :n_a] = ca_bp
+    tab[8 : 8 + n_a, :n_m] = ca_z
+    tab[8 + n_a, :n_t] = spi_bp
+    tab[9 + n_a :, :n_m] = spi_z
+    return tab
 
 
 @njit(cache=True)
@@ -53,7 +76,10 @@ def coefficients(tab, mach: float, alpha_deg: float, throttle: float):
     disp/dM)``; status ``MACH``, ``ALPHA`` or ``THROTTLE`` names the variable that left its
     table (checked in that order), ``bad_value`` its value.
     """
-    bp, y, ca_bp, ca_z, spi_bp, spi_z = tab[0], tab[1], tab[2], tab[3], tab[4], tab[5]
+    n_m, n_a, n_t = int(tab[0, 0]), int(tab[0, 1]), int(tab[0, 2])
+    bp, y = tab[1, :n_m], tab[2:7]
+    ca_bp, ca_z = tab[7, :n_a], tab[8 : 8 + n_a]
+    spi_bp, spi_z = tab[8 + n_a, :n_t], tab[9 + n_a :]
     ok, j, t = locate(bp, mach)
     if not ok:
         return MACH, mach, _ZERO

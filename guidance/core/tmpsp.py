@@ -1,6 +1,6 @@
 """Euler rollout (50), output sensitivities (32)-(33) and the constraint rows (38), (42), compiled.
 
-``tab`` is the GHAME3 array tuple of :mod:`guidance.core.tables`. See :mod:`guidance.tmpsp`.
+``tab`` is the GHAME3 table array of :mod:`guidance.core.tables`. See :mod:`guidance.tmpsp`.
 """
 
 from __future__ import annotations
