@@ -28,6 +28,7 @@ from typing import Protocol
 import numpy as np
 
 from guidance.core import ekf as _core_ekf
+from guidance.core import tmpsp as _core_tmpsp
 from guidance.ekf import ParameterEKF
 from guidance.mpsp import solve_terminal
 from guidance.path_constraint import DynamicPressureLimit
@@ -39,6 +40,13 @@ from guidance.vehicle import GhameModel
 # -100 % density would put the model outside any meaningful range. Default of [ekf] beta_limit.
 BETA_LIMIT = 0.5
 BETA_NAMES = ("drho", "dct", "dcl", "dcd")
+
+
+_NO_DU = np.zeros((0, 2))  # window_inputs' previous offset when there is none
+
+
+def _vec(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=float)
 
 
 class Estimator(Protocol):
@@ -209,17 +217,27 @@ class Tmpsp:
         outputs [h, v, gamma] track the reference at the nodes after the first. See
         :meth:`Controller.command` for the arguments.
         """
-        t_nodes = t_s + self._node_offsets
-        mid = t_nodes[:-1] + 0.5 * self.settings.window_step_s
-        u_ref = self.reference.control_at(mid)
-        y_ref = self.reference.state_at(t_nodes[1:])[:, :3]
+        # Reference at the nodes and the warm start (_warm_start's numbers) in one call
+        ref = self.reference
+        has_prev = self._prev_du is not None
+        u_ref, y_ref, u_init = _core_tmpsp.window_inputs(
+            float(t_s),
+            self._node_offsets,
+            0.5 * self.settings.window_step_s,
+            _vec(ref.t_s),
+            _vec(ref.x),
+            _vec(ref.u),
+            has_prev,
+            float(self._prev_t) if has_prev else 0.0,
+            self._prev_du if has_prev else _NO_DU,
+        )
         if self.path is not None:
             self.path.begin_step()
         sol = solve_window(
             self.model,
             x,
             y_ref,
-            self._warm_start(t_s, u_ref),
+            u_init,
             beta,
             self.bounds,
             self.settings,

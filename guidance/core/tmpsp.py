@@ -10,6 +10,7 @@ from numba import njit
 
 from guidance.core.dynamics import derivative_jacobians
 from guidance.core.errors import OK
+from guidance.core.tables import interp_columns
 
 N_OUT = 3  # Y = [h, v, gamma]
 
@@ -204,3 +205,22 @@ def window_qp(
     grad = -gq @ err
     a, b = constraint_rows(u, u_min, u_max, rate_max, step_s, has_prev, alpha_prev, period_s)
     return OK, 0.0, x, big_g, hess, grad, a, b
+
+
+@njit(cache=True)
+def window_inputs(t_s, offsets, half_step_s, ref_t, ref_x, ref_u, has_prev, prev_t, prev_du):
+    """A window's reference and warm start at ``t_s`` (what ``guidance.laws.Tmpsp`` needs).
+
+    Nodes ``t_s + offsets`` (Ny,); ``u_ref`` the reference control at the interval midpoints,
+    ``y_ref`` its [h, v, gamma] at the nodes after the first, and the warm start ``u_ref`` plus
+    the previous window's offset from its reference (``prev_du`` at nodes ``prev_t + offsets``)
+    interpolated to the new nodes. Returns ``(u_ref (Ny-1, 2), y_ref (Ny-1, 3), u_init)``.
+    """
+    t_nodes = t_s + offsets
+    u_ref = interp_columns(t_nodes[:-1] + half_step_s, ref_t, ref_u)
+    y_ref = np.ascontiguousarray(interp_columns(t_nodes[1:], ref_t, ref_x)[:, :N_OUT])
+    if has_prev:
+        u_init = u_ref + interp_columns(t_nodes[:-1], prev_t + offsets[:-1], prev_du)
+    else:
+        u_init = u_ref.copy()
+    return u_ref, y_ref, u_init
