@@ -360,29 +360,20 @@ def solve_window(
     alpha_prev = float(alpha_prev_rad) if has_prev else 0.0
     y_ref = _vec(y_ref)
     x1, beta = _vec(x1), _vec(beta)
+    tab, step_s, tol = model.arrays, float(settings.window_step_s), settings.tolerance
+    rate_max, period = float(bounds.alpha_rate_max_radps), float(period)
     for iterations in range(1, settings.max_iterations + 1):  # noqa: B007
         u_fly = np.clip(u, u_min, u_max) if limit_rollout else u
         # rollout, G, H = G'QG + R, g = -G'Q Delta Y* ((34)) and the rows A dU <= b in one call
         status, bad, x, big_g, hess, grad, a, b = _core.window_qp(
-            model.arrays,
-            x1,
-            u_fly,
-            beta,
-            float(settings.window_step_s),
-            y_ref,
-            q_bar,
-            r_bar,
-            u_min,
-            u_max,
-            float(bounds.alpha_rate_max_radps),
-            has_prev,
-            alpha_prev,
-            float(period),
-        )
-        raise_status(status, bad, model)
-        if direct_qp:
-            du = solve_qp(hess, grad, a, b)
-            if du is None:  # infeasible: only possible with an inconsistent start row
+            tab, x1, u_fly, beta, step_s, y_ref, q_bar, r_bar, u_min, u_max, rate_max,
+            has_prev, alpha_prev, period,
+        )  # fmt: skip
+        if status:
+            raise_status(status, bad, model)
+        if direct_qp:  # solve_qp inlined
+            du, _, exitflag, _ = daqp.solve(hess, grad, a, b, *_daqp_lower(b.size))
+            if exitflag <= 0:  # infeasible: only possible with an inconsistent start row
                 raise FloatingPointError("T-MPSP window QP (43) is infeasible")
             npass = 1
         elif path is None:
@@ -393,7 +384,7 @@ def solve_window(
             )
         passes.append(npass)
         u = u + du.reshape(u.shape)
-        if np.abs(du).max() < settings.tolerance:
+        if np.abs(du).max() < tol:
             converged = True
             break
     return WindowSolution(u=u, x=x, iterations=iterations, converged=converged, passes=passes)
