@@ -1,6 +1,6 @@
 """Euler rollout (50), output sensitivities (32)-(33) and the constraint rows (38), (42), compiled.
 
-``tab`` is the GHAME3 array tuple of :mod:`guidance.core.tables`. See :mod:`guidance.tmpsp`.
+``tab`` is the GHAME3 table array of :mod:`guidance.core.tables`. See :mod:`guidance.tmpsp`.
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from numba import njit
 
 from guidance.core.dynamics import derivative_jacobians
 from guidance.core.errors import OK
+from guidance.core.tables import interp_columns
 
 N_OUT = 3  # Y = [h, v, gamma]
 
@@ -162,3 +163,64 @@ def constraint_rows(u, u_min, u_max, rate_max, step_s, has_prev, alpha_prev, per
         b[r1] = alpha_prev + lim0 - u[0, 0]
         b[r1 + 1] = u[0, 0] - (alpha_prev - lim0)
     return a, b
+
+
+@njit(cache=True)
+def window_qp(
+    tab,
+    x1,
+    u,
+    beta,
+    step_s,
+    y_ref,
+    q_bar,
+    r_bar,
+    u_min,
+    u_max,
+    rate_max,
+    has_prev,
+    alpha_prev,
+    period_s,
+):
+    """One T-MPSP iteration's problem in one call: rollout, G, the QP's H and g, and ``A dU <= b``.
+
+    ``H = G' Q G + R`` and ``g = -G' Q dY*`` as :func:`guidance.tmpsp.solve_window` forms them
+    (the products by BLAS, like numpy's ``@``), ``A, b`` of :func:`constraint_rows`. Returns
+    ``(status, bad_value, x, G, H, g, A, b)``; on a status only ``x`` is meaningful.
+    """
+    st, bad, x, big_g = window_linearisation(tab, x1, u, beta, step_s)
+    if st != OK:
+        e2 = np.empty((0, 0))
+        e1 = np.empty(0)
+        return st, bad, x, big_g, e2, e1, e2, e1
+    n = u.shape[0]
+    err = np.empty(N_OUT * n)
+    for k in range(n):
+        for i in range(N_OUT):
+            err[N_OUT * k + i] = y_ref[k, i] - x[k + 1, i]
+    gq = np.ascontiguousarray(big_g.T) * q_bar
+    hess = gq @ big_g
+    for i in range(2 * n):
+        hess[i, i] += r_bar[i]
+    grad = -gq @ err
+    a, b = constraint_rows(u, u_min, u_max, rate_max, step_s, has_prev, alpha_prev, period_s)
+    return OK, 0.0, x, big_g, hess, grad, a, b
+
+
+@njit(cache=True)
+def window_inputs(t_s, offsets, half_step_s, ref_t, ref_x, ref_u, has_prev, prev_t, prev_du):
+    """A window's reference and warm start at ``t_s`` (what ``guidance.laws.Tmpsp`` needs).
+
+    Nodes ``t_s + offsets`` (Ny,); ``u_ref`` the reference control at the interval midpoints,
+    ``y_ref`` its [h, v, gamma] at the nodes after the first, and the warm start ``u_ref`` plus
+    the previous window's offset from its reference (``prev_du`` at nodes ``prev_t + offsets``)
+    interpolated to the new nodes. Returns ``(u_ref (Ny-1, 2), y_ref (Ny-1, 3), u_init)``.
+    """
+    t_nodes = t_s + offsets
+    u_ref = interp_columns(t_nodes[:-1] + half_step_s, ref_t, ref_u)
+    y_ref = np.ascontiguousarray(interp_columns(t_nodes[1:], ref_t, ref_x)[:, :N_OUT])
+    if has_prev:
+        u_init = u_ref + interp_columns(t_nodes[:-1], prev_t + offsets[:-1], prev_du)
+    else:
+        u_init = u_ref.copy()
+    return u_ref, y_ref, u_init
