@@ -346,7 +346,9 @@ def test_a_crashing_case_is_recorded_and_the_others_complete(small, tmp_path, mo
 
 def test_a_case_over_its_timeout_is_cut_and_recorded(small, tmp_path):
     data = load_scenario(small).to_dict()
-    data["campaign"]["timeout_s"] = 0.05
+    # 1 ms: far below one run of any method (the open loop alone takes several ms), so
+    # every case is cut whatever the machine's speed.
+    data["campaign"]["timeout_s"] = 0.001
     scenario = scenario_from_dict(data, small)
     run_campaign(scenario, tmp_path, executor="serial", samples=2)
     table = pd.read_csv(tmp_path / "results.csv")
