@@ -90,9 +90,10 @@ print("RESULT " + json.dumps(out))
 
 def run_child(checkout: Path, figure: str, repeat: int, samples: int, env_extra: dict) -> dict:
     """Run one figure in a subprocess with ``checkout`` first on PYTHONPATH."""
+    # Each checkout flies its own scenario files (newer ones carry tables older code rejects).
     env = dict(os.environ, PYTHONPATH=str(checkout), **env_extra)
     proc = subprocess.run(
-        [sys.executable, "-c", CHILD, str(ROOT), figure, str(repeat), str(samples)],
+        [sys.executable, "-c", CHILD, str(checkout), figure, str(repeat), str(samples)],
         env=env,
         cwd=checkout,  # sys.path[0] is the working directory: it must not be this checkout
         capture_output=True,
