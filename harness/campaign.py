@@ -273,6 +273,13 @@ def _reference(path: str):
     return read_reference(Path(path))
 
 
+class _NoClipWarnings(logging.Filter):
+    """Drop the per-run EKF clip warning: results.csv records it (``beta_clipped_steps``)."""
+
+    def filter(self, record: logging.LogRecord) -> bool:  # noqa: D102
+        return "at the clip" not in record.getMessage()
+
+
 def run_case(task: dict[str, Any]) -> dict[str, Any]:
     """Run every method of one case; never raises for a failure of the case itself.
 
@@ -290,6 +297,15 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
         method, in method order. A method that raised, or that the timeout cut short or never
         started, is a row with ``status = "failed"`` and the reason.
     """
+    quiet, runner_log = _NoClipWarnings(), logging.getLogger("harness.runner")
+    runner_log.addFilter(quiet)  # one line per run would flood a study of thousands of runs
+    try:
+        return _run_case(task)
+    finally:
+        runner_log.removeFilter(quiet)
+
+
+def _run_case(task: dict[str, Any]) -> dict[str, Any]:
     from harness.runner import run_method
     from harness.vehicle_data import load_ghame3
 
