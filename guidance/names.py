@@ -1,7 +1,7 @@
 """Names of the guidance methods and constraint treatments, importable without the numerics.
 
 The scenario schema validates these names; keeping them here means ``harness validate`` and the
-reports do not import the estimator (filterpy) or the QP solver (qpsolvers).
+reports do not import the estimator (filterpy) or the QP solver (daqp).
 """
 
 from __future__ import annotations
