@@ -273,13 +273,6 @@ def _reference(path: str):
     return read_reference(Path(path))
 
 
-class _NoClipWarnings(logging.Filter):
-    """Drop the per-run EKF clip warning: results.csv records it (``beta_clipped_steps``)."""
-
-    def filter(self, record: logging.LogRecord) -> bool:  # noqa: D102
-        return "at the clip" not in record.getMessage()
-
-
 def run_case(task: dict[str, Any]) -> dict[str, Any]:
     """Run every method of one case; never raises for a failure of the case itself.
 
@@ -297,15 +290,6 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
         method, in method order. A method that raised, or that the timeout cut short or never
         started, is a row with ``status = "failed"`` and the reason.
     """
-    quiet, runner_log = _NoClipWarnings(), logging.getLogger("harness.runner")
-    runner_log.addFilter(quiet)  # one line per run would flood a study of thousands of runs
-    try:
-        return _run_case(task)
-    finally:
-        runner_log.removeFilter(quiet)
-
-
-def _run_case(task: dict[str, Any]) -> dict[str, Any]:
     from harness.runner import run_method
     from harness.vehicle_data import load_ghame3
 
@@ -329,7 +313,7 @@ def _run_case(task: dict[str, Any]) -> dict[str, Any]:
                     tic = time.perf_counter()
                     try:
                         rng = np.random.default_rng(scenario.seed)
-                        result = run_method(method, scenario, model, ref, rng)
+                        result = run_method(method, scenario, model, ref, rng, warn_clip=False)
                         rows[method] = record_expectation(
                             result.summary(scenario.bounds), scenario.expect.of(method)
                         )
@@ -407,6 +391,20 @@ def _scan_manifest(path: Path, repair: bool = False, n_cases: int | None = None)
 def _read_record(fh: Any, offset: int) -> dict[str, Any]:
     fh.seek(offset)
     return json.loads(fh.readline())
+
+
+def _failed_result(
+    task: dict[str, Any], exc: BaseException, methods: Sequence[str], bounds: dict | None = None
+) -> dict[str, Any]:
+    """The manifest record of a case whose task raised in the executor (one failed row each)."""
+    reason = f"{type(exc).__name__}: {exc}"
+    return {
+        "case_id": task["case_id"],
+        "seed": task["seed"],
+        "case_wall_s": None,
+        "pid": None,
+        "rows": [failed_row(m, reason, bounds) for m in methods],
+    }
 
 
 def _append(fh: Any, record: dict[str, Any]) -> None:
@@ -695,14 +693,7 @@ def run_campaign(
             for task, result in pool.run(run_case, tasks()):
                 tic = time.perf_counter()
                 if isinstance(result, BaseException):
-                    reason = f"{type(result).__name__}: {result}"
-                    result = {
-                        "case_id": task["case_id"],
-                        "seed": task["seed"],
-                        "case_wall_s": None,
-                        "pid": None,
-                        "rows": [failed_row(m, reason, header["bounds"]) for m in methods],
-                    }
+                    result = _failed_result(task, result, methods, header["bounds"])
                 _append(fh, result)
                 manifest_s += time.perf_counter() - tic
                 n_done += 1

@@ -31,6 +31,7 @@ from typing import Any
 
 from harness.campaign import (
     _append,
+    _failed_result,
     _first_difference,
     _read_record,
     _scan_manifest,
@@ -41,7 +42,7 @@ from harness.errors import HarnessError
 from harness.executors import SerialExecutor, make_executor
 from harness.results import _jsonable, write_json
 from harness.scenario import Scenario
-from harness.summary import failed_row, robustness
+from harness.summary import robustness
 
 __all__ = [
     "OUTPUTS",
@@ -51,6 +52,7 @@ __all__ = [
     "Search",
     "StudyError",
     "box_ends",
+    "law_under_test",
     "output_values",
     "runnable_scenario",
 ]
@@ -153,6 +155,14 @@ def output_values(outcome: Outcome) -> dict[str, float]:
     out["q_max_kpa"] = float(row["q_max_kpa"]) if ok else nan
     out["robustness"] = outcome.robustness
     return out
+
+
+def law_under_test(scenario: Scenario, method: str | None = None) -> str:
+    """The one method a study flies.
+
+    `method` if given, else ``proposed`` if the scenario runs it, else its first method.
+    """
+    return method or ("proposed" if "proposed" in scenario.methods else scenario.methods[0])
 
 
 def box_ends(scenario: Scenario) -> dict[str, tuple[float, float]]:
@@ -370,14 +380,7 @@ class Evaluator:
         with open(self.out / MANIFEST, "a") as fh:
             for task, result in self.pool.run(run_case, tasks()):
                 if isinstance(result, BaseException):
-                    reason = f"{type(result).__name__}: {result}"
-                    result = {
-                        "case_id": task["case_id"],
-                        "seed": task["seed"],
-                        "case_wall_s": None,
-                        "pid": None,
-                        "rows": [failed_row(task["methods"][0], reason)],
-                    }
+                    result = _failed_result(task, result, task["methods"][:1])
                 result["key"] = task["key"]
                 _append(fh, result)
                 row = result["rows"][0]

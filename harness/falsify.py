@@ -39,6 +39,7 @@ from harness.evaluations import (
     Search,
     StudyError,
     box_ends,
+    law_under_test,
     runnable_scenario,
 )
 from harness.results import write_json
@@ -240,7 +241,7 @@ def run_falsify(
             "no dispersed keys: falsify searches this box",
             table="campaign.dispersions",
         )
-    method = method or ("proposed" if "proposed" in scenario.methods else scenario.methods[0])
+    method = law_under_test(scenario, method)
     seed = scenario.campaign.seed if seed is None else int(seed)
     if seed < 0:
         raise StudyError(f"--seed: expected an integer >= 0, got {seed}")

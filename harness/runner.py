@@ -297,8 +297,13 @@ def run_method(
     model: GhameModel,
     ref: Reference,
     rng: np.random.Generator,
+    *,
+    warn_clip: bool = True,
 ) -> RunResult:
     """Fly one method closed-loop on the scenario's plant.
+
+    ``warn_clip=False`` logs the EKF clip warning at debug level only: campaigns record it per
+    run (``beta_clipped_steps``), and a line per run would flood a study of thousands of runs.
 
     A failure of the numerics (leaving a table or the atmosphere, NaN, a singular solve) or of
     the vehicle (ground impact, departure, no trim: :class:`~harness.errors.PlantFailure`)
@@ -311,7 +316,7 @@ def run_method(
     run as many as cores). For matrices this small one thread is also the fastest.
     """
     with _threadpools().limit(limits=1, user_api="blas"):
-        return _run_method(method, scenario, model, ref, rng)
+        return _run_method(method, scenario, model, ref, rng, warn_clip)
 
 
 _CONTROLLER: list[ThreadpoolController] = []
@@ -330,6 +335,7 @@ def _run_method(
     model: GhameModel,
     ref: Reference,
     rng: np.random.Generator,
+    warn_clip: bool = True,
 ) -> RunResult:
     period = scenario.guidance.period_s
     n_steps = round(ref.t_final_s / period)
@@ -423,7 +429,8 @@ def _run_method(
             res.law_summary.update(extra())
     clipped = res.law_summary.get("beta_clipped_steps", {})
     if any(clipped.values()):
-        log.warning(
+        log.log(
+            logging.WARNING if warn_clip else logging.DEBUG,
             "%s: EKF beta at the clip +-%g (the guidance flew the clip, not an estimate) for %s "
             "of %d guidance steps",
             method,

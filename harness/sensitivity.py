@@ -33,7 +33,15 @@ from typing import Any
 import numpy as np
 
 from harness.errors import ScenarioError
-from harness.evaluations import OUTPUTS, Evaluation, Evaluator, StudyError, box_ends, output_values
+from harness.evaluations import (
+    OUTPUTS,
+    Evaluation,
+    Evaluator,
+    StudyError,
+    box_ends,
+    law_under_test,
+    output_values,
+)
 from harness.results import write_json
 from harness.scenario import Scenario
 
@@ -143,7 +151,7 @@ def run_sensitivity(
             f"sensitivity needs at least 2 dispersed keys, got {len(ends)}",
             table="campaign.dispersions",
         )
-    law = guidance_method or ("proposed" if "proposed" in scenario.methods else scenario.methods[0])
+    law = law_under_test(scenario, guidance_method)
     seed = scenario.seed if seed is None else int(seed)
     x = sample_points(method, ends, samples, seed)
     keys = list(ends)

@@ -321,10 +321,10 @@ def test_a_crashing_case_is_recorded_and_the_others_complete(small, tmp_path, mo
     victim = int(build_cases(scenario).seeds[1])
     real = runner.run_method
 
-    def run_method(method, case, *args):
+    def run_method(method, case, *args, **kwargs):
         if case.seed == victim and method == "proposed":
             raise RuntimeError("solver blew up")
-        return real(method, case, *args)
+        return real(method, case, *args, **kwargs)
 
     monkeypatch.setattr(runner, "run_method", run_method)
     summary = run_campaign(scenario, tmp_path, executor="serial", methods=("proposed",))
