@@ -11,7 +11,7 @@ import re
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from harness.summary import number, within
+from harness.summary import RUN_FIELDS, number, within
 from reports.document import Cell, Figure
 from reports.load import CampaignResults, RunResults
 
@@ -25,15 +25,7 @@ MAX_LISTED = 40
 # Fields of a run entry the Table 2 analogue shows; any other scalar field (a plant's extras,
 # e.g. JSBSim's alpha-tracking RMS) goes into the "plant-specific results" table.
 _KNOWN_RUN_FIELDS = {
-    "method",
-    "status",
-    "reason",
-    "terminal",
-    "q_max_kpa",
-    "within_bounds",
-    "violations",
-    "wall_s",
-    "guidance_step_ms",
+    *RUN_FIELDS,
     "beta_estimate",
     "beta_error",
     "beta_std",
@@ -42,8 +34,6 @@ _KNOWN_RUN_FIELDS = {
     "beta_clipped_steps",
     "beta_nees_mean",
     "beta_nees_band_95",
-    "robustness",
-    "binding",
     "expect",
     "meets_expectation",
 }
