@@ -38,6 +38,7 @@ from harness.campaign import (
     case_scenario_dict,
     run_case,
 )
+from harness.case import absolute_paths
 from harness.errors import HarnessError
 from harness.executors import SerialExecutor, make_executor
 from harness.results import _jsonable, write_json
@@ -405,8 +406,5 @@ def runnable_scenario(scenario: Scenario, values: Mapping[str, float], seed: int
     data = case_scenario_dict(scenario.to_dict(), dict(values), seed)
     data["methods"] = list(methods)
     data["name"] = f"{scenario.name}_worst"
-    data["reference"]["file"] = str(Path(scenario.reference.file).resolve())
-    if data.get("plant", {}).get("aircraft"):
-        data["plant"]["aircraft"] = str((scenario.directory / data["plant"]["aircraft"]).resolve())
     data.pop("margin", None)
-    return data
+    return absolute_paths(data, scenario.directory)
