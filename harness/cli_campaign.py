@@ -109,7 +109,8 @@ def add_campaign_parser(subparsers: argparse._SubParsersAction) -> argparse.Argu
         description="Draw the case table of the scenario's [campaign] table, fly every method "
         "on every case and write DIR/cases.csv, manifest.jsonl (as each case ends), "
         "results.csv and summary.json. Exit code 0 when every case finished, 1 when a case "
-        "failed (recorded with its reason; the others still run).",
+        "failed (recorded with its reason; the others still run) for a method whose "
+        "[expect] is not any.",
     )
     parser.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
     parser.add_argument(
