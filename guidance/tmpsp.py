@@ -19,7 +19,10 @@ Constraint treatments (docs/decisions.md D5):
     ``1 / active_set_sigma``) is removed from the box rows by a final projection.
 ``qp``
     The exact QP (43), solved by DAQP (dual active-set, exact to round-off), called directly:
-    the ``qpsolvers`` wrapper's checks cost more than the solve at this size.
+    the ``qpsolvers`` wrapper's checks cost more than the solve at this size. Without path rows
+    the whole window iteration is one compiled call that calls DAQP's C API
+    (:mod:`guidance.core.qp`; ``daqp.solve``'s numbers to the bit), or ``daqp.solve`` when the
+    installed daqp is not the tested one.
 
 The alpha-rate rows include the window's first control against the alpha applied last
 (docs/decisions.md D7); the throttle has no rate bound in Table 1, so only alpha has rate rows. The
@@ -35,6 +38,7 @@ from functools import lru_cache
 import daqp
 import numpy as np
 
+from guidance.core import qp as _qp
 from guidance.core import tmpsp as _core
 from guidance.core.errors import raise_status
 from guidance.settings import ControlBounds, TmpspSettings
@@ -341,6 +345,9 @@ def solve_window(
     WindowSolution
     """
     period = settings.window_step_s if period_s is None else period_s
+    if path is None and settings.treatment == "qp" and _qp.AVAILABLE and settings.max_iterations:
+        return _solve_window_qp(model, x1, y_ref, u_init, beta, bounds, settings, alpha_prev_rad,
+                                period)  # fmt: skip
     n = u_init.shape[0]
     q_bar, r_bar = _weights(settings.q_weights, settings.r_weights, n)
     u_min, u_max = _box(bounds)
@@ -354,7 +361,8 @@ def solve_window(
     passes = []
     x = None
     iterations = 0
-    # QP (43) of the plain qp treatment: DAQP on the kernel's A, b (what solve_increment does)
+    # QP (43) of the plain qp treatment without the compiled DAQP call (guidance.core.qp):
+    # daqp.solve on the kernel's A, b (what solve_increment does)
     direct_qp = path is None and settings.treatment == "qp"
     has_prev = alpha_prev_rad is not None
     alpha_prev = float(alpha_prev_rad) if has_prev else 0.0
@@ -388,3 +396,33 @@ def solve_window(
             converged = True
             break
     return WindowSolution(u=u, x=x, iterations=iterations, converged=converged, passes=passes)
+
+
+def _solve_window_qp(
+    model: GhameModel,
+    x1: np.ndarray,
+    y_ref: np.ndarray,
+    u_init: np.ndarray,
+    beta: np.ndarray,
+    bounds: ControlBounds,
+    settings: TmpspSettings,
+    alpha_prev_rad: float | None,
+    period_s: float,
+) -> WindowSolution:
+    """:func:`solve_window` for the plain ``qp`` treatment: the iteration in one compiled call."""
+    q_bar, r_bar = _weights(settings.q_weights, settings.r_weights, u_init.shape[0])
+    u_min, u_max = _box(bounds)
+    has_prev = alpha_prev_rad is not None
+    status, bad, flag, u, x, iterations, converged = _core.window_solve_qp(
+        model.arrays, _vec(x1), _vec(u_init), _vec(beta), float(settings.window_step_s),
+        _vec(y_ref), q_bar, r_bar, u_min, u_max, float(bounds.alpha_rate_max_radps), has_prev,
+        float(alpha_prev_rad) if has_prev else 0.0, float(period_s),
+        int(settings.max_iterations), float(settings.tolerance), _qp.SETTINGS,
+    )  # fmt: skip
+    if status:
+        raise_status(status, bad, model)
+    if flag <= 0:  # infeasible: only possible with an inconsistent start row
+        raise FloatingPointError("T-MPSP window QP (43) is infeasible")
+    return WindowSolution(
+        u=u, x=x, iterations=iterations, converged=converged, passes=[1] * iterations
+    )

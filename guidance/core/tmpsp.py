@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from guidance.core import qp
 from guidance.core.dynamics import derivative_jacobians
 from guidance.core.errors import OK
 from guidance.core.tables import interp_columns
@@ -205,6 +206,79 @@ def window_qp(
     grad = -gq @ err
     a, b = constraint_rows(u, u_min, u_max, rate_max, step_s, has_prev, alpha_prev, period_s)
     return OK, 0.0, x, big_g, hess, grad, a, b
+
+
+@njit(cache=True)
+def clip_box(u, u_min, u_max):
+    """``np.clip(u, u_min, u_max)`` for ``u`` (n, 2) and bounds (2,), to the bit.
+
+    numpy's clip with array bounds is ``min(max(u, lo), hi)`` with ``max(a, b) = a > b ? a : b``
+    (the bound on a tie, so the bound's sign of zero) and a NaN kept.
+    """
+    out = np.empty_like(u)
+    for j in range(u.shape[0]):
+        for c in range(2):
+            v = u[j, c]
+            if v == v:
+                v = v if v > u_min[c] else u_min[c]
+                v = v if v < u_max[c] else u_max[c]
+            out[j, c] = v
+    return out
+
+
+@njit(cache=True)
+def window_solve_qp(
+    tab,
+    x1,
+    u_init,
+    beta,
+    step_s,
+    y_ref,
+    q_bar,
+    r_bar,
+    u_min,
+    u_max,
+    rate_max,
+    has_prev,
+    alpha_prev,
+    period_s,
+    max_iterations,
+    tolerance,
+    settings,
+):
+    """The ``qp`` treatment's iteration (49) of ``guidance.tmpsp.solve_window`` in one call.
+
+    ``U`` starts as ``u_init`` clipped to the box; each iteration is :func:`window_qp` and the
+    QP (43) by DAQP (:func:`guidance.core.qp.solve`, ``settings`` its
+    :data:`~guidance.core.qp.SETTINGS`), ``U <- U + dU``, until ``max |dU| < tolerance`` or
+    ``max_iterations`` (>= 1). Returns ``(status, bad_value, exitflag, u, x, iterations,
+    converged)``: a kernel status stops the iteration with ``exitflag`` 1, an infeasible QP
+    with ``exitflag <= 0``; ``x`` is the last rollout.
+    """
+    n = u_init.shape[0]
+    u = clip_box(u_init, u_min, u_max)
+    x = np.empty((n + 1, 4))
+    iterations = 0
+    for it in range(1, max_iterations + 1):
+        iterations = it
+        st, bad, x, _, hess, grad, a, b = window_qp(
+            tab, x1, u, beta, step_s, y_ref, q_bar, r_bar, u_min, u_max, rate_max,
+            has_prev, alpha_prev, period_s,
+        )  # fmt: skip
+        if st != OK:
+            return st, bad, 1, u, x, iterations, False
+        du, flag = qp.solve(hess, grad, a, b, settings)
+        if flag <= 0:
+            return OK, 0.0, flag, u, x, iterations, False
+        small = True
+        for j in range(n):
+            for c in range(2):
+                d = du[2 * j + c]
+                u[j, c] = u[j, c] + d
+                small = small and abs(d) < tolerance  # as max |dU| < tol, NaN included
+        if small:
+            return OK, 0.0, 1, u, x, iterations, True
+    return OK, 0.0, 1, u, x, iterations, False
 
 
 @njit(cache=True)
