@@ -33,7 +33,7 @@ from guidance.ekf import ParameterEKF
 from guidance.mpsp import solve_terminal
 from guidance.path_constraint import DynamicPressureLimit
 from guidance.reference import Reference, interp_columns
-from guidance.tmpsp import ControlBounds, TmpspSettings, solve_window
+from guidance.tmpsp import ControlBounds, TmpspSettings, _qp_constants, _qp_solution, solve_window
 from guidance.vehicle import GhameModel
 
 # The EKF's beta is clipped before it enters the guidance model: a transient estimate of, say,
@@ -200,6 +200,7 @@ class Tmpsp:
         self._prev_t: float | None = None
         self._prev_du: np.ndarray | None = None
         self.last_solution = None
+        self._key: tuple | None = None  # what _constants' result was found for
 
     def _warm_start(self, t_s: float, u_ref: np.ndarray) -> np.ndarray:
         if self._prev_du is None:
@@ -217,39 +218,78 @@ class Tmpsp:
         outputs [h, v, gamma] track the reference at the nodes after the first. See
         :meth:`Controller.command` for the arguments.
         """
-        # Reference at the nodes and the warm start (_warm_start's numbers) in one call
-        ref = self.reference
         has_prev = self._prev_du is not None
-        u_ref, y_ref, u_init = _core_tmpsp.window_inputs(
-            float(t_s),
-            self._node_offsets,
-            0.5 * self.settings.window_step_s,
-            _vec(ref.t_s),
-            _vec(ref.x),
-            _vec(ref.u),
-            has_prev,
-            float(self._prev_t) if has_prev else 0.0,
-            self._prev_du if has_prev else _NO_DU,
-        )
-        if self.path is not None:
-            self.path.begin_step()
-        sol = solve_window(
-            self.model,
-            x,
-            y_ref,
-            u_init,
-            beta,
-            self.bounds,
-            self.settings,
-            alpha_prev_rad=None if u_prev is None else float(u_prev[0]),
-            period_s=self.period_s,
-            path=self.path,
-        )
-        if self.path is not None:
-            self.path.end_step()
-        self._prev_t, self._prev_du = t_s, sol.u - u_ref
+        prev_t = float(self._prev_t) if has_prev else 0.0
+        prev_du = self._prev_du if has_prev else _NO_DU
+        alpha_prev = None if u_prev is None else float(u_prev[0])
+        ref_arrays, constants = self._constants()
+        if constants is not None:
+            # the plain qp treatment: window inputs, solve_window's iteration and the offset
+            # for the next warm start in one compiled call
+            (tab, step_s, q_bar, r_bar, u_min, u_max, rate_max), tail = constants
+            *out, du = _core_tmpsp.command_qp(
+                float(t_s), self._node_offsets, 0.5 * step_s, *ref_arrays, has_prev, prev_t,
+                prev_du, tab, _vec(x), _vec(beta), step_s, q_bar, r_bar, u_min, u_max, rate_max,
+                alpha_prev is not None, 0.0 if alpha_prev is None else alpha_prev,
+                float(self.period_s), *tail,
+            )  # fmt: skip
+            sol = _qp_solution(self.model, *out)
+        else:
+            # Reference at the nodes and the warm start (_warm_start's numbers) in one call
+            u_ref, y_ref, u_init = _core_tmpsp.window_inputs(
+                float(t_s),
+                self._node_offsets,
+                0.5 * self.settings.window_step_s,
+                *ref_arrays,
+                has_prev,
+                prev_t,
+                prev_du,
+            )
+            if self.path is not None:
+                self.path.begin_step()
+            sol = solve_window(
+                self.model,
+                x,
+                y_ref,
+                u_init,
+                beta,
+                self.bounds,
+                self.settings,
+                alpha_prev_rad=alpha_prev,
+                period_s=self.period_s,
+                path=self.path,
+            )
+            if self.path is not None:
+                self.path.end_step()
+            du = sol.u - u_ref
+        self._prev_t, self._prev_du = t_s, du
         self.last_solution = sol
         return sol.u[0].copy()
+
+    def _constants(self) -> tuple[tuple, tuple | None]:
+        """The reference arrays and the compiled qp step's constants (None: solve_window).
+
+        Found once and kept while the model, reference, bounds, settings and path are the same
+        objects.
+        """
+        key = self._key
+        if (
+            key is None
+            or key[0] is not self.model
+            or key[1] is not self.reference
+            or key[2] is not self.bounds
+            or key[3] is not self.settings
+            or key[4] is not self.path
+        ):
+            ref = self.reference
+            constants = None
+            if self.path is None:
+                constants = _qp_constants(
+                    self.model, self.bounds, self.settings, self.settings.horizon - 1
+                )
+            self._cached = ((_vec(ref.t_s), _vec(ref.x), _vec(ref.u)), constants)
+            self._key = (self.model, ref, self.bounds, self.settings, self.path)
+        return self._cached
 
     def extra_summary(self) -> dict:
         """Controller fields of the run summary: with q rows, the steps that needed the slack."""

@@ -345,9 +345,11 @@ def solve_window(
     WindowSolution
     """
     period = settings.window_step_s if period_s is None else period_s
-    if path is None and settings.treatment == "qp" and _qp.AVAILABLE and settings.max_iterations:
-        return _solve_window_qp(model, x1, y_ref, u_init, beta, bounds, settings, alpha_prev_rad,
-                                period)  # fmt: skip
+    constants = (
+        None if path is not None else _qp_constants(model, bounds, settings, u_init.shape[0])
+    )
+    if constants is not None:
+        return _solve_window_qp(model, x1, y_ref, u_init, beta, constants, alpha_prev_rad, period)
     n = u_init.shape[0]
     q_bar, r_bar = _weights(settings.q_weights, settings.r_weights, n)
     u_min, u_max = _box(bounds)
@@ -398,27 +400,30 @@ def solve_window(
     return WindowSolution(u=u, x=x, iterations=iterations, converged=converged, passes=passes)
 
 
-def _solve_window_qp(
-    model: GhameModel,
-    x1: np.ndarray,
-    y_ref: np.ndarray,
-    u_init: np.ndarray,
-    beta: np.ndarray,
-    bounds: ControlBounds,
-    settings: TmpspSettings,
-    alpha_prev_rad: float | None,
-    period_s: float,
-) -> WindowSolution:
-    """:func:`solve_window` for the plain ``qp`` treatment: the iteration in one compiled call."""
-    q_bar, r_bar = _weights(settings.q_weights, settings.r_weights, u_init.shape[0])
+def _qp_constants(
+    model: GhameModel, bounds: ControlBounds, settings: TmpspSettings, n: int
+) -> tuple | None:
+    """The arguments of the compiled ``qp`` iteration that are fixed per law, in kernel order.
+
+    ``(tab, step_s, q_bar, r_bar, u_min, u_max, rate_max)`` then ``(max_iterations, tolerance,
+    SETTINGS)``; ``None`` when :func:`solve_window` would not use it (another treatment, DAQP's
+    C API not available, no iteration).
+    """
+    if settings.treatment != "qp" or not _qp.AVAILABLE or settings.max_iterations < 1:
+        return None
+    q_bar, r_bar = _weights(settings.q_weights, settings.r_weights, n)
     u_min, u_max = _box(bounds)
-    has_prev = alpha_prev_rad is not None
-    status, bad, flag, u, x, iterations, converged = _core.window_solve_qp(
-        model.arrays, _vec(x1), _vec(u_init), _vec(beta), float(settings.window_step_s),
-        _vec(y_ref), q_bar, r_bar, u_min, u_max, float(bounds.alpha_rate_max_radps), has_prev,
-        float(alpha_prev_rad) if has_prev else 0.0, float(period_s),
-        int(settings.max_iterations), float(settings.tolerance), _qp.SETTINGS,
+    return (
+        (model.arrays, float(settings.window_step_s), q_bar, r_bar, u_min, u_max,
+         float(bounds.alpha_rate_max_radps)),
+        (int(settings.max_iterations), float(settings.tolerance), _qp.SETTINGS),
     )  # fmt: skip
+
+
+def _qp_solution(
+    model: GhameModel, status: int, bad: float, flag: int, u, x, iterations: int, converged: bool
+) -> WindowSolution:
+    """The compiled ``qp`` iteration's result as :func:`solve_window` returns or raises it."""
     if status:
         raise_status(status, bad, model)
     if flag <= 0:  # infeasible: only possible with an inconsistent start row
@@ -426,3 +431,23 @@ def _solve_window_qp(
     return WindowSolution(
         u=u, x=x, iterations=iterations, converged=converged, passes=[1] * iterations
     )
+
+
+def _solve_window_qp(
+    model: GhameModel,
+    x1: np.ndarray,
+    y_ref: np.ndarray,
+    u_init: np.ndarray,
+    beta: np.ndarray,
+    constants: tuple,
+    alpha_prev_rad: float | None,
+    period_s: float,
+) -> WindowSolution:
+    """:func:`solve_window` for the plain ``qp`` treatment: the iteration in one compiled call."""
+    (tab, step_s, q_bar, r_bar, u_min, u_max, rate_max), tail = constants
+    has_prev = alpha_prev_rad is not None
+    out = _core.window_solve_qp(
+        tab, _vec(x1), _vec(u_init), _vec(beta), step_s, _vec(y_ref), q_bar, r_bar, u_min, u_max,
+        rate_max, has_prev, float(alpha_prev_rad) if has_prev else 0.0, float(period_s), *tail,
+    )  # fmt: skip
+    return _qp_solution(model, *out)

@@ -298,3 +298,46 @@ def window_inputs(t_s, offsets, half_step_s, ref_t, ref_x, ref_u, has_prev, prev
     else:
         u_init = u_ref.copy()
     return u_ref, y_ref, u_init
+
+
+@njit(cache=True)
+def command_qp(
+    t_s,
+    offsets,
+    half_step_s,
+    ref_t,
+    ref_x,
+    ref_u,
+    has_prev_window,
+    prev_t,
+    prev_du,
+    tab,
+    x1,
+    beta,
+    step_s,
+    q_bar,
+    r_bar,
+    u_min,
+    u_max,
+    rate_max,
+    has_prev,
+    alpha_prev,
+    period_s,
+    max_iterations,
+    tolerance,
+    settings,
+):
+    """One receding-horizon step of ``guidance.laws.Tmpsp`` with the plain ``qp`` treatment.
+
+    :func:`window_inputs` then :func:`window_solve_qp`, and the window's offset from its
+    reference ``U - u_ref`` (the next warm start). Returns ``(status, bad_value, exitflag, u, x,
+    iterations, converged, du)``.
+    """
+    u_ref, y_ref, u_init = window_inputs(
+        t_s, offsets, half_step_s, ref_t, ref_x, ref_u, has_prev_window, prev_t, prev_du
+    )
+    st, bad, flag, u, x, iterations, converged = window_solve_qp(
+        tab, x1, u_init, beta, step_s, y_ref, q_bar, r_bar, u_min, u_max, rate_max, has_prev,
+        alpha_prev, period_s, max_iterations, tolerance, settings,
+    )  # fmt: skip
+    return st, bad, flag, u, x, iterations, converged, u - u_ref
