@@ -86,6 +86,42 @@ class ParameterEKF(ExtendedKalmanFilter):
         z = np.array(y, dtype=float)
         status, bad, x, p = _core.update(self.model.arrays, self.x, self.P, self.R, z, _vec2(u))
         raise_status(status, bad, self.model)
+        self._posterior(x, p, z)
+
+    def update_measurement_clipped(
+        self, y: np.ndarray, u: np.ndarray, beta_limit: float, clipped_steps: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`update_measurement`, then the estimate handed to a controller, in one call.
+
+        Parameters
+        ----------
+        y, u : numpy.ndarray
+            As for :meth:`update_measurement`.
+        beta_limit : float
+            Clip of beta.
+        clipped_steps : numpy.ndarray, shape (4,), int
+            Incremented in place where ``|beta| >= beta_limit``.
+
+        Returns
+        -------
+        x : numpy.ndarray, shape (4,)
+            State estimate [h, v, gamma, m].
+        beta : numpy.ndarray, shape (4,)
+            Beta clipped to ``+-beta_limit`` (NaN kept).
+        beta_std : numpy.ndarray, shape (4,)
+            Square roots of the diagonal of P's beta block.
+        """
+        z = np.array(y, dtype=float)
+        status, bad, x, p, x4, beta, std = _core.update_clipped(
+            self.model.arrays, self.x, self.P, self.R, z, _vec2(u), float(beta_limit),
+            clipped_steps,
+        )  # fmt: skip
+        raise_status(status, bad, self.model)
+        self._posterior(x, p, z)
+        return x4, beta, std
+
+    def _posterior(self, x: np.ndarray, p: np.ndarray, z: np.ndarray) -> None:
+        """Store a measurement update's estimate and covariance as filterpy does."""
         self.x, self.P, self.z = x, p, z
         self.x_post = self.x.copy()
         self.P_post = self.P.copy()
@@ -103,9 +139,7 @@ class ParameterEKF(ExtendedKalmanFilter):
             self.model.arrays, self.x, self.P, self.R, z, _vec2(u), int(iterations)
         )
         raise_status(status, bad, self.model)
-        self.x, self.P, self.z = x, p, z
-        self.x_post = self.x.copy()
-        self.P_post = self.P.copy()
+        self._posterior(x, p, z)
 
     @property
     def beta(self) -> np.ndarray:

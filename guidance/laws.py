@@ -149,9 +149,12 @@ class EkfEstimator:
         elif self._n_updates == 0 and self.first_update_iterations > 1:
             self.ekf.update_measurement_iterated(y, u_prev, self.first_update_iterations)
             self._n_updates += 1
-        else:
-            self.ekf.update_measurement(y, u_prev)
+        else:  # the update and the clipped estimate in one compiled call
+            x, beta, self.beta_std = self.ekf.update_measurement_clipped(
+                y, u_prev, self.beta_limit, self.clipped_steps
+            )
             self._n_updates += 1
+            return x, beta
         x, beta, self.beta_std = _core_ekf.clipped_estimate(
             self.ekf.x, self.ekf.P, float(self.beta_limit), self.clipped_steps
         )

@@ -208,6 +208,21 @@ def clipped_estimate(xa, p, limit, clipped_steps):
 
 
 @njit(cache=True)
+def update_clipped(tab, xa, p, r, z, u, limit, clipped_steps):
+    """:func:`update`, then :func:`clipped_estimate` of the new estimate, in one call.
+
+    Returns ``(status, bad_value, x+, P+, x (4,), beta (4,), beta std (4,))``; on a status the
+    last three are meaningless and ``clipped_steps`` is left as it was.
+    """
+    st, bad, x_new, p_new = update(tab, xa, p, r, z, u)
+    if st != OK:
+        none = np.empty(4)
+        return st, bad, x_new, p_new, none, none, none
+    x, beta, std = clipped_estimate(x_new, p_new, limit, clipped_steps)
+    return OK, 0.0, x_new, p_new, x, beta, std
+
+
+@njit(cache=True)
 def beta_nees(xa, p, beta_true):
     """NEES of the filter's beta against ``beta_true``: ``e' P_beta^-1 e`` (LAPACK solve)."""
     err = xa[4:] - beta_true
