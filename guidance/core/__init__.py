@@ -18,5 +18,6 @@ Layout: :mod:`~guidance.core.atmosphere` (US76, gravity), :mod:`~guidance.core.t
 (GHAME3 tables as arrays), :mod:`~guidance.core.dynamics` (forces (2), (7), equations of
 motion (1)/(10), their Jacobians, the measurement (13)-(14)), :mod:`~guidance.core.tmpsp` (Euler
 rollout (50), sensitivities (32)-(33), the constraint rows (38), (42)), :mod:`~guidance.core.ekf`
-(prediction (15)-(16)), :mod:`~guidance.core.plant` (RK4 of the truth plant and the reference).
+(prediction (15)-(16)), :mod:`~guidance.core.plant` (RK4 of the truth plant and the reference),
+:mod:`~guidance.core.qp` (DAQP's C API called from a kernel, for the T-MPSP window iteration).
 """
