@@ -174,10 +174,17 @@ class OpenLoop:
 
     def __init__(self, reference: Reference, period_s: float):
         self.reference, self.period_s = reference, period_s
+        # The controls of the periods k * period_s over the reference, in one interpolation:
+        # the numbers control_at(t + 0.5 period_s) gives for t = k * period_s.
+        t = np.arange(int(reference.t_s[-1] / period_s) + 1) * period_s
+        self._at = dict(zip(t.tolist(), reference.control_at(t + 0.5 * period_s), strict=True))
 
     def command(self, t_s, x, beta, u_prev):
         """The reference control at the middle of the period starting at ``t_s``."""
-        return self.reference.control_at(t_s + 0.5 * self.period_s)
+        u = self._at.get(t_s)
+        if u is None:
+            return self.reference.control_at(t_s + 0.5 * self.period_s)
+        return u.copy()
 
 
 class Tmpsp:

@@ -8,6 +8,7 @@ Light on purpose (numpy and the constant modules only): the scenario schema
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -44,12 +45,36 @@ class ControlBounds:
 
         Returns a new array, shape (2,).
         """
-        # np.clip's numbers (NaN kept) with scalar arithmetic: this runs twice per guidance step.
-        alpha = min(max(float(u[0]), self.alpha_min_rad), self.alpha_max_rad)
-        throttle = min(max(float(u[1]), self.throttle_min), self.throttle_max)
-        step = self.alpha_rate_max_radps * hold_s
-        alpha = min(max(alpha, u_prev[0] - step), u_prev[0] + step)
+        # min(max(x, lo), hi) (np.clip's numbers, NaN kept) spelled out as the comparisons
+        # the builtins make, on Python floats: this runs twice per guidance step.
+        a_min, a_max, p_min, p_max, rate = self._limits
+        alpha, throttle = float(u[0]), float(u[1])
+        if a_min > alpha:
+            alpha = a_min
+        if a_max < alpha:
+            alpha = a_max
+        if p_min > throttle:
+            throttle = p_min
+        if p_max < throttle:
+            throttle = p_max
+        step = rate * hold_s
+        a_prev = float(u_prev[0])
+        if a_prev - step > alpha:
+            alpha = a_prev - step
+        if a_prev + step < alpha:
+            alpha = a_prev + step
         return np.array([alpha, throttle])
+
+    @functools.cached_property
+    def _limits(self) -> tuple[float, float, float, float, float]:
+        # Not a field: kept in the instance dict, out of eq, repr, replace and the schema.
+        return (
+            float(self.alpha_min_rad),
+            float(self.alpha_max_rad),
+            float(self.throttle_min),
+            float(self.throttle_max),
+            float(self.alpha_rate_max_radps),
+        )
 
 
 @dataclass(frozen=True)

@@ -257,16 +257,36 @@ class RunResult:
         )
 
 
-def _violated(
-    u: np.ndarray, u_prev: np.ndarray, b: ControlBounds, dt: float
-) -> tuple[bool, bool, bool]:
-    """Whether ``u`` breaks the alpha box, the throttle box and the alpha rate from ``u_prev``."""
-    alpha, throttle = float(u[0]), float(u[1])
-    return (
-        alpha < b.alpha_min_rad - VIOLATION_TOL or alpha > b.alpha_max_rad + VIOLATION_TOL,
-        throttle < b.throttle_min - VIOLATION_TOL or throttle > b.throttle_max + VIOLATION_TOL,
-        abs(alpha - float(u_prev[0])) > b.alpha_rate_max_radps * dt + VIOLATION_TOL,
+def violation_counts(
+    u: np.ndarray, alpha_prev_rad: np.ndarray, b: ControlBounds, dt: float
+) -> dict[str, int]:
+    """Guidance steps whose control ``u`` breaks the alpha box, the throttle box, the alpha rate.
+
+    Parameters
+    ----------
+    u : numpy.ndarray, shape (n, 2)
+        Controls ``[alpha_rad, throttle]``, one row per guidance step.
+    alpha_prev_rad : numpy.ndarray, shape (n,)
+        The alpha in effect before each step (the rate is judged from it over ``dt``).
+    b : ControlBounds
+    dt : float
+        Guidance period [s].
+
+    Returns
+    -------
+    dict
+        ``{"alpha": n, "throttle": n, "alpha_rate": n}``, each within :data:`VIOLATION_TOL`.
+    """
+    alpha, throttle = u[:, 0], u[:, 1]
+    bad = (
+        (alpha < b.alpha_min_rad - VIOLATION_TOL) | (alpha > b.alpha_max_rad + VIOLATION_TOL),
+        (throttle < b.throttle_min - VIOLATION_TOL) | (throttle > b.throttle_max + VIOLATION_TOL),
+        np.abs(alpha - alpha_prev_rad) > b.alpha_rate_max_radps * dt + VIOLATION_TOL,
     )
+    return {k: int(np.count_nonzero(v)) for k, v in zip(VIOLATION_KINDS, bad, strict=True)}
+
+
+VIOLATION_KINDS = ("alpha", "throttle", "alpha_rate")
 
 
 def _beta_nees(est: EkfEstimator, beta_true: np.ndarray) -> float:
@@ -343,8 +363,8 @@ def _run_method(
     beta_true = scenario.deviations.as_array()
     u0 = ref.control_at(0.5 * period)
     res = RunResult(method=method, beta_true=beta_true)
-    counts = {"commanded": dict.fromkeys(("alpha", "throttle", "alpha_rate"), 0)}
-    counts["applied"] = dict(counts["commanded"])
+    no_steps = dict.fromkeys(VIOLATION_KINDS, 0)
+    counts = {"commanded": no_steps, "applied": dict(no_steps)}
     plant_rng = rng.spawn(1)[0]  # the plant's and the sensor mismatch's stream
     try:
         x0 = initial_truth_state(scenario, ref)
@@ -366,11 +386,14 @@ def _run_method(
     ekf_est = law.estimator if isinstance(law.estimator, EkfEstimator) else None
     nees = ekf_est is not None and plant.name == "point_mass"  # truth known: consistency
     history_row = getattr(plant, "history_row", None)
-    n_cmd = [0, 0, 0]
-    n_app = [0, 0, 0]
+    alpha_start = float(plant.u[0])  # the alpha rate of the first step is judged from it
     perf = time.perf_counter
+    # The per-step lists, bound once (the loop is the run's own cost beside the law's)
+    t_hist, x_hist, u_cmd_hist, u_app_hist = res.t_s, res.x, res.u_cmd, res.u_applied
+    q_hist, step_ms = res.q_pa, res.step_ms
     start = perf()
     stage = "plant"  # which part failed, for the reason: the law's model or the truth plant
+    sensors.draw_ahead(n_steps)  # the run's noise in one draw, the numbers of one per step
     try:
         for k in range(n_steps):
             t = k * period
@@ -379,24 +402,19 @@ def _run_method(
             x_truth = plant.state
             if history_row is not None:  # before the new command: how the last one was flown
                 res.plant_history.append(history_row())
-            u_applied_prev = plant.u.copy()
             stage = "guidance"
             tic = perf()
             u_cmd = law.step(t, y, u_law_prev)
-            res.step_ms.append((perf() - tic) * 1000.0)
+            step_ms.append((perf() - tic) * 1000.0)
             if not (math.isfinite(u_cmd[0]) and math.isfinite(u_cmd[1])):
                 raise FloatingPointError(f"guidance command is not finite at t = {t:.1f} s")
             stage = "plant"
             u_app = plant.command(u_cmd, period)
-            for n, u in ((n_cmd, u_cmd), (n_app, u_app)):
-                for i, bad in enumerate(_violated(u, u_applied_prev, bounds, period)):
-                    n[i] += bad
-            res.t_s.append(t)
-            res.x.append(x_truth)
-            res.x_ref.append(x_refs[k])
-            res.u_cmd.append(u_cmd)
-            res.u_applied.append(u_app)
-            res.q_pa.append(plant.dynamic_pressure_pa())
+            t_hist.append(t)
+            x_hist.append(x_truth)
+            u_cmd_hist.append(u_cmd)
+            u_app_hist.append(u_app)
+            q_hist.append(plant.dynamic_pressure_pa())
             if ekf_est is not None:
                 res.x_hat.append(law.x_hat)
                 res.beta_hat.append(law.beta_hat)
@@ -417,8 +435,14 @@ def _run_method(
         res.status, res.reason = "failed", failure_reason(stage, exc, plant)
         res.terminal = dict.fromkeys(("dh_m", "dv_mps", "dgamma_deg"), float("nan"))
         log.info("%s failed: %s", method, res.reason)
-    for kind, n in (("commanded", n_cmd), ("applied", n_app)):
-        counts[kind].update(zip(("alpha", "throttle", "alpha_rate"), n, strict=True))
+    finally:
+        sensors.release()
+    res.x_ref = list(x_refs[: len(res.t_s)])
+    if res.t_s:  # every step flown: the plant's u changes only by command (plant interface)
+        u_app = np.array(res.u_applied)
+        alpha_prev = np.concatenate(([alpha_start], u_app[:-1, 0]))
+        counts["commanded"] = violation_counts(np.array(res.u_cmd), alpha_prev, bounds, period)
+        counts["applied"] = violation_counts(u_app, alpha_prev, bounds, period)
     res.q_max_pa = q_max
     res.violations = counts
     extra = getattr(plant, "extra_summary", None)

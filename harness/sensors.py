@@ -149,6 +149,7 @@ class Sensors:
                 s = mismatch.noise_scale
                 self._extra_std = math.sqrt(s * s - 1.0) * self.std
         self.mismatch_rng = mismatch_rng
+        self._ahead: _NoiseAhead | None = None
 
     def attach(self, plant: _Sampled) -> None:
         """Sample ``plant`` at its integration rate, for the lag (nothing to do without one).
@@ -173,10 +174,70 @@ class Sensors:
         With a lag the lagged measurement replaces ``y_true`` (the plant fed it up to now).
         """
         y = y_true if self.lag is None else self.lag.y
+        ahead = self._ahead
+        if ahead is not None and ahead.used == ahead.n:
+            ahead = None  # all drawn ahead are used: draw as they come, the streams go on
         if self._bias is not None:
             y = y + self._bias
         if self._extra_std is not None:
-            y = y + self._extra_std * self.mismatch_rng.standard_normal(7)
+            if ahead is not None:
+                y = y + ahead.extra[ahead.used]
+            else:
+                y = y + self._extra_std * self.mismatch_rng.standard_normal(7)
         if not self.enabled:
             return np.array(y, dtype=float)
+        if ahead is not None:
+            noise = ahead.noise[ahead.used]
+            ahead.used += 1
+            return y + noise
         return y + self.std * self.rng.standard_normal(len(y))
+
+    def draw_ahead(self, n: int) -> None:
+        """Draw the noise of the next ``n`` measurements now, in one call per generator.
+
+        The same numbers, in the same order, as ``n`` calls of :meth:`measure` draw: a
+        generator's ``standard_normal((n, 7))`` is its next ``n`` draws of 7, row by row
+        (``tests/unit/test_sensors.py``), and the scaling by the std is elementwise. So
+        nothing else may draw from the two generators until :meth:`release`. Measurements
+        past the ``n`` draw as they come.
+        """
+        extra = noise = None
+        states = (self.rng.bit_generator.state, None)
+        if self._extra_std is not None:
+            states = (states[0], self.mismatch_rng.bit_generator.state)
+            extra = self._extra_std * self.mismatch_rng.standard_normal((n, 7))
+        if self.enabled:
+            noise = self.std * self.rng.standard_normal((n, 7))
+        self._ahead = _NoiseAhead(n, extra, noise, states)
+
+    def release(self) -> None:
+        """Give back the draws ahead that no measurement used.
+
+        The generators end where :meth:`measure` alone would have left them, as if only the
+        used draws had been made (they are made again from the saved states).
+        """
+        ahead, self._ahead = self._ahead, None
+        if ahead is None or ahead.used == ahead.n:
+            return
+        state, extra_state = ahead.states
+        if ahead.noise is not None:
+            self.rng.bit_generator.state = state
+            self.rng.standard_normal((ahead.used, 7))
+        if ahead.extra is not None:
+            self.mismatch_rng.bit_generator.state = extra_state
+            self.mismatch_rng.standard_normal((ahead.used, 7))
+
+
+@dataclass
+class _NoiseAhead:
+    """Noise drawn ahead by :meth:`Sensors.draw_ahead`, and the generators' states before it.
+
+    ``extra`` and ``noise`` are the scaled rows of the extra and the modelled noise (None where
+    there is none); ``used`` counts the rows the measurements took.
+    """
+
+    n: int
+    extra: np.ndarray | None
+    noise: np.ndarray | None
+    states: tuple[dict, dict | None]
+    used: int = 0

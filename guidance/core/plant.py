@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from guidance.core.atmosphere import density_sound
-from guidance.core.dynamics import rate
+from guidance.core.dynamics import measurement_jacobian, rate
 from guidance.core.errors import GROUND, NOT_FINITE, OK
 
 
@@ -93,6 +93,29 @@ def advance(tab, x, u, beta, n_steps, dt, q_max):
         if q > q_max:
             q_max = q
     return OK, 0.0, out, q_max, n_steps
+
+
+@njit(cache=True)
+def advance_measure(tab, x, u, beta, n_steps, dt, q_max):
+    """:func:`advance`, then the truth q and the noise-free measurement (13) at the state reached.
+
+    One call per guidance period of the truth plant: what the plant reports next (its q, and
+    the measurement with ``u`` still in effect) comes with the integration. Returns
+    ``(status, bad_value, x, q_max, steps_done, q_pa, y_status, y_bad, y)``: the first five
+    are :func:`advance`'s; ``q_pa`` (:func:`dynamic_pressure`) and ``y`` (7,) are at ``x`` when
+    ``status`` is ``OK`` (else NaN). The measurement's own status comes apart
+    (``y_status``, ``y_bad``), as it can leave a table where the integration did not: it is the
+    next measurement's failure, not this integration's.
+    """
+    y = np.full(7, np.nan)
+    st, bad, out, q_max, steps = advance(tab, x, u, beta, n_steps, dt, q_max)
+    if st != OK:
+        return st, bad, out, q_max, steps, np.nan, OK, 0.0, y
+    st, q = dynamic_pressure(out[0], out[1], beta[0])  # OK after a step: advance took it
+    if st != OK:
+        return st, out[0], out, q_max, steps, np.nan, OK, 0.0, y
+    y_st, y_bad = measurement_jacobian(tab, out, u, beta, False, y, np.empty((0, 0)))
+    return st, bad, out, q_max, steps, q, y_st, y_bad, y
 
 
 @njit(cache=True)

@@ -6,7 +6,9 @@ sensors and the records, never the guidance law.
 A plant provides:
 
 ``state``                    truth ``[h_m, v_mps, gamma_rad, m_kg]``, shape (4,)
-``u``                        control in effect ``[alpha_rad, throttle]``, shape (2,)
+``u``                        control in effect ``[alpha_rad, throttle]``, shape (2,); only
+                             ``command`` changes it (the runner judges the alpha rate of a
+                             step from the previous step's applied control)
 ``true_measurement()``       noise-free measurement (13), shape (7,)
 ``dynamic_pressure_pa()``    truth q now
 ``command(u_cmd, hold_s)``   limit and apply a command for the next ``hold_s``; returns it

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from guidance.core import plant as _core
-from guidance.core.errors import GROUND, NOT_FINITE, raise_status
+from guidance.core.errors import GROUND, NOT_FINITE, OK, raise_status
 from guidance.dynamics import measurement
 from guidance.tmpsp import ControlBounds
 from guidance.vehicle import GhameModel
@@ -70,6 +70,12 @@ class PointMassPlant:
         self.rk4_step_s = config.rk4_step_s
         self.t_s = 0.0
         self.step_hook: Callable[[float], None] | None = None
+        # What the last integration found at the state it reached (the compiled call returns
+        # them with it), the next ones asked for: (x, q) valid while ``x`` is that object,
+        # (x, u, y, status, bad value) while ``x`` and ``u`` are. The plant replaces ``x`` and
+        # ``u``, never changes them in place.
+        self._q_at: tuple = (None, 0.0)
+        self._y_at: tuple = (None, None, None, OK, 0.0)
 
     @property
     def state(self) -> np.ndarray:
@@ -78,6 +84,9 @@ class PointMassPlant:
 
     def dynamic_pressure_pa(self) -> float:
         """Truth dynamic pressure at the current state, on the truth density (7)."""
+        x, q = self._q_at
+        if x is self.x:
+            return q
         status, q = _core.dynamic_pressure(float(self.x[0]), float(self.x[1]), float(self.beta[0]))
         raise_status(status, float(self.x[0]))
         return q
@@ -88,7 +97,12 @@ class PointMassPlant:
 
     def true_measurement(self) -> np.ndarray:
         """Noise-free measurement (13) of the truth vehicle, shape (7,)."""
-        return measurement(self.model, self.x, self.u, self.beta)
+        x, u, y, status, bad = self._y_at
+        if x is not self.x or u is not self.u:
+            return measurement(self.model, self.x, self.u, self.beta)
+        if status != OK:  # it left a table at the state reached: fail now, as measurement does
+            raise_status(status, bad, self.model)
+        return y.copy()
 
     def command(self, u_cmd: np.ndarray, hold_s: float) -> np.ndarray:
         """Apply a command for the next ``hold_s``: clip to the box and the alpha rate."""
@@ -101,20 +115,26 @@ class PointMassPlant:
         n = max(1, round(duration_s / self.rk4_step_s))
         dt = duration_s / n
         # The RK4 loop is one compiled call (guidance.core.plant), or one call per step when a
-        # sensor model must see every step (the sensor lag).
+        # sensor model must see every step (the sensor lag). The call also returns the q and
+        # the measurement at the state reached: the next ones asked for.
         per_call = 1 if self.step_hook is not None else n
         q_max = self.dynamic_pressure_pa()
         done = 0
+        u = self.u
         while done < n:
-            status, bad, self.x, q_max, steps = _core.advance(
-                self.model.arrays, self.x, self.u, self.beta, per_call, dt, q_max
+            status, bad, x, q_max, steps, q, y_status, y_bad, y = _core.advance_measure(
+                self.model.arrays, self.x, u, self.beta, per_call, dt, q_max
             )
+            self.x = x
             done += steps
-            if status == NOT_FINITE:
-                raise FloatingPointError(f"plant state is not finite at t = {self.t_s:.1f} s")
-            if status == GROUND:
-                raise PlantFailure(ground_impact(self.t_s + done * dt, dt, bad, self.x[0]))
-            raise_status(status, bad, self.model)
+            if status != OK:
+                if status == NOT_FINITE:
+                    raise FloatingPointError(f"plant state is not finite at t = {self.t_s:.1f} s")
+                if status == GROUND:
+                    raise PlantFailure(ground_impact(self.t_s + done * dt, dt, bad, x[0]))
+                raise_status(status, bad, self.model)
+            self._q_at = (x, q)
+            self._y_at = (x, u, y, y_status, y_bad)
             if self.step_hook is not None:
                 self.step_hook(dt)
         self.t_s += duration_s
