@@ -290,10 +290,11 @@ VIOLATION_KINDS = ("alpha", "throttle", "alpha_rate")
 
 
 def _beta_nees(est: EkfEstimator, beta_true: np.ndarray) -> float:
-    """NEES of the filter's (unclipped) beta against the truth, with its own covariance."""
-    return float(
-        _core_ekf.beta_nees(est.ekf.x, est.ekf.P, np.ascontiguousarray(beta_true, dtype=float))
-    )
+    """NEES of the filter's (unclipped) beta against the truth ``beta_true``, own covariance.
+
+    ``beta_true``: contiguous floats, shape (4,).
+    """
+    return float(_core_ekf.beta_nees(est.ekf.x, est.ekf.P, beta_true))
 
 
 def failure_reason(stage: str, exc: Exception, plant) -> str:
@@ -385,6 +386,8 @@ def _run_method(
     x_refs = ref.state_at(np.arange(n_steps) * period) if n_steps else np.empty((0, 4))
     ekf_est = law.estimator if isinstance(law.estimator, EkfEstimator) else None
     nees = ekf_est is not None and plant.name == "point_mass"  # truth known: consistency
+    # the point-mass plant flies constant deviations
+    beta_flown = np.ascontiguousarray(plant.effective_beta(), dtype=float) if nees else None
     history_row = getattr(plant, "history_row", None)
     alpha_start = float(plant.u[0])  # the alpha rate of the first step is judged from it
     perf = time.perf_counter
@@ -420,7 +423,7 @@ def _run_method(
                 res.beta_hat.append(law.beta_hat)
                 res.beta_std.append(ekf_est.beta_std)
                 if nees:
-                    res.beta_nees.append(_beta_nees(ekf_est, plant.effective_beta()))
+                    res.beta_nees.append(_beta_nees(ekf_est, beta_flown))
             q_max = max(q_max, plant.advance(period))
             u_law_prev = law.u_expected
         x_f = plant.state

@@ -96,26 +96,29 @@ def advance(tab, x, u, beta, n_steps, dt, q_max):
 
 
 @njit(cache=True)
-def advance_measure(tab, x, u, beta, n_steps, dt, q_max):
+def advance_measure(tab, x, u, beta, n_steps, dt, q_max, x_out, y_out):
     """:func:`advance`, then the truth q and the noise-free measurement (13) at the state reached.
 
     One call per guidance period of the truth plant: what the plant reports next (its q, and
-    the measurement with ``u`` still in effect) comes with the integration. Returns
-    ``(status, bad_value, x, q_max, steps_done, q_pa, y_status, y_bad, y)``: the first five
-    are :func:`advance`'s; ``q_pa`` (:func:`dynamic_pressure`) and ``y`` (7,) are at ``x`` when
-    ``status`` is ``OK`` (else NaN). The measurement's own status comes apart
-    (``y_status``, ``y_bad``), as it can leave a table where the integration did not: it is the
-    next measurement's failure, not this integration's.
+    the measurement with ``u`` still in effect) comes with the integration. The state reached
+    goes into ``x_out`` (4,), the measurement into ``y_out`` (7,) (given, not returned: a
+    returned array costs more than the call). Returns ``(status, bad_value, q_max, steps_done,
+    q_pa, y_status, y_bad)``: status, bad value, q_max and steps are :func:`advance`'s;
+    ``q_pa`` (:func:`dynamic_pressure`) and ``y_out`` are at ``x_out`` when ``status`` is ``OK``
+    (else NaN). The measurement's own status comes apart (``y_status``, ``y_bad``), as it can
+    leave a table where the integration did not: it is the next measurement's failure, not this
+    integration's.
     """
-    y = np.full(7, np.nan)
+    y_out[:] = np.nan
     st, bad, out, q_max, steps = advance(tab, x, u, beta, n_steps, dt, q_max)
+    x_out[:] = out
     if st != OK:
-        return st, bad, out, q_max, steps, np.nan, OK, 0.0, y
+        return st, bad, q_max, steps, np.nan, OK, 0.0
     st, q = dynamic_pressure(out[0], out[1], beta[0])  # OK after a step: advance took it
     if st != OK:
-        return st, out[0], out, q_max, steps, np.nan, OK, 0.0, y
-    y_st, y_bad = measurement_jacobian(tab, out, u, beta, False, y, np.empty((0, 0)))
-    return st, bad, out, q_max, steps, q, y_st, y_bad, y
+        return st, out[0], q_max, steps, np.nan, OK, 0.0
+    y_st, y_bad = measurement_jacobian(tab, out, u, beta, False, y_out, np.empty((0, 0)))
+    return st, bad, q_max, steps, q, y_st, y_bad
 
 
 @njit(cache=True)

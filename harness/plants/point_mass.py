@@ -122,8 +122,9 @@ class PointMassPlant:
         done = 0
         u = self.u
         while done < n:
-            status, bad, x, q_max, steps, q, y_status, y_bad, y = _core.advance_measure(
-                self.model.arrays, self.x, u, self.beta, per_call, dt, q_max
+            x, y = np.empty(4), np.empty(7)
+            status, bad, q_max, steps, q, y_status, y_bad = _core.advance_measure(
+                self.model.arrays, self.x, u, self.beta, per_call, dt, q_max, x, y
             )
             self.x = x
             done += steps

@@ -78,3 +78,51 @@ def test_the_point_mass_scenario_accepts_the_sensor_mismatch_only():
     message = "x.toml: [mismatch] cg_offset_x_m: is only flown by the JSBSim plant"
     with pytest.raises(ScenarioError, match=re.escape(message)):
         scenario_from_dict({"mismatch": {"cg_offset_x_m": 0.3}}, path)
+
+
+@pytest.mark.parametrize(
+    "mismatch",
+    [None, SensorMismatch(BIAS, 1.5, 0.0)],
+    ids=["modelled_noise", "bias_and_extra_noise"],
+)
+def test_noise_drawn_ahead_is_the_noise_drawn_per_measurement(mismatch):
+    """draw_ahead(n) gives the numbers of n measurements drawing as they come, bit for bit,
+    continues the streams past n, and leaves both generators where per-measurement drawing
+    leaves them."""
+    cfg = SensorConfig()
+
+    def sensors():
+        return Sensors(cfg, np.random.default_rng(11), mismatch, np.random.default_rng(12))
+
+    plain, ahead = sensors(), sensors()
+    ahead.draw_ahead(5)
+    for k in range(8):  # 5 drawn ahead, then 3 as they come
+        np.testing.assert_array_equal(
+            ahead.measure(Y + k), plain.measure(Y + k), err_msg=f"measurement {k}"
+        )
+    ahead.release()
+    for a, b in ((ahead.rng, plain.rng), (ahead.mismatch_rng, plain.mismatch_rng)):
+        assert a.bit_generator.state == b.bit_generator.state, "generator state after the run"
+
+
+def test_release_gives_back_the_draws_no_measurement_used():
+    """A run that stops early (a failure at step 3 of 250) leaves the generators as if only 3
+    measurements had drawn: the next draws are the 4th measurement's."""
+    cfg = SensorConfig()
+    mis = SensorMismatch((0.0,) * 7, 2.0, 0.0)
+    plain = Sensors(cfg, np.random.default_rng(5), mis, np.random.default_rng(6))
+    ahead = Sensors(cfg, np.random.default_rng(5), mis, np.random.default_rng(6))
+    ahead.draw_ahead(250)
+    for _ in range(3):
+        ahead.measure(Y)
+        plain.measure(Y)
+    ahead.release()
+    np.testing.assert_array_equal(ahead.measure(Y), plain.measure(Y), err_msg="4th measurement")
+    np.testing.assert_array_equal(
+        ahead.rng.standard_normal(3), plain.rng.standard_normal(3), err_msg="run's stream"
+    )
+    np.testing.assert_array_equal(
+        ahead.mismatch_rng.standard_normal(3),
+        plain.mismatch_rng.standard_normal(3),
+        err_msg="mismatch stream",
+    )
