@@ -47,6 +47,7 @@ NEES_BAND_95 = (0.4844, 11.1433)
 # Tolerance on counting a constraint violation: well below any physical significance
 # (1e-6 rad = 6e-5 deg), above the round-off of the QP and active-set solutions.
 VIOLATION_TOL = 1e-6
+VIOLATION_KINDS = ("alpha", "throttle", "alpha_rate")  # the keys of a violation count
 
 
 def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference) -> GuidanceLaw:
@@ -284,9 +285,6 @@ def violation_counts(
         np.abs(alpha - alpha_prev_rad) > b.alpha_rate_max_radps * dt + VIOLATION_TOL,
     )
     return {k: int(np.count_nonzero(v)) for k, v in zip(VIOLATION_KINDS, bad, strict=True)}
-
-
-VIOLATION_KINDS = ("alpha", "throttle", "alpha_rate")
 
 
 def _beta_nees(est: EkfEstimator, beta_true: np.ndarray) -> float:
