@@ -5,6 +5,7 @@ to each), alternating old/new figure by figure so that both see the same machine
 prints the figures and their ratios::
 
     python benchmarks/speed.py /path/to/old/checkout [--samples 300] [--repeat 5] [--skip mc,ref]
+        [--mc-repeat 3]
 
 Figures (issue 10's targets in brackets):
 
@@ -12,7 +13,9 @@ Figures (issue 10's targets in brackets):
 ``proposed_s`` wall of one ``proposed`` point-mass run [<= 30 ms]
 ``open_s``     wall of one ``open_loop`` run, the plant alone [<= 5 ms]
 ``mc_s``       ``paper_montecarlo``, its three methods, ``--samples`` cases, process executor with
-               2 workers, wall including the pool start [300 cases: <= 15 s]
+               2 workers, wall including the pool start [300 cases: <= 15 s]; printed beside
+               it, the runs' and the cases' walls summed (``results.csv`` ``wall_s``, the
+               manifest's ``case_wall_s``) and halved, so the campaign's own share shows
 ``ref_s``      ``harness reference`` on paper_comparison's generator settings [<= 15 s]
 
 Run walls are the best of ``--repeat`` runs after one warm-up run in the same process (the first
@@ -74,6 +77,14 @@ elif figure == "mc_s":
         s = run_campaign(sc, Path(tmp) / "mc", samples=samples, executor="process", workers=2)
         out["mc_s"] = time.perf_counter() - t
         out["mc_failed"] = s.get("n_failed", s.get("failed"))
+        # Where the wall goes: the runs themselves (results.csv wall_s, the closed loop only),
+        # the cases (manifest case_wall_s: the runs plus building each case in the worker).
+        import csv, json
+        with open(Path(tmp) / "mc" / "results.csv") as fh:
+            out["mc_runs_s"] = sum(float(r["wall_s"] or 0) for r in csv.DictReader(fh))
+        with open(Path(tmp) / "mc" / "manifest.jsonl") as fh:
+            out["mc_cases_s"] = sum(json.loads(x)["case_wall_s"] or 0 for x in fh)
+        out["mc_first_result_s"] = s["execution"].get("first_result_s")
 elif figure == "ref_s":
     from guidance.reference import generate_reference
     from harness.reference_io import settings_from_config
@@ -112,7 +123,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("old_checkout", type=Path, help="a checkout of the code before the core")
     parser.add_argument("--samples", type=int, default=300, help="Monte Carlo cases (300)")
     parser.add_argument("--repeat", type=int, default=5, help="timed runs per run figure")
-    parser.add_argument("--skip", default="", help="comma-separated: mc, ref")
+    parser.add_argument("--skip", default="", help="comma-separated: runs, mc, ref")
+    parser.add_argument(
+        "--mc-repeat", type=int, default=1, help="Monte Carlo runs per checkout (best wall kept)"
+    )
     parser.add_argument(
         "--cold", action="store_true", help="also time the new code's first compile (empty cache)"
     )
@@ -120,7 +134,7 @@ def main(argv: list[str] | None = None) -> int:
     skip = set(filter(None, args.skip.split(",")))
     old, new = args.old_checkout.resolve(), ROOT
     print(f"old {old}\nnew {new}\nload before: {os.getloadavg()[0]:.2f} (1-min average)")
-    figures = ["runs"] + [f for f, k in (("mc_s", "mc"), ("ref_s", "ref")) if k not in skip]
+    figures = [f for f, k in (("runs", "runs"), ("mc_s", "mc"), ("ref_s", "ref")) if k not in skip]
     res: dict[str, dict] = {"old": {}, "new": {}}
     if args.cold:
         with tempfile.TemporaryDirectory() as cache:
@@ -135,8 +149,11 @@ def main(argv: list[str] | None = None) -> int:
             f"{warm['first_proposed_s']:.3f} s"
         )
     for figure in figures:
-        for label, checkout in (("old", old), ("new", new)):
-            res[label].update(run_child(checkout, figure, args.repeat, args.samples, {}))
+        for _ in range(args.mc_repeat if figure == "mc_s" else 1):
+            for label, checkout in (("old", old), ("new", new)):
+                r = run_child(checkout, figure, args.repeat, args.samples, {})
+                if figure != "mc_s" or r["mc_s"] < res[label].get("mc_s", float("inf")):
+                    res[label].update(r)
     print(f"load after: {os.getloadavg()[0]:.2f}\n")
     print(f"{'figure':12s} {'old':>10s} {'new':>10s} {'old/new':>8s} {'target':>8s}  met")
     for f in FIGURES:
@@ -147,14 +164,28 @@ def main(argv: list[str] | None = None) -> int:
             f"{f:12s} {a:10.4f} {b:10.4f} {a / b:8.1f} {TARGETS[f]:8.3g}  "
             f"{'yes' if b <= TARGETS[f] else 'NO'}"
         )
-    print(
-        f"\nproposed dh_m: old {res['old']['dh_m']!r}, new {res['new']['dh_m']!r}; "
-        f"first-call walls (new, cache warm): open_loop {res['new']['first_open_s']:.3f} s, "
-        f"proposed {res['new']['first_proposed_s']:.3f} s; imports old "
-        f"{res['old']['import_s']:.2f} s, new {res['new']['import_s']:.2f} s"
-    )
+    if "dh_m" in res["new"]:
+        print(
+            f"\nproposed dh_m: old {res['old']['dh_m']!r}, new {res['new']['dh_m']!r}; "
+            f"first-call walls (new, cache warm): open_loop {res['new']['first_open_s']:.3f} s, "
+            f"proposed {res['new']['first_proposed_s']:.3f} s; imports old "
+            f"{res['old']['import_s']:.2f} s, new {res['new']['import_s']:.2f} s"
+        )
     if "mc_s" in res["new"]:
-        print(f"Monte Carlo: {args.samples} cases x 3 methods, process executor, 2 workers")
+        print(
+            f"Monte Carlo: {args.samples} cases x 3 methods, process executor, 2 workers, "
+            f"best of {args.mc_repeat}"
+        )
+        for label in ("old", "new"):
+            r = res[label]
+            first = r.get("mc_first_result_s")
+            print(
+                f"  {label}: wall {r['mc_s']:.2f} s; runs {r['mc_runs_s']:.2f} s and cases "
+                f"{r['mc_cases_s']:.2f} s summed over workers ({r['mc_runs_s'] / 2:.2f} s and "
+                f"{r['mc_cases_s'] / 2:.2f} s per worker); beyond the cases "
+                f"{r['mc_s'] - r['mc_cases_s'] / 2:.2f} s"
+                + (f" (first result after {first:.2f} s)" if first is not None else "")
+            )
     return 0
 
 

@@ -625,6 +625,7 @@ def run_campaign(
     out = Path(out_dir)
     methods = tuple(methods or scenario.campaign.methods or scenario.methods)
     pool = make_executor(executor, workers, scheduler)
+    pool.start()  # a process pool's forkserver warms up while the cases are drawn
     if samples is not None and scenario.campaign.sampler == "corners":
         log.warning("%s: the corners sampler ignores --samples", scenario.path)
     cases = build_cases(scenario, samples)
@@ -681,6 +682,7 @@ def run_campaign(
     if progress is not None:
         progress(n_done, n_failed, len(cases))
     manifest_s = 0.0
+    first_result_s = None  # the pool's start-up: worker processes and their first case
     t_run = time.perf_counter()
     header = summary_header(scenario)
     header.pop("runs", None)
@@ -692,6 +694,8 @@ def run_campaign(
         with open(manifest, "a") as fh:
             for task, result in pool.run(run_case, tasks()):
                 tic = time.perf_counter()
+                if first_result_s is None:
+                    first_result_s = tic - t_run
                 if isinstance(result, BaseException):
                     result = _failed_result(task, result, methods, header["bounds"])
                 _append(fh, result)
@@ -719,6 +723,7 @@ def run_campaign(
             "run_s": run_s,
             "dispatch_s": dispatch_s,
             "manifest_s": manifest_s,
+            "first_result_s": first_result_s,
         }
         tic = time.perf_counter()
         summary = rebuild(

@@ -232,6 +232,7 @@ class Evaluator:
             **settings,
         }
         self._prepare(resume)
+        self.pool.start()  # a process pool's forkserver warms up while the manifest is read
         self._cache: dict[str, dict[str, Any]] = {}
         self._next_id = 0
         manifest = self.out / MANIFEST

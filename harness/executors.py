@@ -7,7 +7,10 @@ bounded number in flight, so the driver holds a few tasks, never the whole campa
 
 - :class:`SerialExecutor`: in this process, one task after another.
 - :class:`ProcessExecutor`: ``concurrent.futures.ProcessPoolExecutor`` on the ``forkserver``
-  start method (``spawn`` where there is none); one worker process per core by default.
+  start method (``spawn`` where there is none); one worker process per core by default. The
+  forkserver imports the worker's modules once (``preload``), and workers forked from it start
+  warm; :meth:`ProcessExecutor.start` launches it early, so that this overlaps the driver's
+  setup.
 - :class:`DaskExecutor`: ``dask.distributed``; connects to a running scheduler
   (``tcp://host:8786``) or starts a ``LocalCluster`` of single-threaded worker processes.
 
@@ -52,6 +55,10 @@ class Executor(Protocol):
     name: str
     workers: int
 
+    def start(self) -> None:
+        """Begin what the executor can prepare before the tasks (optional work, never fails)."""
+        ...
+
     def run(self, fn: Callable[[Task], Any], tasks: Iterable[Task]) -> Iterator[tuple[Task, Any]]:
         """Yield ``(task, fn(task))`` (or ``(task, exception)``) as tasks finish."""
         ...
@@ -64,6 +71,9 @@ class SerialExecutor:
 
     def __init__(self) -> None:
         self.workers = 1
+
+    def start(self) -> None:
+        """Nothing to prepare."""
 
     def run(self, fn: Callable[[Task], Any], tasks: Iterable[Task]) -> Iterator[tuple[Task, Any]]:
         """Yield ``(task, fn(task))`` in task order; an exception of ``fn`` propagates."""
@@ -84,7 +94,8 @@ class ProcessExecutor:
     workers : int, optional
         Worker processes (default ``os.cpu_count()``).
     preload : sequence of str, optional
-        Modules the forkserver imports once, so that each worker starts warm.
+        Modules the forkserver imports once, so that each worker starts warm (a worker costs
+        a fork instead of its own imports; a forkserver already running keeps its modules).
     """
 
     name = "process"
@@ -93,16 +104,30 @@ class ProcessExecutor:
         self.workers = workers or os.cpu_count() or 1
         self.preload = list(preload)
 
+    def _context(self) -> multiprocessing.context.BaseContext:
+        ctx = multiprocessing.get_context(_start_method())
+        if ctx.get_start_method() == "forkserver" and self.preload:
+            ctx.set_forkserver_preload(self.preload)
+        return ctx
+
+    def start(self) -> None:
+        """Launch the forkserver now (it preloads while the driver prepares the campaign).
+
+        Without it the forkserver starts with the first task. Starting it twice, or with
+        ``spawn``, does nothing.
+        """
+        if self._context().get_start_method() == "forkserver":
+            from multiprocessing import forkserver
+
+            forkserver.ensure_running()
+
     def run(self, fn: Callable[[Task], Any], tasks: Iterable[Task]) -> Iterator[tuple[Task, Any]]:
         """Yield ``(task, fn(task))`` (or ``(task, exception)``) as the pool finishes tasks.
 
         At most ``2 * workers`` tasks are in flight. A dead worker process raises
         :class:`ExecutorError`; stopping the iteration (or Ctrl-C) terminates the workers.
         """
-        ctx = multiprocessing.get_context(_start_method())
-        if ctx.get_start_method() == "forkserver" and self.preload:
-            ctx.set_forkserver_preload(self.preload)
-        pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+        pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=self._context())
         limit = 2 * self.workers
         todo = iter(tasks)
         pending: dict[Any, Task] = {}
@@ -165,6 +190,9 @@ class DaskExecutor:
     def __init__(self, workers: int | None = None, scheduler: str | None = None) -> None:
         self.workers = workers or os.cpu_count() or 1
         self.scheduler = scheduler
+
+    def start(self) -> None:
+        """Nothing to prepare: the client and cluster live inside :meth:`run`."""
 
     def _connect(self) -> tuple[Any, Any]:
         from dask.distributed import Client, LocalCluster
@@ -242,7 +270,7 @@ def make_executor(
     if name == "serial":
         return SerialExecutor()
     if name == "process":
-        return ProcessExecutor(workers, preload=["harness.campaign"])
+        return ProcessExecutor(workers, preload=["harness.preload"])
     if name == "dask":
         return DaskExecutor(workers, scheduler)
     raise HarnessError(f"--executor: expected one of {', '.join(EXECUTORS)}, got {name!r}")
