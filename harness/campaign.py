@@ -11,7 +11,8 @@ A campaign directory holds:
 ``manifest.jsonl``
     Append-only, one JSON line per finished case with its per-method rows, flushed and
     fsync'd as each case ends. It is the record: killing the campaign (even ``kill -9``) loses
-    at most the cases in flight, and a torn last line is dropped on resume.
+    at most the cases in flight, and a torn last line is dropped on resume
+    (:mod:`harness.manifest` writes and reads it).
 ``results.csv``
     One row per (case_id, method), sorted, with the case's drawn values and every field of a
     run summary flattened (``terminal.dh_m``, ``violations.commanded.alpha_rate``).
@@ -57,6 +58,7 @@ import numpy as np
 from harness.dispersions import MAX_CASES, WARN_CASES, case_seed, draw
 from harness.errors import HarnessError, ScenarioError
 from harness.executors import make_executor
+from harness.manifest import MANIFEST, append, failed_record, first_difference, read_record, scan
 from harness.results import _jsonable, atomic_write_text, write_json
 from harness.scenario import Scenario, scenario_from_dict
 from harness.summary import (
@@ -86,7 +88,6 @@ __all__ = [
 log = logging.getLogger(__name__)
 
 CASES = "cases.csv"
-MANIFEST = "manifest.jsonl"
 RESULTS = "results.csv"
 SETTINGS = "campaign.json"
 HISTORIES = "histories"
@@ -346,74 +347,6 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
 
 
 # --------------------------------------------------------------------------------------------
-# The manifest
-# --------------------------------------------------------------------------------------------
-
-
-def _scan_manifest(path: Path, repair: bool = False, n_cases: int | None = None) -> dict[int, int]:
-    """Map case_id -> byte offset of its line; a torn or unreadable last line is ignored.
-
-    With `repair`, the file is truncated after its last complete line, so that appending
-    starts on a fresh line. With `n_cases`, a line whose case_id is outside the case table
-    (negative, or past its end) is dropped with a warning naming the line.
-    """
-    index: dict[int, int] = {}
-    if not path.is_file():
-        return index
-    good_end = 0
-    with open(path, "rb") as fh:
-        offset = 0
-        for number, line in enumerate(fh, start=1):
-            start, offset = offset, offset + len(line)
-            if not line.endswith(b"\n"):
-                log.warning("%s: dropping a torn last line (%d bytes)", path, len(line))
-                break
-            try:
-                case_id = int(json.loads(line)["case_id"])
-            except (ValueError, KeyError, TypeError):
-                log.warning("%s: dropping an unreadable line at byte %d", path, start)
-                continue
-            if n_cases is not None and not 0 <= case_id < n_cases:
-                log.warning(
-                    "%s: line %d: dropping case_id %d, outside the case table (0..%d)",
-                    path, number, case_id, n_cases - 1,
-                )  # fmt: skip
-                good_end = offset
-                continue
-            index.setdefault(case_id, start)
-            good_end = offset
-    if repair and path.stat().st_size != good_end:
-        with open(path, "r+b") as fh:
-            fh.truncate(good_end)
-    return index
-
-
-def _read_record(fh: Any, offset: int) -> dict[str, Any]:
-    fh.seek(offset)
-    return json.loads(fh.readline())
-
-
-def _failed_result(
-    task: dict[str, Any], exc: BaseException, methods: Sequence[str], bounds: dict | None = None
-) -> dict[str, Any]:
-    """The manifest record of a case whose task raised in the executor (one failed row each)."""
-    reason = f"{type(exc).__name__}: {exc}"
-    return {
-        "case_id": task["case_id"],
-        "seed": task["seed"],
-        "case_wall_s": None,
-        "pid": None,
-        "rows": [failed_row(m, reason, bounds) for m in methods],
-    }
-
-
-def _append(fh: Any, record: dict[str, Any]) -> None:
-    fh.write(json.dumps(_jsonable(record), separators=(",", ":")) + "\n")
-    fh.flush()
-    os.fsync(fh.fileno())
-
-
-# --------------------------------------------------------------------------------------------
 # Rebuilding results.csv and summary.json from the manifest
 # --------------------------------------------------------------------------------------------
 
@@ -448,7 +381,7 @@ def rebuild(
         The summary written.
     """
     manifest = out_dir / MANIFEST
-    index = _scan_manifest(manifest, n_cases=len(cases))
+    index = scan(manifest, n_cases=len(cases))
     order = sorted(index)
     bounds = header["bounds"]
     stats = {m: MethodStats() for m in methods}
@@ -459,7 +392,7 @@ def rebuild(
     def records() -> Iterator[tuple[int, list[dict[str, Any]]]]:
         with open(manifest, "rb") as fh:
             for case_id in order:
-                rec = _read_record(fh, index[case_id])
+                rec = read_record(fh, index[case_id])
                 rows = sorted(rec["rows"], key=lambda r: rank.get(r["method"], len(rank)))
                 # judged again here: one verdict, whatever code wrote the manifest line
                 yield (
@@ -517,14 +450,6 @@ def _campaign_settings(scenario: Scenario, cases: CaseTable, methods: Sequence[s
     }
 
 
-def _first_difference(a: Any, b: Any, prefix: str = "") -> str:
-    if isinstance(a, dict) and isinstance(b, dict):
-        for k in sorted(set(a) | set(b)):
-            if a.get(k) != b.get(k):
-                return _first_difference(a.get(k), b.get(k), f"{prefix}{k}.")
-    return prefix.rstrip(".") or "(the whole file)"
-
-
 def _prepare_dir(
     out: Path, settings: dict, cases_csv: str, resume: bool, overwrite: bool, n: int
 ) -> None:
@@ -535,7 +460,7 @@ def _prepare_dir(
     if started and not (resume or overwrite):
         raise CampaignError(
             f"{manifest}: a campaign is already there "
-            f"({len(_scan_manifest(manifest, n_cases=n))} cases "
+            f"({len(scan(manifest, n_cases=n))} cases "
             "done); pass --resume to continue it or --overwrite to start again"
         )
     if overwrite:
@@ -552,7 +477,7 @@ def _prepare_dir(
             raise CampaignError(f"{out / SETTINGS}: not valid JSON: {exc}") from None
         mine = json.loads(json.dumps(_jsonable(settings)))
         if stored != mine:
-            key = _first_difference(stored, mine)
+            key = first_difference(stored, mine)
             raise CampaignError(
                 f"{out / SETTINGS}: {key}: the scenario or campaign differs from the one this "
                 "campaign started with; use another --out, or --overwrite"
@@ -639,7 +564,7 @@ def run_campaign(
     cases_csv = cases.to_csv()
     _prepare_dir(out, settings, cases_csv, resume, overwrite, len(cases))
     manifest = out / MANIFEST
-    done = _scan_manifest(manifest, repair=True, n_cases=len(cases))
+    done = scan(manifest, repair=True, n_cases=len(cases))
     todo = [i for i in cases.case_ids.tolist() if i not in done]
     cores = os.cpu_count() or 1
     if workers is not None and workers > cores and not scheduler:
@@ -651,7 +576,7 @@ def run_campaign(
     if done:
         with open(manifest, "rb") as fh:
             for i in done:
-                n_failed += any(r["status"] != "ok" for r in _read_record(fh, done[i])["rows"])
+                n_failed += any(r["status"] != "ok" for r in read_record(fh, done[i])["rows"])
     hist = out / HISTORIES if save_histories else None
     if hist is not None:
         hist.mkdir(exist_ok=True)
@@ -697,8 +622,8 @@ def run_campaign(
                 if first_result_s is None:
                     first_result_s = tic - t_run
                 if isinstance(result, BaseException):
-                    result = _failed_result(task, result, methods, header["bounds"])
-                _append(fh, result)
+                    result = failed_record(task, result, methods, header["bounds"])
+                append(fh, result)
                 manifest_s += time.perf_counter() - tic
                 n_done += 1
                 n_failed += any(r["status"] != "ok" for r in result["rows"])

@@ -29,18 +29,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from harness.campaign import (
-    _append,
-    _failed_result,
-    _first_difference,
-    _read_record,
-    _scan_manifest,
-    case_scenario_dict,
-    run_case,
-)
+from harness.campaign import case_scenario_dict, run_case
 from harness.case import absolute_paths
 from harness.errors import HarnessError
 from harness.executors import SerialExecutor, make_executor
+from harness.manifest import MANIFEST, append, failed_record, first_difference, read_record, scan
 from harness.results import _jsonable, write_json
 from harness.scenario import Scenario
 from harness.summary import robustness
@@ -60,7 +53,6 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
-MANIFEST = "manifest.jsonl"
 SETTINGS = "study.json"
 
 #: The outputs a study reads from a run (the summary's names; terminal errors as |x|).
@@ -236,11 +228,11 @@ class Evaluator:
         self._cache: dict[str, dict[str, Any]] = {}
         self._next_id = 0
         manifest = self.out / MANIFEST
-        index = _scan_manifest(manifest, repair=True)
+        index = scan(manifest, repair=True)
         if index:
             with open(manifest, "rb") as fh:
                 for case_id in sorted(index):
-                    rec = _read_record(fh, index[case_id])
+                    rec = read_record(fh, index[case_id])
                     self._cache[rec["key"]] = rec["rows"][0]
             self._next_id = max(index) + 1
 
@@ -262,7 +254,7 @@ class Evaluator:
                 raise StudyError(f"{out / SETTINGS}: not valid JSON: {exc}") from None
             if stored != mine:
                 raise StudyError(
-                    f"{out / SETTINGS}: {_first_difference(stored, mine)}: the scenario or the "
+                    f"{out / SETTINGS}: {first_difference(stored, mine)}: the scenario or the "
                     "study settings differ from the ones this study started with; use another "
                     "--out"
                 )
@@ -382,9 +374,9 @@ class Evaluator:
         with open(self.out / MANIFEST, "a") as fh:
             for task, result in self.pool.run(run_case, tasks()):
                 if isinstance(result, BaseException):
-                    result = _failed_result(task, result, task["methods"][:1])
+                    result = failed_record(task, result, task["methods"][:1])
                 result["key"] = task["key"]
-                _append(fh, result)
+                append(fh, result)
                 row = result["rows"][0]
                 self._cache[task["key"]] = json.loads(json.dumps(_jsonable(row)))
                 queued.discard(task["key"])
