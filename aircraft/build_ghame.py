@@ -92,6 +92,7 @@ MODEL_NAME = "ghame"
 PLANET_DIR = AIRCRAFT_DIR / "planets"
 SPHERICAL_PLANET = "spherical_fixed"
 
+from aircraft.ghame_sensors import SENSORS_FILE, generate_sensors_xml  # noqa: E402
 from guidance.ghame_constants import (  # noqa: E402
     CAPTURE_AREA_M2,
     CHORD_M,
@@ -243,6 +244,50 @@ DA = "fcs/left-aileron-pos-deg"
 DR = "fcs/rudder-pos-deg"
 THROTTLE = "ghame/throttle-pos"
 PCT_FULL = "propulsion/tank[0]/pct-full"
+DEV = "ghame/deviation"
+ATM = "ghame/atmosphere"
+DENSITY_FACTOR = f"{ATM}/density-factor"
+QBAR = "ghame/aero/qbar-psf"  # the dynamic pressure flown (density factor included)
+SIM_TIME = "simulation/sim-time-sec"
+DENSITY_INPUTS = (
+    f"{DEV}/drho",
+    *(f"{DEV}/{d}-drift-per-s" for d in ("drho", "dct")),
+    *(f"{ATM}/{n}" for n in ("reference-altitude-m", "density-gradient-per-km",
+                            "density-wave-amplitude", "density-wavelength-km")),
+)  # fmt: skip
+
+
+def _one_plus(deviation: str) -> str:
+    """``1 + d + drift t``: a deviation of (7) drifting linearly in the simulation time."""
+    return (
+        f"<sum> <value>1</value> {_prop(f'{DEV}/{deviation}')} "
+        f"<product> {_prop(f'{DEV}/{deviation}-drift-per-s')} {_prop(SIM_TIME)} </product> </sum>"
+    )
+
+
+def _density_factor() -> str:
+    """``1 + drho(h, t)``: drift, gradient and wave in the current altitude, a propulsion function."""
+    dh_km = (
+        f"<quotient> <difference> {_prop('position/h-sl-meters')} "
+        f"{_prop(f'{ATM}/reference-altitude-m')} </difference> <value>1000</value> </quotient>"
+    )
+    amp, wl = _prop(f"{ATM}/density-wave-amplitude"), _prop(f"{ATM}/density-wavelength-km")
+    return f"""\
+    <function name="{DENSITY_FACTOR}">
+      <description>1 + drho(h, t): drho + drift t + gradient dh + amplitude sin(2 pi dh /
+        wavelength), dh = h - reference altitude in km (no wave when the amplitude is 0 or the
+        wavelength is not positive)</description>
+      <sum>
+        {_one_plus("drho")}
+        <product> {_prop(f"{ATM}/density-gradient-per-km")} {dh_km} </product>
+        <ifthen>
+          <and> <nq> {amp} <value>0</value> </nq> <gt> {wl} <value>0</value> </gt> </and>
+          <product> {amp} <sin> <quotient> <product> <value>{_num(2.0 * math.pi)}</value>
+            {dh_km} </product> {wl} </quotient> </sin> </product>
+          <value>0</value>
+        </ifthen>
+      </sum>
+    </function>"""
 
 
 def _header() -> str:
@@ -276,9 +321,16 @@ def _header() -> str:
     fcs/elevator-cmd-deg        elevator command, deg -> fcs/elevator-pos-deg
     fcs/aileron-cmd-deg         aileron command, deg  -> fcs/left-aileron-pos-deg
     fcs/rudder-cmd-deg          rudder command, deg   -> fcs/rudder-pos-deg
-    ghame/deviation/dcl         lift coefficient deviation: C_L * (1 + dcl)
-    ghame/deviation/dcd         drag coefficient deviation: C_D * (1 + dcd)
-    ghame/deviation/dct         thrust coefficient deviation: C_T * (1 + dct) (thrust and fuel flow)
+    ghame/deviation/dcl         lift coefficient deviation: C_L * (1 + dcl(t))
+    ghame/deviation/dcd         drag coefficient deviation: C_D * (1 + dcd(t))
+    ghame/deviation/dct         thrust coefficient deviation: C_T * (1 + dct(t)) (thrust, fuel flow)
+    ghame/deviation/drho        density deviation: rho_JSBSim * (1 + drho(h, t)) (see below)
+    ghame/deviation/<d>-drift-per-s  drift of each of the four: d(t) = d + drift * sim-time-sec
+    ghame/atmosphere/reference-altitude-m, density-gradient-per-km, density-wave-amplitude,
+                                density-wavelength-km: drho(h, t) = drho(t) + gradient dh
+                                + amplitude sin(2 pi dh / wavelength), dh = (h - reference) in km
+    ghame/atmosphere/density-factor   1 + drho(h, t) (output)
+    ghame/aero/qbar-psf         the dynamic pressure flown: aero/qbar-psf * density-factor (output)
     ghame/aero/cd, cl, cy, cll, cm, cln   coefficients as applied (deviations included)
     ghame/propulsion/ct, isp-s, thrust-lbf, fuel-flow-pps   thrust law terms (lbf, lbm/s)
     ghame/aero/ghame3-polar     1: lift and drag from the GHAME3 point-mass polar (the guidance
@@ -294,12 +346,15 @@ def _header() -> str:
   Planet: the default is JSBSim's WGS84 rotating Earth (J2 gravity). planets/{SPHERICAL_PLANET}.xml
   is the point-mass model's Earth (sphere of radius {_num(EARTH_RADIUS_M)} m, no rotation,
   GM = g0 R^2); load it with load_planet() and set simulation/gravity-model = 0 (GM/r^2).
-  Density deviation: not in this file. JSBSim 1.3 replaces the standard density by the value of
-  atmosphere/override/density (slug/ft3, absolute, not a factor) whenever that property exists
-  (FGAtmosphere::Calculate). Once created it cannot be removed through the Python API, so the
-  harness must set it before every run() to rho_std(h) * (1 + drho); atmosphere/P-psf and
-  atmosphere/T-R are not overridden, so rho_std = P / (R T) is still available. The override
-  feeds qbar and the thrust law (atmosphere/rho-slugs_ft3) but not the Mach number.
+  Density deviation: a factor on the density where the aircraft uses it, not an override. The
+  aircraft flies rho = atmosphere/rho-slugs_ft3 * ghame/atmosphere/density-factor: the thrust law
+  multiplies by the factor, and the aerodynamic axes use ghame/aero/qbar-psf = aero/qbar-psf *
+  factor (JSBSim's own aero/qbar-psf and atmosphere/rho-slugs_ft3 stay those of its atmosphere).
+  The factor is a propulsion-section function of the current frame's altitude and time, so the
+  deviation has no frame lag; the Mach number does not see it. atmosphere/override/density is
+  left alone (JSBSim 1.3 reads it as soon as the property exists, even during run_ic, and its
+  atmosphere runs before the systems: a system-computed override would be one frame old and a
+  trap at the first run_ic); a user may still set it, the factor then multiplies the override.
   Initialisation: the engine lag and the elevator actuator start at their (limited) commands on
   every frame with simulation/sim-time-sec <= 0 (run_ic, reset), i.e. in steady state.
 -->
@@ -450,6 +505,9 @@ def _propulsion(prop: dict[str, DeckTable]) -> str:
     thrust_const = FUEL_AIR_RATIO * G0_FTPS2 * CAPTURE_AREA_FT2
     g0, a_c = _num(G0_MPS2), _num(CAPTURE_AREA_M2)
     ca = _table_xml(prop["ca_vs_alpha_mach"], ALPHA, MACH, "        ")
+    decl = "\n".join(
+        f'    <property persistent="true">{name}</property>' for name in DENSITY_INPUTS
+    )
     spi = _table_xml(prop["spi_vs_throttle_mach"], THROTTLE, MACH, "        ")
     return f"""\
   <!--
@@ -458,8 +516,9 @@ def _propulsion(prop: dict[str, DeckTable]) -> str:
     update, before aerodynamics and external forces), so the thrust applied in a frame uses that
     frame's state:
       T    = Isp(phi, M) * 0.029 * phi * g0 * rho * V * C_T(alpha, M) * A_c    [lbf]
-             with C_T = ca(alpha, M) * (1 + dct), g0 = {g0} m/s2, A_c = {a_c} m2,
-             rho in slug/ft3 (atmosphere/rho-slugs_ft3), V in ft/s (velocities/vt-fps);
+             with C_T = ca(alpha, M) * (1 + dct(t)), g0 = {g0} m/s2, A_c = {a_c} m2,
+             rho in slug/ft3 (atmosphere/rho-slugs_ft3 * {DENSITY_FACTOR}), V in ft/s
+             (velocities/vt-fps);
              0.029 * g0 * A_c = {_num(thrust_const)} ft3/s2; T = 0 once the tank is dry.
       mdot = T / (g0 * Isp) [slug/s] = T / Isp [lbm/s], and 0 when Isp = 0 (phi = 0).
     The flight control section feeds -mdot to propulsion/tank[0]/external-flow-rate-pps
@@ -471,6 +530,7 @@ def _propulsion(prop: dict[str, DeckTable]) -> str:
   <propulsion>
     <property persistent="true">propulsion/tank[0]/pct-full</property>
     <property persistent="true">ghame/deviation/dct</property>
+{decl}
     <property value="1" persistent="true">ghame/mismatch/isp-scale</property>
 
     <tank type="FUEL" name="fuel">
@@ -483,11 +543,13 @@ def _propulsion(prop: dict[str, DeckTable]) -> str:
       </grain_config>
     </tank>
 
+{_density_factor()}
+
     <function name="ghame/propulsion/ct">
-      <description>Thrust coefficient C_T = capture area ratio ca(alpha, M) (1 + dct)</description>
+      <description>Thrust coefficient C_T = capture area ratio ca(alpha, M) (1 + dct(t))</description>
       <product>
 {ca}
-        <sum> <value>1</value> <property>ghame/deviation/dct</property> </sum>
+        {_one_plus("dct")}
       </product>
     </function>
 
@@ -506,6 +568,7 @@ def _propulsion(prop: dict[str, DeckTable]) -> str:
         <property>ghame/propulsion/isp-s</property>
         <property>{THROTTLE}</property>
         <property>atmosphere/rho-slugs_ft3</property>
+        <property>{DENSITY_FACTOR}</property>
         <property>velocities/vt-fps</property>
         <property>ghame/propulsion/ct</property>
         <ifthen>
@@ -807,7 +870,7 @@ def _switched(name: str, description: str, polar: str, six: str, deviation: str)
           {_prop(polar)}
           {_prop(six)}
         </ifthen>
-        <sum> <value>1</value> {_prop(deviation)} </sum>
+        {_one_plus(deviation)}
       </product>
     </function>"""
 
@@ -838,14 +901,14 @@ def _aerodynamics(aero: dict[str, DeckTable], polar: dict[str, DeckTable]) -> st
             "C_D = (GHAME3 polar or GHAME6) (1 + dcd), stability axes",
             "ghame/aero/cd-ghame3",
             "ghame/aero/cd-ghame6",
-            "ghame/deviation/dcd",
+            "dcd",
         ),
         _switched(
             "cl",
             "C_L = (GHAME3 polar or GHAME6) (1 + dcl), stability axes",
             "ghame/aero/cl-ghame3",
             "ghame/aero/cl-ghame6",
-            "ghame/deviation/dcl",
+            "dcl",
         ),
         _coefficient(
             "cy",
@@ -884,7 +947,7 @@ def _aerodynamics(aero: dict[str, DeckTable], polar: dict[str, DeckTable]) -> st
             aero,
         ),
     ]
-    qs = "<property>aero/qbar-psf</property> <property>metrics/Sw-sqft</property>"
+    qs = f"{_prop(QBAR)} <property>metrics/Sw-sqft</property>"
     axes = [
         # JSBSim's stability frame takes drag positive aft and lift positive up on X and Z.
         ("X", "STABILITY", "aero/force/drag-lbf", "drag qbar S C_D (positive aft)", "cd", ""),
@@ -912,13 +975,20 @@ def _aerodynamics(aero: dict[str, DeckTable], polar: dict[str, DeckTable]) -> st
     Aerodynamics (shared/vehicle/README.md, 6-DoF model; alpha, beta, deflections in deg,
     p, q, r in rad/s). The coefficient functions run first in each frame (JSBSim evaluates an
     aerodynamics section's own functions before its axes) and include the deviations; the axes
-    only multiply by qbar S (and b or cbar).
+    only multiply by qbar S (and b or cbar), with the qbar flown ({QBAR}: JSBSim's qbar times the
+    density factor of the propulsion section).
   -->
   <aerodynamics>
     <property persistent="true">ghame/deviation/dcl</property>
     <property persistent="true">ghame/deviation/dcd</property>
     <property persistent="true">ghame/aero/ghame3-polar</property>
     <property value="1" persistent="true">ghame/mismatch/elevator-effectiveness</property>
+{chr(10).join(f'    <property persistent="true">{DEV}/{d}-drift-per-s</property>' for d in ("dcl", "dcd"))}
+
+    <function name="{QBAR}">
+      <description>Dynamic pressure flown: qbar * (1 + drho(h, t)), psf</description>
+      <product> {_prop("aero/qbar-psf")} {_prop(DENSITY_FACTOR)} </product>
+    </function>
 
 {chr(10).join(coefficients)}
 
@@ -952,6 +1022,46 @@ AP_INPUTS = (
     ("departure-alpha-rad", "departure limit on |alpha|, rad (<= 0, the default: off)"),
     ("departure-rate-rps", "departure limit on |p|, |q|, |r|, rad/s (<= 0, the default: off)"),
 )
+
+
+def _ground_latch() -> str:
+    """Components latching the first ground contact (h <= 0 or a belly-contact force).
+
+    In a frame the systems see this frame's altitude and the previous frame's gear force: a gear
+    force dates the contact one frame back (the previous frame's time and altitudes).
+    """
+    init, t = INIT_CONDITION, _prop("simulation/sim-time-sec")
+    latched = f"<ge> {_prop(f'{AP}/ground-time-s')} <value>0</value> </ge>"
+    gear = f"<nq> {_prop('forces/fbz-gear-lbs')} <value>0</value> </nq>"
+    below = f"<le> {_prop('position/h-sl-meters')} <value>0</value> </le>"
+    h, h1, h2 = (_prop(n) for n in ("position/h-sl-meters", f"{AP}/h-last-m", f"{AP}/h-last2-m"))
+
+    def latch(name: str, start: str, on_gear: str, on_below: str) -> str:
+        own = _prop(f"{AP}/{name}")
+        return f"""\
+      <fcs_function name="{AP}/{name}">
+        <function>
+          <ifthen> {init} <value>{start}</value>
+            <ifthen> {latched} {own}
+              <ifthen> {gear} {on_gear} <ifthen> {below} {on_below} {own} </ifthen> </ifthen>
+            </ifthen>
+          </ifthen>
+        </function>
+      </fcs_function>"""
+
+    step_back = f"<difference> {t} {_prop('simulation/dt')} </difference>"
+    return "\n".join(
+        [
+            latch("ground-h-m", "0", h1, h),
+            latch("ground-h-before-m", "0", h2, h1),
+            latch("ground-time-s", "-1", step_back, t),
+            f"""\
+      <fcs_function name="{AP}/h-last2-m">
+        <function> <ifthen> {init} {h} {h1} </ifthen> </function>
+      </fcs_function>
+      <fcs_function name="{AP}/h-last-m"> <function> {h} </function> </fcs_function>""",
+        ]
+    )
 
 
 def _gain(name: str, input_: str, gain: str) -> str:
@@ -1027,7 +1137,11 @@ def generate_autopilot_xml() -> str:
   {AP}/elevator-stop-count (frames with the elevator at its {lim} deg stop),
   {AP}/alpha-abs-max-rad and {AP}/rate-abs-max-rps (largest |alpha| and |p|, |q|, |r|); and
   {AP}/departure-time-s, the first time |alpha| or a body rate exceeded its departure limit
-  (0: not yet; reset on the initialisation frame).
+  (0: not yet; reset on the initialisation frame); and the ground-contact latch,
+  {AP}/ground-time-s (-1: none), the time of the first sample (end of a frame) with the CG at
+  or below sea level or a force on a belly contact (forces/fbz-gear-lbs: the previous frame's,
+  so a contact is dated one frame back), with {AP}/ground-h-m and {AP}/ground-h-before-m, the
+  altitude then and one frame before (for the crossing time).
 -->
 <system name="GHAME attitude autopilot">
 {decl}
@@ -1100,7 +1214,7 @@ def generate_autopilot_xml() -> str:
   <!-- Statistics of the harness, so that it needs no Python work per frame. -->
   <channel name="Autopilot statistics">
       <fcs_function name="{AP}/qbar-max-psf">
-        <function> <max> {_prop(f"{AP}/qbar-max-psf")} {_prop("aero/qbar-psf")} </max>
+        <function> <max> {_prop(f"{AP}/qbar-max-psf")} {_prop(QBAR)} </max>
         </function>
       </fcs_function>
       <fcs_function name="{AP}/elevator-max-deg">
@@ -1144,6 +1258,7 @@ def generate_autopilot_xml() -> str:
           </ifthen>
         </function>
       </fcs_function>
+{_ground_latch()}
   </channel>
 </system>
 """
@@ -1304,6 +1419,8 @@ def generate_xml(
   <!-- The attitude autopilot (systems/{AUTOPILOT_FILE}.xml): its channels run before the flight
        control's in every frame and write fcs/*-cmd-deg while {AP}/engage = 1. -->
   <system file="systems/{AUTOPILOT_FILE}"/>
+  <!-- The measurement channels and their lag (systems/{SENSORS_FILE}.xml; off by default). -->
+  <system file="systems/{SENSORS_FILE}"/>
 """,
         _flight_control(),
         _aerodynamics(aero, polar),
@@ -1337,6 +1454,7 @@ def build(out_dir: Path | str = AIRCRAFT_DIR) -> Path:
     for path, text in (
         (target, generate_xml()),
         (system, generate_autopilot_xml()),
+        (system.with_name(f"{SENSORS_FILE}.xml"), generate_sensors_xml()),
         (Path(out_dir) / MODEL_NAME / "alpha_hold_init.xml", init),
         (scripts, script),
         (planet, generate_planet_xml()),

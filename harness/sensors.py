@@ -153,10 +153,16 @@ class Sensors:
     def attach(self, plant: _Sampled) -> None:
         """Sample ``plant`` at its integration rate, for the lag (nothing to do without one).
 
-        The lag starts at the plant's current measurement; the plant then calls
-        ``step_hook(dt_s)`` after each of its integration steps.
+        The lag starts at the plant's current measurement. A plant with a ``sensor_lag(tau_s)``
+        method runs the lag itself (the JSBSim aircraft, at its own rate) and returns an object
+        whose ``y`` is the lagged measurement; otherwise the plant calls ``step_hook(dt_s)``
+        after each of its integration steps.
         """
         if self.mismatch is None or self.mismatch.lag_s <= 0.0:
+            return
+        own_lag = getattr(plant, "sensor_lag", None)
+        if own_lag is not None:
+            self.lag = own_lag(self.mismatch.lag_s)
             return
         lag = SensorLag(self.mismatch.lag_s, plant.true_measurement())
         self.lag = lag

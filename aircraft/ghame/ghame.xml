@@ -26,9 +26,16 @@
     fcs/elevator-cmd-deg        elevator command, deg -> fcs/elevator-pos-deg
     fcs/aileron-cmd-deg         aileron command, deg  -> fcs/left-aileron-pos-deg
     fcs/rudder-cmd-deg          rudder command, deg   -> fcs/rudder-pos-deg
-    ghame/deviation/dcl         lift coefficient deviation: C_L * (1 + dcl)
-    ghame/deviation/dcd         drag coefficient deviation: C_D * (1 + dcd)
-    ghame/deviation/dct         thrust coefficient deviation: C_T * (1 + dct) (thrust and fuel flow)
+    ghame/deviation/dcl         lift coefficient deviation: C_L * (1 + dcl(t))
+    ghame/deviation/dcd         drag coefficient deviation: C_D * (1 + dcd(t))
+    ghame/deviation/dct         thrust coefficient deviation: C_T * (1 + dct(t)) (thrust, fuel flow)
+    ghame/deviation/drho        density deviation: rho_JSBSim * (1 + drho(h, t)) (see below)
+    ghame/deviation/<d>-drift-per-s  drift of each of the four: d(t) = d + drift * sim-time-sec
+    ghame/atmosphere/reference-altitude-m, density-gradient-per-km, density-wave-amplitude,
+                                density-wavelength-km: drho(h, t) = drho(t) + gradient dh
+                                + amplitude sin(2 pi dh / wavelength), dh = (h - reference) in km
+    ghame/atmosphere/density-factor   1 + drho(h, t) (output)
+    ghame/aero/qbar-psf         the dynamic pressure flown: aero/qbar-psf * density-factor (output)
     ghame/aero/cd, cl, cy, cll, cm, cln   coefficients as applied (deviations included)
     ghame/propulsion/ct, isp-s, thrust-lbf, fuel-flow-pps   thrust law terms (lbf, lbm/s)
     ghame/aero/ghame3-polar     1: lift and drag from the GHAME3 point-mass polar (the guidance
@@ -44,12 +51,15 @@
   Planet: the default is JSBSim's WGS84 rotating Earth (J2 gravity). planets/spherical_fixed.xml
   is the point-mass model's Earth (sphere of radius 6371000 m, no rotation,
   GM = g0 R^2); load it with load_planet() and set simulation/gravity-model = 0 (GM/r^2).
-  Density deviation: not in this file. JSBSim 1.3 replaces the standard density by the value of
-  atmosphere/override/density (slug/ft3, absolute, not a factor) whenever that property exists
-  (FGAtmosphere::Calculate). Once created it cannot be removed through the Python API, so the
-  harness must set it before every run() to rho_std(h) * (1 + drho); atmosphere/P-psf and
-  atmosphere/T-R are not overridden, so rho_std = P / (R T) is still available. The override
-  feeds qbar and the thrust law (atmosphere/rho-slugs_ft3) but not the Mach number.
+  Density deviation: a factor on the density where the aircraft uses it, not an override. The
+  aircraft flies rho = atmosphere/rho-slugs_ft3 * ghame/atmosphere/density-factor: the thrust law
+  multiplies by the factor, and the aerodynamic axes use ghame/aero/qbar-psf = aero/qbar-psf *
+  factor (JSBSim's own aero/qbar-psf and atmosphere/rho-slugs_ft3 stay those of its atmosphere).
+  The factor is a propulsion-section function of the current frame's altitude and time, so the
+  deviation has no frame lag; the Mach number does not see it. atmosphere/override/density is
+  left alone (JSBSim 1.3 reads it as soon as the property exists, even during run_ic, and its
+  atmosphere runs before the systems: a system-computed override would be one frame old and a
+  trap at the first run_ic); a user may still set it, the factor then multiplies the override.
   Initialisation: the engine lag and the elevator actuator start at their (limited) commands on
   every frame with simulation/sim-time-sec <= 0 (run_ic, reset), i.e. in steady state.
 -->
@@ -196,8 +206,9 @@
     update, before aerodynamics and external forces), so the thrust applied in a frame uses that
     frame's state:
       T    = Isp(phi, M) * 0.029 * phi * g0 * rho * V * C_T(alpha, M) * A_c    [lbf]
-             with C_T = ca(alpha, M) * (1 + dct), g0 = 9.80665 m/s2, A_c = 27.87 m2,
-             rho in slug/ft3 (atmosphere/rho-slugs_ft3), V in ft/s (velocities/vt-fps);
+             with C_T = ca(alpha, M) * (1 + dct(t)), g0 = 9.80665 m/s2, A_c = 27.87 m2,
+             rho in slug/ft3 (atmosphere/rho-slugs_ft3 * ghame/atmosphere/density-factor), V in ft/s
+             (velocities/vt-fps);
              0.029 * g0 * A_c = 279.9050630072361 ft3/s2; T = 0 once the tank is dry.
       mdot = T / (g0 * Isp) [slug/s] = T / Isp [lbm/s], and 0 when Isp = 0 (phi = 0).
     The flight control section feeds -mdot to propulsion/tank[0]/external-flow-rate-pps
@@ -209,6 +220,13 @@
   <propulsion>
     <property persistent="true">propulsion/tank[0]/pct-full</property>
     <property persistent="true">ghame/deviation/dct</property>
+    <property persistent="true">ghame/deviation/drho</property>
+    <property persistent="true">ghame/deviation/drho-drift-per-s</property>
+    <property persistent="true">ghame/deviation/dct-drift-per-s</property>
+    <property persistent="true">ghame/atmosphere/reference-altitude-m</property>
+    <property persistent="true">ghame/atmosphere/density-gradient-per-km</property>
+    <property persistent="true">ghame/atmosphere/density-wave-amplitude</property>
+    <property persistent="true">ghame/atmosphere/density-wavelength-km</property>
     <property value="1" persistent="true">ghame/mismatch/isp-scale</property>
 
     <tank type="FUEL" name="fuel">
@@ -229,8 +247,24 @@
       </grain_config>
     </tank>
 
+    <function name="ghame/atmosphere/density-factor">
+      <description>1 + drho(h, t): drho + drift t + gradient dh + amplitude sin(2 pi dh /
+        wavelength), dh = h - reference altitude in km (no wave when the amplitude is 0 or the
+        wavelength is not positive)</description>
+      <sum>
+        <sum> <value>1</value> <property>ghame/deviation/drho</property> <product> <property>ghame/deviation/drho-drift-per-s</property> <property>simulation/sim-time-sec</property> </product> </sum>
+        <product> <property>ghame/atmosphere/density-gradient-per-km</property> <quotient> <difference> <property>position/h-sl-meters</property> <property>ghame/atmosphere/reference-altitude-m</property> </difference> <value>1000</value> </quotient> </product>
+        <ifthen>
+          <and> <nq> <property>ghame/atmosphere/density-wave-amplitude</property> <value>0</value> </nq> <gt> <property>ghame/atmosphere/density-wavelength-km</property> <value>0</value> </gt> </and>
+          <product> <property>ghame/atmosphere/density-wave-amplitude</property> <sin> <quotient> <product> <value>6.283185307179586</value>
+            <quotient> <difference> <property>position/h-sl-meters</property> <property>ghame/atmosphere/reference-altitude-m</property> </difference> <value>1000</value> </quotient> </product> <property>ghame/atmosphere/density-wavelength-km</property> </quotient> </sin> </product>
+          <value>0</value>
+        </ifthen>
+      </sum>
+    </function>
+
     <function name="ghame/propulsion/ct">
-      <description>Thrust coefficient C_T = capture area ratio ca(alpha, M) (1 + dct)</description>
+      <description>Thrust coefficient C_T = capture area ratio ca(alpha, M) (1 + dct(t))</description>
       <product>
         <table> <!-- ca_vs_alpha_mach: capture area ratio;  9 alpha(deg)-row, 13 Mach-col -->
           <independentVar lookup="row">aero/alpha-deg</independentVar>
@@ -248,7 +282,7 @@
             21  1.83981  0.95304  0.61424  0.53201  0.50414  0.46807  0.44959   0.4886  0.65668  1.10011  2.40068  4.45786  7.47609
           </tableData>
         </table>
-        <sum> <value>1</value> <property>ghame/deviation/dct</property> </sum>
+        <sum> <value>1</value> <property>ghame/deviation/dct</property> <product> <property>ghame/deviation/dct-drift-per-s</property> <property>simulation/sim-time-sec</property> </product> </sum>
       </product>
     </function>
 
@@ -282,6 +316,7 @@
         <property>ghame/propulsion/isp-s</property>
         <property>ghame/throttle-pos</property>
         <property>atmosphere/rho-slugs_ft3</property>
+        <property>ghame/atmosphere/density-factor</property>
         <property>velocities/vt-fps</property>
         <property>ghame/propulsion/ct</property>
         <ifthen>
@@ -308,6 +343,8 @@
   <!-- The attitude autopilot (systems/autopilot.xml): its channels run before the flight
        control's in every frame and write fcs/*-cmd-deg while ghame/ap/engage = 1. -->
   <system file="systems/autopilot"/>
+  <!-- The measurement channels and their lag (systems/sensors.xml; off by default). -->
+  <system file="systems/sensors"/>
 
   <flight_control name="GHAME FCS">
     <property>ghame/throttle-cmd</property>
@@ -574,13 +611,21 @@
     Aerodynamics (shared/vehicle/README.md, 6-DoF model; alpha, beta, deflections in deg,
     p, q, r in rad/s). The coefficient functions run first in each frame (JSBSim evaluates an
     aerodynamics section's own functions before its axes) and include the deviations; the axes
-    only multiply by qbar S (and b or cbar).
+    only multiply by qbar S (and b or cbar), with the qbar flown (ghame/aero/qbar-psf: JSBSim's qbar times the
+    density factor of the propulsion section).
   -->
   <aerodynamics>
     <property persistent="true">ghame/deviation/dcl</property>
     <property persistent="true">ghame/deviation/dcd</property>
     <property persistent="true">ghame/aero/ghame3-polar</property>
     <property value="1" persistent="true">ghame/mismatch/elevator-effectiveness</property>
+    <property persistent="true">ghame/deviation/dcl-drift-per-s</property>
+    <property persistent="true">ghame/deviation/dcd-drift-per-s</property>
+
+    <function name="ghame/aero/qbar-psf">
+      <description>Dynamic pressure flown: qbar * (1 + drho(h, t)), psf</description>
+      <product> <property>aero/qbar-psf</property> <property>ghame/atmosphere/density-factor</property> </product>
+    </function>
 
     <function name="ghame/aero/cd-ghame6">
       <description>GHAME6 C_D = cd0 + cda alpha (no deviation), stability axes</description>
@@ -801,7 +846,7 @@
           <property>ghame/aero/cd-ghame3</property>
           <property>ghame/aero/cd-ghame6</property>
         </ifthen>
-        <sum> <value>1</value> <property>ghame/deviation/dcd</property> </sum>
+        <sum> <value>1</value> <property>ghame/deviation/dcd</property> <product> <property>ghame/deviation/dcd-drift-per-s</property> <property>simulation/sim-time-sec</property> </product> </sum>
       </product>
     </function>
     <function name="ghame/aero/cl">
@@ -812,7 +857,7 @@
           <property>ghame/aero/cl-ghame3</property>
           <property>ghame/aero/cl-ghame6</property>
         </ifthen>
-        <sum> <value>1</value> <property>ghame/deviation/dcl</property> </sum>
+        <sum> <value>1</value> <property>ghame/deviation/dcl</property> <product> <property>ghame/deviation/dcl-drift-per-s</property> <property>simulation/sim-time-sec</property> </product> </sum>
       </product>
     </function>
     <function name="ghame/aero/cy">
@@ -1165,37 +1210,37 @@
     <axis name="X" frame="STABILITY">
       <function name="aero/force/drag-lbf">
         <description>drag qbar S C_D (positive aft)</description>
-        <product> <property>aero/qbar-psf</property> <property>metrics/Sw-sqft</property> <property>ghame/aero/cd</property> </product>
+        <product> <property>ghame/aero/qbar-psf</property> <property>metrics/Sw-sqft</property> <property>ghame/aero/cd</property> </product>
       </function>
     </axis>
     <axis name="Y" frame="STABILITY">
       <function name="aero/force/side-lbf">
         <description>side force qbar S C_Y</description>
-        <product> <property>aero/qbar-psf</property> <property>metrics/Sw-sqft</property> <property>ghame/aero/cy</property> </product>
+        <product> <property>ghame/aero/qbar-psf</property> <property>metrics/Sw-sqft</property> <property>ghame/aero/cy</property> </product>
       </function>
     </axis>
     <axis name="Z" frame="STABILITY">
       <function name="aero/force/lift-lbf">
         <description>lift qbar S C_L (positive up)</description>
-        <product> <property>aero/qbar-psf</property> <property>metrics/Sw-sqft</property> <property>ghame/aero/cl</property> </product>
+        <product> <property>ghame/aero/qbar-psf</property> <property>metrics/Sw-sqft</property> <property>ghame/aero/cl</property> </product>
       </function>
     </axis>
     <axis name="ROLL" frame="BODY">
       <function name="aero/moment/roll-lbsft">
         <description>qbar S b C_l</description>
-        <product> <property>aero/qbar-psf</property> <property>metrics/Sw-sqft</property> <property>metrics/bw-ft</property> <property>ghame/aero/cll</property> </product>
+        <product> <property>ghame/aero/qbar-psf</property> <property>metrics/Sw-sqft</property> <property>metrics/bw-ft</property> <property>ghame/aero/cll</property> </product>
       </function>
     </axis>
     <axis name="PITCH" frame="BODY">
       <function name="aero/moment/pitch-lbsft">
         <description>qbar S cbar C_m</description>
-        <product> <property>aero/qbar-psf</property> <property>metrics/Sw-sqft</property> <property>metrics/cbarw-ft</property> <property>ghame/aero/cm</property> </product>
+        <product> <property>ghame/aero/qbar-psf</property> <property>metrics/Sw-sqft</property> <property>metrics/cbarw-ft</property> <property>ghame/aero/cm</property> </product>
       </function>
     </axis>
     <axis name="YAW" frame="BODY">
       <function name="aero/moment/yaw-lbsft">
         <description>qbar S b C_n</description>
-        <product> <property>aero/qbar-psf</property> <property>metrics/Sw-sqft</property> <property>metrics/bw-ft</property> <property>ghame/aero/cln</property> </product>
+        <product> <property>ghame/aero/qbar-psf</property> <property>metrics/Sw-sqft</property> <property>metrics/bw-ft</property> <property>ghame/aero/cln</property> </product>
       </function>
     </axis>
   </aerodynamics>

@@ -90,13 +90,13 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import jsbsim
 import numpy as np
 
+from aircraft.ghame_sensors import CHANNELS, PREVIOUS_FRAME
 from guidance.atmosphere import us76_density_sound
 from guidance.dynamics import state_derivative
 from guidance.errors import EnvelopeError
@@ -131,7 +131,7 @@ AP_PROPERTIES = (
     "k-q", "k-i", "integral-init-rad-s", "integral-rad-s", "k-phi", "k-p", "k-r", "k-beta",
     "qbar-max-psf", "elevator-max-deg", "alpha-error-sq-sum", "elevator-stop-count",
     "alpha-abs-max-rad", "rate-abs-max-rps", "departure-alpha-rad", "departure-rate-rps",
-    "departure-time-s",
+    "departure-time-s", "ground-time-s", "ground-h-m", "ground-h-before-m", "h-last2-m",
 )  # fmt: skip
 
 #: Departure limits (module docstring, "Physical failures").
@@ -207,12 +207,6 @@ class JsbsimPlant:
         Physical limits the plant imposes on commands (as the point-mass plant).
     rng : numpy.random.Generator
         The plant's generator, for the turbulence seed.
-
-    Attributes
-    ----------
-    step_hook : callable or None
-        Called with ``dt_s`` after every JSBSim step (the sensor lag of
-        :class:`harness.sensors.Sensors`); None: nothing.
     """
 
     name = "jsbsim"
@@ -230,7 +224,6 @@ class JsbsimPlant:
         self.cfg = cfg
         self.limits = limits
         self.rng = rng
-        self.step_hook: Callable[[float], None] | None = None
         self.beta = np.array(cfg.beta, dtype=float)
         self.drift = np.array(cfg.drift_per_100s, dtype=float) / 100.0
         self.dt_s = cfg.dt_s
@@ -301,16 +294,21 @@ class JsbsimPlant:
         self._q = node("velocities/q-rad_sec")
         self._r = node("velocities/r-rad_sec")
         self._phi = node("attitude/phi-rad")
-        self._qbar = node("aero/qbar-psf")
+        self._qbar = node("ghame/aero/qbar-psf")  # the dynamic pressure flown (drho included)
+        self._rho_jsbsim = node("atmosphere/rho-slugs_ft3")
+        self._factor = node("ghame/atmosphere/density-factor")
+        self._mach = node("velocities/mach")
+        self._vt = node("velocities/vt-fps")
+        self._mass = node("inertia/mass-slugs")
+        self._thrust = node("ghame/propulsion/thrust-lbf")
+        self._inertia = [node(f"inertia/i{a}{a}-slugs_ft2") for a in "xyz"]
         self._gear = node("forces/fbz-gear-lbs")
         self._de_cmd = node("fcs/elevator-cmd-deg")
         self._da_cmd = node("fcs/aileron-cmd-deg")
         self._dr_cmd = node("fcs/rudder-cmd-deg")
         self._de_pos = node("fcs/elevator-pos-deg")
         self._throttle = node("ghame/throttle-cmd")
-        self._rho = node("atmosphere/override/density", True)
         self._ap = {name: node(f"ghame/ap/{name}") for name in AP_PROPERTIES}
-        self._dev = [node(f"ghame/deviation/{k}") for k in ("dct", "dcl", "dcd")]
         self._reads = [
             node(k)
             for k in (
@@ -322,7 +320,7 @@ class JsbsimPlant:
                 "forces/fbx-external-lbs",
                 "forces/fbz-aero-lbs",
                 "forces/fbz-external-lbs",
-                "aero/qbar-psf",
+                "ghame/aero/qbar-psf",
             )
         ]
 
@@ -349,24 +347,19 @@ class JsbsimPlant:
             fdm["simulation/randomseed"] = int(self.rng.integers(1, 2**31 - 1))
             fdm["atmosphere/turb-type"] = _TURBULENCE_MILSPEC
             fdm["atmosphere/turbulence/milspec/severity"] = severity
-        self._set_deviations(0.0)
-
-    def _set_deviations(self, t_s: float) -> None:
-        d = self.beta + self.drift * t_s
-        for node, value in zip(self._dev, d[1:], strict=True):
-            node.set_double_value(float(value))
-        self._drho_t = float(d[0])
-
-    def _density(self, h_m: float) -> float:
-        """Override density [slug/ft^3]: US76 at h times 1 + drho(h, t)."""
-        mis = self.cfg
-        dh_km = (h_m - self.x0[0]) / 1000.0
-        drho = self._drho_t + mis.density_gradient_per_km * dh_km
-        if mis.density_wave_amplitude:
-            drho += mis.density_wave_amplitude * math.sin(
-                2.0 * math.pi * dh_km / mis.density_wavelength_km
-            )
-        return us76_density_sound(h_m)[0] * (1.0 + drho) / SLUGFT3_TO_KGM3
+        # the truth deviations (7), their drift and the density law: functions of the
+        # aircraft's altitude and sim-time-sec (module docstring, "Atmosphere")
+        for name, d, drift in zip(("drho", "dct", "dcl", "dcd"), self.beta, self.drift,
+                                  strict=True):  # fmt: skip
+            fdm[f"ghame/deviation/{name}"] = float(d)
+            fdm[f"ghame/deviation/{name}-drift-per-s"] = float(drift)
+        for name, value in (
+            ("reference-altitude-m", float(self.x0[0])),
+            ("density-gradient-per-km", mis.density_gradient_per_km),
+            ("density-wave-amplitude", mis.density_wave_amplitude),
+            ("density-wavelength-km", mis.density_wavelength_km),
+        ):
+            fdm[f"ghame/atmosphere/{name}"] = value
 
     def _set_ic(self, alpha: float, q: float, de_deg: float) -> None:
         fdm, cfg = self.fdm, self.cfg
@@ -402,7 +395,6 @@ class JsbsimPlant:
         self._de_cmd.set_double_value(de_deg)
         self._da_cmd.set_double_value(0.0)
         self._dr_cmd.set_double_value(0.0)
-        self._rho.set_double_value(self._density(h))
         self._ap["engage"].set_double_value(0.0)  # the trim sets the elevator itself
         if not fdm.run_ic():
             raise PlantError("JSBSim run_ic failed")
@@ -479,8 +471,7 @@ class JsbsimPlant:
         """Ixx, Iyy, Izz [kg m^2] without the inertia-scale point masses now in effect."""
         w = self._iscale_w
         added = 2.0 * INERTIA_ARM_M**2 * np.array([w[1] + w[2], w[0] + w[2], w[0] + w[1]])
-        fdm = self.fdm
-        inertia = np.array([fdm[f"inertia/i{a}{a}-slugs_ft2"] for a in "xyz"]) * SLUGFT2_TO_KGM2
+        inertia = np.array([n.get_double_value() for n in self._inertia]) * SLUGFT2_TO_KGM2
         return inertia - added
 
     def _update_inertia_scale(self) -> None:
@@ -504,18 +495,17 @@ class JsbsimPlant:
 
     def _schedule(self) -> None:
         """Re-compute the autopilot gains at the current flight condition and command."""
-        fdm = self.fdm
         ixx, iyy, izz = self._nominal_inertia()  # the autopilot designs on the nominal vehicle
         fc = FlightCondition(
             alpha_rad=float(self.u[0]),
-            mach=fdm["velocities/mach"],
-            qbar_pa=fdm["aero/qbar-psf"] * PSF_TO_PA,
-            v_mps=fdm["velocities/vt-fps"] * FTPS_TO_MPS,
-            mass_kg=fdm["inertia/mass-slugs"] * SLUG_TO_KG,
+            mach=self._mach.get_double_value(),
+            qbar_pa=self._qbar.get_double_value() * PSF_TO_PA,
+            v_mps=self._vt.get_double_value() * FTPS_TO_MPS,
+            mass_kg=self._mass.get_double_value() * SLUG_TO_KG,
             ixx_kgm2=ixx,
             iyy_kgm2=iyy,
             izz_kgm2=izz,
-            thrust_n=fdm["ghame/propulsion/thrust-lbf"] * LBF_TO_N,
+            thrust_n=self._thrust.get_double_value() * LBF_TO_N,
         )
         g = self.autopilot.schedule(float(self.u[0]), fc)
         ap = self._ap
@@ -590,54 +580,42 @@ class JsbsimPlant:
     def advance(self, duration_s: float) -> float:
         """Fly ``duration_s`` at the JSBSim rate; return the largest q [Pa].
 
-        The autopilot and the statistics run inside the aircraft (``ghame/ap``): per JSBSim
-        step Python only writes the density override (and, with those mismatches, the drifting
-        deviations; with a sensor lag, ``step_hook``), checks the altitude and calls ``run()``.
+        Per JSBSim step Python only calls ``run()``: the autopilot, the density law, the
+        drifting deviations, the sensor lag, the statistics and the ground and departure
+        latches run inside the aircraft, read here once per call.
 
         Raises
         ------
         PlantFailure
             Ground impact or departure (module docstring, "Physical failures").
+        PlantError
+            ``run()`` failed, or the aircraft left the atmosphere's 86 km.
         """
         n = max(1, round(duration_s / self.dt_s))
-        fdm, ap = self.fdm, self._ap
-        h_node, a_node, rho_node, qbar = self._h, self._alpha, self._rho, self._qbar
-        gear_node = self._gear
-        drifting = bool(np.any(self.drift))
-        hook = self.step_hook
+        ap, a_node, qbar = self._ap, self._alpha, self._qbar
         alpha_target = float(self.u[0])
         q0 = qbar.get_double_value()
         e0 = alpha_target - a_node.get_double_value()
         stop0 = abs(self._de_pos.get_double_value()) >= SURFACE_LIMIT_DEG - _STOP_TOL_DEG
+        for name, value in self._stat_reset:
+            ap[name].set_double_value(value)
         ap["qbar-max-psf"].set_double_value(q0)
         ap["elevator-max-deg"].set_double_value(self._de_max_deg)
-        for name in ("alpha-error-sq-sum", "elevator-stop-count", "alpha-abs-max-rad",
-                     "rate-abs-max-rps"):  # fmt: skip
-            ap[name].set_double_value(0.0)
-        density, run, dt = self._density, fdm.run, self.dt_s
-        t0 = self.t_s
-        h_prev = h_node.get_double_value()
-        for k in range(n):
-            if drifting:
-                self._set_deviations(t0 + k * dt)
-            h = h_node.get_double_value()
-            if h <= 0.0 or gear_node.get_double_value() != 0.0:
-                raise PlantFailure(ground_impact(t0 + k * dt, dt, h_prev, h))
-            h_prev = h
-            try:
-                rho_node.set_double_value(density(h))
-            except EnvelopeError as exc:
-                raise PlantError(f"t = {t0 + k * dt:.2f} s: {exc}") from None
-            if not run():
-                raise PlantError(f"JSBSim run() failed at t = {t0 + k * dt:.2f} s")
-            if hook is not None:
-                hook(dt)
+        run, dt, t0 = self.fdm.run, self.dt_s, self.t_s
+        k = 0
+        while k < n and run():
+            k += 1
+        self._ground_check(t0 + k * dt, k)  # before anything an impact may have caused
+        if k < n:
+            raise PlantError(f"JSBSim run() failed at t = {t0 + k * dt:.2f} s")
         x = self.state
         if not np.all(np.isfinite(x)):
             raise FloatingPointError(f"JSBSim state is not valid at t = {t0 + duration_s:.1f} s")
-        if x[0] <= 0.0 or gear_node.get_double_value() != 0.0:
-            raise PlantFailure(ground_impact(t0 + n * dt, dt, h_prev, x[0]))
         self.t_s = t0 + n * dt
+        try:
+            us76_density_sound(x[0])  # the atmosphere the harness knows (0 .. 86 km)
+        except EnvelopeError as exc:
+            raise PlantError(f"t = {self.t_s:.2f} s: {exc}") from None
         self._n_steps += n
         # The aircraft's statistics see the previous frame's values (frames 0 .. n-1): add
         # frame n, and drop frame 0 (counted by the previous advance).
@@ -654,6 +632,29 @@ class JsbsimPlant:
         if failure is not None:
             raise PlantFailure(failure)
         return max(ap["qbar-max-psf"].get_double_value(), qbar.get_double_value()) * PSF_TO_PA
+
+    _stat_reset = tuple(
+        (name, 0.0)
+        for name in ("alpha-error-sq-sum", "elevator-stop-count", "alpha-abs-max-rad",
+                     "rate-abs-max-rps")
+    )  # fmt: skip
+
+    def _ground_check(self, t_s: float, frames: int) -> None:
+        """Raise the ground impact latched in the aircraft, or seen at the last frame's end.
+
+        The latch dates a belly-contact force one frame back (the aircraft sees the previous
+        frame's gear force); the gear force of the last frame is checked here.
+        """
+        ap, dt = self._ap, self.dt_s
+        t_hit = ap["ground-time-s"].get_double_value()
+        if t_hit >= 0.0:
+            h_hit = ap["ground-h-m"].get_double_value()
+            raise PlantFailure(
+                ground_impact(t_hit, dt, ap["ground-h-before-m"].get_double_value(), h_hit)
+            )
+        if frames and self._gear.get_double_value() != 0.0:
+            h_prev = ap["h-last2-m"].get_double_value()
+            raise PlantFailure(ground_impact(t_s, dt, h_prev, self._h.get_double_value()))
 
     def physical_failure(self) -> str | None:
         """Why the aircraft has failed physically by now (ground impact, departure), or None.
@@ -679,6 +680,14 @@ class JsbsimPlant:
             f"{math.degrees(alpha_max):.1f} deg, the body rates {math.degrees(rate_max):.1f} deg/s)"
         )
 
+    def sensor_lag(self, tau_s: float) -> AircraftSensorLag:
+        """Start the aircraft's own measurement lag (``systems/sensors.xml``), settled now.
+
+        :meth:`harness.sensors.Sensors.attach` uses it instead of feeding a
+        :class:`~harness.sensors.SensorLag` from Python after every JSBSim step.
+        """
+        return AircraftSensorLag(self, tau_s)
+
     def history_row(self) -> dict:
         """Plant columns of the time history at this instant.
 
@@ -702,9 +711,10 @@ class JsbsimPlant:
         """
         if self.cfg.aero_deck != "ghame3" or self.cfg.isp_scale != 1.0:
             return None
-        h_m = float(self.state[0])
+        h_m = self._h.get_double_value()
         d = self.beta + self.drift * self.t_s
-        d[0] = self._density(h_m) * SLUGFT3_TO_KGM3 / us76_density_sound(h_m)[0] - 1.0
+        rho = self._rho_jsbsim.get_double_value() * self._factor.get_double_value()
+        d[0] = rho * SLUGFT3_TO_KGM3 / us76_density_sound(h_m)[0] - 1.0
         return d
 
     def extra_summary(self) -> dict:
@@ -721,3 +731,39 @@ class JsbsimPlant:
             "elevator_trim_deg": self.de_trim_deg,
             "elevator_saturation_fraction": self._de_stop_count / n if n else 0.0,
         }
+
+
+class AircraftSensorLag:
+    """The first-order measurement lag run by the aircraft at the JSBSim rate, read on demand.
+
+    The same sampled lag as :class:`harness.sensors.SensorLag` fed with
+    :meth:`JsbsimPlant.true_measurement` after every JSBSim step. In a frame the aircraft sees
+    h and V of the frame's end but gamma, m, a_x, a_z and q of the previous frame's
+    (``aircraft/ghame_sensors.py``): :attr:`y` completes their last update with the sample now.
+
+    Parameters
+    ----------
+    plant : JsbsimPlant
+        The aircraft; its lag starts settled at its measurement now.
+    tau_s : float
+        Time constant, > 0.
+    """
+
+    def __init__(self, plant: JsbsimPlant, tau_s: float) -> None:
+        self.tau_s = tau_s
+        self._plant = plant
+        self._k = 1.0 - math.exp(-plant.dt_s / tau_s)
+        self._nodes = [plant._node(f"ghame/sensor/{c}-lag") for c in CHANNELS]
+        self._behind = np.array(PREVIOUS_FRAME)
+        for node, value in zip(self._nodes, plant.true_measurement(), strict=True):
+            node.set_double_value(float(value))
+        plant.fdm["ghame/sensor/lag-s"] = tau_s
+        plant.fdm["ghame/sensor/lag-on"] = 1.0
+
+    @property
+    def y(self) -> np.ndarray:
+        """The lagged measurement ``[h, v, gamma, m, a_x, a_z, q]`` now, shape (7,)."""
+        y = np.array([n.get_double_value() for n in self._nodes])
+        b = self._behind
+        y[b] += self._k * (self._plant.true_measurement()[b] - y[b])
+        return y

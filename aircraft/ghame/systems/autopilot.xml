@@ -27,7 +27,11 @@
   ghame/ap/elevator-stop-count (frames with the elevator at its 20 deg stop),
   ghame/ap/alpha-abs-max-rad and ghame/ap/rate-abs-max-rps (largest |alpha| and |p|, |q|, |r|); and
   ghame/ap/departure-time-s, the first time |alpha| or a body rate exceeded its departure limit
-  (0: not yet; reset on the initialisation frame).
+  (0: not yet; reset on the initialisation frame); and the ground-contact latch,
+  ghame/ap/ground-time-s (-1: none), the time of the first sample (end of a frame) with the CG at
+  or below sea level or a force on a belly contact (forces/fbz-gear-lbs: the previous frame's,
+  so a contact is dated one frame back), with ghame/ap/ground-h-m and ghame/ap/ground-h-before-m, the
+  altitude then and one frame before (for the crossing time).
 -->
 <system name="GHAME attitude autopilot">
   <property value="0">ghame/ap/engage</property> <!-- 1: the autopilot drives fcs/{elevator,aileron,rudder}-cmd-deg; 0 (default): free -->
@@ -152,7 +156,7 @@
   <!-- Statistics of the harness, so that it needs no Python work per frame. -->
   <channel name="Autopilot statistics">
       <fcs_function name="ghame/ap/qbar-max-psf">
-        <function> <max> <property>ghame/ap/qbar-max-psf</property> <property>aero/qbar-psf</property> </max>
+        <function> <max> <property>ghame/ap/qbar-max-psf</property> <property>ghame/aero/qbar-psf</property> </max>
         </function>
       </fcs_function>
       <fcs_function name="ghame/ap/elevator-max-deg">
@@ -196,5 +200,36 @@
           </ifthen>
         </function>
       </fcs_function>
+      <fcs_function name="ghame/ap/ground-h-m">
+        <function>
+          <ifthen> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <value>0</value>
+            <ifthen> <ge> <property>ghame/ap/ground-time-s</property> <value>0</value> </ge> <property>ghame/ap/ground-h-m</property>
+              <ifthen> <nq> <property>forces/fbz-gear-lbs</property> <value>0</value> </nq> <property>ghame/ap/h-last-m</property> <ifthen> <le> <property>position/h-sl-meters</property> <value>0</value> </le> <property>position/h-sl-meters</property> <property>ghame/ap/ground-h-m</property> </ifthen> </ifthen>
+            </ifthen>
+          </ifthen>
+        </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/ground-h-before-m">
+        <function>
+          <ifthen> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <value>0</value>
+            <ifthen> <ge> <property>ghame/ap/ground-time-s</property> <value>0</value> </ge> <property>ghame/ap/ground-h-before-m</property>
+              <ifthen> <nq> <property>forces/fbz-gear-lbs</property> <value>0</value> </nq> <property>ghame/ap/h-last2-m</property> <ifthen> <le> <property>position/h-sl-meters</property> <value>0</value> </le> <property>ghame/ap/h-last-m</property> <property>ghame/ap/ground-h-before-m</property> </ifthen> </ifthen>
+            </ifthen>
+          </ifthen>
+        </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/ground-time-s">
+        <function>
+          <ifthen> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <value>-1</value>
+            <ifthen> <ge> <property>ghame/ap/ground-time-s</property> <value>0</value> </ge> <property>ghame/ap/ground-time-s</property>
+              <ifthen> <nq> <property>forces/fbz-gear-lbs</property> <value>0</value> </nq> <difference> <property>simulation/sim-time-sec</property> <property>simulation/dt</property> </difference> <ifthen> <le> <property>position/h-sl-meters</property> <value>0</value> </le> <property>simulation/sim-time-sec</property> <property>ghame/ap/ground-time-s</property> </ifthen> </ifthen>
+            </ifthen>
+          </ifthen>
+        </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/h-last2-m">
+        <function> <ifthen> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <property>position/h-sl-meters</property> <property>ghame/ap/h-last-m</property> </ifthen> </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/h-last-m"> <function> <property>position/h-sl-meters</property> </function> </fcs_function>
   </channel>
 </system>
