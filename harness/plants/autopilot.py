@@ -38,10 +38,13 @@ import math
 from dataclasses import dataclass
 
 from guidance.ghame_constants import CHORD_M, S_REF_M2, SPAN_M
-from guidance.tables import Table2D, parse_deck
+from guidance.tables import Table2D, _locate, parse_deck
 from harness.vehicle_data import deck_text
 
 RAD_TO_DEG = 180.0 / math.pi
+# the tables the schedule reads at alpha -+ h (static curves) and at alpha
+_STATIC = ("cm0", "cma", "cl0", "cla")
+_AT_ALPHA = ("cm0", "cma", "cmq", "cmde", "cllp", "cllda", "clnb", "clnr", "clndr")
 
 _TABLES = (
     "cm0", "cma", "cmde", "cmq", "cl0", "cla",
@@ -61,11 +64,36 @@ class NominalTables:
         deck = parse_deck(deck_text("ghame6_aero_deck.asc"))
         return cls({name: deck[f"{name}_vs_alpha_mach"] for name in _TABLES})
 
+    def __post_init__(self) -> None:
+        grids = {(t.x1, t.x2) for t in self.tables.values()}
+        if len(grids) != 1:
+            raise ValueError("the autopilot's GHAME6 tables must share their breakpoints")
+
     def __call__(self, name: str, alpha_deg: float, mach: float) -> float:
         """Table ``name`` at (alpha_deg, Mach), held at its end values outside its range."""
         a = min(max(alpha_deg, -3.0), 21.0)  # the tables' alpha range: hold the end values
         m = min(max(mach, 0.4), 24.0)
         return self.tables[name](a, m)
+
+    def values(self, names: tuple[str, ...], alpha_deg: float, mach: float) -> list[float]:
+        """Tables ``names`` at one (alpha_deg, Mach): :meth:`__call__`'s numbers, located once.
+
+        The tables share their breakpoints, so one segment search serves them all; the
+        bilinear arithmetic is :meth:`guidance.tables.Table2D.value_gradient`'s, term by term.
+        """
+        a = min(max(alpha_deg, -3.0), 21.0)
+        m = min(max(mach, 0.4), 24.0)
+        t0 = self.tables[names[0]]
+        i, s = _locate(t0.x1, a, t0.name, t0.variables[0])
+        j, t = _locate(t0.x2, m, t0.name, t0.variables[1])
+        out = []
+        for name in names:
+            z = self.tables[name].z
+            z00, z01, z10, z11 = z[i][j], z[i][j + 1], z[i + 1][j], z[i + 1][j + 1]
+            za = z00 + t * (z01 - z00)
+            zb = z10 + t * (z11 - z10)
+            out.append(za + s * (zb - za))
+        return out
 
     def cm_static(self, alpha_deg: float, mach: float) -> float:
         """Nominal C_m(alpha, M) at zero elevator and zero pitch rate."""
@@ -179,24 +207,31 @@ class AttitudeAutopilot:
         qs = fc.qbar_pa * S_REF_M2
         k_pitch = qs * CHORD_M / fc.iyy_kgm2
         h = 0.5  # deg, central differences of the static curves
-        cm_a = (t.cm_static(a_deg + h, mach) - t.cm_static(a_deg - h, mach)) / (2 * h)
-        cl_a = (t.cl_static(a_deg + h, mach) - t.cl_static(a_deg - h, mach)) / (2 * h)
+        # the static curves cm_static, cl_static at a -+ h, and every table at a (one search
+        # each: the same numbers as t(name, ...) per table)
+        cm0_lo, cma_lo, cl0_lo, cla_lo = t.values(_STATIC, a_deg - h, mach)
+        cm0_hi, cma_hi, cl0_hi, cla_hi = t.values(_STATIC, a_deg + h, mach)
+        cm0, cma, cmq, cmde, cllp, cllda, clnb, clnr, clndr = t.values(_AT_ALPHA, a_deg, mach)
+        cm_hi, cm_lo = cm0_hi + cma_hi * (a_deg + h), cm0_lo + cma_lo * (a_deg - h)
+        cl_hi, cl_lo = cl0_hi + cla_hi * (a_deg + h), cl0_lo + cla_lo * (a_deg - h)
+        cm_a = (cm_hi - cm_lo) / (2 * h)
+        cl_a = (cl_hi - cl_lo) / (2 * h)
         m_a = k_pitch * cm_a * RAD_TO_DEG
-        m_q = k_pitch * t("cmq", a_deg, mach) * CHORD_M / (2.0 * fc.v_mps)
-        m_de = k_pitch * t("cmde", a_deg, mach)
+        m_q = k_pitch * cmq * CHORD_M / (2.0 * fc.v_mps)
+        m_de = k_pitch * cmde
         z_a = -(qs * cl_a * RAD_TO_DEG + fc.thrust_n) / (fc.mass_kg * fc.v_mps)
         g = self.gains
         g.k_alpha, g.k_q, g.k_i = pitch_gains(z_a, m_a, m_q, m_de, self.w, self.zeta)
-        g.de_ff_deg = self.trim_elevator_deg(a_deg, mach)
+        g.de_ff_deg = -(cm0 + cma * a_deg + cmq * 0.0) / cmde  # trim_elevator_deg(a_deg, mach)
         # lateral-directional
         k_roll = qs * SPAN_M / fc.ixx_kgm2
         k_yaw = qs * SPAN_M / fc.izz_kgm2
         b2v = SPAN_M / (2.0 * fc.v_mps)
-        l_p = k_roll * t("cllp", a_deg, mach) * b2v
-        l_da = k_roll * t("cllda", a_deg, mach)
-        n_b = k_yaw * t("clnb", a_deg, mach) * RAD_TO_DEG
-        n_r = k_yaw * t("clnr", a_deg, mach) * b2v
-        n_dr = k_yaw * t("clndr", a_deg, mach)
+        l_p = k_roll * cllp * b2v
+        l_da = k_roll * cllda
+        n_b = k_yaw * clnb * RAD_TO_DEG
+        n_r = k_yaw * clnr * b2v
+        n_dr = k_yaw * clndr
         w, z = self.w_lat, self.zeta_lat
         g.k_phi = w * w / l_da
         g.k_p = (2.0 * z * w + l_p) / l_da
