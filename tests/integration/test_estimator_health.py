@@ -93,7 +93,11 @@ def test_effective_truth_on_jsbsim_follows_density_and_drifts(loaded):
     eff = p.effective_beta()
     dh_km = (p.state[0] - x0[0]) / 1000.0
     assert abs(dh_km) > 0.05, "the test needs an altitude change"
-    np.testing.assert_allclose(eff[0], 0.1 + 0.02 * dh_km, rtol=1e-6, err_msg="local drho")
+    # JSBSim's USSA1976 density times the aircraft's factor, against the guidance model's: the
+    # two implementations differ by <= 3.9e-6 relative at 11-25 km (README, "Atmosphere")
+    np.testing.assert_allclose(
+        eff[0], 0.1 + 0.02 * dh_km, rtol=0, atol=1.1 * 4e-6, err_msg="local drho"
+    )
     np.testing.assert_allclose(eff[2], -0.1 + 0.05 * 20.0 / 100.0, rtol=1e-9, err_msg="dcl(t)")
     np.testing.assert_allclose(eff[[1, 3]], [-0.05, 0.1], rtol=1e-12)
     # GHAME6 deck: no four numbers describe the plant

@@ -22,6 +22,7 @@ from harness.plants.jsbsim_plant import EMPTY_MASS_KG
 from harness.scenario import scenario_from_dict
 from harness.study import prepare
 from harness.units import (
+    FT_TO_M,
     FTPS_TO_MPS,
     LBF_TO_N,
     LBSFT_TO_NM,
@@ -101,11 +102,18 @@ def test_spherical_earth_is_the_point_mass_gravity(loaded):
     assert p.fdm["simulation/gravity-model"] == 0
 
 
-def test_density_override_is_us76_times_one_plus_drho(loaded):
+def test_the_density_flown_is_us76_times_one_plus_drho(loaded):
+    """JSBSim's USSA1976 density times the aircraft's factor 1 + drho: the harness's USSA1976
+    times 1.1 within the two implementations' 3.9e-6 (11-25 km, README "Atmosphere"); the
+    dynamic pressure the aerodynamics use is 0.5 rho V^2 with that density."""
     p = build(loaded, deviations={"drho": 0.1})
     h = p.state[0]
-    rho = p.fdm["atmosphere/rho-slugs_ft3"] * SLUGFT3_TO_KGM3
-    np.testing.assert_allclose(rho, us76_density_sound(h)[0] * 1.1, rtol=1e-12)
+    factor = p.fdm["ghame/atmosphere/density-factor"]
+    rho = p.fdm["atmosphere/rho-slugs_ft3"] * SLUGFT3_TO_KGM3 * factor
+    np.testing.assert_allclose(factor, 1.1, rtol=1e-15, err_msg="density factor")
+    np.testing.assert_allclose(rho, us76_density_sound(h)[0] * 1.1, rtol=4e-6, err_msg="rho")
+    v = p.fdm["velocities/vt-fps"] * FTPS_TO_MPS
+    np.testing.assert_allclose(p.dynamic_pressure_pa(), 0.5 * rho * v * v, rtol=1e-12)
 
 
 def test_bad_aircraft_layout_and_mass_are_plant_errors(loaded, tmp_path):
@@ -254,6 +262,9 @@ def test_turbulence_is_seeded_by_the_run_generator(loaded):
 
 
 def test_density_bias_varies_with_altitude_and_deviations_drift(loaded):
+    """The aircraft's density factor is 1 + drho + gradient dh + amplitude sin(2 pi dh / L)
+    at its altitude (re-initialised 0, 1 and 3 km above the start), and the lift it flies after
+    10 s carries dcl + drift t at the frame's time (the GHAME6 C_L times 1 + dcl(t))."""
     p = build(
         loaded,
         deviations={"drho": 0.05, "dcl": -0.1},
@@ -265,13 +276,21 @@ def test_density_bias_varies_with_altitude_and_deviations_drift(loaded):
         },
     )
     h0 = p.state[0]
-    for dh in (0.0, 1000.0, 3000.0):
+    for dh in (1000.0, 3000.0, 0.0):
+        p.fdm["ic/h-sl-ft"] = (h0 + dh) / FT_TO_M
+        assert p.fdm.run_ic()
         drho = 0.05 + 0.02 * dh / 1000.0 + 0.03 * math.sin(2 * math.pi * dh / 4000.0)
-        want = us76_density_sound(h0 + dh)[0] * (1 + drho) / SLUGFT3_TO_KGM3
-        np.testing.assert_allclose(p._density(h0 + dh), want, rtol=1e-12, err_msg=f"dh {dh}")
+        np.testing.assert_allclose(
+            p.fdm["ghame/atmosphere/density-factor"], 1 + drho, rtol=1e-12, err_msg=f"dh {dh}"
+        )
     for _ in range(10):
         p.command(p.u, 1.0)
         p.advance(1.0)
+    t = p.fdm["simulation/sim-time-sec"]
+    np.testing.assert_allclose(t, 10.0, rtol=1e-12, err_msg="sim time")
     np.testing.assert_allclose(
-        p.fdm["ghame/deviation/dcl"], -0.1 - 0.02 * (10.0 - p.dt_s) / 100.0, rtol=1e-9
+        p.fdm["ghame/aero/cl"] / p.fdm["ghame/aero/cl-ghame6"],
+        1.0 - 0.1 - 0.02 * t / 100.0,
+        rtol=1e-12,
+        err_msg="1 + dcl(t)",
     )

@@ -170,7 +170,6 @@ def test_departure_is_latched_at_the_first_step_past_a_limit(loaded):
     for k in range(1000):
         if k % 100 == 0:
             b.command(u, 1.0)
-        b._rho.set_double_value(b._density(b._h.get_double_value()))
         assert b.fdm.run()
         alpha = abs(math.degrees(b._alpha.get_double_value()))
         rate = max(abs(math.degrees(n.get_double_value())) for n in (b._p, b._q, b._r))

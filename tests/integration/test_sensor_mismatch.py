@@ -53,7 +53,8 @@ def test_the_lag_trails_the_fuel_burn_as_a_sampled_first_order_lag(loaded, plant
     p = make_plant(s, model, ref, ref.state_at(0.0), ref.control_at(0.5), s.bounds)
     sensors = Sensors(s.sensors, np.random.default_rng(0), SensorMismatch.from_mismatch(s.mismatch))
     sensors.attach(p)
-    assert p.step_hook is not None, "the sensors must be fed by the plant"
+    fed = p.step_hook is not None if plant["type"] == "point_mass" else p.fdm["ghame/sensor/lag-on"]
+    assert fed, "the sensors must be fed by the plant (a step hook, or the aircraft's own lag)"
     m0 = p.state[3]
     p.command(p.u, 2.0)
     p.advance(2.0)
@@ -79,3 +80,32 @@ def test_an_altimeter_bias_moves_the_point_mass_closed_loop_by_the_bias(loaded):
         np.testing.assert_allclose(
             dh[bias] - dh[0.0], -bias, atol=2.0, err_msg=f"terminal dh shift, bias {bias} m"
         )
+
+
+@pytest.mark.jsbsim
+def test_the_aircrafts_lag_is_the_sampled_lag_fed_after_every_jsbsim_step(loaded):
+    """The JSBSim aircraft lags its measurement itself (systems/sensors.xml). Fed instead from
+    Python with the end-of-step measurement after every JSBSim step (harness.sensors.SensorLag,
+    the point-mass plant's lag), a twin aircraft flying the same commands gives the same lagged
+    measurement to round-off, on every channel, through a 1 deg alpha step (1.5 s)."""
+    from harness.sensors import SensorLag
+
+    model, ref = loaded
+    s = _scenario({"type": "jsbsim"}, {"sensor_lag_s": 0.2})
+    x0, u0 = ref.state_at(0.0), ref.control_at(0.5)
+    a = make_plant(s, model, ref, x0, u0, s.bounds, np.random.default_rng(0))
+    sensors = Sensors(s.sensors, np.random.default_rng(0), SensorMismatch.from_mismatch(s.mismatch))
+    sensors.attach(a)
+    b = make_plant(s, model, ref, x0, u0, s.bounds, np.random.default_rng(0))
+    lag = SensorLag(0.2, b.true_measurement())
+    u = np.array([u0[0] + math.radians(1.0), u0[1]])
+    for plant in (a, b):
+        plant.command(u, 1.5)
+    a.advance(1.5)
+    for _ in range(150):
+        b.advance(b.dt_s)
+        lag.update(b.true_measurement(), b.dt_s)
+    got = sensors.measure(a.true_measurement())
+    np.testing.assert_allclose(a.true_measurement(), b.true_measurement(), rtol=1e-12)
+    assert np.all(np.abs(got - a.true_measurement()) > 0), "expected every channel to lag"
+    np.testing.assert_allclose(got, lag.y, rtol=1e-11, err_msg="aircraft lag vs SensorLag")
