@@ -266,7 +266,7 @@ def _one_plus(deviation: str) -> str:
 
 
 def _density_factor() -> str:
-    """``1 + drho(h, t)``: drift, gradient and wave in the current altitude, a propulsion function."""
+    """``1 + drho(h, t)``: drift, gradient and wave at the frame's altitude (propulsion)."""
     dh_km = (
         f"<quotient> <difference> {_prop('position/h-sl-meters')} "
         f"{_prop(f'{ATM}/reference-altitude-m')} </difference> <value>1000</value> </quotient>"
@@ -546,7 +546,8 @@ def _propulsion(prop: dict[str, DeckTable]) -> str:
 {_density_factor()}
 
     <function name="ghame/propulsion/ct">
-      <description>Thrust coefficient C_T = capture area ratio ca(alpha, M) (1 + dct(t))</description>
+      <description>Thrust coefficient C_T = capture area ratio ca(alpha, M) (1 + dct(t))
+      </description>
       <product>
 {ca}
         {_one_plus("dct")}
@@ -948,6 +949,9 @@ def _aerodynamics(aero: dict[str, DeckTable], polar: dict[str, DeckTable]) -> st
         ),
     ]
     qs = f"{_prop(QBAR)} <property>metrics/Sw-sqft</property>"
+    drift_decl = "\n".join(
+        f'    <property persistent="true">{DEV}/{d}-drift-per-s</property>' for d in ("dcl", "dcd")
+    )
     axes = [
         # JSBSim's stability frame takes drag positive aft and lift positive up on X and Z.
         ("X", "STABILITY", "aero/force/drag-lbf", "drag qbar S C_D (positive aft)", "cd", ""),
@@ -983,7 +987,7 @@ def _aerodynamics(aero: dict[str, DeckTable], polar: dict[str, DeckTable]) -> st
     <property persistent="true">ghame/deviation/dcd</property>
     <property persistent="true">ghame/aero/ghame3-polar</property>
     <property value="1" persistent="true">ghame/mismatch/elevator-effectiveness</property>
-{chr(10).join(f'    <property persistent="true">{DEV}/{d}-drift-per-s</property>' for d in ("dcl", "dcd"))}
+{drift_decl}
 
     <function name="{QBAR}">
       <description>Dynamic pressure flown: qbar * (1 + drho(h, t)), psf</description>

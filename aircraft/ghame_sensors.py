@@ -21,7 +21,6 @@ from harness.units import FTPS_TO_MPS, LBF_TO_N, PSF_TO_PA, SLUG_TO_KG
 
 SENSORS_FILE = "sensors"
 SENSOR = "ghame/sensor"
-#: Channel name, expression (XML) and whether it is the frame's own (True) or the previous one's.
 _INIT = "<le> <property>simulation/sim-time-sec</property> <value>0</value> </le>"
 
 
@@ -32,21 +31,23 @@ def _p(name: str) -> str:
 def _channels() -> list[tuple[str, str, bool]]:
     mass = _p(f"{SENSOR}/m-kg")
 
+    def times(prop: str, factor: float) -> str:
+        return f"<product> {_p(prop)} <value>{factor!r}</value> </product>"
+
     def accel(axis: str) -> str:
-        forces = (
-            f"<sum> {_p(f'forces/fb{axis}-aero-lbs')} {_p(f'forces/fb{axis}-external-lbs')} </sum>"
-        )
-        return f"<quotient> <product> {forces} <value>{LBF_TO_N!r}</value> </product> {mass} </quotient>"
+        aero, ext = _p(f"forces/fb{axis}-aero-lbs"), _p(f"forces/fb{axis}-external-lbs")
+        force = f"<product> <sum> {aero} {ext} </sum> <value>{LBF_TO_N!r}</value> </product>"
+        return f"<quotient> {force} {mass} </quotient>"
 
     return [
         ("h-m", _p("position/h-sl-meters"), True),
-        ("v-mps", f"<product> {_p('velocities/ned-velocity-mag-fps')} <value>{FTPS_TO_MPS!r}</value> </product>", True),
+        ("v-mps", times("velocities/ned-velocity-mag-fps", FTPS_TO_MPS), True),
         ("gamma-rad", _p("flight-path/gamma-rad"), False),
-        ("m-kg", f"<product> {_p('inertia/mass-slugs')} <value>{SLUG_TO_KG!r}</value> </product>", False),
+        ("m-kg", times("inertia/mass-slugs", SLUG_TO_KG), False),
         ("ax-mps2", accel("x"), False),
         ("az-mps2", accel("z"), False),
-        ("q-pa", f"<product> {_p('ghame/aero/qbar-psf')} <value>{PSF_TO_PA!r}</value> </product>", False),
-    ]  # fmt: skip
+        ("q-pa", times("ghame/aero/qbar-psf", PSF_TO_PA), False),
+    ]
 
 
 #: The measurement channels in the order of (13), and which are one frame behind in a frame.

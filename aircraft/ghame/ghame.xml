@@ -264,7 +264,8 @@
     </function>
 
     <function name="ghame/propulsion/ct">
-      <description>Thrust coefficient C_T = capture area ratio ca(alpha, M) (1 + dct(t))</description>
+      <description>Thrust coefficient C_T = capture area ratio ca(alpha, M) (1 + dct(t))
+      </description>
       <product>
         <table> <!-- ca_vs_alpha_mach: capture area ratio;  9 alpha(deg)-row, 13 Mach-col -->
           <independentVar lookup="row">aero/alpha-deg</independentVar>

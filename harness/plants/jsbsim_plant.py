@@ -4,6 +4,11 @@ The aircraft (``aircraft/ghame``) is flown through its attitude autopilot
 (``aircraft/ghame/systems/autopilot.xml``, gains scheduled by ``harness/plants/autopilot.py``
 once per guidance step).
 
+Per JSBSim step there is no Python work beyond ``run()`` (issue 10, item 4): the autopilot, the
+density deviation, the drifting deviations, the measurement lag, the running statistics and the
+ground-contact and departure latches are functions and components of the aircraft, set as
+properties before the flight or once per guidance step, and read once per guidance step.
+
 Boundary. JSBSim is imperial; the harness is SI. Every conversion happens here, with the
 factors of :mod:`harness.units` (each tested in ``tests/unit/test_units.py``).
 
@@ -27,15 +32,27 @@ Sensors (``true_measurement``): h = altitude above sea level (``position/h-sl-me
 on WGS84); V = Earth-relative (inertial-navigation) speed; gamma = Earth-relative flight-path
 angle (``flight-path/gamma-rad``); m = JSBSim's mass; a_x, a_z = body-axis specific force from
 the last frame's aerodynamic and external (thrust) forces over its mass, not the lagged
-accelerometer properties; q = the last frame's qbar. Without wind V is the true airspeed. The
+accelerometer properties; q = the last frame's dynamic pressure flown (``ghame/aero/qbar-psf``,
+density deviation included). Without wind V is the true airspeed. The
 aero, force and qbar properties are those of the last frame (JSBSim computes them from the state
 at the start of the frame: 1 dt old).
 
-Atmosphere. JSBSim's own USSA1976 gives temperature and Mach. The density is written to
-``atmosphere/override/density`` before every ``run()``: the harness's USSA1976 density
-(:func:`guidance.atmosphere.us76_density_sound`, the guidance model's law) at the current
-altitude times ``1 + drho(h, t)``. The two USSA1976 implementations differ in density by
-3.9e-6 (11-25 km) to 3.5e-5 (86 km), relative (README, "Atmosphere").
+Atmosphere. JSBSim's own USSA1976 gives temperature, Mach and density; the aircraft flies its
+density times ``ghame/atmosphere/density-factor`` = ``1 + drho(h, t)``, a propulsion-section
+function of the frame's altitude and ``simulation/sim-time-sec`` (``aircraft/build_ghame.py``):
+the thrust law multiplies by it and the aerodynamic axes use ``ghame/aero/qbar-psf`` = JSBSim's
+qbar times it. The plant sets ``drho``, the drift, the reference altitude (the start's), the
+gradient and the wave once, in ``ghame/deviation/*`` and ``ghame/atmosphere/*``.
+``atmosphere/override/density`` is not used: JSBSim 1.3 reads it as soon as the property
+exists (also during ``run_ic``) and runs its atmosphere before the systems, so an override
+computed in the aircraft would be one frame old and 0 at a first ``run_ic``. Before, Python
+wrote the harness's USSA1976 (:func:`guidance.atmosphere.us76_density_sound`, the guidance
+model's law) times ``1 + drho`` at the previous frame's altitude into the override before every
+``run()``. JSBSim's and the harness's USSA1976 differ in density by 3.9e-6 (11-25 km) to
+3.5e-5 (86 km), relative (README, "Atmosphere"); without the frame lag the density flown moves
+by up to ~4e-5 more (a 26 m/s climb: 0.26 m a frame over the 6.5 km scale height). Terminal
+numbers before and after: ``docs/decisions.md``, D17. Above the harness's 86 km the run ends
+with a :class:`~harness.errors.PlantError` (checked once per guidance step).
 
 Mismatch catalogue (``[mismatch]``, each off at its default):
 
@@ -52,9 +69,13 @@ Mismatch catalogue (``[mismatch]``, each off at its default):
   6: 2.4 m/s, 7: 3.3 m/s 1-sigma at 65 000 ft). The filter states are C++ statics shared by every
   JSBSim instance of a process (they decay within ~1 s);
 - density: ``drho + gradient (h - h0) + amplitude sin(2 pi (h - h0) / wavelength)``;
-- deviations drifting in time: ``d(t) = d + drift t / 100 s`` for drho, dct, dcl, dcd;
-- sensors: not here. Bias, lag and extra noise are the sensor models' (:mod:`harness.sensors`),
-  on either plant; this plant feeds the lag at the JSBSim rate through ``step_hook``;
+- deviations drifting in time: ``d(t) = d + drift t / 100 s`` for drho, dct, dcl, dcd, with t
+  the frame's ``simulation/sim-time-sec`` (``ghame/deviation/<d>-drift-per-s``);
+- sensors: bias and extra noise are the sensor models' (:mod:`harness.sensors`), on either
+  plant. The lag runs in the aircraft at the JSBSim rate (``aircraft/ghame/systems/sensors.xml``,
+  the same sampled lag as :class:`harness.sensors.SensorLag`): :meth:`JsbsimPlant.sensor_lag`,
+  which :meth:`harness.sensors.Sensors.attach` calls, starts it and returns the
+  :class:`AircraftSensorLag` the sensors read once per guidance step;
 - CG offset: the aerodynamic reference point and the thrust point are moved by minus the offset
   (``metrics/aero-rp-*-in``, ``external_reactions/thrust/location-*-in``);
 - inertia scale: seven zero-net-mass point masses (``aircraft/build_ghame.py``) add
@@ -67,8 +88,10 @@ Physical failures end the run (:class:`~harness.errors.PlantFailure`, reason ``p
 
 - ground impact: at the first JSBSim step with a force on the airframe's belly contact points
   (``forces/fbz-gear-lbs``; they sit 3 m below the CG, so a dive touches with the CG a few
-  metres up), or with h <= 0 (the time then interpolated linearly over the step); checked per
-  step beside the altitude the density override reads anyway;
+  metres up), or with h <= 0 (the time then interpolated linearly over the step); latched
+  inside the aircraft (``ghame/ap/ground-time-s`` and the altitudes then and a frame before),
+  read once per guidance step. The flight goes on to the end of the guidance step (at most
+  1 s underground); the latch is read first, before a failed ``run()`` or a non-finite state;
 - departure: |alpha| > ``DEPARTURE_ALPHA_DEG`` (40 deg) or any of |p|, |q|, |r| >
   ``DEPARTURE_RATE_DPS`` (180 deg/s) at any JSBSim step (latched inside the aircraft,
   ``ghame/ap/departure-time-s``, read once per guidance step). 40 deg is about twice the
