@@ -1028,25 +1028,32 @@ AP_INPUTS = (
 )
 
 
+# The ground-contact channel runs only below this altitude (and on initialisation frames): no
+# contact is possible within two frames from above it (2 km is 0.67 s at 3 km/s straight down).
+GROUND_CHECK_BELOW_M = 2000.0
+
+
 def _ground_latch() -> str:
-    """Components latching the first ground contact (h <= 0 or a belly-contact force).
+    """The channel latching the first ground contact (h <= 0 or a belly-contact force).
 
     In a frame the systems see this frame's altitude and the previous frame's gear force: a gear
-    force dates the contact one frame back (the previous frame's time and altitudes).
+    force dates the contact one frame back (the previous frame's time and altitudes). The
+    channel runs only near the ground (``{AP}/ground-check-on``, computed in the statistics
+    channel): the latch costs nothing at altitude.
     """
     init, t = INIT_CONDITION, _prop("simulation/sim-time-sec")
-    latched = f"<ge> {_prop(f'{AP}/ground-time-s')} <value>0</value> </ge>"
+    contact = f"<eq> {_prop(f'{AP}/ground-contact')} <value>1</value> </eq>"
     gear = f"<nq> {_prop('forces/fbz-gear-lbs')} <value>0</value> </nq>"
     below = f"<le> {_prop('position/h-sl-meters')} <value>0</value> </le>"
     h, h1, h2 = (_prop(n) for n in ("position/h-sl-meters", f"{AP}/h-last-m", f"{AP}/h-last2-m"))
 
-    def latch(name: str, start: str, on_gear: str, on_below: str) -> str:
+    def latch(name: str, on_gear: str, on_below: str) -> str:
         own = _prop(f"{AP}/{name}")
         return f"""\
       <fcs_function name="{AP}/{name}">
         <function>
-          <ifthen> {init} <value>{start}</value>
-            <ifthen> {latched} {own}
+          <ifthen> {init} <value>0</value>
+            <ifthen> {contact} {own}
               <ifthen> {gear} {on_gear} <ifthen> {below} {on_below} {own} </ifthen> </ifthen>
             </ifthen>
           </ifthen>
@@ -1054,18 +1061,28 @@ def _ground_latch() -> str:
       </fcs_function>"""
 
     step_back = f"<difference> {t} {_prop('simulation/dt')} </difference>"
-    return "\n".join(
+    latches = "\n".join(
         [
-            latch("ground-h-m", "0", h1, h),
-            latch("ground-h-before-m", "0", h2, h1),
-            latch("ground-time-s", "-1", step_back, t),
-            f"""\
+            latch("ground-h-m", h1, h),
+            latch("ground-h-before-m", h2, h1),
+            latch("ground-time-s", step_back, t),
+        ]
+    )
+    return f"""\
+  <channel name="Ground contact" execute="{AP}/ground-check-on">
+{latches}
+      <fcs_function name="{AP}/ground-contact">
+        <function>
+          <ifthen> {init} <value>0</value>
+            <ifthen> {contact} <value>1</value> <or> {gear} {below} </or> </ifthen>
+          </ifthen>
+        </function>
+      </fcs_function>
       <fcs_function name="{AP}/h-last2-m">
         <function> <ifthen> {init} {h} {h1} </ifthen> </function>
       </fcs_function>
-      <fcs_function name="{AP}/h-last-m"> <function> {h} </function> </fcs_function>""",
-        ]
-    )
+      <fcs_function name="{AP}/h-last-m"> <function> {h} </function> </fcs_function>
+  </channel>"""
 
 
 def _gain(name: str, input_: str, gain: str) -> str:
@@ -1124,6 +1141,7 @@ def generate_autopilot_xml() -> str:
     alpha_lim, rate_lim = _prop(f"{AP}/departure-alpha-rad"), _prop(f"{AP}/departure-rate-rps")
     departed = _prop(f"{AP}/departure-time-s")
     stop = f"<value>{_num(SURFACE_LIMIT_DEG - STOP_TOL_DEG)}</value>"
+    ground_ceiling = f"<value>{_num(GROUND_CHECK_BELOW_M)}</value>"
     return f"""\
 <?xml version="1.0"?>
 <!--
@@ -1141,10 +1159,11 @@ def generate_autopilot_xml() -> str:
   {AP}/elevator-stop-count (frames with the elevator at its {lim} deg stop),
   {AP}/alpha-abs-max-rad and {AP}/rate-abs-max-rps (largest |alpha| and |p|, |q|, |r|); and
   {AP}/departure-time-s, the first time |alpha| or a body rate exceeded its departure limit
-  (0: not yet; reset on the initialisation frame); and the ground-contact latch,
-  {AP}/ground-time-s (-1: none), the time of the first sample (end of a frame) with the CG at
-  or below sea level or a force on a belly contact (forces/fbz-gear-lbs: the previous frame's,
-  so a contact is dated one frame back), with {AP}/ground-h-m and {AP}/ground-h-before-m, the
+  (0: not yet; reset on the initialisation frame); and the ground-contact latch (a channel that
+  runs below {_num(GROUND_CHECK_BELOW_M)} m only): {AP}/ground-contact (1: touched),
+  {AP}/ground-time-s, the time of the first sample (end of a frame) with the CG at or below
+  sea level or a force on a belly contact (forces/fbz-gear-lbs: the previous frame's, so a
+  contact is dated one frame back), with {AP}/ground-h-m and {AP}/ground-h-before-m, the
   altitude then and one frame before (for the crossing time).
 -->
 <system name="GHAME attitude autopilot">
@@ -1262,8 +1281,15 @@ def generate_autopilot_xml() -> str:
           </ifthen>
         </function>
       </fcs_function>
-{_ground_latch()}
+      <fcs_function name="{AP}/ground-check-on">
+        <function>
+          <or> {INIT_CONDITION}
+               <lt> {_prop("position/h-sl-meters")} {ground_ceiling} </lt>
+          </or>
+        </function>
+      </fcs_function>
   </channel>
+{_ground_latch()}
 </system>
 """
 

@@ -89,7 +89,8 @@ Physical failures end the run (:class:`~harness.errors.PlantFailure`, reason ``p
 - ground impact: at the first JSBSim step with a force on the airframe's belly contact points
   (``forces/fbz-gear-lbs``; they sit 3 m below the CG, so a dive touches with the CG a few
   metres up), or with h <= 0 (the time then interpolated linearly over the step); latched
-  inside the aircraft (``ghame/ap/ground-time-s`` and the altitudes then and a frame before),
+  inside the aircraft (``ghame/ap/ground-contact``, its time and the altitudes then and a frame
+  before; the channel runs below 2 km only),
   read once per guidance step. The flight goes on to the end of the guidance step (at most
   1 s underground); the latch is read first, before a failed ``run()`` or a non-finite state;
 - departure: |alpha| > ``DEPARTURE_ALPHA_DEG`` (40 deg) or any of |p|, |q|, |r| >
@@ -154,7 +155,8 @@ AP_PROPERTIES = (
     "k-q", "k-i", "integral-init-rad-s", "integral-rad-s", "k-phi", "k-p", "k-r", "k-beta",
     "qbar-max-psf", "elevator-max-deg", "alpha-error-sq-sum", "elevator-stop-count",
     "alpha-abs-max-rad", "rate-abs-max-rps", "departure-alpha-rad", "departure-rate-rps",
-    "departure-time-s", "ground-time-s", "ground-h-m", "ground-h-before-m", "h-last2-m",
+    "departure-time-s", "ground-contact", "ground-time-s", "ground-h-m", "ground-h-before-m",
+    "h-last2-m",
 )  # fmt: skip
 
 #: Departure limits (module docstring, "Physical failures").
@@ -669,8 +671,8 @@ class JsbsimPlant:
         frame's gear force); the gear force of the last frame is checked here.
         """
         ap, dt = self._ap, self.dt_s
-        t_hit = ap["ground-time-s"].get_double_value()
-        if t_hit >= 0.0:
+        if ap["ground-contact"].get_double_value() == 1.0:
+            t_hit = ap["ground-time-s"].get_double_value()
             h_hit = ap["ground-h-m"].get_double_value()
             raise PlantFailure(
                 ground_impact(t_hit, dt, ap["ground-h-before-m"].get_double_value(), h_hit)

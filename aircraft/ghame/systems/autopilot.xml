@@ -27,10 +27,11 @@
   ghame/ap/elevator-stop-count (frames with the elevator at its 20 deg stop),
   ghame/ap/alpha-abs-max-rad and ghame/ap/rate-abs-max-rps (largest |alpha| and |p|, |q|, |r|); and
   ghame/ap/departure-time-s, the first time |alpha| or a body rate exceeded its departure limit
-  (0: not yet; reset on the initialisation frame); and the ground-contact latch,
-  ghame/ap/ground-time-s (-1: none), the time of the first sample (end of a frame) with the CG at
-  or below sea level or a force on a belly contact (forces/fbz-gear-lbs: the previous frame's,
-  so a contact is dated one frame back), with ghame/ap/ground-h-m and ghame/ap/ground-h-before-m, the
+  (0: not yet; reset on the initialisation frame); and the ground-contact latch (a channel that
+  runs below 2000 m only): ghame/ap/ground-contact (1: touched),
+  ghame/ap/ground-time-s, the time of the first sample (end of a frame) with the CG at or below
+  sea level or a force on a belly contact (forces/fbz-gear-lbs: the previous frame's, so a
+  contact is dated one frame back), with ghame/ap/ground-h-m and ghame/ap/ground-h-before-m, the
   altitude then and one frame before (for the crossing time).
 -->
 <system name="GHAME attitude autopilot">
@@ -200,10 +201,19 @@
           </ifthen>
         </function>
       </fcs_function>
+      <fcs_function name="ghame/ap/ground-check-on">
+        <function>
+          <or> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le>
+               <lt> <property>position/h-sl-meters</property> <value>2000</value> </lt>
+          </or>
+        </function>
+      </fcs_function>
+  </channel>
+  <channel name="Ground contact" execute="ghame/ap/ground-check-on">
       <fcs_function name="ghame/ap/ground-h-m">
         <function>
           <ifthen> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <value>0</value>
-            <ifthen> <ge> <property>ghame/ap/ground-time-s</property> <value>0</value> </ge> <property>ghame/ap/ground-h-m</property>
+            <ifthen> <eq> <property>ghame/ap/ground-contact</property> <value>1</value> </eq> <property>ghame/ap/ground-h-m</property>
               <ifthen> <nq> <property>forces/fbz-gear-lbs</property> <value>0</value> </nq> <property>ghame/ap/h-last-m</property> <ifthen> <le> <property>position/h-sl-meters</property> <value>0</value> </le> <property>position/h-sl-meters</property> <property>ghame/ap/ground-h-m</property> </ifthen> </ifthen>
             </ifthen>
           </ifthen>
@@ -212,7 +222,7 @@
       <fcs_function name="ghame/ap/ground-h-before-m">
         <function>
           <ifthen> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <value>0</value>
-            <ifthen> <ge> <property>ghame/ap/ground-time-s</property> <value>0</value> </ge> <property>ghame/ap/ground-h-before-m</property>
+            <ifthen> <eq> <property>ghame/ap/ground-contact</property> <value>1</value> </eq> <property>ghame/ap/ground-h-before-m</property>
               <ifthen> <nq> <property>forces/fbz-gear-lbs</property> <value>0</value> </nq> <property>ghame/ap/h-last2-m</property> <ifthen> <le> <property>position/h-sl-meters</property> <value>0</value> </le> <property>ghame/ap/h-last-m</property> <property>ghame/ap/ground-h-before-m</property> </ifthen> </ifthen>
             </ifthen>
           </ifthen>
@@ -220,10 +230,17 @@
       </fcs_function>
       <fcs_function name="ghame/ap/ground-time-s">
         <function>
-          <ifthen> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <value>-1</value>
-            <ifthen> <ge> <property>ghame/ap/ground-time-s</property> <value>0</value> </ge> <property>ghame/ap/ground-time-s</property>
+          <ifthen> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <value>0</value>
+            <ifthen> <eq> <property>ghame/ap/ground-contact</property> <value>1</value> </eq> <property>ghame/ap/ground-time-s</property>
               <ifthen> <nq> <property>forces/fbz-gear-lbs</property> <value>0</value> </nq> <difference> <property>simulation/sim-time-sec</property> <property>simulation/dt</property> </difference> <ifthen> <le> <property>position/h-sl-meters</property> <value>0</value> </le> <property>simulation/sim-time-sec</property> <property>ghame/ap/ground-time-s</property> </ifthen> </ifthen>
             </ifthen>
+          </ifthen>
+        </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/ground-contact">
+        <function>
+          <ifthen> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <value>0</value>
+            <ifthen> <eq> <property>ghame/ap/ground-contact</property> <value>1</value> </eq> <value>1</value> <or> <nq> <property>forces/fbz-gear-lbs</property> <value>0</value> </nq> <le> <property>position/h-sl-meters</property> <value>0</value> </le> </or> </ifthen>
           </ifthen>
         </function>
       </fcs_function>
