@@ -159,6 +159,8 @@ AP_PROPERTIES = (
     "h-last2-m",
 )  # fmt: skip
 
+# the aircraft's running statistics restarted at every guidance step
+_STATISTICS = ("alpha-error-sq-sum", "elevator-stop-count", "alpha-abs-max-rad", "rate-abs-max-rps")
 #: Departure limits (module docstring, "Physical failures").
 DEPARTURE_ALPHA_DEG = 40.0
 DEPARTURE_RATE_DPS = 180.0
@@ -622,8 +624,8 @@ class JsbsimPlant:
         q0 = qbar.get_double_value()
         e0 = alpha_target - a_node.get_double_value()
         stop0 = abs(self._de_pos.get_double_value()) >= SURFACE_LIMIT_DEG - _STOP_TOL_DEG
-        for name, value in self._stat_reset:
-            ap[name].set_double_value(value)
+        for name in _STATISTICS:
+            ap[name].set_double_value(0.0)
         ap["qbar-max-psf"].set_double_value(q0)
         ap["elevator-max-deg"].set_double_value(self._de_max_deg)
         run, dt, t0 = self.fdm.run, self.dt_s, self.t_s
@@ -657,12 +659,6 @@ class JsbsimPlant:
         if failure is not None:
             raise PlantFailure(failure)
         return max(ap["qbar-max-psf"].get_double_value(), qbar.get_double_value()) * PSF_TO_PA
-
-    _stat_reset = tuple(
-        (name, 0.0)
-        for name in ("alpha-error-sq-sum", "elevator-stop-count", "alpha-abs-max-rad",
-                     "rate-abs-max-rps")
-    )  # fmt: skip
 
     def _ground_check(self, t_s: float, frames: int) -> None:
         """Raise the ground impact latched in the aircraft, or seen at the last frame's end.
