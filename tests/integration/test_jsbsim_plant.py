@@ -201,7 +201,7 @@ def test_cg_offset_transfers_the_moments(loaded):
     dx, dz = 0.5, 0.2
     p = build(loaded, mismatch={"cg_offset_x_m": dx, "cg_offset_z_m": dz})
     f = p.fdm
-    qsc = f["aero/qbar-psf"] * f["metrics/Sw-sqft"] * f["metrics/cbarw-ft"] * LBSFT_TO_NM
+    qsc = f["ghame/aero/qbar-psf"] * f["metrics/Sw-sqft"] * f["metrics/cbarw-ft"] * LBSFT_TO_NM
     m_ref = qsc * f["ghame/aero/cm"]
     fx, fz = f["forces/fbx-aero-lbs"] * LBF_TO_N, f["forces/fbz-aero-lbs"] * LBF_TO_N
     m_aero = f["moments/m-aero-lbsft"] * LBSFT_TO_NM

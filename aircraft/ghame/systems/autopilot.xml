@@ -65,24 +65,16 @@
         <input>ghame/ap/alpha-cmd-rad</input>
         <input>-aero/alpha-rad</input>
       </summer>
-      <pure_gain name="ghame/ap/elevator-p-deg">
-        <input>ghame/ap/alpha-error-rad</input>
-        <gain>ghame/ap/k-alpha</gain>
-      </pure_gain>
-      <pure_gain name="ghame/ap/elevator-q-deg">
-        <input>velocities/q-rad_sec</input>
-        <gain>ghame/ap/k-q</gain>
-      </pure_gain>
-      <pure_gain name="ghame/ap/elevator-i-deg">
-        <input>ghame/ap/integral-rad-s</input>
-        <gain>ghame/ap/k-i</gain>
-      </pure_gain>
-      <summer name="ghame/ap/elevator-deg">
-        <input>ghame/ap/de-ff-deg</input>
-        <input>ghame/ap/elevator-p-deg</input>
-        <input>-ghame/ap/elevator-q-deg</input>
-        <input>ghame/ap/elevator-i-deg</input>
-      </summer>
+      <fcs_function name="ghame/ap/elevator-deg">
+        <function>
+          <sum> <property>ghame/ap/de-ff-deg</property>
+            <product> <property>ghame/ap/k-alpha</property> <property>ghame/ap/alpha-error-rad</property> </product>
+            <product> <value>-1</value> <property>ghame/ap/k-q</property> <property>velocities/q-rad_sec</property>
+            </product>
+            <product> <property>ghame/ap/k-i</property> <property>ghame/ap/integral-rad-s</property> </product>
+          </sum>
+        </function>
+      </fcs_function>
       <!-- Conditional integration: hold the integral while the command is beyond the stop and
            the error would push it further (sign of K_i times the error = sign of its effect). -->
       <fcs_function name="ghame/ap/integral-rad-s">
@@ -104,54 +96,36 @@
           </ifthen>
         </function>
       </fcs_function>
-      <switch name="ghame/ap/elevator-out-deg">
-        <default value="fcs/elevator-cmd-deg"/>
-        <test value="ghame/ap/elevator-deg">
-          ghame/ap/engage == 1
-        </test>
+      <fcs_function name="ghame/ap/elevator-out-deg">
+        <function>
+          <ifthen> <eq> <property>ghame/ap/engage</property> <value>1</value> </eq> <property>ghame/ap/elevator-deg</property>
+            <property>fcs/elevator-cmd-deg</property> </ifthen>
+        </function>
         <output>fcs/elevator-cmd-deg</output>
-      </switch>
+      </fcs_function>
   </channel>
 
   <channel name="Lateral-directional autopilot">
-      <pure_gain name="ghame/ap/aileron-phi-deg">
-        <input>attitude/phi-rad</input>
-        <gain>ghame/ap/k-phi</gain>
-      </pure_gain>
-      <pure_gain name="ghame/ap/aileron-p-deg">
-        <input>velocities/p-rad_sec</input>
-        <gain>ghame/ap/k-p</gain>
-      </pure_gain>
-      <summer name="ghame/ap/aileron-deg">
-        <input>-ghame/ap/aileron-phi-deg</input>
-        <input>-ghame/ap/aileron-p-deg</input>
-      </summer>
-      <pure_gain name="ghame/ap/rudder-r-deg">
-        <input>velocities/r-rad_sec</input>
-        <gain>ghame/ap/k-r</gain>
-      </pure_gain>
-      <pure_gain name="ghame/ap/rudder-beta-deg">
-        <input>aero/beta-rad</input>
-        <gain>ghame/ap/k-beta</gain>
-      </pure_gain>
-      <summer name="ghame/ap/rudder-deg">
-        <input>ghame/ap/rudder-r-deg</input>
-        <input>ghame/ap/rudder-beta-deg</input>
-      </summer>
-      <switch name="ghame/ap/aileron-out-deg">
-        <default value="fcs/aileron-cmd-deg"/>
-        <test value="ghame/ap/aileron-deg">
-          ghame/ap/engage == 1
-        </test>
+      <fcs_function name="ghame/ap/aileron-deg">
+        <function> <sum> <product> <value>-1</value> <property>ghame/ap/k-phi</property> <property>attitude/phi-rad</property> </product> <product> <value>-1</value> <property>ghame/ap/k-p</property> <property>velocities/p-rad_sec</property> </product> </sum> </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/rudder-deg">
+        <function> <sum> <product> <property>ghame/ap/k-r</property> <property>velocities/r-rad_sec</property> </product> <product> <property>ghame/ap/k-beta</property> <property>aero/beta-rad</property> </product> </sum> </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/aileron-out-deg">
+        <function>
+          <ifthen> <eq> <property>ghame/ap/engage</property> <value>1</value> </eq> <property>ghame/ap/aileron-deg</property>
+            <property>fcs/aileron-cmd-deg</property> </ifthen>
+        </function>
         <output>fcs/aileron-cmd-deg</output>
-      </switch>
-      <switch name="ghame/ap/rudder-out-deg">
-        <default value="fcs/rudder-cmd-deg"/>
-        <test value="ghame/ap/rudder-deg">
-          ghame/ap/engage == 1
-        </test>
+      </fcs_function>
+      <fcs_function name="ghame/ap/rudder-out-deg">
+        <function>
+          <ifthen> <eq> <property>ghame/ap/engage</property> <value>1</value> </eq> <property>ghame/ap/rudder-deg</property>
+            <property>fcs/rudder-cmd-deg</property> </ifthen>
+        </function>
         <output>fcs/rudder-cmd-deg</output>
-      </switch>
+      </fcs_function>
   </channel>
 
   <!-- Statistics of the harness, so that it needs no Python work per frame. -->
