@@ -27,7 +27,12 @@
   ghame/ap/elevator-stop-count (frames with the elevator at its 20 deg stop),
   ghame/ap/alpha-abs-max-rad and ghame/ap/rate-abs-max-rps (largest |alpha| and |p|, |q|, |r|); and
   ghame/ap/departure-time-s, the first time |alpha| or a body rate exceeded its departure limit
-  (0: not yet; reset on the initialisation frame).
+  (0: not yet; reset on the initialisation frame); and the ground-contact latch (a channel that
+  runs below 2000 m only): ghame/ap/ground-contact (1: touched),
+  ghame/ap/ground-time-s, the time of the first sample (end of a frame) with the CG at or below
+  sea level or a force on a belly contact (forces/fbz-gear-lbs: the previous frame's, so a
+  contact is dated one frame back), with ghame/ap/ground-h-m and ghame/ap/ground-h-before-m, the
+  altitude then and one frame before (for the crossing time).
 -->
 <system name="GHAME attitude autopilot">
   <property value="0">ghame/ap/engage</property> <!-- 1: the autopilot drives fcs/{elevator,aileron,rudder}-cmd-deg; 0 (default): free -->
@@ -60,24 +65,16 @@
         <input>ghame/ap/alpha-cmd-rad</input>
         <input>-aero/alpha-rad</input>
       </summer>
-      <pure_gain name="ghame/ap/elevator-p-deg">
-        <input>ghame/ap/alpha-error-rad</input>
-        <gain>ghame/ap/k-alpha</gain>
-      </pure_gain>
-      <pure_gain name="ghame/ap/elevator-q-deg">
-        <input>velocities/q-rad_sec</input>
-        <gain>ghame/ap/k-q</gain>
-      </pure_gain>
-      <pure_gain name="ghame/ap/elevator-i-deg">
-        <input>ghame/ap/integral-rad-s</input>
-        <gain>ghame/ap/k-i</gain>
-      </pure_gain>
-      <summer name="ghame/ap/elevator-deg">
-        <input>ghame/ap/de-ff-deg</input>
-        <input>ghame/ap/elevator-p-deg</input>
-        <input>-ghame/ap/elevator-q-deg</input>
-        <input>ghame/ap/elevator-i-deg</input>
-      </summer>
+      <fcs_function name="ghame/ap/elevator-deg">
+        <function>
+          <sum> <property>ghame/ap/de-ff-deg</property>
+            <product> <property>ghame/ap/k-alpha</property> <property>ghame/ap/alpha-error-rad</property> </product>
+            <product> <value>-1</value> <property>ghame/ap/k-q</property> <property>velocities/q-rad_sec</property>
+            </product>
+            <product> <property>ghame/ap/k-i</property> <property>ghame/ap/integral-rad-s</property> </product>
+          </sum>
+        </function>
+      </fcs_function>
       <!-- Conditional integration: hold the integral while the command is beyond the stop and
            the error would push it further (sign of K_i times the error = sign of its effect). -->
       <fcs_function name="ghame/ap/integral-rad-s">
@@ -99,60 +96,42 @@
           </ifthen>
         </function>
       </fcs_function>
-      <switch name="ghame/ap/elevator-out-deg">
-        <default value="fcs/elevator-cmd-deg"/>
-        <test value="ghame/ap/elevator-deg">
-          ghame/ap/engage == 1
-        </test>
+      <fcs_function name="ghame/ap/elevator-out-deg">
+        <function>
+          <ifthen> <eq> <property>ghame/ap/engage</property> <value>1</value> </eq> <property>ghame/ap/elevator-deg</property>
+            <property>fcs/elevator-cmd-deg</property> </ifthen>
+        </function>
         <output>fcs/elevator-cmd-deg</output>
-      </switch>
+      </fcs_function>
   </channel>
 
   <channel name="Lateral-directional autopilot">
-      <pure_gain name="ghame/ap/aileron-phi-deg">
-        <input>attitude/phi-rad</input>
-        <gain>ghame/ap/k-phi</gain>
-      </pure_gain>
-      <pure_gain name="ghame/ap/aileron-p-deg">
-        <input>velocities/p-rad_sec</input>
-        <gain>ghame/ap/k-p</gain>
-      </pure_gain>
-      <summer name="ghame/ap/aileron-deg">
-        <input>-ghame/ap/aileron-phi-deg</input>
-        <input>-ghame/ap/aileron-p-deg</input>
-      </summer>
-      <pure_gain name="ghame/ap/rudder-r-deg">
-        <input>velocities/r-rad_sec</input>
-        <gain>ghame/ap/k-r</gain>
-      </pure_gain>
-      <pure_gain name="ghame/ap/rudder-beta-deg">
-        <input>aero/beta-rad</input>
-        <gain>ghame/ap/k-beta</gain>
-      </pure_gain>
-      <summer name="ghame/ap/rudder-deg">
-        <input>ghame/ap/rudder-r-deg</input>
-        <input>ghame/ap/rudder-beta-deg</input>
-      </summer>
-      <switch name="ghame/ap/aileron-out-deg">
-        <default value="fcs/aileron-cmd-deg"/>
-        <test value="ghame/ap/aileron-deg">
-          ghame/ap/engage == 1
-        </test>
+      <fcs_function name="ghame/ap/aileron-deg">
+        <function> <sum> <product> <value>-1</value> <property>ghame/ap/k-phi</property> <property>attitude/phi-rad</property> </product> <product> <value>-1</value> <property>ghame/ap/k-p</property> <property>velocities/p-rad_sec</property> </product> </sum> </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/rudder-deg">
+        <function> <sum> <product> <property>ghame/ap/k-r</property> <property>velocities/r-rad_sec</property> </product> <product> <property>ghame/ap/k-beta</property> <property>aero/beta-rad</property> </product> </sum> </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/aileron-out-deg">
+        <function>
+          <ifthen> <eq> <property>ghame/ap/engage</property> <value>1</value> </eq> <property>ghame/ap/aileron-deg</property>
+            <property>fcs/aileron-cmd-deg</property> </ifthen>
+        </function>
         <output>fcs/aileron-cmd-deg</output>
-      </switch>
-      <switch name="ghame/ap/rudder-out-deg">
-        <default value="fcs/rudder-cmd-deg"/>
-        <test value="ghame/ap/rudder-deg">
-          ghame/ap/engage == 1
-        </test>
+      </fcs_function>
+      <fcs_function name="ghame/ap/rudder-out-deg">
+        <function>
+          <ifthen> <eq> <property>ghame/ap/engage</property> <value>1</value> </eq> <property>ghame/ap/rudder-deg</property>
+            <property>fcs/rudder-cmd-deg</property> </ifthen>
+        </function>
         <output>fcs/rudder-cmd-deg</output>
-      </switch>
+      </fcs_function>
   </channel>
 
   <!-- Statistics of the harness, so that it needs no Python work per frame. -->
   <channel name="Autopilot statistics">
       <fcs_function name="ghame/ap/qbar-max-psf">
-        <function> <max> <property>ghame/ap/qbar-max-psf</property> <property>aero/qbar-psf</property> </max>
+        <function> <max> <property>ghame/ap/qbar-max-psf</property> <property>ghame/aero/qbar-psf</property> </max>
         </function>
       </fcs_function>
       <fcs_function name="ghame/ap/elevator-max-deg">
@@ -196,5 +175,52 @@
           </ifthen>
         </function>
       </fcs_function>
+      <fcs_function name="ghame/ap/ground-check-on">
+        <function>
+          <or> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le>
+               <lt> <property>position/h-sl-meters</property> <value>2000</value> </lt>
+          </or>
+        </function>
+      </fcs_function>
+  </channel>
+  <channel name="Ground contact" execute="ghame/ap/ground-check-on">
+      <fcs_function name="ghame/ap/ground-h-m">
+        <function>
+          <ifthen> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <value>0</value>
+            <ifthen> <eq> <property>ghame/ap/ground-contact</property> <value>1</value> </eq> <property>ghame/ap/ground-h-m</property>
+              <ifthen> <nq> <property>forces/fbz-gear-lbs</property> <value>0</value> </nq> <property>ghame/ap/h-last-m</property> <ifthen> <le> <property>position/h-sl-meters</property> <value>0</value> </le> <property>position/h-sl-meters</property> <property>ghame/ap/ground-h-m</property> </ifthen> </ifthen>
+            </ifthen>
+          </ifthen>
+        </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/ground-h-before-m">
+        <function>
+          <ifthen> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <value>0</value>
+            <ifthen> <eq> <property>ghame/ap/ground-contact</property> <value>1</value> </eq> <property>ghame/ap/ground-h-before-m</property>
+              <ifthen> <nq> <property>forces/fbz-gear-lbs</property> <value>0</value> </nq> <property>ghame/ap/h-last2-m</property> <ifthen> <le> <property>position/h-sl-meters</property> <value>0</value> </le> <property>ghame/ap/h-last-m</property> <property>ghame/ap/ground-h-before-m</property> </ifthen> </ifthen>
+            </ifthen>
+          </ifthen>
+        </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/ground-time-s">
+        <function>
+          <ifthen> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <value>0</value>
+            <ifthen> <eq> <property>ghame/ap/ground-contact</property> <value>1</value> </eq> <property>ghame/ap/ground-time-s</property>
+              <ifthen> <nq> <property>forces/fbz-gear-lbs</property> <value>0</value> </nq> <difference> <property>simulation/sim-time-sec</property> <property>simulation/dt</property> </difference> <ifthen> <le> <property>position/h-sl-meters</property> <value>0</value> </le> <property>simulation/sim-time-sec</property> <property>ghame/ap/ground-time-s</property> </ifthen> </ifthen>
+            </ifthen>
+          </ifthen>
+        </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/ground-contact">
+        <function>
+          <ifthen> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <value>0</value>
+            <ifthen> <eq> <property>ghame/ap/ground-contact</property> <value>1</value> </eq> <value>1</value> <or> <nq> <property>forces/fbz-gear-lbs</property> <value>0</value> </nq> <le> <property>position/h-sl-meters</property> <value>0</value> </le> </or> </ifthen>
+          </ifthen>
+        </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/h-last2-m">
+        <function> <ifthen> <le> <property>simulation/sim-time-sec</property> <value>0</value> </le> <property>position/h-sl-meters</property> <property>ghame/ap/h-last-m</property> </ifthen> </function>
+      </fcs_function>
+      <fcs_function name="ghame/ap/h-last-m"> <function> <property>position/h-sl-meters</property> </function> </fcs_function>
   </channel>
 </system>
