@@ -4,8 +4,8 @@ Runs each figure in a fresh subprocess for the old checkout and for this one (``
 to each), alternating old/new figure by figure so that both see the same machine load, and
 prints the figures and their ratios::
 
-    python benchmarks/speed.py /path/to/old/checkout [--samples 300] [--repeat 5] [--skip mc,ref]
-        [--mc-repeat 3]
+    python benchmarks/speed.py /path/to/old/checkout [--samples 300] [--repeat 5]
+        [--skip runs,mc,ref,jsbsim] [--mc-repeat 3] [--cold]
 
 Figures (issue 10's targets in brackets):
 
@@ -17,6 +17,9 @@ Figures (issue 10's targets in brackets):
                it, the runs' and the cases' walls summed (``results.csv`` ``wall_s``, the
                manifest's ``case_wall_s``) and halved, so the campaign's own share shows
 ``ref_s``      ``harness reference`` on paper_comparison's generator settings [<= 15 s]
+``jsbsim_s``   ``proposed`` on ``jsbsim_nominal.toml``, 250 s of flight: the closed loop's wall
+               (``wall_s``, after the aircraft is loaded and trimmed) [<= 0.35 s]; printed
+               beside it, the whole call including the load and the trim
 
 Run walls are the best of ``--repeat`` runs after one warm-up run in the same process (the first
 call of the new code also loads the compiled kernels from numba's on-disk cache; the warm-up
@@ -37,8 +40,15 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-FIGURES = ("step_ms", "proposed_s", "open_s", "mc_s", "ref_s")
-TARGETS = {"step_ms": 0.1, "proposed_s": 0.030, "open_s": 0.005, "mc_s": 15.0, "ref_s": 15.0}
+FIGURES = ("step_ms", "proposed_s", "open_s", "mc_s", "ref_s", "jsbsim_s")
+TARGETS = {
+    "step_ms": 0.1,
+    "proposed_s": 0.030,
+    "open_s": 0.005,
+    "mc_s": 15.0,
+    "ref_s": 15.0,
+    "jsbsim_s": 0.35,
+}
 
 # Runs inside the subprocess, against whichever checkout is first on PYTHONPATH. It uses only
 # API that exists before and after the core.
@@ -85,6 +95,16 @@ elif figure == "mc_s":
         with open(Path(tmp) / "mc" / "manifest.jsonl") as fh:
             out["mc_cases_s"] = sum(json.loads(x)["case_wall_s"] or 0 for x in fh)
         out["mc_first_result_s"] = s["execution"].get("first_result_s")
+elif figure == "jsbsim_s":
+    sc, model, ref = prepare(root / "scenarios" / "jsbsim_nominal.toml")
+    walls, calls = [], []
+    for _ in range(repeat + 1):  # the first loads the aircraft files and the kernels
+        t = time.perf_counter()
+        r = run_method("proposed", sc, model, ref, np.random.default_rng(sc.seed))
+        calls.append(time.perf_counter() - t)
+        walls.append(r.wall_s)
+    out["jsbsim_s"], out["jsbsim_call_s"] = min(walls[1:]), min(calls[1:])
+    out["jsbsim_dh_m"] = r.terminal["dh_m"]
 elif figure == "ref_s":
     from guidance.reference import generate_reference
     from harness.reference_io import settings_from_config
@@ -123,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("old_checkout", type=Path, help="a checkout of the code before the core")
     parser.add_argument("--samples", type=int, default=300, help="Monte Carlo cases (300)")
     parser.add_argument("--repeat", type=int, default=5, help="timed runs per run figure")
-    parser.add_argument("--skip", default="", help="comma-separated: runs, mc, ref")
+    parser.add_argument("--skip", default="", help="comma-separated: runs, mc, ref, jsbsim")
     parser.add_argument(
         "--mc-repeat", type=int, default=1, help="Monte Carlo runs per checkout (best wall kept)"
     )
@@ -134,7 +154,11 @@ def main(argv: list[str] | None = None) -> int:
     skip = set(filter(None, args.skip.split(",")))
     old, new = args.old_checkout.resolve(), ROOT
     print(f"old {old}\nnew {new}\nload before: {os.getloadavg()[0]:.2f} (1-min average)")
-    figures = [f for f, k in (("runs", "runs"), ("mc_s", "mc"), ("ref_s", "ref")) if k not in skip]
+    figures = [
+        f
+        for f, k in (("runs", "runs"), ("mc_s", "mc"), ("ref_s", "ref"), ("jsbsim_s", "jsbsim"))
+        if k not in skip
+    ]
     res: dict[str, dict] = {"old": {}, "new": {}}
     if args.cold:
         with tempfile.TemporaryDirectory() as cache:
@@ -170,6 +194,12 @@ def main(argv: list[str] | None = None) -> int:
             f"first-call walls (new, cache warm): open_loop {res['new']['first_open_s']:.3f} s, "
             f"proposed {res['new']['first_proposed_s']:.3f} s; imports old "
             f"{res['old']['import_s']:.2f} s, new {res['new']['import_s']:.2f} s"
+        )
+    if "jsbsim_s" in res["new"]:
+        print(
+            f"JSBSim proposed, jsbsim_nominal: whole call (load, trim, flight) old "
+            f"{res['old']['jsbsim_call_s']:.3f} s, new {res['new']['jsbsim_call_s']:.3f} s; "
+            f"dh_m old {res['old']['jsbsim_dh_m']:.4f}, new {res['new']['jsbsim_dh_m']:.4f}"
         )
     if "mc_s" in res["new"]:
         print(
