@@ -33,7 +33,15 @@ from guidance.ekf import ParameterEKF
 from guidance.mpsp import solve_terminal
 from guidance.path_constraint import DynamicPressureLimit
 from guidance.reference import Reference, interp_columns
-from guidance.tmpsp import ControlBounds, TmpspSettings, _qp_constants, _qp_solution, solve_window
+from guidance.tmpsp import (
+    ControlBounds,
+    TmpspSettings,
+    _newton_constants,
+    _newton_solution,
+    _qp_constants,
+    _qp_solution,
+    solve_window,
+)
 from guidance.vehicle import GhameModel
 
 # The EKF's beta is clipped before it enters the guidance model: a transient estimate of, say,
@@ -232,7 +240,7 @@ class Tmpsp:
         prev_t = float(self._prev_t) if has_prev else 0.0
         prev_du = self._prev_du if has_prev else _NO_DU
         alpha_prev = None if u_prev is None else float(u_prev[0])
-        ref_arrays, constants = self._constants()
+        ref_arrays, constants, newton = self._constants()
         if constants is not None:
             # the plain qp treatment: window inputs, solve_window's iteration and the offset
             # for the next warm start in one compiled call
@@ -244,6 +252,15 @@ class Tmpsp:
                 float(self.period_s), *tail,
             )  # fmt: skip
             sol = _qp_solution(self.model, *out)
+        elif newton is not None:
+            # the none / paper treatments: the same, with the Newton step by numpy's dgesv
+            (tab, step_s, q_bar, r_bar, u_min, u_max, rate_max), tail = newton
+            *out, du = _core_tmpsp.command_newton(
+                float(t_s), self._node_offsets, 0.5 * step_s, *ref_arrays, has_prev, prev_t,
+                prev_du, tab, _vec(x), _vec(beta), step_s, q_bar, r_bar, u_min, u_max, rate_max,
+                *tail,
+            )  # fmt: skip
+            sol = _newton_solution(self.model, *out)
         else:
             # Reference at the nodes and the warm start (_warm_start's numbers) in one call
             u_ref, y_ref, u_init = _core_tmpsp.window_inputs(
@@ -276,8 +293,10 @@ class Tmpsp:
         self.last_solution = sol
         return sol.u[0].copy()
 
-    def _constants(self) -> tuple[tuple, tuple | None]:
-        """The reference arrays and the compiled qp step's constants (None: solve_window).
+    def _constants(self) -> tuple[tuple, tuple | None, tuple | None]:
+        """The reference arrays and the compiled qp, none / paper steps' constants (or None).
+
+        At most one of the two is not None; both None: :func:`solve_window`.
 
         Found once and kept while the model, reference, bounds, settings and path are the same
         objects.
@@ -292,12 +311,12 @@ class Tmpsp:
             or key[4] is not self.path
         ):
             ref = self.reference
-            constants = None
+            constants = newton = None
             if self.path is None:
-                constants = _qp_constants(
-                    self.model, self.bounds, self.settings, self.settings.horizon - 1
-                )
-            self._cached = ((_vec(ref.t_s), _vec(ref.x), _vec(ref.u)), constants)
+                n = self.settings.horizon - 1
+                constants = _qp_constants(self.model, self.bounds, self.settings, n)
+                newton = _newton_constants(self.model, self.bounds, self.settings, n)
+            self._cached = ((_vec(ref.t_s), _vec(ref.x), _vec(ref.u)), constants, newton)
             self._key = (self.model, ref, self.bounds, self.settings, self.path)
         return self._cached
 

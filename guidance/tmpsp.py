@@ -38,6 +38,7 @@ from functools import lru_cache
 import daqp
 import numpy as np
 
+from guidance.core import lapack as _lapack
 from guidance.core import qp as _qp
 from guidance.core import tmpsp as _core
 from guidance.core.errors import raise_status
@@ -350,6 +351,11 @@ def solve_window(
     )
     if constants is not None:
         return _solve_window_qp(model, x1, y_ref, u_init, beta, constants, alpha_prev_rad, period)
+    newton = (
+        None if path is not None else _newton_constants(model, bounds, settings, u_init.shape[0])
+    )
+    if newton is not None:
+        return _solve_window_newton(model, x1, y_ref, u_init, beta, newton)
     n = u_init.shape[0]
     q_bar, r_bar = _weights(settings.q_weights, settings.r_weights, n)
     u_min, u_max = _box(bounds)
@@ -451,3 +457,67 @@ def _solve_window_qp(
         rate_max, has_prev, float(alpha_prev_rad) if has_prev else 0.0, float(period_s), *tail,
     )  # fmt: skip
     return _qp_solution(model, *out)
+
+
+def _newton_constants(
+    model: GhameModel, bounds: ControlBounds, settings: TmpspSettings, n: int
+) -> tuple | None:
+    """The arguments of the compiled ``none`` / ``paper`` iteration fixed per law, in kernel order.
+
+    ``(tab, step_s, q_bar, r_bar, u_min, u_max, rate_max)`` then ``(paper, sigma,
+    max_iterations, tolerance)``; ``None`` when :func:`solve_window` would not use it (another
+    treatment, numpy's dgesv not callable, no iteration).
+    """
+    if (
+        settings.treatment not in ("none", "paper")
+        or not _lapack.AVAILABLE
+        or settings.max_iterations < 1
+    ):
+        return None
+    q_bar, r_bar = _weights(settings.q_weights, settings.r_weights, n)
+    u_min, u_max = _box(bounds)
+    return (
+        (model.arrays, float(settings.window_step_s), q_bar, r_bar, u_min, u_max,
+         float(bounds.alpha_rate_max_radps)),
+        (settings.treatment == "paper", _sigma(tuple(settings.sigma)), int(settings.max_iterations),
+         float(settings.tolerance)),
+    )  # fmt: skip
+
+
+@lru_cache(maxsize=32)
+def _sigma(sigma: tuple[float, ...]) -> np.ndarray:
+    """The penalty weights of (44) as a read-only array (cached)."""
+    out = np.array(sigma, dtype=float)
+    out.flags.writeable = False
+    return out
+
+
+def _newton_solution(
+    model: GhameModel, status: int, bad: float, info: int, u, x, iterations: int, converged: bool
+) -> WindowSolution:
+    """The compiled ``none`` / ``paper`` iteration's result as :func:`solve_window` gives it."""
+    if status:
+        raise_status(status, bad, model)
+    if info:  # what np.linalg.solve raises on the same dgesv result
+        raise np.linalg.LinAlgError("Singular matrix")
+    return WindowSolution(
+        u=u, x=x, iterations=iterations, converged=converged, passes=[1] * iterations
+    )
+
+
+def _solve_window_newton(
+    model: GhameModel,
+    x1: np.ndarray,
+    y_ref: np.ndarray,
+    u_init: np.ndarray,
+    beta: np.ndarray,
+    constants: tuple,
+) -> WindowSolution:
+    """:func:`solve_window` for the ``none`` / ``paper`` treatments in one compiled call."""
+    head, tail = constants
+    tab, step_s, q_bar, r_bar, u_min, u_max, rate_max = head
+    out = _core.window_solve_newton(
+        tab, _vec(x1), _vec(u_init), _vec(beta), step_s, _vec(y_ref), q_bar, r_bar, u_min,
+        u_max, rate_max, *tail,
+    )  # fmt: skip
+    return _newton_solution(model, *out)

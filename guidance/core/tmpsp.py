@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from guidance.core import qp
+from guidance.core import lapack, qp
 from guidance.core.dynamics import derivative_jacobians
 from guidance.core.errors import OK
 from guidance.core.tables import interp_columns
@@ -167,6 +167,29 @@ def constraint_rows(u, u_min, u_max, rate_max, step_s, has_prev, alpha_prev, per
 
 
 @njit(cache=True)
+def window_objective(tab, x1, u, beta, step_s, y_ref, q_bar, r_bar):
+    """Rollout, G and the tracking objective's ``H = G' Q G + R``, ``g = -G' Q dY*`` ((34)).
+
+    As :func:`guidance.tmpsp.solve_window` forms them (the products by BLAS, like numpy's
+    ``@``). Returns ``(status, bad_value, x, G, H, g)``; on a status only ``x`` is meaningful.
+    """
+    st, bad, x, big_g = window_linearisation(tab, x1, u, beta, step_s)
+    if st != OK:
+        return st, bad, x, big_g, np.empty((0, 0)), np.empty(0)
+    n = u.shape[0]
+    err = np.empty(N_OUT * n)
+    for k in range(n):
+        for i in range(N_OUT):
+            err[N_OUT * k + i] = y_ref[k, i] - x[k + 1, i]
+    gq = np.ascontiguousarray(big_g.T) * q_bar
+    hess = gq @ big_g
+    for i in range(2 * n):
+        hess[i, i] += r_bar[i]
+    grad = -gq @ err
+    return OK, 0.0, x, big_g, hess, grad
+
+
+@njit(cache=True)
 def window_qp(
     tab,
     x1,
@@ -185,25 +208,14 @@ def window_qp(
 ):
     """One T-MPSP iteration's problem in one call: rollout, G, the QP's H and g, and ``A dU <= b``.
 
-    ``H = G' Q G + R`` and ``g = -G' Q dY*`` as :func:`guidance.tmpsp.solve_window` forms them
-    (the products by BLAS, like numpy's ``@``), ``A, b`` of :func:`constraint_rows`. Returns
-    ``(status, bad_value, x, G, H, g, A, b)``; on a status only ``x`` is meaningful.
+    :func:`window_objective` then :func:`constraint_rows`. Returns ``(status, bad_value, x, G,
+    H, g, A, b)``; on a status only ``x`` is meaningful.
     """
-    st, bad, x, big_g = window_linearisation(tab, x1, u, beta, step_s)
+    st, bad, x, big_g, hess, grad = window_objective(tab, x1, u, beta, step_s, y_ref, q_bar, r_bar)
     if st != OK:
         e2 = np.empty((0, 0))
         e1 = np.empty(0)
         return st, bad, x, big_g, e2, e1, e2, e1
-    n = u.shape[0]
-    err = np.empty(N_OUT * n)
-    for k in range(n):
-        for i in range(N_OUT):
-            err[N_OUT * k + i] = y_ref[k, i] - x[k + 1, i]
-    gq = np.ascontiguousarray(big_g.T) * q_bar
-    hess = gq @ big_g
-    for i in range(2 * n):
-        hess[i, i] += r_bar[i]
-    grad = -gq @ err
     a, b = constraint_rows(u, u_min, u_max, rate_max, step_s, has_prev, alpha_prev, period_s)
     return OK, 0.0, x, big_g, hess, grad, a, b
 
@@ -282,6 +294,113 @@ def window_solve_qp(
 
 
 @njit(cache=True)
+def add_paper_penalty(hess, grad, u, u_min, u_max, rate_lim, sigma):
+    """Add the unconditional penalties of (44) in the closed form (47)-(48) to ``hess, grad``.
+
+    ``guidance.tmpsp._paper_penalty``'s numbers: its ``(s1 + s2) I + ((s3 + s4) P') P`` has the
+    entries ``s1 + s2``, ``c``, ``2 c = c + c`` and ``-c`` (``c = s3 + s4``; every product by
+    +-1 and every sum of at most two nonzero terms is exact, so BLAS's order does not matter),
+    and ``P' v`` has ``v[k-1] - v[k]`` on the alpha columns. ``rate_lim`` is ``h`` times the
+    alpha rate bound. In place; ``u`` (n, 2) is the unclipped window.
+    """
+    n = u.shape[0]
+    s1, s2, s3, s4 = sigma[0], sigma[1], sigma[2], sigma[3]
+    s12 = s1 + s2
+    c = s3 + s4
+    lin = np.empty(2 * n)  # the whole penalty term first, then added to grad, as numpy does
+    for i in range(2 * n):
+        uf = u[i // 2, i % 2]
+        lin[i] = -s1 * (u_max[i % 2] - uf) + s2 * (uf - u_min[i % 2])
+    if n >= 2:
+        v = np.empty(n - 1)
+        for r in range(n - 1):
+            du_alpha = u[r + 1, 0] - u[r, 0]
+            v[r] = -s3 * (rate_lim - du_alpha) + s4 * (rate_lim + du_alpha)
+        for k in range(n):
+            if k == 0:
+                pv = -v[0]
+            elif k == n - 1:
+                pv = v[n - 2]
+            else:
+                pv = v[k - 1] - v[k]
+            lin[2 * k] = lin[2 * k] + pv
+    for i in range(2 * n):
+        grad[i] = grad[i] + lin[i]
+        for j in range(2 * n):
+            pen = s12 if i == j else 0.0
+            if i % 2 == 0 and j % 2 == 0 and n >= 2:
+                k, m = i // 2, j // 2
+                if k == m:
+                    pen = pen + (c + c if 0 < k < n - 1 else c)
+                elif k - m == 1 or m - k == 1:
+                    pen = pen + -c
+            hess[i, j] = hess[i, j] + pen
+
+
+@njit(cache=True)
+def window_solve_newton(
+    tab,
+    x1,
+    u_init,
+    beta,
+    step_s,
+    y_ref,
+    q_bar,
+    r_bar,
+    u_min,
+    u_max,
+    rate_max,
+    paper,
+    sigma,
+    max_iterations,
+    tolerance,
+):
+    """The ``none`` / ``paper`` treatments' iteration (49) of ``guidance.tmpsp.solve_window``.
+
+    ``U`` starts as ``u_init`` clipped to the box; each iteration is :func:`window_objective`
+    (on the box-limited ``U`` for ``paper``), for ``paper`` :func:`add_paper_penalty`, the
+    Newton step ``dU = H^-1 (-g)`` by numpy's own dgesv (:func:`guidance.core.lapack.solve`),
+    for ``none`` ``dU <- clip(U + dU) - U``, then ``U <- U + dU``, until ``max |dU| <
+    tolerance`` or ``max_iterations`` (>= 1). Returns ``(status, bad_value, info, u, x,
+    iterations, converged)``: a kernel status or dgesv's ``info != 0`` (a singular H) stops the
+    iteration; ``x`` is the last rollout.
+    """
+    n = u_init.shape[0]
+    u = clip_box(u_init, u_min, u_max)
+    x = np.empty((n + 1, 4))
+    rate_lim = step_s * rate_max
+    iterations = 0
+    for it in range(1, max_iterations + 1):
+        iterations = it
+        u_fly = clip_box(u, u_min, u_max) if paper else u
+        st, bad, x, _, hess, grad = window_objective(
+            tab, x1, u_fly, beta, step_s, y_ref, q_bar, r_bar
+        )
+        if st != OK:
+            return st, bad, 0, u, x, iterations, False
+        if paper:
+            add_paper_penalty(hess, grad, u, u_min, u_max, rate_lim, sigma)
+        du, info = lapack.solve(hess, -grad)
+        if info != 0:
+            return OK, 0.0, info, u, x, iterations, False
+        small = True
+        for j in range(n):
+            for c in range(2):
+                d = du[2 * j + c]
+                if not paper:  # np.clip(u + dU, lo, hi) - u, as clip_box
+                    v = u[j, c] + d
+                    if v == v:
+                        v = v if v > u_min[c] else u_min[c]
+                        v = v if v < u_max[c] else u_max[c]
+                    d = v - u[j, c]
+                u[j, c] = u[j, c] + d
+                small = small and abs(d) < tolerance  # as max |dU| < tol, NaN included
+        if small:
+            return OK, 0.0, 0, u, x, iterations, True
+    return OK, 0.0, 0, u, x, iterations, False
+
+
+@njit(cache=True)
 def window_inputs(t_s, offsets, half_step_s, ref_t, ref_x, ref_u, has_prev, prev_t, prev_du):
     """A window's reference and warm start at ``t_s`` (what ``guidance.laws.Tmpsp`` needs).
 
@@ -341,3 +460,43 @@ def command_qp(
         alpha_prev, period_s, max_iterations, tolerance, settings,
     )  # fmt: skip
     return st, bad, flag, u, x, iterations, converged, u - u_ref
+
+
+@njit(cache=True)
+def command_newton(
+    t_s,
+    offsets,
+    half_step_s,
+    ref_t,
+    ref_x,
+    ref_u,
+    has_prev_window,
+    prev_t,
+    prev_du,
+    tab,
+    x1,
+    beta,
+    step_s,
+    q_bar,
+    r_bar,
+    u_min,
+    u_max,
+    rate_max,
+    paper,
+    sigma,
+    max_iterations,
+    tolerance,
+):
+    """One receding-horizon step of ``guidance.laws.Tmpsp`` with the ``none`` / ``paper`` treatment.
+
+    :func:`window_inputs` then :func:`window_solve_newton`, and ``U - u_ref`` (the next warm
+    start). Returns ``(status, bad_value, info, u, x, iterations, converged, du)``.
+    """
+    u_ref, y_ref, u_init = window_inputs(
+        t_s, offsets, half_step_s, ref_t, ref_x, ref_u, has_prev_window, prev_t, prev_du
+    )
+    st, bad, info, u, x, iterations, converged = window_solve_newton(
+        tab, x1, u_init, beta, step_s, y_ref, q_bar, r_bar, u_min, u_max, rate_max, paper,
+        sigma, max_iterations, tolerance,
+    )  # fmt: skip
+    return st, bad, info, u, x, iterations, converged, u - u_ref
