@@ -430,10 +430,17 @@ def _qp_solution(
     model: GhameModel, status: int, bad: float, flag: int, u, x, iterations: int, converged: bool
 ) -> WindowSolution:
     """The compiled ``qp`` iteration's result as :func:`solve_window` returns or raises it."""
+    if not status and flag <= 0:  # infeasible: only possible with an inconsistent start row
+        raise FloatingPointError("T-MPSP window QP (43) is infeasible")
+    return _kernel_solution(model, status, bad, u, x, iterations, converged)
+
+
+def _kernel_solution(
+    model: GhameModel, status: int, bad: float, u, x, iterations: int, converged: bool
+) -> WindowSolution:
+    """A compiled window iteration's result (one pass per iteration), or its status raised."""
     if status:
         raise_status(status, bad, model)
-    if flag <= 0:  # infeasible: only possible with an inconsistent start row
-        raise FloatingPointError("T-MPSP window QP (43) is infeasible")
     return WindowSolution(
         u=u, x=x, iterations=iterations, converged=converged, passes=[1] * iterations
     )
@@ -496,13 +503,9 @@ def _newton_solution(
     model: GhameModel, status: int, bad: float, info: int, u, x, iterations: int, converged: bool
 ) -> WindowSolution:
     """The compiled ``none`` / ``paper`` iteration's result as :func:`solve_window` gives it."""
-    if status:
-        raise_status(status, bad, model)
-    if info:  # what np.linalg.solve raises on the same dgesv result
+    if not status and info:  # what np.linalg.solve raises on the same dgesv result
         raise np.linalg.LinAlgError("Singular matrix")
-    return WindowSolution(
-        u=u, x=x, iterations=iterations, converged=converged, passes=[1] * iterations
-    )
+    return _kernel_solution(model, status, bad, u, x, iterations, converged)
 
 
 def _solve_window_newton(
