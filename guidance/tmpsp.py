@@ -9,6 +9,9 @@ Constraint treatments (docs/decisions.md D5):
 
 ``none``
     Tracking law (35) only; ``U + dU`` is clipped to the box afterwards (classic T-MPSP).
+    Without path rows the whole window iteration (this and ``paper``) is one compiled call whose
+    Newton step calls numpy's own dgesv (:mod:`guidance.core.lapack`; ``np.linalg.solve``'s
+    numbers to the bit).
 ``paper``
     The unconditional penalties of (44), solved in closed form as (47)-(48). They are added
     whether or not a row is active, so they pull ``U`` to the box centre and every alpha rate

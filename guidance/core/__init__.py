@@ -19,5 +19,6 @@ Layout: :mod:`~guidance.core.atmosphere` (US76, gravity), :mod:`~guidance.core.t
 motion (1)/(10), their Jacobians, the measurement (13)-(14)), :mod:`~guidance.core.tmpsp` (Euler
 rollout (50), sensitivities (32)-(33), the constraint rows (38), (42)), :mod:`~guidance.core.ekf`
 (prediction (15)-(16)), :mod:`~guidance.core.plant` (RK4 of the truth plant and the reference),
-:mod:`~guidance.core.qp` (DAQP's C API called from a kernel, for the T-MPSP window iteration).
+:mod:`~guidance.core.qp` (DAQP's C API called from a kernel, for the T-MPSP window iteration),
+:mod:`~guidance.core.lapack` (numpy's own dgesv called from a kernel, for its Newton step).
 """
