@@ -235,6 +235,11 @@ class _Deadline:
     A timer thread sets an asynchronous exception on the running thread
     (``PyThreadState_SetAsyncExc``), delivered at the next Python bytecode boundary; a long C
     call finishes first. Leaving the block disarms it and clears an undelivered exception.
+
+    The exception does not always arrive as itself: delivered while a compiled (numba) kernel
+    returns, it becomes ``SystemError: ... returned a result with an exception set``, and code
+    that catches broadly can swallow it. :attr:`fired` says whether the deadline passed, so the
+    caller can tell a timeout from a failure whatever form it took.
     """
 
     def __init__(self, seconds: float) -> None:
@@ -250,6 +255,11 @@ class _Deadline:
                 ctypes.pythonapi.PyThreadState_SetAsyncExc(
                     ctypes.c_ulong(self._tid), ctypes.py_object(CaseTimeout)
                 )
+
+    @property
+    def fired(self) -> bool:
+        """Whether the deadline passed while the block was armed."""
+        return self._fired
 
     def __enter__(self) -> _Deadline:
         self._tid = threading.get_ident()
@@ -309,12 +319,14 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
         scenario = None
     if scenario is not None:
         try:
-            with _Deadline(timeout):
+            with _Deadline(timeout) as deadline:
                 for method in methods:
                     tic = time.perf_counter()
                     try:
                         rng = np.random.default_rng(scenario.seed)
                         result = run_method(method, scenario, model, ref, rng, warn_clip=False)
+                        if deadline.fired:  # the timeout was swallowed on the way: still one
+                            raise CaseTimeout
                         rows[method] = record_expectation(
                             result.summary(scenario.bounds), scenario.expect.of(method)
                         )
@@ -325,6 +337,8 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
                                 result.to_pandas().to_csv(index=False, float_format="%.9g"),
                             )
                     except Exception as exc:  # noqa: BLE001 - any bug of one case is its failure
+                        if deadline.fired:  # the timeout, arrived as another exception
+                            raise CaseTimeout from exc
                         log.warning("case %s %s raised", task["case_id"], method, exc_info=True)
                         reason = f"{type(exc).__name__}: {exc}"
                         rows[method] = failed_row(method, reason, bounds, time.perf_counter() - tic)

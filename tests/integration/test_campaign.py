@@ -354,3 +354,37 @@ def test_a_case_over_its_timeout_is_cut_and_recorded(small, tmp_path):
     table = pd.read_csv(tmp_path / "results.csv")
     assert (table.status == "failed").all() and len(table) == 4
     assert table.reason.str.startswith("CaseTimeout").all(), table.reason.tolist()
+
+
+def _sleep_through(seconds: float):
+    """Sleep in C (``time.sleep``) until the deadline has had time to fire."""
+    end = time.perf_counter() + seconds
+    while time.perf_counter() < end:
+        time.sleep(0.005)
+
+
+@pytest.mark.parametrize(
+    "arrival",
+    ["swallowed", "system_error"],
+    ids=["timeout swallowed inside the run", "timeout arriving as SystemError (numba return)"],
+)
+def test_a_timeout_in_any_form_is_recorded_as_the_timeout(small, tmp_path, monkeypatch, arrival):
+    from harness.campaign import CaseTimeout
+
+    def run_method(*args, **kwargs):
+        try:
+            _sleep_through(0.2)
+        except CaseTimeout as exc:
+            if arrival == "system_error":  # what numba's dispatcher makes of it
+                raise SystemError("returned a result with an exception set") from exc
+            _sleep_through(0.05)  # swallowed: the run goes on and returns
+        return real(*args, **kwargs)
+
+    real = runner.run_method
+    monkeypatch.setattr(runner, "run_method", run_method)
+    data = load_scenario(small).to_dict()
+    data["campaign"]["timeout_s"] = 0.05
+    run_campaign(scenario_from_dict(data, small), tmp_path, executor="serial", samples=1)
+    table = pd.read_csv(tmp_path / "results.csv")
+    assert (table.status == "failed").all(), table[["method", "status", "reason"]]
+    assert table.reason.str.startswith("CaseTimeout").all(), table.reason.tolist()
