@@ -14,7 +14,7 @@ from numba import njit
 
 from guidance.core.atmosphere import EARTH_RADIUS_M, G0_MPS2, density_sound, gravity
 from guidance.core.errors import OK
-from guidance.core.tables import coefficients
+from guidance.core.tables import borrow, coefficients
 from guidance.ghame_constants import FUEL_AIR_RATIO
 
 DEG_PER_RAD = 180.0 / math.pi
@@ -31,6 +31,7 @@ def force_terms(tab, h_m, v_mps, alpha_rad, throttle, d_rho, d_ct, d_cl, d_cd, p
     Returns ``(status, bad_value, terms)``: ``terms`` is the 33-tuple of the fields of
     :class:`guidance.dynamics.ForceTerms` in their order (partials zero unless requested).
     """
+    tab = borrow(tab)
     st, rho_s, rho_s_h, a, a_h = density_sound(h_m)
     if st != OK:
         return st, h_m, ZERO_TERMS
@@ -136,6 +137,7 @@ def rate(tab, h, v, gam, m, alpha, throttle, d_rho, d_ct, d_cl, d_cd):
 
     Returns ``(status, bad_value, (dh, dv, dgamma, dm)/dt)``.
     """
+    tab = borrow(tab)
     st, bad, ft = force_terms(tab, h, v, alpha, throttle, d_rho, d_ct, d_cl, d_cd, False)
     if st != OK:
         return st, bad, (0.0, 0.0, 0.0, 0.0)
@@ -149,6 +151,8 @@ def derivative_jacobians(tab, x, u, beta, f, f_x, f_u, f_beta):
     ``x`` (4,), ``u`` (2,), ``beta`` (4,) in; ``f`` (4,), ``f_x`` (4, 4), ``f_u`` (4, 2),
     ``f_beta`` (4, 4) out. Returns ``(status, bad_value)``.
     """
+    tab, x, u, beta = borrow(tab), borrow(x), borrow(u), borrow(beta)
+    f, f_x, f_u, f_beta = borrow(f), borrow(f_x), borrow(f_u), borrow(f_beta)
     h, v, gam, m = x[0], x[1], x[2], x[3]
     alpha = u[0]
     st, bad, ft = force_terms(tab, h, v, alpha, u[1], beta[0], beta[1], beta[2], beta[3], True)
@@ -204,6 +208,8 @@ def measurement_jacobian(tab, x, u, beta, jacobian, y, big_h):
     ``y`` (7,) ``[h, v, gamma, m, a_x, a_z, q]`` and, when ``jacobian``, ``big_h`` (7, 8) are
     written. Returns ``(status, bad_value)``.
     """
+    tab, x, u, beta = borrow(tab), borrow(x), borrow(u), borrow(beta)
+    y, big_h = borrow(y), borrow(big_h)
     h, v, gam, m = x[0], x[1], x[2], x[3]
     alpha = u[0]
     st, bad, ft = force_terms(tab, h, v, alpha, u[1], beta[0], beta[1], beta[2], beta[3], jacobian)

@@ -19,7 +19,9 @@ Rows are padded with zeros to the widest; the header gives the lengths.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import config, njit
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from guidance.core.errors import ALPHA, MACH, OK, THROTTLE
 
@@ -48,6 +50,28 @@ def pack(mach_bp, mach_y, ca_bp, ca_z, spi_bp, spi_z, consts) -> np.ndarray:
     return tab
 
 
+def _borrow_py(tab: np.ndarray) -> np.ndarray:
+    """Pure-Python :func:`borrow` (``NUMBA_DISABLE_JIT=1``): the array itself."""
+    return tab
+
+
+@intrinsic
+def _borrow_jit(typingctx, tab):
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, value=args[0])
+        ary.meminfo = cgutils.get_null_value(ary.meminfo.type)
+        return ary._getvalue()
+
+    return tab(tab), codegen
+
+
+# ``borrow(tab)`` in a kernel: ``tab`` without its reference count (a view that owns nothing).
+# Every compiled function taking an array increments and decrements its count on entry and
+# exit, atomically; on a borrowed array both are a null test. Valid while the caller holds
+# ``tab``: the kernels only read it, and nothing they return holds it.
+borrow = _borrow_py if config.DISABLE_JIT else _borrow_jit
+
+
 @njit(cache=True)
 def locate(bp, x: float) -> tuple[bool, int, float]:
     """Segment ``i`` and fraction ``s`` with ``x = bp[i] + s (bp[i+1] - bp[i])``.
@@ -68,6 +92,24 @@ def locate(bp, x: float) -> tuple[bool, int, float]:
 
 
 @njit(cache=True)
+def _locate_row(tab, row: int, n: int, x: float) -> tuple[bool, int, float]:
+    """:func:`locate` on the breakpoints ``tab[row, :n]``, indexing ``tab`` in place.
+
+    A slice of ``tab`` would cost an atomic reference count increment and decrement each.
+    """
+    lo, hi = tab[row, 0], tab[row, n - 1]
+    slack = END_SLACK * max(1.0, abs(lo), abs(hi))
+    if not (lo - slack <= x <= hi + slack):
+        return False, 0, 0.0
+    i = 0  # bisect_right(bp, x) - 1, held to the end segments
+    while i < n and tab[row, i] <= x:
+        i += 1
+    i = min(max(i - 1, 0), n - 2)
+    b0 = tab[row, i]
+    return True, i, (x - b0) / (tab[row, i + 1] - b0)
+
+
+@njit(cache=True)
 def coefficients(tab, mach: float, alpha_deg: float, throttle: float):
     """All GHAME3 table values and slopes at one flight condition.
 
@@ -76,46 +118,49 @@ def coefficients(tab, mach: float, alpha_deg: float, throttle: float):
     disp/dM)``; status ``MACH``, ``ALPHA`` or ``THROTTLE`` names the variable that left its
     table (checked in that order), ``bad_value`` its value.
     """
+    # Rows of tab indexed in place (module docstring), no slices: each slice of tab costs an
+    # atomic reference count increment and decrement, most of this function's time.
+    tab = borrow(tab)
     n_m, n_a, n_t = int(tab[0, 0]), int(tab[0, 1]), int(tab[0, 2])
-    bp, y = tab[1, :n_m], tab[2:7]
-    ca_bp, ca_z = tab[7, :n_a], tab[8 : 8 + n_a]
-    spi_bp, spi_z = tab[8 + n_a, :n_t], tab[9 + n_a :]
-    ok, j, t = locate(bp, mach)
+    ok, j, t = _locate_row(tab, 1, n_m, mach)
     if not ok:
         return MACH, mach, _ZERO
     j1 = j + 1
-    dm = bp[j1] - bp[j]
-    ok, i, s = locate(ca_bp, alpha_deg)
+    dm = tab[1, j1] - tab[1, j]
+    ok, i, s = _locate_row(tab, 7, n_a, alpha_deg)
     if not ok:
         return ALPHA, alpha_deg, _ZERO
-    a00, a01, a10, a11 = ca_z[i, j], ca_z[i, j1], ca_z[i + 1, j], ca_z[i + 1, j1]
+    ra = 8 + i  # ca_z row i
+    a00, a01, a10, a11 = tab[ra, j], tab[ra, j1], tab[ra + 1, j], tab[ra + 1, j1]
     aa, ab = a00 + t * (a01 - a00), a10 + t * (a11 - a10)
-    ok, k, r = locate(spi_bp, throttle)
+    ok, k, r = _locate_row(tab, 8 + n_a, n_t, throttle)
     if not ok:
         return THROTTLE, throttle, _ZERO
-    b00, b01, b10, b11 = spi_z[k, j], spi_z[k, j1], spi_z[k + 1, j], spi_z[k + 1, j1]
+    rb = 9 + n_a + k  # spi_z row k
+    b00, b01, b10, b11 = tab[rb, j], tab[rb, j1], tab[rb + 1, j], tab[rb + 1, j1]
     ba, bb = b00 + t * (b01 - b00), b10 + t * (b11 - b10)
-    d_cd0, d_cl0, d_ckk = y[0, j1] - y[0, j], y[1, j1] - y[1, j], y[2, j1] - y[2, j]
-    d_cla, d_cla0 = y[3, j1] - y[3, j], y[4, j1] - y[4, j]
+    y0, y1, y2, y3, y4 = tab[2, j], tab[3, j], tab[4, j], tab[5, j], tab[6, j]
+    d_cd0, d_cl0, d_ckk = tab[2, j1] - y0, tab[3, j1] - y1, tab[4, j1] - y2
+    d_cla, d_cla0 = tab[5, j1] - y3, tab[6, j1] - y4
     return (
         OK,
         0.0,
         (
-            y[0, j] + t * d_cd0,
+            y0 + t * d_cd0,
             d_cd0 / dm,
-            y[1, j] + t * d_cl0,
+            y1 + t * d_cl0,
             d_cl0 / dm,
-            y[2, j] + t * d_ckk,
+            y2 + t * d_ckk,
             d_ckk / dm,
-            y[3, j] + t * d_cla,
+            y3 + t * d_cla,
             d_cla / dm,
-            y[4, j] + t * d_cla0,
+            y4 + t * d_cla0,
             d_cla0 / dm,
             aa + s * (ab - aa),
-            (ab - aa) / (ca_bp[i + 1] - ca_bp[i]),
+            (ab - aa) / (tab[7, i + 1] - tab[7, i]),
             ((1.0 - s) * (a01 - a00) + s * (a11 - a10)) / dm,
             ba + r * (bb - ba),
-            (bb - ba) / (spi_bp[k + 1] - spi_bp[k]),
+            (bb - ba) / (tab[8 + n_a, k + 1] - tab[8 + n_a, k]),
             ((1.0 - r) * (b01 - b00) + r * (b11 - b10)) / dm,
         ),
     )
