@@ -10,9 +10,10 @@ Every kernel is ``@njit(cache=True)``: the machine code is cached on disk beside
 (or in ``NUMBA_CACHE_DIR``), so a new process, a campaign worker, loads it instead of compiling.
 ``NUMBA_DISABLE_JIT=1`` runs the same functions as plain Python, for debugging.
 
-Numba's cache is keyed on the file of the function called from Python: after editing a kernel
-that others call from another file, delete the ``__pycache__`` folders (or set a fresh
-``NUMBA_CACHE_DIR``) so that callers are recompiled.
+Numba alone stamps a cached kernel with its own file, so a caller in another file would be
+loaded stale after an edit of what it calls; :mod:`~guidance.core.cache` (installed here, before
+any kernel is decorated) stamps every kernel with all the core's sources and
+``guidance.ghame_constants``: editing any of them recompiles every kernel on the next call.
 
 Layout: :mod:`~guidance.core.atmosphere` (US76, gravity), :mod:`~guidance.core.tables`
 (GHAME3 tables as arrays), :mod:`~guidance.core.dynamics` (forces (2), (7), equations of
@@ -22,3 +23,7 @@ rollout (50), sensitivities (32)-(33), the constraint rows (38), (42)), :mod:`~g
 :mod:`~guidance.core.qp` (DAQP's C API called from a kernel, for the T-MPSP window iteration),
 :mod:`~guidance.core.lapack` (numpy's own dgesv called from a kernel, for its Newton step).
 """
+
+from guidance.core import cache as _cache
+
+_cache.install()
