@@ -33,6 +33,7 @@ from guidance.ekf import ParameterEKF
 from guidance.mpsp import solve_terminal
 from guidance.path_constraint import DynamicPressureLimit
 from guidance.reference import Reference, interp_columns
+from guidance.settings import BETA_LIMIT
 from guidance.tmpsp import (
     ControlBounds,
     TmpspSettings,
@@ -44,9 +45,6 @@ from guidance.tmpsp import (
 )
 from guidance.vehicle import GhameModel
 
-# The EKF's beta is clipped before it enters the guidance model: a transient estimate of, say,
-# -100 % density would put the model outside any meaningful range. Default of [ekf] beta_limit.
-BETA_LIMIT = 0.5
 BETA_NAMES = ("drho", "dct", "dcl", "dcd")
 
 

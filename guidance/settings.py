@@ -17,6 +17,10 @@ import numpy as np
 from guidance.ghame_constants import GROSS_MASS_KG
 from guidance.names import TREATMENTS
 
+# The EKF's beta is clipped before it enters the guidance model: a transient estimate of, say,
+# -100 % density would put the model outside any meaningful range. Default of [ekf] beta_limit.
+BETA_LIMIT = 0.5
+
 __all__ = ["ControlBounds", "ReferenceSettings", "TmpspSettings"]
 
 

@@ -37,7 +37,7 @@ import numpy as np
 from guidance.names import DEFAULT_METHODS
 from guidance.names import METHODS as LAW_NAMES
 from guidance.names import TREATMENTS as TMPSP_TREATMENTS
-from guidance.settings import ControlBounds, ReferenceSettings, TmpspSettings
+from guidance.settings import BETA_LIMIT, ControlBounds, ReferenceSettings, TmpspSettings
 from harness.errors import ScenarioError
 
 # [campaign], [campaign.dispersions] and [margin] (re-exported: import them from here).
@@ -316,7 +316,7 @@ class EkfConfig:
         doc="Iterations of the first measurement update (1: the paper's EKF; more: IEKF).",
     )
     beta_limit: float = _key(
-        0.5,
+        BETA_LIMIT,
         _Number(gt=0.0, le=0.9),
         doc="Clip of the beta estimate before it enters the guidance model.",
     )
