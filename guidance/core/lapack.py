@@ -11,8 +11,8 @@ The symbol is looked up through ``_umath_linalg``'s own handle (the library nump
 in), and checked at import by one solve against ``np.linalg.solve``. Otherwise (another numpy
 build: MKL, Accelerate, a system LAPACK) :data:`AVAILABLE` is False, one warning is logged and
 ``guidance.tmpsp`` solves in Python as before. As in :mod:`guidance.core.qp`, the symbol is
-registered with LLVM under a private name (no process address in the disk cache); under
-``NUMBA_DISABLE_JIT=1`` the same call goes through ctypes.
+registered with LLVM under a private name (:func:`guidance.core.cfunc.external`: no process
+address in the disk cache); under ``NUMBA_DISABLE_JIT=1`` the same call goes through ctypes.
 """
 
 from __future__ import annotations
@@ -21,7 +21,9 @@ import ctypes
 import logging
 
 import numpy as np
-from numba import config, njit, types
+from numba import njit
+
+from guidance.core.cfunc import external
 
 _log = logging.getLogger(__name__)
 
@@ -44,14 +46,7 @@ def _bind() -> tuple[object, str]:
 
 _CTYPES_DGESV, UNAVAILABLE_REASON = _bind()
 
-if config.DISABLE_JIT:
-    _dgesv_c = _CTYPES_DGESV
-else:
-    if _CTYPES_DGESV is not None:
-        import llvmlite.binding as _llvm
-
-        _llvm.add_symbol(_SYMBOL, ctypes.cast(_CTYPES_DGESV, ctypes.c_void_p).value)
-    _dgesv_c = types.ExternalFunction(_SYMBOL, types.void(*([types.intp] * _N_ARGS)))
+_dgesv_c = external(_SYMBOL, _CTYPES_DGESV, _N_ARGS)
 
 
 @njit(cache=True)

@@ -16,8 +16,9 @@ defaults of ``daqp.solve``'s signature. Otherwise :data:`AVAILABLE` is False, on
 logged, and ``guidance.tmpsp`` calls ``daqp.solve`` as before (same numbers, slower).
 
 With the JIT the symbol is registered with LLVM under a private name and called as a numba
-``ExternalFunction``: it is resolved by name when a cached kernel is loaded, so the disk cache
-holds no process address. Under ``NUMBA_DISABLE_JIT=1`` the same calls go through ctypes.
+``ExternalFunction`` (:func:`guidance.core.cfunc.external`): it is resolved by name when a
+cached kernel is loaded, so the disk cache holds no process address. Under
+``NUMBA_DISABLE_JIT=1`` the same calls go through ctypes.
 """
 
 from __future__ import annotations
@@ -29,7 +30,9 @@ from importlib import metadata
 
 import daqp
 import numpy as np
-from numba import config, njit, types
+from numba import njit
+
+from guidance.core.cfunc import external
 
 _log = logging.getLogger(__name__)
 
@@ -115,15 +118,7 @@ if not AVAILABLE:
     _log.warning("%s: the T-MPSP QP falls back to daqp.solve", UNAVAILABLE_REASON)
     SETTINGS = np.zeros(0, dtype=np.int64)
 
-if config.DISABLE_JIT:
-    _quadprog_c = _CTYPES_QUADPROG
-else:
-    if AVAILABLE:
-        import llvmlite.binding as _llvm
-
-        _llvm.add_symbol(_SYMBOL, ctypes.cast(_CTYPES_QUADPROG, ctypes.c_void_p).value)
-    # Pointers are passed as integers (the same register class on x86-64).
-    _quadprog_c = types.ExternalFunction(_SYMBOL, types.void(types.intp, types.intp, types.intp))
+_quadprog_c = external(_SYMBOL, _CTYPES_QUADPROG, 3)  # (result, problem, settings)
 
 
 @njit(cache=True)
