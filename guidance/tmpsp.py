@@ -420,12 +420,21 @@ def _qp_constants(
     """
     if settings.treatment != "qp" or not _qp.AVAILABLE or settings.max_iterations < 1:
         return None
+    return (
+        _kernel_head(model, bounds, settings, n),
+        (int(settings.max_iterations), float(settings.tolerance), _qp.SETTINGS),
+    )
+
+
+def _kernel_head(
+    model: GhameModel, bounds: ControlBounds, settings: TmpspSettings, n: int
+) -> tuple:
+    """``(tab, step_s, q_bar, r_bar, u_min, u_max, rate_max)``: both compiled iterations' first."""
     q_bar, r_bar = _weights(settings.q_weights, settings.r_weights, n)
     u_min, u_max = _box(bounds)
     return (
-        (model.arrays, float(settings.window_step_s), q_bar, r_bar, u_min, u_max,
-         float(bounds.alpha_rate_max_radps)),
-        (int(settings.max_iterations), float(settings.tolerance), _qp.SETTINGS),
+        model.arrays, float(settings.window_step_s), q_bar, r_bar, u_min, u_max,
+        float(bounds.alpha_rate_max_radps),
     )  # fmt: skip
 
 
@@ -484,11 +493,8 @@ def _newton_constants(
         or settings.max_iterations < 1
     ):
         return None
-    q_bar, r_bar = _weights(settings.q_weights, settings.r_weights, n)
-    u_min, u_max = _box(bounds)
     return (
-        (model.arrays, float(settings.window_step_s), q_bar, r_bar, u_min, u_max,
-         float(bounds.alpha_rate_max_radps)),
+        _kernel_head(model, bounds, settings, n),
         (settings.treatment == "paper", _sigma(tuple(settings.sigma)), int(settings.max_iterations),
          float(settings.tolerance)),
     )  # fmt: skip

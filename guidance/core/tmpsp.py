@@ -221,20 +221,25 @@ def window_qp(
 
 
 @njit(cache=True)
-def clip_box(u, u_min, u_max):
-    """``np.clip(u, u_min, u_max)`` for ``u`` (n, 2) and bounds (2,), to the bit.
+def _clip(v, lo, hi):
+    """``np.clip(v, lo, hi)`` of one float, to the bit.
 
-    numpy's clip with array bounds is ``min(max(u, lo), hi)`` with ``max(a, b) = a > b ? a : b``
+    numpy's clip with array bounds is ``min(max(v, lo), hi)`` with ``max(a, b) = a > b ? a : b``
     (the bound on a tie, so the bound's sign of zero) and a NaN kept.
     """
+    if v == v:
+        v = v if v > lo else lo
+        v = v if v < hi else hi
+    return v
+
+
+@njit(cache=True)
+def clip_box(u, u_min, u_max):
+    """``np.clip(u, u_min, u_max)`` for ``u`` (n, 2) and bounds (2,), to the bit (:func:`_clip`)."""
     out = np.empty_like(u)
     for j in range(u.shape[0]):
         for c in range(2):
-            v = u[j, c]
-            if v == v:
-                v = v if v > u_min[c] else u_min[c]
-                v = v if v < u_max[c] else u_max[c]
-            out[j, c] = v
+            out[j, c] = _clip(u[j, c], u_min[c], u_max[c])
     return out
 
 
@@ -387,12 +392,8 @@ def window_solve_newton(
         for j in range(n):
             for c in range(2):
                 d = du[2 * j + c]
-                if not paper:  # np.clip(u + dU, lo, hi) - u, as clip_box
-                    v = u[j, c] + d
-                    if v == v:
-                        v = v if v > u_min[c] else u_min[c]
-                        v = v if v < u_max[c] else u_max[c]
-                    d = v - u[j, c]
+                if not paper:  # np.clip(u + dU, lo, hi) - u
+                    d = _clip(u[j, c] + d, u_min[c], u_max[c]) - u[j, c]
                 u[j, c] = u[j, c] + d
                 small = small and abs(d) < tolerance  # as max |dU| < tol, NaN included
         if small:
