@@ -15,6 +15,7 @@ import pytest
 from guidance.core import lapack
 from guidance.core import tmpsp as core_tmpsp
 from guidance.tmpsp import ControlBounds, TmpspSettings, _paper_penalty, rollout, solve_window
+from tests.fixtures.windows import assert_same_windows
 
 pytestmark = pytest.mark.skipif(
     not lapack.AVAILABLE, reason=f"numpy's dgesv not callable: {lapack.UNAVAILABLE_REASON}"
@@ -122,21 +123,7 @@ def test_compiled_window_iteration_is_the_python_one(ghame, monkeypatch, treatme
 
     compiled = solve_all()
     monkeypatch.setattr(lapack, "AVAILABLE", False)  # the Python loop: np.linalg.solve
-    python = solve_all()
-    assert sum(isinstance(p, str) for p in python) < len(python) // 2, "most windows fail"
-    for i, (c, p) in enumerate(zip(compiled, python, strict=True)):
-        if isinstance(p, str) or isinstance(c, str):
-            assert c == p, f"window {i}: expected {p!r}, got {c!r}"
-            continue
-        np.testing.assert_array_equal(c.u, p.u, err_msg=f"window {i}: U")
-        np.testing.assert_array_equal(c.x, p.x, err_msg=f"window {i}: rollout")
-        assert (c.iterations, c.converged, c.passes) == (p.iterations, p.converged, p.passes), (
-            f"window {i}: expected {p.iterations} iterations (converged {p.converged}), got "
-            f"{c.iterations} ({c.converged})"
-        )
-    python = [p for p in python if not isinstance(p, str)]
-    iterations = sorted({s.iterations for s in python})
-    assert any(s.converged for s in python) and len(iterations) > 2, iterations
+    python = assert_same_windows(compiled, solve_all())
     if treatment == "none":  # the clip after the step keeps U in the box
         assert all(np.all(s.u >= BOUNDS.u_min) and np.all(s.u <= BOUNDS.u_max) for s in python)
 
