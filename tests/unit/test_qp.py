@@ -14,7 +14,7 @@ import pytest
 from guidance.core import qp as core_qp
 from guidance.core import tmpsp as core_tmpsp
 from guidance.tmpsp import ControlBounds, TmpspSettings, _weights, rollout, solve_window
-from tests.fixtures.windows import assert_same_windows
+from tests.fixtures.windows import assert_same_windows, window_cases
 
 pytestmark = pytest.mark.skipif(
     not core_qp.AVAILABLE, reason=f"compiled DAQP call unavailable: {core_qp.UNAVAILABLE_REASON}"
@@ -111,19 +111,6 @@ def test_clip_box_is_numpy_clip_to_the_bit():
     np.testing.assert_array_equal(np.signbit(got), np.signbit(want), err_msg="sign of zero")
 
 
-def _window_cases(model, rng, count):
-    """Windows to iterate: warm starts off the rolled-out controls, some outside the box."""
-    for _ in range(count):
-        x1 = np.array([rng.uniform(21_000.0, 23_000.0), rng.uniform(1550.0, 1800.0), 0.005, 1.3e5])
-        u = np.column_stack([np.radians(rng.uniform(3.0, 7.0, 6)), rng.uniform(0.4, 1.6, 6)])
-        x, _, _ = rollout(model, x1, u, np.zeros(4), 2.0)
-        scale = 10.0 ** rng.uniform(-3.0, 0.0)  # from near-converged to hard windows
-        y_ref = x[1:, :3] + scale * np.array([rng.uniform(-500, 500), rng.uniform(-30, 30), 0.0])
-        du = np.column_stack([np.radians(rng.normal(0, 6, 6)), rng.normal(0, 0.5, 6)])
-        u_init = u + scale * du
-        yield x1, y_ref, u_init, rng.uniform(-0.1, 0.1, 4), float(u[0, 0] + rng.normal(0, 0.05))
-
-
 def test_compiled_window_iteration_is_the_python_one(ghame, monkeypatch):
     """solve_window through the compiled iteration equals its daqp.solve loop, bit for bit."""
     # the weights of scenarios/paper_comparison.toml; the looser tolerance stops early
@@ -137,7 +124,7 @@ def test_compiled_window_iteration_is_the_python_one(ghame, monkeypatch):
         )
         for tol in (1e-4, 3e-3)
     ]
-    cases = list(_window_cases(ghame, np.random.default_rng(8), 40))
+    cases = list(window_cases(ghame, np.random.default_rng(8), 40))
 
     def solve_all():
         out = []

@@ -15,7 +15,7 @@ import pytest
 from guidance.core import lapack
 from guidance.core import tmpsp as core_tmpsp
 from guidance.tmpsp import ControlBounds, TmpspSettings, _paper_penalty, rollout, solve_window
-from tests.fixtures.windows import assert_same_windows
+from tests.fixtures.windows import assert_same_windows, window_cases
 
 pytestmark = pytest.mark.skipif(
     not lapack.AVAILABLE, reason=f"numpy's dgesv not callable: {lapack.UNAVAILABLE_REASON}"
@@ -84,18 +84,6 @@ def test_paper_penalty_is_the_python_one_to_the_bit(n):
         np.testing.assert_array_equal(got_g, grad + g_pen, err_msg=f"n={n}: linear term")
 
 
-def _window_cases(model, rng, count):
-    """Windows to iterate: warm starts off the rolled-out controls, some outside the box."""
-    for _ in range(count):
-        x1 = np.array([rng.uniform(21_000.0, 23_000.0), rng.uniform(1550.0, 1800.0), 0.005, 1.3e5])
-        u = np.column_stack([np.radians(rng.uniform(3.0, 7.0, 6)), rng.uniform(0.4, 1.6, 6)])
-        x, _, _ = rollout(model, x1, u, np.zeros(4), 2.0)
-        scale = 10.0 ** rng.uniform(-3.0, 0.0)  # from near-converged to hard windows
-        y_ref = x[1:, :3] + scale * np.array([rng.uniform(-500, 500), rng.uniform(-30, 30), 0.0])
-        du = np.column_stack([np.radians(rng.normal(0, 6, 6)), rng.normal(0, 0.5, 6)])
-        yield x1, y_ref, u + scale * du, rng.uniform(-0.1, 0.1, 4)
-
-
 @pytest.mark.parametrize("treatment", ["none", "paper"])
 def test_compiled_window_iteration_is_the_python_one(ghame, monkeypatch, treatment):
     """solve_window through the compiled iteration equals its Python loop, bit for bit."""
@@ -110,11 +98,11 @@ def test_compiled_window_iteration_is_the_python_one(ghame, monkeypatch, treatme
         )
         for tol in (1e-4, 3e-3)
     ]
-    cases = list(_window_cases(ghame, np.random.default_rng(9), 40))
+    cases = list(window_cases(ghame, np.random.default_rng(9), 40))
 
     def solve_all():
         out = []
-        for (x1, y_ref, u0, beta), st in itertools.product(cases, settings):
+        for (x1, y_ref, u0, beta, _), st in itertools.product(cases, settings):
             try:
                 out.append(solve_window(ghame, x1, y_ref, u0, beta, BOUNDS, st, 0.07, 1.0))
             except (ArithmeticError, ValueError) as exc:  # a window that leaves the tables
