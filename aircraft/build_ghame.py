@@ -1,10 +1,10 @@
 """Generate the JSBSim GHAME aircraft ``aircraft/ghame/ghame.xml`` from the GHAME6 decks.
 
-Run ``python aircraft/build_ghame.py`` (optionally ``--out-dir DIR``) to regenerate the committed
+Run ``python -m aircraft.build_ghame`` (optionally ``--out-dir DIR``) to regenerate the committed
 file; ``build(out_dir)`` does the same from Python. The input decks are
-``harness/data/ghame/ghame6_aero_deck.asc`` and ``ghame6_prop_deck.asc`` (P. H. Zipfel's CADAC
+``aircraft/decks/ghame6_aero_deck.asc`` and ``ghame6_prop_deck.asc`` (P. H. Zipfel's CADAC
 GHAME decks, derived from White & Sofge (eds.), *Handbook of Intelligent Control*, ch. 11, 1992;
-see ``harness/data/ghame/PROVENANCE.md``). The decks are parsed by the small parser in this file
+see ``aircraft/decks/PROVENANCE.md``). The decks are parsed by the small parser in this file
 (format: ``shared/vehicle/README.md``, "Deck format"); the generated XML holds every table
 unchanged. Stock JSBSim 1.3.x loads the result with
 ``FGFDMExec(root_dir=<repo>/aircraft)``, ``set_aircraft_path(".")``, ``load_model("ghame")``
@@ -76,15 +76,12 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-if __package__ in (None, ""):  # run as a script: make the repository's packages importable
-    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-
-from guidance.tables import DeckError, Table1D  # noqa: E402
-from guidance.tables import parse_deck as parse_tables  # noqa: E402
+from guidance.tables import DeckError, Table1D
+from guidance.tables import parse_deck as parse_tables
 
 AIRCRAFT_DIR = Path(__file__).resolve().parent
 REPO_ROOT = AIRCRAFT_DIR.parent
-DECK_DIR = REPO_ROOT / "harness" / "data" / "ghame"
+DECK_DIR = REPO_ROOT / "aircraft" / "decks"
 AERO_DECK = DECK_DIR / "ghame6_aero_deck.asc"
 PROP_DECK = DECK_DIR / "ghame6_prop_deck.asc"
 POLAR_DECK = DECK_DIR / "ghame3_aero_deck.asc"
@@ -92,8 +89,8 @@ MODEL_NAME = "ghame"
 PLANET_DIR = AIRCRAFT_DIR / "planets"
 SPHERICAL_PLANET = "spherical_fixed"
 
-from aircraft.ghame_sensors import SENSORS_FILE, generate_sensors_xml  # noqa: E402
-from guidance.ghame_constants import (  # noqa: E402
+from aircraft.ghame_sensors import SENSORS_FILE, generate_sensors_xml
+from guidance.ghame_constants import (
     CAPTURE_AREA_M2,
     CHORD_M,
     EARTH_RADIUS_M,
@@ -110,7 +107,7 @@ from guidance.ghame_constants import (  # noqa: E402
     SURFACE_LIMIT_DEG,
     THROTTLE_MAX,
 )
-from harness.units import FT_TO_M, LBM_TO_KG  # noqa: E402
+from guidance.units import FT_TO_M, LBM_TO_KG
 
 # Actuators (CADAC GHAME6 ``mact 2``): second order on every surface, limits.
 ELEVATOR_WN_RPS = 50.0
@@ -295,8 +292,8 @@ def _header() -> str:
     return f"""\
 <?xml version="1.0"?>
 <!--
-  GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
-  Source: harness/data/ghame/ghame6_aero_deck.asc, ghame6_prop_deck.asc (P. H. Zipfel, CADAC
+  GENERATED FILE - do not edit. Regenerate with: python -m aircraft.build_ghame
+  Source: aircraft/decks/ghame6_aero_deck.asc, ghame6_prop_deck.asc (P. H. Zipfel, CADAC
   GHAME6 decks, from White & Sofge (eds.), Handbook of Intelligent Control, ch. 11, 1992;
   MIT licence) and the constants of shared/vehicle/README.md.
 
@@ -1157,7 +1154,7 @@ def generate_autopilot_xml() -> str:
     return f"""\
 <?xml version="1.0"?>
 <!--
-  GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+  GENERATED FILE - do not edit. Regenerate with: python -m aircraft.build_ghame
   Attitude autopilot of the GHAME aircraft: alpha tracking with the elevator (trim feedforward,
   PI on alpha, pitch-rate damping, conditional integration), wings level with the aileron and
   zero sideslip with the rudder. The gains are scheduled outside (harness/plants/autopilot.py,
@@ -1331,8 +1328,8 @@ def alpha_hold_gains(alpha_deg: float = HOLD_ALPHA_DEG) -> dict[str, float]:
     The schedule of ``harness/plants/autopilot.py`` at full fuel, the README's full-fuel
     inertia and the deck's thrust.
     """
+    from aircraft.autopilot_design import AttitudeAutopilot, FlightCondition, NominalTables
     from guidance.atmosphere import us76_density_sound
-    from harness.plants.autopilot import AttitudeAutopilot, FlightCondition, NominalTables
 
     rho, _, sound, _ = us76_density_sound(HOLD_H_M)
     mach = HOLD_V_MPS / sound
@@ -1375,7 +1372,7 @@ def generate_alpha_hold_xml() -> tuple[str, str]:
     alpha1 = math.radians(HOLD_ALPHA_DEG + HOLD_STEP_DEG)
     init = f"""\
 <?xml version="1.0"?>
-<!-- GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+<!-- GENERATED FILE - do not edit. Regenerate with: python -m aircraft.build_ghame
      Start of scripts/alpha_hold.xml: CADAC GHAME6's trimmed start (Mach 5, 20 km, level,
      heading east from 0 N 0 E), wings level, full fuel. -->
 <initialize name="alpha_hold_init">
@@ -1392,7 +1389,7 @@ def generate_alpha_hold_xml() -> tuple[str, str]:
 """
     script = f"""\
 <?xml version="1.0"?>
-<!-- GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+<!-- GENERATED FILE - do not edit. Regenerate with: python -m aircraft.build_ghame
      The GHAME autopilot (ghame/systems/{AUTOPILOT_FILE}.xml) holding alpha in stock JSBSim:
        JSBSim with root <repo>/aircraft and script ghame/scripts/alpha_hold.xml,
      or from Python: FGFDMExec("<repo>/aircraft"), set_aircraft_path("."),
@@ -1430,7 +1427,7 @@ def generate_planet_xml() -> str:
     gm_ft3ps2 = G0_MPS2 * EARTH_RADIUS_M**2 * M_TO_FT**3
     return f"""\
 <?xml version="1.0"?>
-<!-- GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+<!-- GENERATED FILE - do not edit. Regenerate with: python -m aircraft.build_ghame
      The point-mass model's Earth (guidance/atmosphere.py): a sphere of radius
      {_num(EARTH_RADIUS_M)} m, not rotating, GM = g0 R^2 (g0 = {_num(G0_MPS2)} m/s2). Use with
      simulation/gravity-model = 0 (standard gravity GM / r^2). -->
@@ -1510,7 +1507,7 @@ def build(out_dir: Path | str = AIRCRAFT_DIR) -> Path:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Command line entry point: ``python aircraft/build_ghame.py [--out-dir DIR]``."""
+    """Command line entry point: ``python -m aircraft.build_ghame [--out-dir DIR]``."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out-dir", type=Path, default=AIRCRAFT_DIR, help="aircraft directory")
     args = parser.parse_args(argv)

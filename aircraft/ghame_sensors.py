@@ -5,7 +5,7 @@ noise-free measurement (13), in SI, as properties ``ghame/sensor/<channel>``: al
 sea level, Earth-relative speed and flight-path angle, mass, the body-axis specific forces of
 the aerodynamic and external (thrust) forces, and the dynamic pressure flown
 (``ghame/aero/qbar-psf``). With ``ghame/sensor/lag-s`` > 0 each channel is followed by the
-sampled first-order lag of :class:`harness.sensors.SensorLag`, exact for a sample held over a
+sampled first-order lag of :class:`harness.sim.sensors.SensorLag`, exact for a sample held over a
 frame: ``lag <- lag + (1 - exp(-dt / tau)) (y - lag)``, at every JSBSim frame.
 
 Timing. JSBSim runs the systems after its state integration and atmosphere but before its
@@ -17,7 +17,7 @@ current sample (``harness/plants/jsbsim_plant.py``, ``AircraftSensorLag``).
 
 from __future__ import annotations
 
-from harness.units import FTPS_TO_MPS, LBF_TO_N, PSF_TO_PA, SLUG_TO_KG
+from guidance.units import FTPS_TO_MPS, LBF_TO_N, PSF_TO_PA, SLUG_TO_KG
 
 SENSORS_FILE = "sensors"
 SENSOR = "ghame/sensor"
@@ -80,7 +80,7 @@ def generate_sensors_xml() -> str:
     return f"""\
 <?xml version="1.0"?>
 <!--
-  GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+  GENERATED FILE - do not edit. Regenerate with: python -m aircraft.build_ghame
   Measurement channels of the GHAME aircraft (the harness's (13), SI) and their first-order
   lag at the JSBSim rate: {SENSOR}/<channel> and {SENSOR}/<channel>-lag for {names}.
   Input: {SENSOR}/lag-s, the lag time constant, s (<= 0, the default: no lag, and the channels

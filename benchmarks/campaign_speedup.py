@@ -27,8 +27,8 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from harness.campaign import run_campaign  # noqa: E402
-from harness.scenario import load_scenario  # noqa: E402
+from harness.config.scenario import load_scenario  # noqa: E402
+from harness.run.campaign import run_campaign  # noqa: E402
 
 TIMING = ["wall_s", "guidance_step_ms.median", "guidance_step_ms.p95"]
 

@@ -18,9 +18,9 @@ import copy
 import numpy as np
 from scipy import stats
 
-from harness.runner import run_method
-from harness.scenario import scenario_from_dict
-from harness.study import prepare
+from harness.config.scenario import scenario_from_dict
+from harness.run.single import prepare
+from harness.sim.closed_loop import run_method
 
 VARIANTS = {
     "paper (default)": {},

@@ -18,8 +18,8 @@ import numpy as np
 
 import guidance.laws as laws
 from guidance.nmpc import WindowNmpc
-from harness.runner import run_method
-from harness.study import prepare
+from harness.run.single import prepare
+from harness.sim.closed_loop import run_method
 
 
 def main() -> None:

@@ -59,8 +59,8 @@ import numpy as np
 root, figure, repeat, samples = Path(sys.argv[1]), sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 out = {}
 t0 = time.perf_counter()
-from harness.study import prepare
-from harness.runner import run_method
+from harness.run.single import prepare
+from harness.sim.closed_loop import run_method
 out["import_s"] = time.perf_counter() - t0
 if figure == "runs":
     sc, model, ref = prepare(root / "scenarios" / "paper_comparison.toml")
@@ -79,8 +79,8 @@ if figure == "runs":
             out["step_ms"] = min(steps)
             out["dh_m"] = r.terminal["dh_m"]
 elif figure == "mc_s":
-    from harness.campaign import run_campaign
-    from harness.scenario import load_scenario
+    from harness.run.campaign import run_campaign
+    from harness.config.scenario import load_scenario
     sc = load_scenario(root / "scenarios" / "paper_montecarlo.toml")
     with tempfile.TemporaryDirectory() as tmp:
         t = time.perf_counter()
@@ -107,9 +107,9 @@ elif figure == "jsbsim_s":
     out["jsbsim_dh_m"] = r.terminal["dh_m"]
 elif figure == "ref_s":
     from guidance.reference import generate_reference
-    from harness.reference_io import settings_from_config
-    from harness.scenario import load_scenario
-    from harness.vehicle_data import load_ghame3
+    from harness.config.reference_io import settings_from_config
+    from harness.config.scenario import load_scenario
+    from harness.config.vehicle_data import load_ghame3
     sc = load_scenario(root / "scenarios" / "paper_comparison.toml", require_reference=False)
     t = time.perf_counter()
     r = generate_reference(load_ghame3(), settings_from_config(sc.reference.generator))

@@ -15,7 +15,7 @@ All quantities are SI. The numbers are computed by the compiled kernels of
 """
 
 from guidance.core import atmosphere as _core
-from guidance.errors import EnvelopeError
+from guidance.errors import AtmosphereRangeError, atmosphere_range_error
 from guidance.ghame_constants import EARTH_RADIUS_M, G0_MPS2
 
 __all__ = [
@@ -27,19 +27,9 @@ __all__ = [
     "us76_density_sound",
 ]
 
-_H_MIN_M = _core.H_MIN_M
-_H_MAX_M = _core.H_MAX_M
-
-
-class AtmosphereRangeError(EnvelopeError):
-    """Geometric altitude outside the supported range [-500 m, 86 km] (or NaN)."""
-
 
 def _range_error(h_m: float) -> AtmosphereRangeError:
-    return AtmosphereRangeError(
-        f"geometric altitude {float(h_m)!r} m is outside the US76 model range "
-        f"[{_H_MIN_M:g}, {_H_MAX_M:g}] m"
-    )
+    return atmosphere_range_error(h_m, _core.H_MIN_M, _core.H_MAX_M)
 
 
 def us76(h_m: float) -> tuple[float, float, float, float]:

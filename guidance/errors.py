@@ -11,3 +11,15 @@ class EnvelopeError(ValueError):
 
 class TableRangeError(EnvelopeError):
     """A table lookup fell outside the table's breakpoints."""
+
+
+class AtmosphereRangeError(EnvelopeError):
+    """Geometric altitude outside the supported range [-500 m, 86 km] (or NaN)."""
+
+
+def atmosphere_range_error(h_m: float, h_min_m: float, h_max_m: float) -> AtmosphereRangeError:
+    """The error of an altitude outside the US76 model range [h_min_m, h_max_m]."""
+    return AtmosphereRangeError(
+        f"geometric altitude {float(h_m)!r} m is outside the US76 model range "
+        f"[{h_min_m:g}, {h_max_m:g}] m"
+    )

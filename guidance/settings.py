@@ -1,7 +1,7 @@
 """Settings of the T-MPSP window, the control bounds and the reference generator.
 
 Light on purpose (numpy and the constant modules only): the scenario schema
-(:mod:`harness.scenario`) builds these from a TOML file without loading the compiled core, so
+(:mod:`harness.config.scenario`) builds these from a TOML file without loading the compiled core, so
 ``harness validate`` needs no numba, DAQP or filterpy. :mod:`guidance.tmpsp` and
 :mod:`guidance.reference` re-export them.
 """

@@ -1,7 +1,7 @@
 """CADAC deck parsing and linear table lookup for the GHAME data decks.
 
 The decks are those of P. H. Zipfel's CADAC GHAME simulations (see
-``harness/data/ghame/PROVENANCE.md``). CADAC holds the end value beyond a table's upper end;
+``aircraft/decks/PROVENANCE.md``). CADAC holds the end value beyond a table's upper end;
 here a lookup outside the breakpoints raises :class:`~guidance.errors.TableRangeError`
 instead, so that leaving the data is always detected, never silently extrapolated.
 

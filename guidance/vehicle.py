@@ -1,7 +1,7 @@
 """GHAME point-mass vehicle model (GHAME3 polar and propulsion deck).
 
 The paper (Ou et al. 2023) gives the point-mass equations but no vehicle numbers; its thrust law
-and control bounds are those of GHAME (see ``harness/data/ghame/PROVENANCE.md``). Constants are
+and control bounds are those of GHAME (see ``aircraft/decks/PROVENANCE.md``). Constants are
 from the vehicle README; the aerodynamic and propulsion tables come from the GHAME3 decks, with
 alpha in degrees inside the tables.
 """

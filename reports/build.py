@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from harness.errors import HarnessError, ResultsError
-from harness.results import atomic_write_text, atomic_writer
+from harness.results.io import atomic_write_text, atomic_writer
 from reports.content import build_document
 from reports.load import CampaignResults, RunResults, load_results, select_methods
 

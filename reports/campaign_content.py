@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from harness.errors import ResultsError
-from harness.summary import confidence_text
+from harness.results.contract import confidence_text
 from reports import campaign_figures
 from reports.cells import (
     _BOUND_ROWS,

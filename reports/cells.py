@@ -1,6 +1,6 @@
 """Shared pieces of the report content: number formats, judged cells, reasons, figures.
 
-Every cell is judged by :mod:`harness.summary` (``within``), so the run, campaign and header
+Every cell is judged by :mod:`harness.results.contract` (``within``), so the run, campaign and header
 content agree on what passes.
 """
 
@@ -11,7 +11,7 @@ import re
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from harness.summary import RUN_FIELDS, number, within
+from harness.results.contract import RUN_FIELDS, number, within
 from reports.document import Cell, Figure
 from reports.load import CampaignResults, RunResults
 
@@ -69,7 +69,7 @@ _num = number
 
 
 def _judged(value: Any, limit: float, digits: int) -> Cell:
-    """A number judged by :func:`harness.summary.within`: pass, fail, or unjudged when missing."""
+    """A number judged by :func:`harness.results.contract.within`: pass, fail, or unjudged when missing."""
     ok = within(value, limit)
     if ok is None:
         return Cell("n/a", None, numeric=True)

@@ -13,8 +13,8 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from harness.errors import ResultsError
-from harness.provenance import PACKAGES, environment
-from harness.summary import flatten
+from harness.results.contract import flatten
+from harness.results.provenance import PACKAGES, environment
 from reports.campaign_content import campaign_sections, verdict_campaign
 from reports.cells import (
     _BOUND_ROWS,

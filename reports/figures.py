@@ -494,7 +494,7 @@ def ekf_estimates(results: Sequence[RunResults], narrow: bool = False) -> Figure
 
 #: The 95 % band of one step's NEES of the four deviations: chi-square, 4 degrees of freedom.
 NEES_BAND_95 = (0.4844, 11.143)
-#: The elevator stop of the GHAME model (harness.plants.autopilot.SURFACE_LIMIT_DEG), used
+#: The elevator stop of the GHAME model (aircraft.autopilot_design.SURFACE_LIMIT_DEG), used
 #: when a summary does not record its own.
 ELEVATOR_STOP_DEG = 20.0
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import pandas as pd
 
 from harness.errors import ResultsError
-from harness.summary import REQUIRED_RUN_FIELDS, RESULTS, SUMMARY, read_summary
+from harness.results.contract import REQUIRED_RUN_FIELDS, RESULTS, SUMMARY, read_summary
 
 __all__ = ["CampaignResults", "RunResults", "load_results", "select_methods"]
 

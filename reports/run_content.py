@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from harness.summary import PAPER_TABLE2, judge
+from harness.results.contract import PAPER_TABLE2, judge
 from reports import figures
 from reports.cells import (
     _KNOWN_RUN_FIELDS,
@@ -53,14 +53,14 @@ _BINDING_NAMES = {
 def _robustness(run: dict, bounds: dict) -> tuple[float | None, str | None]:
     """The run's robustness and binding term.
 
-    As recorded in the run, else from :func:`harness.summary.robustness` where it exists, else
+    As recorded in the run, else from :func:`harness.results.contract.robustness` where it exists, else
     (None, None).
     """
     rob, binding = run.get("robustness"), run.get("binding")
     if isinstance(binding, str):
         return (_num(rob) if rob is not None else None), binding
     try:
-        from harness.summary import robustness
+        from harness.results.contract import robustness
     except ImportError:
         return None, None
     value, binding = robustness(run, bounds)
@@ -122,7 +122,7 @@ def verdict_run(results: Sequence[RunResults]) -> Section:
     -------
     Section
         A lead paragraph (runs within bounds, runs meeting their expectation) and one table
-        row per method and run: PASS/FAIL against the bounds (:func:`harness.summary.judge`),
+        row per method and run: PASS/FAIL against the bounds (:func:`harness.results.contract.judge`),
         the expectation and whether it is met, the binding bound and the flags.
     """
     compare = len(results) > 1

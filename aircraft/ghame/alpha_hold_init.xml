@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+<!-- GENERATED FILE - do not edit. Regenerate with: python -m aircraft.build_ghame
      Start of scripts/alpha_hold.xml: CADAC GHAME6's trimmed start (Mach 5, 20 km, level,
      heading east from 0 N 0 E), wings level, full fuel. -->
 <initialize name="alpha_hold_init">

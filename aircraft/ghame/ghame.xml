@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!--
-  GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
-  Source: harness/data/ghame/ghame6_aero_deck.asc, ghame6_prop_deck.asc (P. H. Zipfel, CADAC
+  GENERATED FILE - do not edit. Regenerate with: python -m aircraft.build_ghame
+  Source: aircraft/decks/ghame6_aero_deck.asc, ghame6_prop_deck.asc (P. H. Zipfel, CADAC
   GHAME6 decks, from White & Sofge (eds.), Handbook of Intelligent Control, ch. 11, 1992;
   MIT licence) and the constants of shared/vehicle/README.md.
 

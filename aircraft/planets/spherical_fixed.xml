@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+<!-- GENERATED FILE - do not edit. Regenerate with: python -m aircraft.build_ghame
      The point-mass model's Earth (guidance/atmosphere.py): a sphere of radius
      6371000 m, not rotating, GM = g0 R^2 (g0 = 9.80665 m/s2). Use with
      simulation/gravity-model = 0 (standard gravity GM / r^2). -->

@@ -12,7 +12,7 @@ from math import exp, sqrt
 import numpy as np
 from numba import njit
 
-from guidance.core.errors import ATMOSPHERE, OK
+from guidance.core.errors import ATMOSPHERE, H_MAX_M, H_MIN_M, OK
 from guidance.ghame_constants import EARTH_RADIUS_M, G0_MPS2
 
 # USSA1976 defining constants. r0 is the standard's geopotential radius, which is deliberately
@@ -22,8 +22,6 @@ R_AIR = 8314.32 / 28.9644  # R*/M0 [J/(kg K)]
 GAMMA = 1.4
 GMR = G0_MPS2 / R_AIR  # hydrostatic constant g0/R [K/m]
 GAMMA_R = GAMMA * R_AIR
-H_MIN_M = -500.0
-H_MAX_M = 86_000.0
 
 # Layer bases: geopotential altitude [m] and molecular-temperature gradient [K/m].
 HB = (0.0, 11_000.0, 20_000.0, 32_000.0, 47_000.0, 51_000.0, 71_000.0)

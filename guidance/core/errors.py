@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from guidance.errors import TableRangeError, atmosphere_range_error
+
 OK = 0
 ATMOSPHERE = 1  # geometric altitude outside the US76 range (value: h_m)
 MACH = 2  # Mach outside the shared Mach breakpoints (value: Mach)
@@ -9,6 +11,10 @@ ALPHA = 3  # alpha_deg outside the capture-area table (value: alpha_deg)
 THROTTLE = 4  # throttle outside the specific-impulse table (value: throttle)
 NOT_FINITE = 5  # the plant state is not finite (value: unused)
 GROUND = 6  # the plant reached h <= 0 (value: the altitude one step before)
+
+#: Geometric-altitude range of the US76 model (m), reported by ATMOSPHERE.
+H_MIN_M = -500.0
+H_MAX_M = 86_000.0
 
 
 def raise_status(status: int, value: float, model=None) -> None:
@@ -26,12 +32,8 @@ def raise_status(status: int, value: float, model=None) -> None:
     if status == OK:
         return
     if status == ATMOSPHERE:
-        from guidance.atmosphere import _range_error
-
-        raise _range_error(value)
+        raise atmosphere_range_error(value, H_MIN_M, H_MAX_M)
     if status in (MACH, ALPHA, THROTTLE):
-        from guidance.errors import TableRangeError
-
         if status == MACH:
             table, variable, bp = "GHAME3 (Mach tables)", "Mach", model.cd0.x
         elif status == ALPHA:

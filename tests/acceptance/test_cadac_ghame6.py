@@ -26,7 +26,7 @@ import pytest
 
 jsbsim = pytest.importorskip("jsbsim")
 
-from harness.units import FT_TO_M, SLUGFT3_TO_KGM3  # noqa: E402
+from guidance.units import FT_TO_M, SLUGFT3_TO_KGM3  # noqa: E402
 
 DATA = Path(__file__).resolve().parent / "data" / "cadac_ghame6"
 AIRCRAFT = Path(__file__).resolve().parents[2] / "aircraft"

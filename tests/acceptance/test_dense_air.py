@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.runner import run_method
-from harness.study import prepare
+from harness.run.single import prepare
+from harness.sim.closed_loop import run_method
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 

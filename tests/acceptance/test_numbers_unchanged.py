@@ -32,10 +32,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.campaign import build_cases, case_scenario_dict, run_case
-from harness.runner import run_method
-from harness.scenario import load_scenario, scenario_from_dict
-from harness.study import prepare
+from harness.config.scenario import load_scenario, scenario_from_dict
+from harness.run.campaign import build_cases, case_scenario_dict, run_case
+from harness.run.single import prepare
+from harness.sim.closed_loop import run_method
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = json.loads((Path(__file__).parent / "data" / "numbers_2dab1f6.json").read_text())

@@ -15,10 +15,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from harness import cli, runner
-from harness.campaign import CampaignError, build_cases, case_scenario_dict, run_campaign
-from harness.dispersions import case_seed
-from harness.scenario import load_scenario, scenario_from_dict
+from harness.cli import app as cli
+from harness.config.dispersions import case_seed
+from harness.config.scenario import load_scenario, scenario_from_dict
+from harness.run.campaign import CampaignError, build_cases, case_scenario_dict, run_campaign
+from harness.sim import closed_loop as runner
 
 ROOT = Path(__file__).resolve().parents[2]
 REFERENCE = ROOT / "scenarios" / "paper_reference.csv"
@@ -369,7 +370,7 @@ def _sleep_through(seconds: float):
     ids=["timeout swallowed inside the run", "timeout arriving as SystemError (numba return)"],
 )
 def test_a_timeout_in_any_form_is_recorded_as_the_timeout(small, tmp_path, monkeypatch, arrival):
-    from harness.campaign import CaseTimeout
+    from harness.run.campaign import CaseTimeout
 
     def run_method(*args, **kwargs):
         try:

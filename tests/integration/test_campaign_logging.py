@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from harness.campaign import run_campaign
-from harness.reference_io import read_reference
-from harness.runner import run_method
-from harness.scenario import load_scenario
-from harness.vehicle_data import load_ghame3
+from harness.config.reference_io import read_reference
+from harness.config.scenario import load_scenario
+from harness.config.vehicle_data import load_ghame3
+from harness.run.campaign import run_campaign
+from harness.sim.closed_loop import run_method
 
 DENSE_AIR = Path(__file__).resolve().parents[2] / "scenarios" / "paper_dense_air.toml"
 

@@ -11,9 +11,10 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from harness import cli
-from harness.check import check_results
-from harness.study import prepare, run_and_store
+from harness.cli import app as cli
+from harness.config.scenario import load_bounds
+from harness.results.gate import check_results
+from harness.run.single import prepare, run_and_store
 
 ROOT = Path(__file__).resolve().parents[2]
 COMPARISON = ROOT / "scenarios" / "paper_comparison.toml"
@@ -62,7 +63,7 @@ def test_a_bounds_file_replaces_the_stored_bounds(runs, capsys, tmp_path):
     assert "|dh| <= 0.001 m" in out and "FAIL" in out
     loose = tmp_path / "loose.toml"
     loose.write_text("[bounds]\ndh_m = 1e6\ndv_mps = 1e6\ndgamma_deg = 10\n")
-    bounds, checks, _ = check_results(runs["open_loop"], loose)
+    bounds, checks, _ = check_results(runs["open_loop"], load_bounds(loose))
     assert bounds["dh_m"] == 1e6 and bounds["q_max_kpa"] == 150, "expected Table 1 defaults"
     assert [c.passed for c in checks] == [True]
 

@@ -10,8 +10,8 @@ import numpy as np
 import pandas as pd
 
 from guidance.errors import EnvelopeError
-from harness import runner
-from harness.study import prepare, run_and_store
+from harness.run.single import prepare, run_and_store
+from harness.sim import closed_loop as runner
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "scenarios" / "paper_comparison.toml"

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from harness.cli import main
+from harness.cli.app import main
 
 
 def run_harness(repo_root: Path, *args: str) -> subprocess.CompletedProcess[str]:
@@ -73,7 +73,7 @@ def test_usage_error_exit_code(capsys):
 
 
 def test_harness_error_is_one_line(monkeypatch, capsys):
-    from harness import cli
+    from harness.cli import app as cli
     from harness.errors import PlantError
 
     def boom(args):
@@ -90,7 +90,7 @@ def test_harness_error_is_one_line(monkeypatch, capsys):
 
 
 def test_keyboard_interrupt_exit_130(monkeypatch, capsys):
-    from harness import cli
+    from harness.cli import app as cli
 
     def interrupted(args):
         raise KeyboardInterrupt
@@ -105,7 +105,7 @@ def test_keyboard_interrupt_exit_130(monkeypatch, capsys):
 
 
 def test_other_exceptions_propagate(monkeypatch):
-    from harness import cli
+    from harness.cli import app as cli
 
     def bug(args):
         raise ZeroDivisionError

@@ -29,8 +29,8 @@ if fake:
 logging.basicConfig(level=logging.WARNING, stream=sys.stderr, format="%(name)s: %(message)s")
 import numpy as np
 from guidance.core import qp
-from harness.runner import run_method
-from harness.study import prepare
+from harness.sim.closed_loop import run_method
+from harness.run.single import prepare
 sc, model, ref = prepare("scenarios/paper_comparison.toml")
 r = run_method("proposed", sc, model, ref, np.random.default_rng(0))
 out = {"available": qp.AVAILABLE, "status": r.status}

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from harness.plants import make_plant
-from harness.runner import NEES_BAND_95, run_method
-from harness.scenario import scenario_from_dict
-from harness.study import prepare
+from harness.config.scenario import scenario_from_dict
+from harness.run.single import prepare
+from harness.sim.closed_loop import NEES_BAND_95, run_method
+from harness.sim.plants import make_plant
 
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "paper_comparison.toml"
 
@@ -42,7 +42,7 @@ def test_a_deviation_beyond_the_clip_is_counted_and_warned(loaded, caplog):
     scenario, model, ref = loaded
     # drag 70 % above the model: the filter's dcd runs into the 0.5 clip and sits there
     s = _variant(scenario, deviations={"dcd": 0.7})
-    with caplog.at_level(logging.WARNING, logger="harness.runner"):
+    with caplog.at_level(logging.WARNING, logger="harness.sim.closed_loop"):
         r = run_method("proposed", s, model, ref, np.random.default_rng(s.seed))
     assert r.status == "ok", r.reason
     entry = r.summary(s.bounds)
@@ -112,7 +112,7 @@ def test_effective_truth_on_jsbsim_follows_density_and_drifts(loaded):
 def test_report_says_none_for_no_truth_and_warns_about_the_clip(loaded, tmp_path):
     """JSBSim's GHAME6 deck: the report's truth column says none; drag 70 % above the model on
     the point-mass plant: the report warns that the estimate sat at the clip."""
-    from harness.study import run_and_store
+    from harness.run.single import run_and_store
     from reports.build import write_report
 
     scenario, model, ref = loaded

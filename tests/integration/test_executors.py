@@ -5,11 +5,16 @@ from __future__ import annotations
 import os
 import sys
 
-from harness.executors import make_executor
+from harness.run.executors import make_executor
 
-# What a campaign case imports on its first run (harness.runner and the point-mass plant pull
+# What a campaign case imports on its first run (harness.sim.closed_loop and the point-mass plant pull
 # in the guidance laws, numba and pandas): ~1.5 s a worker if each imported them itself.
-WARM = ("harness.runner", "harness.plants.point_mass", "harness.reference_io", "guidance.laws")
+WARM = (
+    "harness.sim.closed_loop",
+    "harness.sim.plants.point_mass",
+    "harness.config.reference_io",
+    "guidance.laws",
+)
 
 
 def _modules_at_start(task: dict) -> dict:

@@ -1,6 +1,6 @@
 """A gate users can trust (issue 9): expectations, missing numbers, paths, hostile input.
 
-Each test drives the CLI in-process (``harness.cli.main``) in a ``tmp_path`` sandbox. Runs fly
+Each test drives the CLI in-process (``harness.cli.app.main``) in a ``tmp_path`` sandbox. Runs fly
 only ``open_loop`` (a fraction of a second) and campaigns use the serial executor with one or
 two cases, so the whole file stays fast.
 """
@@ -17,7 +17,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from harness import cli
+from harness.cli import app as cli
 
 ROOT = Path(__file__).resolve().parents[2]
 REFERENCE = ROOT / "scenarios" / "paper_reference.csv"
@@ -314,7 +314,7 @@ def test_a_summary_json_the_harness_did_not_write_is_kept(folder, tmp_path, caps
 def test_a_failed_case_of_an_any_method_does_not_fail_the_campaign(
     folder, tmp_path, capsys, monkeypatch, expect, code
 ):
-    from harness import runner
+    from harness.sim import closed_loop as runner
 
     def boom(method, *args, **kwargs):
         raise RuntimeError("plant: ground impact at t = 12 s")
@@ -555,15 +555,15 @@ def test_corners_over_31_keys_is_refused(folder, capsys, command):
 
 
 def test_more_than_10000_cases_warns(folder, caplog):
-    from harness.campaign import build_cases
-    from harness.scenario import load_scenario
+    from harness.config.scenario import load_scenario
+    from harness.run.campaign import build_cases
 
     scenario = load_scenario(_scenario(folder, CAMPAIGN))
-    with caplog.at_level("WARNING", logger="harness.campaign"):
+    with caplog.at_level("WARNING", logger="harness.run.campaign"):
         assert len(build_cases(scenario, 10_001)) == 10_001
     assert "10001 cases (more than 10000)" in caplog.text, caplog.text
     caplog.clear()
-    with caplog.at_level("WARNING", logger="harness.campaign"):
+    with caplog.at_level("WARNING", logger="harness.run.campaign"):
         build_cases(scenario, 10_000)
     assert "cases (more than" not in caplog.text
 
@@ -650,7 +650,7 @@ def test_vv_logs_debug(folder, capsys, where):
     args = ["-vv", "validate", path] if where == "before" else ["validate", path, "-vv"]
     code, _, err = _main(capsys, *args)
     assert code == 0
-    assert " DEBUG harness.cli: harness " in err and " INFO harness.cli: " in err, err
+    assert " DEBUG harness.cli.app: harness " in err and " INFO harness.cli.app: " in err, err
 
 
 # --------------------------------------------------------------------------------------------
@@ -659,12 +659,12 @@ def test_vv_logs_debug(folder, capsys, where):
 
 
 def test_ctrl_c_before_any_case_names_no_manifest(folder, tmp_path, capsys, monkeypatch):
-    import harness.campaign
+    import harness.run.campaign
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(harness.campaign, "build_cases", interrupted)
+    monkeypatch.setattr(harness.run.campaign, "build_cases", interrupted)
     out = tmp_path / "c"
     code, _, err = _main(capsys, "campaign", _scenario(folder, CAMPAIGN), "--out", out)
     line = _one_line(err)

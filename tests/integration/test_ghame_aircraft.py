@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import importlib.util
 import math
-import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -23,7 +22,7 @@ from scipy.interpolate import RegularGridInterpolator
 REPO_ROOT = Path(__file__).resolve().parents[2]
 AIRCRAFT_DIR = REPO_ROOT / "aircraft"
 XML_PATH = AIRCRAFT_DIR / "ghame" / "ghame.xml"
-DECK_DIR = REPO_ROOT / "harness" / "data" / "ghame"
+DECK_DIR = REPO_ROOT / "aircraft" / "decks"
 
 pytestmark = pytest.mark.jsbsim
 
@@ -53,11 +52,7 @@ AERO_POINTS = [(4.5, 5.0, 0.0), (7.2, 4.5, -3.0), (13.0, 8.0, 5.0)]
 
 
 def _load_builder():
-    spec = importlib.util.spec_from_file_location("build_ghame", AIRCRAFT_DIR / "build_ghame.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up while it is executed
-    spec.loader.exec_module(module)
-    return module
+    return importlib.import_module("aircraft.build_ghame")
 
 
 build_ghame = _load_builder()
@@ -155,7 +150,7 @@ def test_regenerated_xml_matches_committed(tmp_path):
     path = build_ghame.build(tmp_path)
     assert path == tmp_path / "ghame" / "ghame.xml"
     assert path.read_text(encoding="utf-8") == XML_PATH.read_text(encoding="utf-8"), (
-        "aircraft/ghame/ghame.xml is stale: run `python aircraft/build_ghame.py`"
+        "aircraft/ghame/ghame.xml is stale: run `python -m aircraft.build_ghame`"
     )
 
 

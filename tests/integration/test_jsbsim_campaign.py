@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from harness.campaign import run_campaign
-from harness.scenario import load_scenario
+from harness.config.scenario import load_scenario
+from harness.run.campaign import run_campaign
 
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "jsbsim_montecarlo.toml"
 

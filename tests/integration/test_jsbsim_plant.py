@@ -16,12 +16,7 @@ import pytest
 
 from guidance.atmosphere import G0_MPS2, us76_density_sound
 from guidance.dynamics import measurement
-from harness.errors import PlantError
-from harness.plants import make_plant
-from harness.plants.jsbsim_plant import EMPTY_MASS_KG
-from harness.scenario import scenario_from_dict
-from harness.study import prepare
-from harness.units import (
+from guidance.units import (
     FT_TO_M,
     FTPS_TO_MPS,
     LBF_TO_N,
@@ -29,6 +24,11 @@ from harness.units import (
     SLUGFT2_TO_KGM2,
     SLUGFT3_TO_KGM3,
 )
+from harness.config.scenario import scenario_from_dict
+from harness.errors import PlantError
+from harness.run.single import prepare
+from harness.sim.plants import make_plant
+from harness.sim.plants.jsbsim_plant import EMPTY_MASS_KG
 
 REPO = Path(__file__).resolve().parents[2]
 SCENARIO_DIR = REPO / "scenarios"

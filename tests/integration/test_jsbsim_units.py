@@ -1,4 +1,4 @@
-"""The imperial <-> SI factors of the JSBSim boundary (harness.units) against JSBSim.
+"""The imperial <-> SI factors of the JSBSim boundary (guidance.units) against JSBSim.
 
 Where JSBSim exposes a quantity in another unit, or one built from others (q = rho V^2 / 2, W =
 m g0), the harness's conversion is compared with JSBSim's own numbers converted with NIST SP
@@ -11,8 +11,8 @@ import jsbsim
 import numpy as np
 import pytest
 
+from guidance import units
 from guidance.atmosphere import us76
-from harness import units
 
 AIRCRAFT = __import__("pathlib").Path(__file__).resolve().parents[2] / "aircraft"
 
@@ -35,7 +35,7 @@ def fdm():
 
 
 def test_lengths_and_speeds_agree_with_jsbsim(fdm):
-    """The start was set through harness.units; JSBSim reports it in metres and knots, which
+    """The start was set through guidance.units; JSBSim reports it in metres and knots, which
     it converts with its own constants, and the knot is exactly 1852/3600 m/s (NIST SP 811)."""
     np.testing.assert_allclose(fdm["position/h-sl-meters"], 20000.0, rtol=1e-9, err_msg="h")
     np.testing.assert_allclose(
@@ -69,7 +69,7 @@ def test_atmosphere_state_agrees_with_the_harness_us76(fdm):
 
 def test_pressure_force_and_moment_factors_against_published_values(fdm):
     """JSBSim's qbar [psf] and the forces and moments built from it, converted by
-    harness.units, against q = rho V^2 / 2 from JSBSim's own density and speed converted with
+    guidance.units, against q = rho V^2 / 2 from JSBSim's own density and speed converted with
     NIST SP 811's published factors: 1 slug/ft^3 = 515.378818 kg/m^3, 1 ft = 0.3048 m."""
     rho_kgm3 = fdm["atmosphere/rho-slugs_ft3"] * 515.378818
     v_mps = fdm["velocities/vt-fps"] * 0.3048
@@ -89,7 +89,7 @@ def test_pressure_force_and_moment_factors_against_published_values(fdm):
 
 
 def test_weight_against_published_slug_and_standard_gravity(fdm):
-    """JSBSim's weight [lbf] through harness.units equals its mass [slug] times the published
+    """JSBSim's weight [lbf] through guidance.units equals its mass [slug] times the published
     slug (14.593902937 kg, NIST SP 811) and standard gravity (9.80665 m/s^2, exact); JSBSim's
     slug -> lb constant 32.174049 is 1.4e-8 off the exact 32.17404856."""
     weight_n = fdm["inertia/weight-lbs"] * units.LBF_TO_N

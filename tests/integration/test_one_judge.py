@@ -13,12 +13,11 @@ from pathlib import Path
 
 import pytest
 
-from harness import cli
-from harness.check import check_results
-from harness.runner import RunResult
-from harness.scenario import scenario_from_dict
-from harness.study import bounds_dict
-from harness.summary import RESULTS, flatten, judge, write_results_csv, write_summary
+from harness.cli import app as cli
+from harness.config.scenario import bounds_dict, scenario_from_dict
+from harness.results.contract import RESULTS, flatten, judge, write_results_csv, write_summary
+from harness.results.gate import check_results
+from harness.sim.closed_loop import RunResult
 from reports import run_content
 from reports.load import load_results
 

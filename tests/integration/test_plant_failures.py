@@ -22,12 +22,12 @@ import pytest
 
 from guidance.atmosphere import G0_MPS2, us76_density_sound
 from guidance.errors import EnvelopeError
+from harness.config.scenario import load_scenario, scenario_from_dict
 from harness.errors import PlantFailure
-from harness.plants import jsbsim_config, make_plant
-from harness.plants.point_mass import PointMassPlant, PointMassPlantConfig
-from harness.runner import failure_reason, run_method
-from harness.scenario import load_scenario, scenario_from_dict
-from harness.study import prepare
+from harness.run.single import prepare
+from harness.sim.closed_loop import failure_reason, run_method
+from harness.sim.plants import jsbsim_config, make_plant
+from harness.sim.plants.point_mass import PointMassPlant, PointMassPlantConfig
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIO_DIR = ROOT / "scenarios"
@@ -97,7 +97,7 @@ def test_jsbsim_ground_impact_when_the_belly_touches(loaded):
     x0, u0 = _dive_start(ref)
     s = _scenario({"plant": {"type": "jsbsim", "earth": "spherical_fixed"}})
     cfg = dataclasses.replace(jsbsim_config(s), beta=BALLISTIC)
-    from harness.plants.jsbsim_plant import JsbsimPlant
+    from harness.sim.plants.jsbsim_plant import JsbsimPlant
 
     plant = JsbsimPlant(cfg, model, x0, u0, s.bounds, np.random.default_rng(0))
     # contacts, body axes (x forward, z down) from the structural frame (x aft, z up; CG at 0)
@@ -154,7 +154,7 @@ def test_departure_is_latched_at_the_first_step_past_a_limit(loaded):
     first JSBSim step at which |alpha| > 40 deg or a body rate > 180 deg/s, found here by
     stepping JSBSim and checking every step in Python: within one step (the latch sees the
     previous frame's state)."""
-    from harness.plants.jsbsim_plant import DEPARTURE_ALPHA_DEG, DEPARTURE_RATE_DPS
+    from harness.sim.plants.jsbsim_plant import DEPARTURE_ALPHA_DEG, DEPARTURE_RATE_DPS
 
     model, ref = loaded
     s = _scenario({"plant": {"type": "jsbsim"}, "mismatch": {"cg_offset_x_m": -2.0}})

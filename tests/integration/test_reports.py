@@ -15,7 +15,7 @@ import numpy as np
 import pypdf
 import pytest
 
-from harness.cli import main
+from harness.cli.app import main
 from reports.build import write_report
 from reports.content import fmt
 from reports.load import load_results

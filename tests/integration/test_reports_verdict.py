@@ -20,7 +20,7 @@ import pandas as pd
 import pypdf
 import pytest
 
-from harness.cli import main
+from harness.cli.app import main
 from reports.build import write_report
 from reports.content import clean_reason
 from reports.load import load_results
@@ -86,7 +86,7 @@ def _parse(path: Path) -> _Page:
 
 
 def _scenario_data() -> dict:
-    from harness.study import prepare
+    from harness.run.single import prepare
 
     scenario, _, _ = prepare(SCENARIO)
     return copy.deepcopy(scenario.to_dict())
@@ -96,8 +96,8 @@ def _scenario_data() -> dict:
 def campaign_dir(tmp_path_factory) -> Path:
     """The corners of dcd in [-0.1, 0.1] (3 cases) of open_loop and mpsp, histories saved:
     mpsp finishes at dcd = -0.1 and leaves the atmosphere model at dcd = +0.1."""
-    from harness.campaign import run_campaign
-    from harness.scenario import scenario_from_dict
+    from harness.config.scenario import scenario_from_dict
+    from harness.run.campaign import run_campaign
 
     data = _scenario_data()
     data["guidance"]["mpsp_trust_fraction"] = 0.0  # Padhi's full step: a real failure

@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.plants import make_plant
-from harness.runner import run_method
-from harness.scenario import scenario_from_dict
-from harness.sensors import SensorMismatch, Sensors
-from harness.study import prepare
+from harness.config.scenario import scenario_from_dict
+from harness.run.single import prepare
+from harness.sim.closed_loop import run_method
+from harness.sim.plants import make_plant
+from harness.sim.sensors import SensorMismatch, Sensors
 
 SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
 TABLE2 = {"drho": 0.1, "dct": -0.05, "dcl": -0.1, "dcd": 0.1}
@@ -85,10 +85,10 @@ def test_an_altimeter_bias_moves_the_point_mass_closed_loop_by_the_bias(loaded):
 @pytest.mark.jsbsim
 def test_the_aircrafts_lag_is_the_sampled_lag_fed_after_every_jsbsim_step(loaded):
     """The JSBSim aircraft lags its measurement itself (systems/sensors.xml). Fed instead from
-    Python with the end-of-step measurement after every JSBSim step (harness.sensors.SensorLag,
+    Python with the end-of-step measurement after every JSBSim step (harness.sim.sensors.SensorLag,
     the point-mass plant's lag), a twin aircraft flying the same commands gives the same lagged
     measurement to round-off, on every channel, through a 1 deg alpha step (1.5 s)."""
-    from harness.sensors import SensorLag
+    from harness.sim.sensors import SensorLag
 
     model, ref = loaded
     s = _scenario({"type": "jsbsim"}, {"sensor_lag_s": 0.2})

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from harness.margin import run_margin
-from harness.scenario import load_scenario
+from harness.config.scenario import load_scenario
+from harness.studies.margin import run_margin
 
 ROOT = Path(__file__).resolve().parents[2]
 

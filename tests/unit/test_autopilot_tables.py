@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from harness.plants.autopilot import _AT_ALPHA, NominalTables
+from aircraft.autopilot_design import _AT_ALPHA, NominalTables
 
 
 def test_values_are_the_per_table_lookups_bit_for_bit():

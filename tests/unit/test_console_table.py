@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 
-from harness.runner import RunResult
-from harness.scenario import scenario_from_dict
-from harness.study import bounds_dict, format_table
+from harness.config.scenario import bounds_dict, scenario_from_dict
+from harness.run.single import format_table
+from harness.sim.closed_loop import RunResult
 
 SCENARIO = scenario_from_dict({}, "defaults.toml", require_reference=False)
 ZERO = {"alpha": 0, "throttle": 0, "alpha_rate": 0}

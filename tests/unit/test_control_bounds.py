@@ -12,7 +12,7 @@ import numpy as np
 from guidance.laws import OpenLoop
 from guidance.reference import Reference
 from guidance.settings import ControlBounds
-from harness.runner import VIOLATION_TOL, violation_counts
+from harness.sim.closed_loop import VIOLATION_TOL, violation_counts
 
 BOUNDS = ControlBounds()
 

@@ -17,7 +17,7 @@ from guidance.core import plant as core_plant
 from guidance.core.errors import OK
 from guidance.dynamics import measurement
 from guidance.settings import ControlBounds
-from harness.plants.point_mass import PointMassPlant, PointMassPlantConfig
+from harness.sim.plants.point_mass import PointMassPlant, PointMassPlantConfig
 
 
 def _random_conditions(rng, n):

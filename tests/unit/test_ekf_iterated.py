@@ -8,7 +8,7 @@ import pytest
 
 from guidance.dynamics import measurement, measurement_jacobian
 from guidance.ekf import ParameterEKF
-from harness.vehicle_data import load_ghame3
+from harness.config.vehicle_data import load_ghame3
 
 BETA_TRUE = np.array([0.1, -0.05, -0.1, 0.3])
 X0 = np.array([20_000.0, 1475.35, 0.0, 136_077.0])

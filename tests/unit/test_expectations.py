@@ -6,10 +6,10 @@ import math
 
 import pytest
 
-from harness.check import MethodCheck
+from harness.config.scenario import METHODS, scenario_from_dict
 from harness.errors import ScenarioError
-from harness.scenario import METHODS, scenario_from_dict
-from harness.summary import EXPECTATIONS, meets_expectation, record_expectation
+from harness.results.contract import EXPECTATIONS, meets_expectation, record_expectation
+from harness.results.gate import MethodCheck
 
 BOUNDS = {"dh_m": 500.0, "dv_mps": 50.0, "dgamma_deg": 0.5, "q_max_kpa": 150.0}
 

@@ -31,20 +31,26 @@ def test_reports_import_no_simulation():
     assert loaded == [], f"import reports.build loaded {loaded}"
 
 
-@pytest.mark.parametrize("module", ["harness.scenario", "harness.summary"])
+@pytest.mark.parametrize("module", ["harness.config.scenario", "harness.results.contract"])
 def test_schema_and_summary_load_nothing_heavy(module):
     loaded = _loaded(module, HEAVY)
     assert loaded == [], f"import {module} loaded {loaded}"
 
 
 def test_summary_imports_only_numpy_stdlib_and_light_harness_modules():
-    loaded = _loaded("harness.summary", ("harness", "guidance", "pandas", "scipy"))
-    assert set(loaded) <= {"harness", "harness.summary", "harness.errors", "harness.results"}, (
-        loaded
-    )
+    loaded = _loaded("harness.results.contract", ("harness", "guidance", "pandas", "scipy"))
+    assert set(loaded) <= {
+        "harness",
+        "harness.results",
+        "harness.results.contract",
+        "harness.errors",
+        "harness.results.io",
+    }, loaded
 
 
 def test_schema_loads_only_the_light_guidance_modules():
-    loaded = _loaded("harness.scenario", ("guidance",))
+    loaded = _loaded("harness.config.scenario", ("guidance",))
     light = {"guidance", "guidance.ghame_constants", "guidance.names", "guidance.settings"}
-    assert set(loaded) <= light, f"import harness.scenario loaded {sorted(set(loaded) - light)}"
+    assert set(loaded) <= light, (
+        f"import harness.config.scenario loaded {sorted(set(loaded) - light)}"
+    )

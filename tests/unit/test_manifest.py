@@ -6,7 +6,7 @@ import json
 import logging
 import math
 
-from harness.manifest import append, failed_record, first_difference, read_record, scan
+from harness.run.manifest import append, failed_record, first_difference, read_record, scan
 
 
 def _record(case_id: int, **extra) -> dict:

@@ -7,7 +7,7 @@ import pytest
 
 from guidance.mpsp import solve_terminal
 from guidance.tmpsp import ControlBounds, rollout
-from harness.vehicle_data import load_ghame3
+from harness.config.vehicle_data import load_ghame3
 
 BOUNDS = ControlBounds()
 X1 = np.array([21_000.0, 1600.0, math.radians(0.5), 130_000.0])

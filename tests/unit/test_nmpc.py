@@ -9,7 +9,7 @@ import pytest
 
 from guidance.dynamics import state_derivative
 from guidance.tmpsp import ControlBounds, TmpspSettings, rollout, solve_window
-from harness.vehicle_data import load_ghame3
+from harness.config.vehicle_data import load_ghame3
 
 ca = pytest.importorskip("casadi")
 from guidance.nmpc import WindowNmpc, casadi_dynamics  # noqa: E402
@@ -77,8 +77,8 @@ def test_nmpc_without_casadi_is_a_one_line_error_naming_the_extra(monkeypatch, g
     from pathlib import Path
 
     from harness.errors import HarnessError
-    from harness.runner import build_law
-    from harness.study import prepare
+    from harness.run.single import prepare
+    from harness.sim.closed_loop import build_law
 
     scenario, model, ref = prepare(
         Path(__file__).resolve().parents[2] / "scenarios" / "paper_comparison.toml"

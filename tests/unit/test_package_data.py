@@ -1,5 +1,5 @@
 """A wheel carries every file the JSBSim plant reads: each aircraft, system, script and planet
-file of ``aircraft/`` and each deck of ``harness/data/ghame`` matches a package-data pattern of
+file of ``aircraft/`` and each deck of ``aircraft/decks`` matches a package-data pattern of
 pyproject.toml, and the scenario's default aircraft is found through importlib.resources.
 (``.ci/run`` also installs the wheel into a fresh virtualenv and flies ``jsbsim_nominal``.)
 """
@@ -31,13 +31,13 @@ def test_every_aircraft_file_is_package_data():
 
 
 def test_every_deck_is_package_data():
-    root, shipped = _shipped("harness")
-    needed = set((root / "data" / "ghame").glob("*.asc"))
+    root, shipped = _shipped("aircraft")
+    needed = set((root / "decks").glob("*.asc"))
     assert needed and needed <= shipped, f"decks not shipped: {sorted(needed - shipped)}"
 
 
 def test_default_aircraft_is_found_with_importlib_resources():
-    from harness.scenario import scenario_from_dict
+    from harness.config.scenario import scenario_from_dict
 
     s = scenario_from_dict(
         {"reference": {"file": "paper_reference.csv"}, "plant": {"type": "jsbsim"}},

@@ -8,7 +8,7 @@ import pytest
 from guidance.atmosphere import us76_density_sound
 from guidance.path_constraint import DynamicPressureLimit, node_dynamic_pressure
 from guidance.tmpsp import ControlBounds, TmpspSettings, rollout, solve_window
-from harness.vehicle_data import load_ghame3
+from harness.config.vehicle_data import load_ghame3
 
 BOUNDS = ControlBounds()
 BETA = np.array([0.25, -0.05, -0.1, 0.1])

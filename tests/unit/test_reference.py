@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from guidance.reference import ReferenceSettings, generate_reference, simulate
-from harness.reference_io import read_reference, settings_from_config
-from harness.scenario import load_scenario
+from harness.config.reference_io import read_reference, settings_from_config
+from harness.config.scenario import load_scenario
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 

@@ -1,4 +1,4 @@
-"""Tests of harness.scenario: defaults, unit conversion, and one test per error kind."""
+"""Tests of harness.config.scenario: defaults, unit conversion, and one test per error kind."""
 
 from __future__ import annotations
 
@@ -11,8 +11,7 @@ import tomllib
 import numpy as np
 import pytest
 
-from harness.errors import HarnessError, ScenarioError
-from harness.scenario import (
+from harness.config.scenario import (
     METHODS,
     Bounds,
     GuidanceConfig,
@@ -20,6 +19,7 @@ from harness.scenario import (
     load_scenario,
     scenario_from_dict,
 )
+from harness.errors import HarnessError, ScenarioError
 
 
 def raises_at(path, location: str, message: str):

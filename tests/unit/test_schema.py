@@ -1,4 +1,4 @@
-"""The schema engine (harness.schema): tables that inherit an algorithm's settings dataclass.
+"""The schema engine (harness.config.schema): tables that inherit an algorithm's settings dataclass.
 
 The scenario's messages are tested in test_scenario.py; here, the inheritance that makes
 ``TmpspSettings`` and ``ControlBounds`` the one definition of the guidance settings and control
@@ -17,9 +17,8 @@ import numpy as np
 import pytest
 
 from guidance.tmpsp import ControlBounds, TmpspSettings
-from harness.errors import ScenarioError
-from harness.scenario import load_scenario
-from harness.schema import (
+from harness.config.scenario import load_scenario
+from harness.config.schema import (
     DEG,
     Context,
     Integer,
@@ -32,6 +31,7 @@ from harness.schema import (
     schema_table,
     to_file,
 )
+from harness.errors import ScenarioError
 
 
 @dataclass(frozen=True)

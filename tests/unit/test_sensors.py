@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from harness.config.scenario import SensorConfig, scenario_from_dict
 from harness.errors import ScenarioError
-from harness.scenario import SensorConfig, scenario_from_dict
-from harness.sensors import SensorLag, SensorMismatch, Sensors, sensor_std
+from harness.sim.sensors import SensorLag, SensorMismatch, Sensors, sensor_std
 
 Y = np.array([20_000.0, 1500.0, 0.01, 130_000.0, 0.5, -9.0, 125_000.0])
 BIAS = (5.0, 0.1, 1e-4, 20.0, 0.005, -0.005, 300.0)

@@ -1,4 +1,4 @@
-"""harness.summary: judge, robustness, coercion, flattening, confidence statistics, file checks."""
+"""harness.results.contract: judge, robustness, coercion, flattening, confidence statistics, file checks."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 from scipy import stats
 
 from harness.errors import ResultsError
-from harness.summary import (
+from harness.results.contract import (
     FAILED_ROBUSTNESS,
     ROBUSTNESS_FLOOR,
     MethodStats,
@@ -185,7 +185,7 @@ def test_summary_round_trip(tmp_path):
 
 
 def test_percentile_matches_numpy_on_finite_data_and_orders_inf_last():
-    from harness.summary import percentile
+    from harness.results.contract import percentile
 
     rng = np.random.default_rng(3)
     a = rng.normal(size=37)

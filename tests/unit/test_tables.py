@@ -9,7 +9,7 @@ import pytest
 from guidance.errors import EnvelopeError, TableRangeError
 from guidance.tables import Table1D, Table2D, parse_deck
 
-DECKS = Path(__file__).resolve().parents[2] / "harness" / "data" / "ghame"
+DECKS = Path(__file__).resolve().parents[2] / "aircraft" / "decks"
 MACH = (0.4, 0.6, 0.8, 0.9, 0.95, 1.05, 1.2, 1.5, 2.0, 3.0, 6.0, 12.0, 24.0)
 
 

@@ -1,4 +1,4 @@
-"""The imperial <-> SI factors of harness.units against their published values.
+"""The imperial <-> SI factors of guidance.units against their published values.
 
 NIST SP 811 (2008), appendix B; exact where the definition is exact (1 ft = 0.3048 m,
 1 lb = 0.45359237 kg, g0 = 9.80665 m/s^2). The same factors against JSBSim:
@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness import units
+from guidance import units
 
 
 @pytest.mark.parametrize(

@@ -12,12 +12,12 @@ import tomllib
 import numpy as np
 import pytest
 
-from harness.evaluations import Evaluation, Outcome
-from harness.falsify import cma_search, de_search
-from harness.margin import margin_search
-from harness.sensitivity import indices, sample_points
-from harness.summary import FAILED_ROBUSTNESS, ROBUSTNESS_FLOOR, robustness
-from harness.toml_writer import format_toml
+from harness.config.toml_writer import format_toml
+from harness.results.contract import FAILED_ROBUSTNESS, ROBUSTNESS_FLOOR, robustness
+from harness.studies.engine import Evaluation, Outcome
+from harness.studies.falsify import cma_search, de_search
+from harness.studies.margin import margin_search
+from harness.studies.sensitivity import indices, sample_points
 
 BOUNDS = {"dh_m": 500.0, "dv_mps": 50.0, "dgamma_deg": 0.5, "q_max_kpa": 150.0}
 

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+<!-- GENERATED FILE - do not edit. Regenerate with: python -m aircraft.build_ghame
      The GHAME autopilot (ghame/systems/autopilot.xml) holding alpha in stock JSBSim:
        JSBSim with root <repo>/aircraft and script ghame/scripts/alpha_hold.xml,
      or from Python: FGFDMExec("<repo>/aircraft"), set_aircraft_path("."),

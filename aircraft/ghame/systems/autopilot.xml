@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!--
-  GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+  GENERATED FILE - do not edit. Regenerate with: python -m aircraft.build_ghame
   Attitude autopilot of the GHAME aircraft: alpha tracking with the elevator (trim feedforward,
   PI on alpha, pitch-rate damping, conditional integration), wings level with the aileron and
   zero sideslip with the rudder. The gains are scheduled outside (harness/plants/autopilot.py,

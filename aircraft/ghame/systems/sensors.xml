@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!--
-  GENERATED FILE - do not edit. Regenerate with: python aircraft/build_ghame.py
+  GENERATED FILE - do not edit. Regenerate with: python -m aircraft.build_ghame
   Measurement channels of the GHAME aircraft (the harness's (13), SI) and their first-order
   lag at the JSBSim rate: ghame/sensor/<channel> and ghame/sensor/<channel>-lag for h-m, v-mps, gamma-rad, m-kg, ax-mps2, az-mps2, q-pa.
   Input: ghame/sensor/lag-s, the lag time constant, s (<= 0, the default: no lag, and the channels

@@ -1,0 +1,276 @@
+"""Executors of a campaign: run a module-level function on plain-data tasks, in parallel.
+
+Three executors share one method, ``run(fn, tasks)``, which yields ``(task, result)`` in
+completion order; ``result`` is the exception instead when the executor could not run the task
+(a Dask worker that died, a task that could not be pickled). Tasks are submitted lazily with a
+bounded number in flight, so the driver holds a few tasks, never the whole campaign.
+
+- :class:`SerialExecutor`: in this process, one task after another.
+- :class:`ProcessExecutor`: ``concurrent.futures.ProcessPoolExecutor`` on the ``forkserver``
+  start method (``spawn`` where there is none); one worker process per core by default. The
+  forkserver imports the worker's modules once (``preload``), and workers forked from it start
+  warm; :meth:`ProcessExecutor.start` launches it early, so that this overlaps the driver's
+  setup.
+- :class:`DaskExecutor`: ``dask.distributed``; connects to a running scheduler
+  (``tcp://host:8786``) or starts a ``LocalCluster`` of single-threaded worker processes.
+
+The function and its tasks must be picklable plain data (a case dict), never plant or model
+objects: workers build those themselves.
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing
+import os
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any, Protocol
+
+from harness.errors import HarnessError
+
+__all__ = [
+    "EXECUTORS",
+    "DaskExecutor",
+    "ExecutorError",
+    "ProcessExecutor",
+    "SerialExecutor",
+    "make_executor",
+]
+
+log = logging.getLogger(__name__)
+
+#: Executor names, as the CLI's ``--executor`` takes them.
+EXECUTORS: tuple[str, ...] = ("serial", "process", "dask")
+
+Task = dict[str, Any]
+
+
+class ExecutorError(HarnessError):
+    """The executor itself failed (a worker process died, no scheduler at the address)."""
+
+
+class Executor(Protocol):
+    name: str
+    workers: int
+
+    def start(self) -> None:
+        """Begin what the executor can prepare before the tasks (optional work, never fails)."""
+        ...
+
+    def run(self, fn: Callable[[Task], Any], tasks: Iterable[Task]) -> Iterator[tuple[Task, Any]]:
+        """Yield ``(task, fn(task))`` (or ``(task, exception)``) as tasks finish."""
+        ...
+
+
+class SerialExecutor:
+    """Run tasks one after another in this process (debugging, profiling, tests)."""
+
+    name = "serial"
+
+    def __init__(self) -> None:
+        self.workers = 1
+
+    def start(self) -> None:
+        """Nothing to prepare."""
+
+    def run(self, fn: Callable[[Task], Any], tasks: Iterable[Task]) -> Iterator[tuple[Task, Any]]:
+        """Yield ``(task, fn(task))`` in task order; an exception of ``fn`` propagates."""
+        for task in tasks:
+            yield task, fn(task)
+
+
+def _start_method() -> str:
+    methods = multiprocessing.get_all_start_methods()
+    return "forkserver" if "forkserver" in methods else "spawn"
+
+
+class ProcessExecutor:
+    """A pool of worker processes on this machine.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Worker processes (default ``os.cpu_count()``).
+    preload : sequence of str, optional
+        Modules the forkserver imports once, so that each worker starts warm (a worker costs
+        a fork instead of its own imports; a forkserver already running keeps its modules).
+    """
+
+    name = "process"
+
+    def __init__(self, workers: int | None = None, preload: Iterable[str] = ()) -> None:
+        self.workers = workers or os.cpu_count() or 1
+        self.preload = list(preload)
+
+    def _context(self) -> multiprocessing.context.BaseContext:
+        ctx = multiprocessing.get_context(_start_method())
+        if ctx.get_start_method() == "forkserver" and self.preload:
+            ctx.set_forkserver_preload(self.preload)
+        return ctx
+
+    def start(self) -> None:
+        """Launch the forkserver now (it preloads while the driver prepares the campaign).
+
+        Without it the forkserver starts with the first task. Starting it twice, or with
+        ``spawn``, does nothing.
+        """
+        if self._context().get_start_method() == "forkserver":
+            from multiprocessing import forkserver
+
+            forkserver.ensure_running()
+
+    def run(self, fn: Callable[[Task], Any], tasks: Iterable[Task]) -> Iterator[tuple[Task, Any]]:
+        """Yield ``(task, fn(task))`` (or ``(task, exception)``) as the pool finishes tasks.
+
+        At most ``2 * workers`` tasks are in flight. A dead worker process raises
+        :class:`ExecutorError`; stopping the iteration (or Ctrl-C) terminates the workers.
+        """
+        pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=self._context())
+        limit = 2 * self.workers
+        todo = iter(tasks)
+        pending: dict[Any, Task] = {}
+
+        def fill() -> None:
+            while len(pending) < limit:
+                task = next(todo, None)
+                if task is None:
+                    return
+                pending[pool.submit(fn, task)] = task
+
+        try:
+            fill()
+            while pending:
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    task = pending.pop(fut)
+                    try:
+                        result = fut.result()
+                    except BrokenProcessPool as exc:
+                        raise ExecutorError(
+                            f"a worker process died ({exc}); the finished cases are kept, "
+                            "run again with --resume"
+                        ) from None
+                    except Exception as exc:  # noqa: BLE001 - reported as the case's failure
+                        result = exc
+                    yield task, result
+                fill()
+        except BaseException:  # Ctrl-C, or the consumer stopped: do not wait for the cases
+            _terminate(pool)
+            raise
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _terminate(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool's workers now (Python 3.14 has ``terminate_workers``; before, by hand)."""
+    terminate = getattr(pool, "terminate_workers", None)
+    if terminate is not None:
+        terminate()
+        return
+    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+        proc.terminate()
+
+
+class DaskExecutor:
+    """Run tasks on a ``dask.distributed`` cluster.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Worker processes of the ``LocalCluster`` started when `scheduler` is None (default
+        ``os.cpu_count()``); ignored with a scheduler (the cluster has its own workers).
+    scheduler : str, optional
+        Address of a running scheduler, e.g. ``"tcp://10.0.0.5:8786"``.
+    """
+
+    name = "dask"
+
+    def __init__(self, workers: int | None = None, scheduler: str | None = None) -> None:
+        self.workers = workers or os.cpu_count() or 1
+        self.scheduler = scheduler
+
+    def start(self) -> None:
+        """Nothing to prepare: the client and cluster live inside :meth:`run`."""
+
+    def _connect(self) -> tuple[Any, Any]:
+        from dask.distributed import Client, LocalCluster
+
+        # distributed sets its loggers to INFO on import; its start-up chatter is not news.
+        logging.getLogger("distributed").setLevel(logging.WARNING)
+        if self.scheduler:
+            try:
+                return Client(self.scheduler, timeout="15s"), None
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise ExecutorError(
+                    f"--scheduler {self.scheduler}: cannot connect: {exc}"
+                ) from None
+        cluster = LocalCluster(
+            n_workers=self.workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",  # any free port: campaigns may run side by side
+            silence_logs=logging.ERROR,
+        )
+        return Client(cluster), cluster
+
+    def run(self, fn: Callable[[Task], Any], tasks: Iterable[Task]) -> Iterator[tuple[Task, Any]]:
+        """Yield ``(task, fn(task))`` (or ``(task, exception)``) as the cluster finishes tasks.
+
+        At most ``max(2 * threads, 4)`` tasks are in flight; a task whose worker died
+        (``KilledWorker``) yields the exception. The client, and a cluster started here, are
+        closed at the end. A failed connection to `scheduler` raises :class:`ExecutorError`.
+        """
+        from dask.distributed import as_completed
+
+        client, cluster = self._connect()
+        try:
+            threads = sum(client.nthreads().values())
+            if self.scheduler:
+                self.workers = threads
+            limit = max(2 * threads, 4)
+            todo = iter(tasks)
+            pending: dict[str, Task] = {}
+            queue = as_completed()
+
+            def fill() -> None:
+                while len(pending) < limit:
+                    task = next(todo, None)
+                    if task is None:
+                        return
+                    fut = client.submit(fn, task, pure=False)
+                    pending[fut.key] = task
+                    queue.add(fut)
+
+            fill()
+            for fut in queue:
+                task = pending.pop(fut.key)
+                try:
+                    result = fut.result()
+                except Exception as exc:  # noqa: BLE001 - e.g. KilledWorker: the case's failure
+                    result = exc
+                fut.release()
+                yield task, result
+                fill()
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+def make_executor(
+    name: str, workers: int | None = None, scheduler: str | None = None
+) -> SerialExecutor | ProcessExecutor | DaskExecutor:
+    """The executor named `name` (one of :data:`EXECUTORS`)."""
+    if scheduler and name != "dask":
+        raise HarnessError(f"--scheduler: only with --executor dask, not {name!r}")
+    if workers is not None and workers < 1:
+        raise HarnessError(f"--workers: expected an integer >= 1, got {workers}")
+    if name == "serial":
+        return SerialExecutor()
+    if name == "process":
+        return ProcessExecutor(workers, preload=["harness.run.preload"])
+    if name == "dask":
+        return DaskExecutor(workers, scheduler)
+    raise HarnessError(f"--executor: expected one of {', '.join(EXECUTORS)}, got {name!r}")

@@ -1,0 +1,93 @@
+"""Checks of the files a scenario names, shared by ``validate``, ``run`` and ``campaign``.
+
+The scenario loader checks keys and that named files exist; this module reads them the way a
+run will (the reference CSV and its sidecar, the JSBSim aircraft XML) and, for a campaign,
+draws the case table, so that ``harness validate`` refuses exactly what ``run`` and
+``campaign`` would refuse, with the same one-line message.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+from guidance.reference import Reference
+from harness.config.scenario import Scenario
+from harness.errors import ScenarioError
+
+__all__ = ["check_aircraft", "preflight"]
+
+
+def check_aircraft(scenario: Scenario) -> None:
+    """Check that ``[plant] aircraft`` is a JSBSim aircraft file (XML, root ``fdm_config``).
+
+    Raises
+    ------
+    ScenarioError
+        A file that is not text, not XML, or not a JSBSim aircraft.
+    """
+    path = Path(scenario.plant.aircraft)
+
+    def bad(why: str) -> ScenarioError:
+        return ScenarioError(scenario.path, "plant.aircraft", f"{path}: {why}")
+
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise bad(f"cannot read: {exc.strerror or exc}") from None
+    if b"\0" in raw[:8192]:
+        raise bad("a binary file, not a JSBSim aircraft XML")
+    try:
+        root = ET.fromstring(raw)
+    except ET.ParseError as exc:
+        raise bad(f"not valid XML ({exc})") from None
+    if root.tag != "fdm_config":
+        raise bad(f"not a JSBSim aircraft (root element <{root.tag}>, expected <fdm_config>)")
+
+
+def preflight(
+    scenario: Scenario, *, reference: bool = True, cases: bool = False
+) -> Reference | None:
+    """Read and check everything a run (or a campaign) of `scenario` will read.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A validated scenario.
+    reference : bool
+        Read and check the ``[reference]`` file and its sidecar (False: the reference is
+        generated later).
+    cases : bool
+        Also draw the campaign's case table (size limits, drawn values in each key's range)
+        when the scenario has dispersions.
+
+    Returns
+    -------
+    Reference or None
+        The reference trajectory, when read.
+
+    Raises
+    ------
+    ScenarioError
+        On a bad reference file or sidecar, a guidance period not shorter than the reference
+        flight, a bad aircraft file, a case table too large, or a drawn value out of range.
+    """
+    from harness.config.reference_io import read_reference
+
+    ref = None
+    if reference:
+        ref = read_reference(scenario.reference.file)
+        if scenario.guidance.period_s >= ref.t_final_s:
+            raise ScenarioError(
+                scenario.path,
+                "guidance.period_s",
+                f"must be shorter than the reference flight ({ref.t_final_s:g} s), "
+                f"got {scenario.guidance.period_s:g}",
+            )
+    if scenario.plant.type == "jsbsim":
+        check_aircraft(scenario)
+    if cases and scenario.campaign.dispersions:
+        from harness.run.campaign import build_cases
+
+        build_cases(scenario)
+    return ref

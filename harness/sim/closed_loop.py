@@ -1,0 +1,470 @@
+"""The closed-loop runner (Steps 1-6): sensors -> guidance law -> plant, per method.
+
+Each guidance instant ``t_k``: the plant's noise-free measurement gets seeded sensor noise, the
+law updates its estimator and computes a command, the plant limits the command to its physical
+range and integrates with RK4 to ``t_k + period``. The law never sees the plant's beta or state.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+from threadpoolctl import ThreadpoolController
+
+from guidance.core import ekf as _core_ekf
+from guidance.errors import EnvelopeError
+from guidance.laws import (
+    BETA_NAMES,
+    EkfEstimator,
+    GuidanceLaw,
+    MeasuredState,
+    Mpsp,
+    OpenLoop,
+    Tmpsp,
+    tmpsp_settings_for,
+)
+from guidance.path_constraint import DynamicPressureLimit
+from guidance.reference import Reference
+from guidance.tmpsp import ControlBounds
+from guidance.vehicle import GhameModel
+from harness.config.scenario import Bounds, Scenario, bounds_dict
+from harness.errors import HarnessError, MissingExtraError, PlantFailure
+from harness.results.contract import run_row
+from harness.sim.plants import make_plant
+from harness.sim.sensors import SensorMismatch, Sensors, sensor_std
+
+log = logging.getLogger(__name__)
+
+# The 95 % two-sided chi-square band of a 4-dof NEES (one run, one instant):
+# scipy.stats.chi2.ppf([0.025, 0.975], 4).
+NEES_BAND_95 = (0.4844, 11.1433)
+
+# Tolerance on counting a constraint violation: well below any physical significance
+# (1e-6 rad = 6e-5 deg), above the round-off of the QP and active-set solutions.
+VIOLATION_TOL = 1e-6
+VIOLATION_KINDS = ("alpha", "throttle", "alpha_rate")  # the keys of a violation count
+
+
+def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference) -> GuidanceLaw:
+    """The guidance law named ``method``, configured from the scenario.
+
+    The scenario's ``bounds`` is a :class:`~guidance.tmpsp.ControlBounds` and its ``guidance``
+    a :class:`~guidance.tmpsp.TmpspSettings`, so both go to the law as they are.
+    """
+    bounds = scenario.bounds
+    period = scenario.guidance.period_s
+    g = scenario.guidance
+    if method == "open_loop":
+        return GuidanceLaw(method, MeasuredState(), OpenLoop(ref, period), bounds, period)
+    if method == "mpsp":
+        ctrl = Mpsp(
+            model,
+            ref,
+            bounds,
+            g.mpsp_nodes,
+            tuple(g.r_weights),
+            g.max_iterations,
+            g.tolerance,
+            period,
+            trust_fraction=g.mpsp_trust_fraction or None,
+        )
+        return GuidanceLaw(method, MeasuredState(), ctrl, bounds, period)
+    settings = tmpsp_settings_for(method, scenario.guidance)
+    if method == "nmpc":
+        ctrl = _nmpc_controller(model, ref, bounds, settings, period)
+        return GuidanceLaw(method, _ekf_estimator(scenario, model), ctrl, bounds, period)
+    path = None
+    if method == "proposed_q":
+        path = DynamicPressureLimit(scenario.bounds.q_max_pa - g.q_margin_pa)
+    ctrl = Tmpsp(model, ref, bounds, settings, period, path=path)
+    if method == "tmpsp_classic":
+        return GuidanceLaw(method, MeasuredState(), ctrl, bounds, period)
+    est = _ekf_estimator(scenario, model)
+    return GuidanceLaw(method, est, ctrl, bounds, period)
+
+
+def _ekf_estimator(scenario: Scenario, model: GhameModel) -> EkfEstimator:
+    """The EKF of the adaptive laws, tuned from ``[ekf]`` and the sensor model."""
+    e = scenario.ekf
+    p0 = np.diag(np.array([e.p0_h_m, e.p0_v_mps, e.p0_gamma_rad, e.p0_m_kg] + [e.p0_beta] * 4) ** 2)
+    qc = np.diag(
+        np.array(
+            [e.process_std_h_m, e.process_std_v_mps, e.process_std_gamma_rad, e.process_std_m_kg]
+            + [e.process_std_beta] * 4
+        )
+        ** 2
+    )
+    # The filter's R is the sensor model's; floor it so S stays invertible with noise off.
+    rc = np.diag(np.maximum(sensor_std(scenario.sensors), 1e-6) ** 2)
+    return EkfEstimator(
+        model,
+        p0,
+        qc,
+        rc,
+        beta_limit=e.beta_limit,
+        first_update_iterations=e.first_update_iterations,
+    )
+
+
+def _nmpc_controller(model, ref, bounds, settings, period):
+    """The ``nmpc`` controller; CasADi is the optional ``[nmpc]`` extra."""
+    try:
+        from guidance.nmpc import NmpcController
+    except ImportError as exc:
+        raise MissingExtraError(
+            f"method nmpc needs CasADi ({exc}): pip install 'tmpsp-harness[nmpc]'"
+        ) from None
+    return NmpcController(model, ref, bounds, settings, period)
+
+
+def initial_truth_state(scenario: Scenario, ref: Reference) -> np.ndarray:
+    """Truth initial state: the reference's at t = 0 plus the scenario's ``[initial]`` offsets.
+
+    Returns ``[h_m, v_mps, gamma_rad, m_kg]``, shape (4,).
+    """
+    o = scenario.initial
+    return ref.state_at(0.0) + np.array([o.dh_m, o.dv_mps, o.dgamma_rad, o.dm_kg])
+
+
+@dataclass
+class RunResult:
+    """One closed-loop run of one method.
+
+    Histories are indexed by guidance step; ``x`` has one extra final row (the state at the
+    final time).
+    """
+
+    method: str
+    status: str = "ok"
+    reason: str = ""
+    t_s: list = field(default_factory=list)
+    x: list = field(default_factory=list)
+    x_hat: list = field(default_factory=list)
+    beta_hat: list = field(default_factory=list)
+    beta_std: list = field(default_factory=list)
+    u_cmd: list = field(default_factory=list)
+    u_applied: list = field(default_factory=list)
+    q_pa: list = field(default_factory=list)
+    step_ms: list = field(default_factory=list)
+    x_ref: list = field(default_factory=list)
+    terminal: dict = field(default_factory=dict)
+    q_max_pa: float = float("nan")
+    violations: dict = field(default_factory=dict)
+    wall_s: float = 0.0
+    beta_true: np.ndarray | None = None
+    beta_truth: str = "scenario"
+    beta_nees: list = field(default_factory=list)
+    plant_summary: dict = field(default_factory=dict)
+    law_summary: dict = field(default_factory=dict)
+    plant_history: list = field(default_factory=list)
+
+    def to_pandas(self) -> pd.DataFrame:
+        """Time history, one row per guidance step, SI columns with angles in degrees."""
+        n = len(self.t_s)
+        if n == 0:
+            return pd.DataFrame()
+        x = np.array(self.x[:n])
+        xr = np.array(self.x_ref[:n])
+        uc = np.array(self.u_cmd)
+        ua = np.array(self.u_applied)
+        data = {
+            "t_s": self.t_s,
+            "h_m": x[:, 0],
+            "v_mps": x[:, 1],
+            "gamma_deg": np.degrees(x[:, 2]),
+            "m_kg": x[:, 3],
+            "h_ref_m": xr[:, 0],
+            "v_ref_mps": xr[:, 1],
+            "gamma_ref_deg": np.degrees(xr[:, 2]),
+            "alpha_cmd_deg": np.degrees(uc[:, 0]),
+            "throttle_cmd": uc[:, 1],
+            "alpha_deg": np.degrees(ua[:, 0]),
+            "throttle": ua[:, 1],
+            "q_kpa": np.array(self.q_pa) / 1000.0,
+            "guidance_step_ms": self.step_ms,
+        }
+        if self.x_hat:
+            xh = np.array(self.x_hat)
+            bh = np.array(self.beta_hat)
+            bs = np.array(self.beta_std)
+            data.update(
+                {
+                    "h_est_m": xh[:, 0],
+                    "v_est_mps": xh[:, 1],
+                    "gamma_est_deg": np.degrees(xh[:, 2]),
+                    "m_est_kg": xh[:, 3],
+                    "drho_est": bh[:, 0],
+                    "dct_est": bh[:, 1],
+                    "dcl_est": bh[:, 2],
+                    "dcd_est": bh[:, 3],
+                    "drho_std": bs[:, 0],
+                    "dct_std": bs[:, 1],
+                    "dcl_std": bs[:, 2],
+                    "dcd_std": bs[:, 3],
+                }
+            )
+        if self.beta_nees:
+            data["beta_nees"] = self.beta_nees[:n]
+        if self.plant_history:
+            for key in self.plant_history[0]:
+                data[key] = [row[key] for row in self.plant_history[:n]]
+        return pd.DataFrame(data)
+
+    def summary(self, bounds: Bounds) -> dict:
+        """The per-method entry of ``summary.json`` (file units: degrees, kPa)."""
+
+        extra = dict(self.plant_summary)
+        extra.update(self.law_summary)
+        if self.beta_hat:
+            final = np.array(self.beta_hat[-1])
+            extra["beta_estimate"] = dict(
+                zip(("drho", "dct", "dcl", "dcd"), final.tolist(), strict=True)
+            )
+            # Against the deviations the plant flies at the final time (drifts, local density),
+            # or null where no four numbers describe the plant (beta_truth "none").
+            extra["beta_truth"] = self.beta_truth
+            extra["beta_error"] = (
+                None
+                if self.beta_true is None
+                else dict(zip(BETA_NAMES, (final - self.beta_true).tolist(), strict=True))
+            )
+            extra["beta_std"] = dict(
+                zip(
+                    ("drho", "dct", "dcl", "dcd"),
+                    np.asarray(self.beta_std[-1]).tolist(),
+                    strict=True,
+                )
+            )
+        if self.beta_nees:
+            extra["beta_nees_mean"] = float(np.mean(self.beta_nees))
+            extra["beta_nees_band_95"] = list(NEES_BAND_95)
+        return run_row(
+            self.method,
+            self.status,
+            self.reason,
+            self.terminal,
+            self.q_max_pa / 1000.0,
+            self.violations,
+            self.wall_s,
+            self.step_ms,
+            bounds_dict(bounds),
+            extra,
+        )
+
+
+def violation_counts(
+    u: np.ndarray, alpha_prev_rad: np.ndarray, b: ControlBounds, dt: float
+) -> dict[str, int]:
+    """Guidance steps whose control ``u`` breaks the alpha box, the throttle box, the alpha rate.
+
+    Parameters
+    ----------
+    u : numpy.ndarray, shape (n, 2)
+        Controls ``[alpha_rad, throttle]``, one row per guidance step.
+    alpha_prev_rad : numpy.ndarray, shape (n,)
+        The alpha in effect before each step (the rate is judged from it over ``dt``).
+    b : ControlBounds
+    dt : float
+        Guidance period [s].
+
+    Returns
+    -------
+    dict
+        ``{"alpha": n, "throttle": n, "alpha_rate": n}``, each within :data:`VIOLATION_TOL`.
+    """
+    alpha, throttle = u[:, 0], u[:, 1]
+    bad = (
+        (alpha < b.alpha_min_rad - VIOLATION_TOL) | (alpha > b.alpha_max_rad + VIOLATION_TOL),
+        (throttle < b.throttle_min - VIOLATION_TOL) | (throttle > b.throttle_max + VIOLATION_TOL),
+        np.abs(alpha - alpha_prev_rad) > b.alpha_rate_max_radps * dt + VIOLATION_TOL,
+    )
+    return {k: int(np.count_nonzero(v)) for k, v in zip(VIOLATION_KINDS, bad, strict=True)}
+
+
+def _beta_nees(est: EkfEstimator, beta_true: np.ndarray) -> float:
+    """NEES of the filter's (unclipped) beta against the truth ``beta_true``, own covariance.
+
+    ``beta_true``: contiguous floats, shape (4,).
+    """
+    return float(_core_ekf.beta_nees(est.ekf.x, est.ekf.P, beta_true))
+
+
+def failure_reason(stage: str, exc: Exception, plant) -> str:
+    """The reason of a failed run: the plant's physical failure first, then the numerics'.
+
+    ``plant: <message>`` for a :class:`~harness.errors.PlantFailure`; otherwise ``<stage>:
+    <type>: <message>``, preceded by ``plant: <failure>; `` when the guidance failed on a
+    vehicle that had failed physically in the same step (it then fails on what it measures).
+    """
+    if isinstance(exc, PlantFailure):
+        return f"plant: {exc}"
+    reason = f"{stage}: {type(exc).__name__}: {exc}"
+    probe = getattr(plant, "physical_failure", None)
+    physical = probe() if stage == "guidance" and probe is not None else None
+    return f"plant: {physical}; {reason}" if physical else reason
+
+
+def run_method(
+    method: str,
+    scenario: Scenario,
+    model: GhameModel,
+    ref: Reference,
+    rng: np.random.Generator,
+    *,
+    warn_clip: bool = True,
+) -> RunResult:
+    """Fly one method closed-loop on the scenario's plant.
+
+    ``warn_clip=False`` logs the EKF clip warning at debug level only: campaigns record it per
+    run (``beta_clipped_steps``), and a line per run would flood a study of thousands of runs.
+
+    A failure of the numerics (leaving a table or the atmosphere, NaN, a singular solve) or of
+    the vehicle (ground impact, departure, no trim: :class:`~harness.errors.PlantFailure`)
+    ends the run with ``status = "failed"`` and the reason (:func:`failure_reason`); it does
+    not raise.
+
+    BLAS runs single-threaded inside: OpenBLAS's result for the window's small products
+    depends on its thread count (in the last bits, which the closed loop amplifies), and
+    results must not depend on what runs them (a Dask worker has one BLAS thread, a serial
+    run as many as cores). For matrices this small one thread is also the fastest.
+    """
+    with _threadpools().limit(limits=1, user_api="blas"):
+        return _run_method(method, scenario, model, ref, rng, warn_clip)
+
+
+_CONTROLLER: list[ThreadpoolController] = []
+
+
+def _threadpools() -> ThreadpoolController:
+    """The process's BLAS/OpenMP pools, found once (a search reads /proc: ~3 ms a run)."""
+    if not _CONTROLLER:
+        _CONTROLLER.append(ThreadpoolController())
+    return _CONTROLLER[0]
+
+
+def _run_method(
+    method: str,
+    scenario: Scenario,
+    model: GhameModel,
+    ref: Reference,
+    rng: np.random.Generator,
+    warn_clip: bool = True,
+) -> RunResult:
+    period = scenario.guidance.period_s
+    n_steps = round(ref.t_final_s / period)
+    bounds = scenario.bounds
+    beta_true = scenario.deviations.as_array()
+    u0 = ref.control_at(0.5 * period)
+    res = RunResult(method=method, beta_true=beta_true)
+    no_steps = dict.fromkeys(VIOLATION_KINDS, 0)
+    counts = {"commanded": no_steps, "applied": dict(no_steps)}
+    plant_rng = rng.spawn(1)[0]  # the plant's and the sensor mismatch's stream
+    try:
+        x0 = initial_truth_state(scenario, ref)
+        plant = make_plant(scenario, model, ref, x0, u0, bounds, plant_rng)
+    except PlantFailure as exc:  # no trim: a failed run, not a bad input
+        res.status, res.reason = "failed", f"plant: {exc}"
+        res.terminal = dict.fromkeys(("dh_m", "dv_mps", "dgamma_deg"), float("nan"))
+        res.violations = counts
+        return res
+    mismatch = SensorMismatch.from_mismatch(scenario.mismatch)
+    sensors = Sensors(scenario.sensors, rng, mismatch, plant_rng)
+    sensors.attach(plant)
+    law = build_law(method, scenario, model, ref)
+    q_max = plant.dynamic_pressure_pa()
+    u_law_prev = u0.copy()
+    # Per-step constants, found once: the reference states (the same numbers as state_at(t)
+    # per step), whether an EKF is to be logged, the violation counters.
+    x_refs = ref.state_at(np.arange(n_steps) * period) if n_steps else np.empty((0, 4))
+    ekf_est = law.estimator if isinstance(law.estimator, EkfEstimator) else None
+    nees = ekf_est is not None and plant.name == "point_mass"  # truth known: consistency
+    # the point-mass plant flies constant deviations
+    beta_flown = np.ascontiguousarray(plant.effective_beta(), dtype=float) if nees else None
+    history_row = getattr(plant, "history_row", None)
+    alpha_start = float(plant.u[0])  # the alpha rate of the first step is judged from it
+    perf = time.perf_counter
+    # The per-step lists, bound once (the loop is the run's own cost beside the law's)
+    t_hist, x_hist, u_cmd_hist, u_app_hist = res.t_s, res.x, res.u_cmd, res.u_applied
+    q_hist, step_ms = res.q_pa, res.step_ms
+    start = perf()
+    stage = "plant"  # which part failed, for the reason: the law's model or the truth plant
+    sensors.draw_ahead(n_steps)  # the run's noise in one draw, the numbers of one per step
+    try:
+        for k in range(n_steps):
+            t = k * period
+            stage = "plant"
+            y = sensors.measure(plant.true_measurement())
+            x_truth = plant.state
+            if history_row is not None:  # before the new command: how the last one was flown
+                res.plant_history.append(history_row())
+            stage = "guidance"
+            tic = perf()
+            u_cmd = law.step(t, y, u_law_prev)
+            step_ms.append((perf() - tic) * 1000.0)
+            if not (math.isfinite(u_cmd[0]) and math.isfinite(u_cmd[1])):
+                raise FloatingPointError(f"guidance command is not finite at t = {t:.1f} s")
+            stage = "plant"
+            u_app = plant.command(u_cmd, period)
+            t_hist.append(t)
+            x_hist.append(x_truth)
+            u_cmd_hist.append(u_cmd)
+            u_app_hist.append(u_app)
+            q_hist.append(plant.dynamic_pressure_pa())
+            if ekf_est is not None:
+                res.x_hat.append(law.x_hat)
+                res.beta_hat.append(law.beta_hat)
+                res.beta_std.append(ekf_est.beta_std)
+                if nees:
+                    res.beta_nees.append(_beta_nees(ekf_est, beta_flown))
+            q_max = max(q_max, plant.advance(period))
+            u_law_prev = law.u_expected
+        x_f = plant.state
+        res.x.append(x_f)
+        dx = x_f - ref.final_state
+        res.terminal = {
+            "dh_m": float(dx[0]),
+            "dv_mps": float(dx[1]),
+            "dgamma_deg": float(np.degrees(dx[2])),
+        }
+    except (EnvelopeError, FloatingPointError, np.linalg.LinAlgError, HarnessError) as exc:
+        res.status, res.reason = "failed", failure_reason(stage, exc, plant)
+        res.terminal = dict.fromkeys(("dh_m", "dv_mps", "dgamma_deg"), float("nan"))
+        log.info("%s failed: %s", method, res.reason)
+    finally:
+        sensors.release()
+    res.x_ref = list(x_refs[: len(res.t_s)])
+    if res.t_s:  # every step flown: the plant's u changes only by command (plant interface)
+        u_app = np.array(res.u_applied)
+        alpha_prev = np.concatenate(([alpha_start], u_app[:-1, 0]))
+        counts["commanded"] = violation_counts(np.array(res.u_cmd), alpha_prev, bounds, period)
+        counts["applied"] = violation_counts(u_app, alpha_prev, bounds, period)
+    res.q_max_pa = q_max
+    res.violations = counts
+    extra = getattr(plant, "extra_summary", None)
+    res.plant_summary = extra() if extra is not None else {}
+    for part in (law.estimator, law.controller):
+        extra = getattr(part, "extra_summary", None)
+        if extra is not None:
+            res.law_summary.update(extra())
+    clipped = res.law_summary.get("beta_clipped_steps", {})
+    if any(clipped.values()):
+        log.log(
+            logging.WARNING if warn_clip else logging.DEBUG,
+            "%s: EKF beta at the clip +-%g (the guidance flew the clip, not an estimate) for %s "
+            "of %d guidance steps",
+            method,
+            res.law_summary["beta_limit"],
+            ", ".join(f"{k} {n}" for k, n in clipped.items() if n),
+            len(res.t_s),
+        )
+    effective = getattr(plant, "effective_beta", None)
+    if effective is not None and res.status == "ok":
+        res.beta_true = effective()
+        res.beta_truth = "effective" if res.beta_true is not None else "none"
+    res.wall_s = time.perf_counter() - start
+    return res

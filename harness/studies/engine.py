@@ -1,0 +1,410 @@
+"""Evaluations of the verification studies (margin, falsify, sensitivity) on the campaign engine.
+
+A study is a search that asks for batches of *evaluations*: one method flown on the base
+scenario with some dotted keys set (file units) and a given noise seed. Each evaluation is a
+case of the campaign engine (:func:`harness.run.campaign.run_case`), run by any executor, and
+recorded as one fsync'd line of ``DIR/manifest.jsonl`` as it ends, with its identity (``key``)
+beside the engine's record. A study directory also holds ``study.json``, the settings the study
+started with; ``--resume`` must match them.
+
+Searches are generators (:data:`Search`): they yield a list of :class:`Evaluation` and receive
+the list of :class:`Outcome`, in the same order, until they return their result.
+:meth:`Evaluator.drive` runs several searches side by side and pools their requests, so one
+study keeps every worker busy. An evaluation already in the manifest is not run again; since a
+search is deterministic given its outcomes, and an evaluation's seed is part of its identity,
+a study resumed after ``kill -9`` replays the same requests and ends with the same results.
+
+The executor's pool lives for the whole study: the task stream handed to it yields ``None``
+while every queued evaluation is in flight and the searches wait for them (the executors'
+``fill`` stops on it and asks again after the next result).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from collections import deque
+from collections.abc import Callable, Generator, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from harness.config.scenario import Scenario
+from harness.errors import HarnessError
+from harness.results.contract import robustness
+from harness.results.io import _jsonable, write_json
+from harness.run.campaign import case_scenario_dict, run_case
+from harness.run.case import absolute_paths
+from harness.run.executors import SerialExecutor, make_executor
+from harness.run.manifest import (
+    MANIFEST,
+    append,
+    failed_record,
+    first_difference,
+    read_record,
+    scan,
+)
+
+__all__ = [
+    "OUTPUTS",
+    "Evaluation",
+    "Evaluator",
+    "Outcome",
+    "Search",
+    "StudyError",
+    "box_ends",
+    "law_under_test",
+    "output_values",
+    "runnable_scenario",
+]
+
+log = logging.getLogger(__name__)
+
+SETTINGS = "study.json"
+
+#: The outputs a study reads from a run (the summary's names; terminal errors as |x|).
+OUTPUTS: tuple[str, ...] = ("dh_m", "dv_mps", "dgamma_deg", "q_max_kpa", "robustness")
+
+
+class StudyError(HarnessError):
+    """A study that cannot start: bad arguments, a study already in DIR, changed settings."""
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One method flown on the base scenario with `values` set and noise seed `seed`.
+
+    Attributes
+    ----------
+    values : tuple of (str, float)
+        Dotted scenario keys and their values (file units), sorted by key.
+    seed : int
+        The run's top-level ``seed`` (sensor noise, turbulence).
+    method : str
+        The guidance method.
+    """
+
+    values: tuple[tuple[str, float], ...]
+    seed: int
+    method: str
+
+    @classmethod
+    def of(cls, values: Mapping[str, float], seed: int, method: str) -> Evaluation:
+        """Build one from a dict of values."""
+        return cls(tuple(sorted((k, float(v)) for k, v in values.items())), int(seed), method)
+
+    @property
+    def key(self) -> str:
+        """The identity of the evaluation (floats written to round-trip exactly)."""
+        vals = ",".join(f"{k}={float(v)!r}" for k, v in self.values)
+        return f"{self.method}|{self.seed}|{vals}"
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a study reads from one evaluation.
+
+    Attributes
+    ----------
+    evaluation : Evaluation
+    row : dict
+        The run summary of the method (the engine's row).
+    robustness : float
+        :func:`harness.results.contract.robustness` of the row against the case's bounds.
+    binding : str
+        The term that sets it (``"failed"`` for a failed run).
+    """
+
+    evaluation: Evaluation
+    row: dict[str, Any] = field(repr=False)
+    robustness: float
+    binding: str
+
+    @property
+    def passed(self) -> bool:
+        """Within Table 1: an ok run of robustness >= 0."""
+        return self.row.get("status") == "ok" and self.robustness >= 0.0
+
+    @property
+    def reason(self) -> str:
+        """Why it fails: the run's reason, else the binding term and its value."""
+        if self.row.get("status") != "ok":
+            return str(self.row.get("reason") or "failed")
+        if self.passed:
+            return ""
+        b = self.binding
+        if b.startswith("commanded."):
+            n = self.row["violations"]["commanded"][b.split(".", 1)[1]]
+            return f"{n} commanded {b.split('.', 1)[1]} violation(s)"
+        x = self.row["q_max_kpa"] if b == "q_max_kpa" else self.row["terminal"][b]
+        return f"{b} = {x:.6g} outside its bound (seed {self.evaluation.seed})"
+
+
+#: A search: yields batches of evaluations, receives their outcomes, returns its result.
+Search = Generator[list[Evaluation], list[Outcome], Any]
+
+
+def output_values(outcome: Outcome) -> dict[str, float]:
+    """The :data:`OUTPUTS` of one outcome (NaN for a failed run, except robustness)."""
+    row = outcome.row
+    ok = row.get("status") == "ok"
+    nan = float("nan")
+    out = {
+        k: abs(float(row["terminal"][k])) if ok else nan for k in ("dh_m", "dv_mps", "dgamma_deg")
+    }
+    out["q_max_kpa"] = float(row["q_max_kpa"]) if ok else nan
+    out["robustness"] = outcome.robustness
+    return out
+
+
+def law_under_test(scenario: Scenario, method: str | None = None) -> str:
+    """The one method a study flies.
+
+    `method` if given, else ``proposed`` if the scenario runs it, else its first method.
+    """
+    return method or ("proposed" if "proposed" in scenario.methods else scenario.methods[0])
+
+
+def box_ends(scenario: Scenario) -> dict[str, tuple[float, float]]:
+    """The ``[campaign.dispersions]`` box: per key its range ends (a normal: mean -/+ 3 std)."""
+    return {d.key: tuple(float(x) for x in d.ends()) for d in scenario.campaign.dispersions}
+
+
+def _bounds_of(base_bounds: Mapping[str, float], values: Mapping[str, float]) -> dict:
+    bounds = dict(base_bounds)
+    for key, value in values.items():
+        if key.startswith("bounds."):
+            bounds[key.split(".", 1)[1]] = value
+    return bounds
+
+
+class Evaluator:
+    """Run the evaluations of one study in directory `out`, through the campaign engine.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The base scenario.
+    out : str or pathlib.Path
+        The study directory.
+    settings : dict
+        The study's own settings (kind, methods, budget, ...), stored in ``study.json``
+        beside the base scenario; a resumed study must have the same.
+    executor, workers, scheduler
+        As for ``harness campaign``.
+    resume : bool
+        Continue the study in `out` (its finished evaluations are not run again).
+    progress : callable, optional
+        ``progress(evaluations_run, evaluations_failed)`` after each evaluation that ran.
+
+    Raises
+    ------
+    StudyError
+        A study already in `out` without `resume`, or other settings on resume.
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        out: str | Path,
+        settings: dict[str, Any],
+        *,
+        executor: str = "process",
+        workers: int | None = None,
+        scheduler: str | None = None,
+        resume: bool = False,
+        progress: Callable[[int, int], None] | None = None,
+    ) -> None:
+        self.scenario = scenario
+        self.out = Path(out)
+        self.base = scenario.to_dict()
+        self.bounds = self.base["bounds"]
+        self.pool = make_executor(executor, workers, scheduler)
+        self.progress = progress
+        self.n_run = 0
+        self.n_failed = 0
+        self.n_cached = 0
+        self.settings = {
+            "scenario": self.base,
+            "path": str(scenario.path),
+            "timeout_s": scenario.campaign.timeout_s,
+            **settings,
+        }
+        self._prepare(resume)
+        self.pool.start()  # a process pool's forkserver warms up while the manifest is read
+        self._cache: dict[str, dict[str, Any]] = {}
+        self._next_id = 0
+        manifest = self.out / MANIFEST
+        index = scan(manifest, repair=True)
+        if index:
+            with open(manifest, "rb") as fh:
+                for case_id in sorted(index):
+                    rec = read_record(fh, index[case_id])
+                    self._cache[rec["key"]] = rec["rows"][0]
+            self._next_id = max(index) + 1
+
+    def _prepare(self, resume: bool) -> None:
+        out = self.out
+        if out.exists() and not out.is_dir():
+            raise StudyError(f"{out}: not a directory (--out names the study directory)")
+        manifest = out / MANIFEST
+        if manifest.is_file() and manifest.stat().st_size > 0 and not resume:
+            raise StudyError(
+                f"{manifest}: a study is already there; pass --resume to continue it, or "
+                "use another --out"
+            )
+        mine = json.loads(json.dumps(_jsonable(self.settings)))
+        if resume and (out / SETTINGS).is_file():
+            try:
+                stored = json.loads((out / SETTINGS).read_text())
+            except ValueError as exc:
+                raise StudyError(f"{out / SETTINGS}: not valid JSON: {exc}") from None
+            if stored != mine:
+                raise StudyError(
+                    f"{out / SETTINGS}: {first_difference(stored, mine)}: the scenario or the "
+                    "study settings differ from the ones this study started with; use another "
+                    "--out"
+                )
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise StudyError(f"{out}: cannot create the study directory: {exc}") from None
+        write_json(out / SETTINGS, mine)
+
+    # ----------------------------------------------------------------------------------------
+
+    @property
+    def n_evaluations(self) -> int:
+        """Distinct evaluations recorded in the study (run now or before a resume)."""
+        return len(self._cache)
+
+    def _key(self, ev: Evaluation) -> str:
+        """The record key: `ev` without the values equal to the base scenario's.
+
+        So the scenario's own point is one evaluation, whichever axis asks for it.
+        """
+        kept = tuple((k, v) for k, v in ev.values if self._base_value(k) != v)
+        return Evaluation(kept, ev.seed, ev.method).key
+
+    def _base_value(self, dotted: str) -> Any:
+        data: Any = self.base
+        for part in dotted.split("."):
+            if not isinstance(data, dict) or part not in data:
+                return None
+            data = data[part]
+        return data
+
+    def _outcome(self, ev: Evaluation, row: dict[str, Any]) -> Outcome:
+        r, binding = robustness(row, _bounds_of(self.bounds, dict(ev.values)))
+        return Outcome(ev, row, r, binding)
+
+    def _task(self, ev: Evaluation, case_id: int) -> dict[str, Any]:
+        return {
+            "case_id": case_id,
+            "seed": ev.seed,
+            "path": str(self.scenario.path),
+            "scenario": case_scenario_dict(self.base, dict(ev.values), ev.seed),
+            "methods": [ev.method],
+            "timeout_s": self.scenario.campaign.timeout_s,
+            "histories": None,
+            "key": self._key(ev),
+        }
+
+    def evaluate(self, batch: Sequence[Evaluation]) -> list[Outcome]:
+        """Outcomes of one batch, in order (a single search's convenience)."""
+
+        def one() -> Search:
+            return (yield list(batch))
+
+        return self.drive([one()])[0]
+
+    def drive(self, searches: Sequence[Search]) -> list[Any]:
+        """Run searches side by side until each returns; their results, in order.
+
+        Every request of every search waiting for outcomes goes into one task stream, so the
+        executor's workers stay busy across searches.
+        """
+        n = len(searches)
+        results: list[Any] = [None] * n
+        waiting: dict[int, list[Evaluation]] = {}
+        queue: deque[Evaluation] = deque()
+        queued: set[str] = set()
+
+        def advance(i: int, send: list[Outcome] | None) -> None:
+            """Step search i until it asks for something not yet evaluated, or returns."""
+            while True:
+                try:
+                    request = searches[i].send(send)
+                except StopIteration as stop:
+                    results[i] = stop.value
+                    waiting.pop(i, None)
+                    return
+                request = list(request)
+                if all(self._key(ev) in self._cache for ev in request):
+                    self.n_cached += len(request)
+                    send = [self._outcome(ev, self._cache[self._key(ev)]) for ev in request]
+                    continue
+                waiting[i] = request
+                for ev in request:
+                    k = self._key(ev)
+                    if k not in self._cache and k not in queued:
+                        queued.add(k)
+                        queue.append(ev)
+                return
+
+        def wake() -> None:
+            for i in sorted(waiting):
+                request = waiting[i]
+                if all(self._key(ev) in self._cache for ev in request):
+                    del waiting[i]
+                    advance(i, [self._outcome(ev, self._cache[self._key(ev)]) for ev in request])
+
+        for i in range(n):
+            advance(i, None)
+        if not waiting:
+            return results
+
+        serial = isinstance(self.pool, SerialExecutor)
+
+        def tasks() -> Iterator[dict[str, Any] | None]:
+            while True:
+                if queue:
+                    ev = queue.popleft()
+                    task = self._task(ev, self._next_id)
+                    self._next_id += 1
+                    yield task
+                elif waiting and not serial:
+                    yield None  # everything queued is in flight: ask again after a result
+                else:
+                    return
+
+        with open(self.out / MANIFEST, "a") as fh:
+            for task, result in self.pool.run(run_case, tasks()):
+                if isinstance(result, BaseException):
+                    result = failed_record(task, result, task["methods"][:1])
+                result["key"] = task["key"]
+                append(fh, result)
+                row = result["rows"][0]
+                self._cache[task["key"]] = json.loads(json.dumps(_jsonable(row)))
+                queued.discard(task["key"])
+                self.n_run += 1
+                self.n_failed += row.get("status") != "ok"
+                if self.progress is not None:
+                    self.progress(self.n_run, self.n_failed)
+                wake()
+        if waiting:  # cannot happen unless an executor dropped a task
+            raise StudyError(f"{self.out}: {len(waiting)} searches left waiting; run --resume")
+        return results
+
+
+def runnable_scenario(scenario: Scenario, values: Mapping[str, float], seed: int, methods) -> dict:
+    """A scenario dict (file units) of one evaluation that ``harness run`` can fly anywhere.
+
+    The base scenario with `values` set, the top-level `seed`, `methods`, and every file path
+    made absolute (the scenario is written away from the base scenario's directory).
+    """
+    data = case_scenario_dict(scenario.to_dict(), dict(values), seed)
+    data["methods"] = list(methods)
+    data["name"] = f"{scenario.name}_worst"
+    data.pop("margin", None)
+    return absolute_paths(data, scenario.directory)
