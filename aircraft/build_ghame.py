@@ -76,19 +76,6 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from guidance.tables import DeckError, Table1D
-from guidance.tables import parse_deck as parse_tables
-
-AIRCRAFT_DIR = Path(__file__).resolve().parent
-REPO_ROOT = AIRCRAFT_DIR.parent
-DECK_DIR = REPO_ROOT / "aircraft" / "decks"
-AERO_DECK = DECK_DIR / "ghame6_aero_deck.asc"
-PROP_DECK = DECK_DIR / "ghame6_prop_deck.asc"
-POLAR_DECK = DECK_DIR / "ghame3_aero_deck.asc"
-MODEL_NAME = "ghame"
-PLANET_DIR = AIRCRAFT_DIR / "planets"
-SPHERICAL_PLANET = "spherical_fixed"
-
 from aircraft.ghame_sensors import SENSORS_FILE, generate_sensors_xml
 from guidance.ghame_constants import (
     CAPTURE_AREA_M2,
@@ -107,7 +94,19 @@ from guidance.ghame_constants import (
     SURFACE_LIMIT_DEG,
     THROTTLE_MAX,
 )
+from guidance.tables import DeckError, Table1D
+from guidance.tables import parse_deck as parse_tables
 from guidance.units import FT_TO_M, LBM_TO_KG
+
+AIRCRAFT_DIR = Path(__file__).resolve().parent
+REPO_ROOT = AIRCRAFT_DIR.parent
+DECK_DIR = REPO_ROOT / "aircraft" / "decks"
+AERO_DECK = DECK_DIR / "ghame6_aero_deck.asc"
+PROP_DECK = DECK_DIR / "ghame6_prop_deck.asc"
+POLAR_DECK = DECK_DIR / "ghame3_aero_deck.asc"
+MODEL_NAME = "ghame"
+PLANET_DIR = AIRCRAFT_DIR / "planets"
+SPHERICAL_PLANET = "spherical_fixed"
 
 # Actuators (CADAC GHAME6 ``mact 2``): second order on every surface, limits.
 ELEVATOR_WN_RPS = 50.0

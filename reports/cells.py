@@ -1,6 +1,7 @@
 """Shared pieces of the report content: number formats, judged cells, reasons, figures.
 
-Every cell is judged by :mod:`harness.results.contract` (``within``), so the run, campaign and header
+Every cell is judged by :mod:`harness.results.contract` (``within``), so the run, campaign and
+header
 content agree on what passes.
 """
 
@@ -69,7 +70,7 @@ _num = number
 
 
 def _judged(value: Any, limit: float, digits: int) -> Cell:
-    """A number judged by :func:`harness.results.contract.within`: pass, fail, or unjudged when missing."""
+    """A number judged by :func:`harness.results.contract.within`: pass, fail or unjudged."""
     ok = within(value, limit)
     if ok is None:
         return Cell("n/a", None, numeric=True)

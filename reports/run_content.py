@@ -53,7 +53,8 @@ _BINDING_NAMES = {
 def _robustness(run: dict, bounds: dict) -> tuple[float | None, str | None]:
     """The run's robustness and binding term.
 
-    As recorded in the run, else from :func:`harness.results.contract.robustness` where it exists, else
+    As recorded in the run, else from :func:`harness.results.contract.robustness` where it exists,
+    else
     (None, None).
     """
     rob, binding = run.get("robustness"), run.get("binding")
@@ -122,7 +123,8 @@ def verdict_run(results: Sequence[RunResults]) -> Section:
     -------
     Section
         A lead paragraph (runs within bounds, runs meeting their expectation) and one table
-        row per method and run: PASS/FAIL against the bounds (:func:`harness.results.contract.judge`),
+        row per method and run: PASS/FAIL against the bounds
+        (:func:`harness.results.contract.judge`),
         the expectation and whether it is met, the binding bound and the flags.
     """
     compare = len(results) > 1

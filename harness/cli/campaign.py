@@ -1,6 +1,7 @@
 """The campaign subcommands of the CLI: ``harness campaign``, ``case`` and ``check``.
 
-Each is registered in :data:`harness.cli.app.SUBCOMMANDS`, following the pattern :mod:`harness.cli.app`
+Each is registered in :data:`harness.cli.app.SUBCOMMANDS`, following the pattern
+:mod:`harness.cli.app`
 describes.
 """
 

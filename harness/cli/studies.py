@@ -1,6 +1,7 @@
 """The verification-study subcommands of the CLI: ``harness margin``, ``falsify``, ``sensitivity``.
 
-Each is registered in :data:`harness.cli.app.SUBCOMMANDS`, following the pattern :mod:`harness.cli.app`
+Each is registered in :data:`harness.cli.app.SUBCOMMANDS`, following the pattern
+:mod:`harness.cli.app`
 describes.
 """
 

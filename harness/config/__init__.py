@@ -1,0 +1,1 @@
+"""Configuration: the schema engine, scenario and campaign tables, reference I/O, decks."""

@@ -2,7 +2,8 @@
 
 These are the tables that name other scenario keys (a dispersion or a margin axis is a dotted
 path such as ``deviations.drho``), so their kinds check each path against the whole
-:class:`~harness.config.scenario.Scenario` schema. :mod:`harness.config.scenario` imports and re-exports
+:class:`~harness.config.scenario.Scenario` schema. :mod:`harness.config.scenario` imports and
+re-exports
 everything here; import from there.
 """
 
@@ -237,7 +238,8 @@ def _check_corners_size(values: Mapping[str, Any]) -> None:
 class CampaignConfig:
     """Monte Carlo campaign: how cases are drawn and what runs on each.
 
-    File table ``[campaign]``; see ``harness.config.dispersions``. Each case is the scenario with the
+    File table ``[campaign]``; see ``harness.config.dispersions``. Each case is the scenario with
+    the
     drawn values substituted and the top-level ``seed`` replaced by the case's seed, derived
     from ``seed`` below and the case id.
     """

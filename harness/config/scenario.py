@@ -18,7 +18,8 @@ settings and the control bounds are the algorithm's own dataclasses
 only, so each setting and its default is written once. Checks that involve several keys are
 listed in a ``_checks`` class variable of the table that holds them. This module holds the
 scenario's tables, its cross-key checks and the loader; the tables that name other scenario keys
-(``[campaign]``, ``[campaign.dispersions]``, ``[margin]``) are in :mod:`harness.config.campaign_tables`
+(``[campaign]``, ``[campaign.dispersions]``, ``[margin]``) are in
+:mod:`harness.config.campaign_tables`
 and re-exported here.
 """
 

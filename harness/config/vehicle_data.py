@@ -1,4 +1,4 @@
-"""The GHAME3 point-mass model, built from the decks shipped with the aircraft (``aircraft/decks``)."""
+"""The GHAME3 point-mass model, built from the decks shipped in ``aircraft/decks``."""
 
 from __future__ import annotations
 

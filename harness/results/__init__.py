@@ -1,0 +1,1 @@
+"""The results contract: run rows, verdicts, the gate, statistics, provenance, atomic writes."""

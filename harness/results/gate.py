@@ -51,7 +51,8 @@ _KEEP = 1000
 class MethodCheck:
     """The check of one method over its cases (one case for a run).
 
-    Each row is judged by :func:`harness.results.contract.judge`. Without a probabilistic requirement
+    Each row is judged by :func:`harness.results.contract.judge`. Without a probabilistic
+    requirement
     ``passed`` says every case is within the bounds; with ``probability`` P and
     ``confidence`` C it says the one-sided Clopper-Pearson upper bound on the failure
     probability, at confidence C, is at most 1 - P. ``meets`` says the method meets its

@@ -1,0 +1,1 @@
+"""Running scenarios: one scenario's run, campaigns, executors, the manifest, preflight, cases."""

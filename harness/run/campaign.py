@@ -566,7 +566,6 @@ def run_campaign(
         An existing campaign without `resume`/`overwrite`, changed settings on resume, a
         drawn value outside its key's range, or an executor that cannot start.
     """
-
     t_start = time.perf_counter()
     out = Path(out_dir)
     methods = tuple(methods or scenario.campaign.methods or scenario.methods)

@@ -1,0 +1,1 @@
+"""Simulation: the plants, the sensors and the closed loop (sensors -> law -> plant)."""

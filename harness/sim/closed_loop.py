@@ -217,7 +217,6 @@ class RunResult:
 
     def summary(self, bounds: Bounds) -> dict:
         """The per-method entry of ``summary.json`` (file units: degrees, kPa)."""
-
         extra = dict(self.plant_summary)
         extra.update(self.law_summary)
         if self.beta_hat:

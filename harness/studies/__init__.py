@@ -1,0 +1,1 @@
+"""Verification studies on the campaign engine: margin, falsification, sensitivity."""

@@ -227,7 +227,6 @@ def run_falsify(
         No ``[campaign.dispersions]``, ``budget < 2``, an unknown optimiser, or a study
         directory that cannot be used.
     """
-
     if optimizer not in OPTIMIZERS:
         raise StudyError(f"--optimizer: expected one of {', '.join(OPTIMIZERS)}, got {optimizer!r}")
     if budget < 2:

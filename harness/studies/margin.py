@@ -2,7 +2,8 @@
 
 Each axis of the scenario's ``[margin]`` table is a 1-D search from the scenario's own value
 (or the axis's ``from``) toward ``toward``. A value *fails* when the method fails Table 1
-(:func:`harness.results.contract.robustness` < 0, or a failed run) in at least one of the noise seeds:
+(:func:`harness.results.contract.robustness` < 0, or a failed run) in at least one of the noise
+seeds:
 the scenario's ``seed`` and ``seeds - 1`` more derived from it
 (:func:`harness.config.dispersions.case_seed`), the same at every value (common random numbers).
 
@@ -272,7 +273,6 @@ def run_margin(
         No ``[margin]`` table, a bad axis, ``seeds < 1``, or a study directory that cannot
         be used.
     """
-
     if seeds < 1:
         raise StudyError(f"--seeds: expected an integer >= 1, got {seeds}")
     methods = tuple(methods or scenario.methods)

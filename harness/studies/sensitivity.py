@@ -136,7 +136,6 @@ def run_sensitivity(
     dict
         The content of ``sensitivity.json``.
     """
-
     if method not in SA_METHODS:
         raise StudyError(f"--method: expected one of {', '.join(SA_METHODS)}, got {method!r}")
     samples = samples if samples is not None else (10 if method == "morris" else 64)

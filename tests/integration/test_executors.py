@@ -7,7 +7,8 @@ import sys
 
 from harness.run.executors import make_executor
 
-# What a campaign case imports on its first run (harness.sim.closed_loop and the point-mass plant pull
+# What a campaign case imports on its first run (harness.sim.closed_loop and the point-mass plant
+# pull
 # in the guidance laws, numba and pandas): ~1.5 s a worker if each imported them itself.
 WARM = (
     "harness.sim.closed_loop",

@@ -1,4 +1,4 @@
-"""harness.results.contract: judge, robustness, coercion, flattening, confidence statistics, file checks."""
+"""harness.results.contract: judge, robustness, coercion, flattening, statistics, file checks."""
 
 from __future__ import annotations
 
