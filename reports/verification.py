@@ -47,9 +47,13 @@ def study_kind(path: str | Path) -> str | None:
     return None
 
 
+def _no_constant(name: str) -> Any:
+    raise ValueError(f"{name} where a number belongs (a harness study writes null)")
+
+
 def _read(path: Path) -> dict[str, Any]:
     try:
-        doc = json.loads(path.read_text())
+        doc = json.loads(path.read_text(), parse_constant=_no_constant)
     except (OSError, ValueError) as exc:
         raise ResultsError(f"{path}: not a readable study document: {exc}") from None
     if not isinstance(doc, dict) or "kind" not in doc:
@@ -353,10 +357,16 @@ def study_report(dirs: Sequence[str | Path]) -> Report | None:
     path = Path(dirs[0])
     kind = kinds[0]
     doc = _read(path / STUDY_FILES[kind])
-    body = {
-        "margin": _margin_sections,
-        "falsify": _falsify_sections,
-        "sensitivity": _sensitivity_sections,
-    }[kind](doc)
-    title = f"{kind.capitalize()} study: {doc['scenario']['name']}"
-    return Report(title, f"{doc.get('plant', '?')} plant", [_header(doc, path), *body])
+    try:
+        body = {
+            "margin": _margin_sections,
+            "falsify": _falsify_sections,
+            "sensitivity": _sensitivity_sections,
+        }[kind](doc)
+        title = f"{kind.capitalize()} study: {doc['scenario']['name']}"
+        return Report(title, f"{doc.get('plant', '?')} plant", [_header(doc, path), *body])
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
+        what = f"missing key {exc}" if isinstance(exc, KeyError) else f"{exc}"
+        raise ResultsError(
+            f"{path / STUDY_FILES[kind]}: not a {kind} study document ({what})"
+        ) from None

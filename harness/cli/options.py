@@ -1,184 +1,206 @@
-"""Helpers shared by the subcommand modules of the CLI (:mod:`harness.cli.app` and its siblings).
+"""The flags the subcommands share, declared once, as argparse parent parsers (the dvc pattern).
 
-The one-line error, the exit codes, the output-path checks of ``run``, ``campaign`` and
-``report``, the ``--methods`` option and the ``--report`` flag. :mod:`harness.cli.app` re-exports
-them.
+A subcommand module builds its parser from these parents::
+
+    parser = subparsers.add_parser("margin", parents=[SCENARIO, EXECUTION, OUTPUT, ...])
+
+so ``--executor``, ``--workers``, ``--scheduler``, ``--resume``, ``--quiet``, ``--overwrite``,
+``--report`` and ``--methods`` mean the same, and are checked the same way, in every command.
+Integer flags are checked by argparse itself (:func:`int_at_least`), so ``--workers 0`` is a
+one-line usage error before anything starts.
+
+The parser class is :class:`OneLineParser`: a usage error is one line on stderr, ``error:
+harness <command>: <message>``, and exit code 2, as for every other bad input.
 """
 
 from __future__ import annotations
 
 import argparse
-import logging
-import re
+import difflib
 import sys
-from pathlib import Path
+from collections.abc import Callable
+from typing import NoReturn
 
 from harness.errors import HarnessError
 
-# One logger name for the whole CLI, whichever of its modules logs (``-v`` shows harness.cli.app).
-_LOG = logging.getLogger("harness.cli.app")
+__all__ = [
+    "EXECUTION",
+    "EXIT_INTERRUPTED",
+    "EXIT_NOT_MET",
+    "EXIT_OK",
+    "EXIT_USAGE",
+    "METHODS",
+    "OVERWRITE",
+    "QUIET",
+    "REPORT",
+    "RESUME",
+    "SCENARIO",
+    "OneLineParser",
+    "add_out",
+    "close_bars",
+    "int_at_least",
+    "methods_arg",
+    "print_error",
+    "samples_arg",
+]
 
+#: Exit code when every expectation is met.
+EXIT_OK = 0
+#: Exit code when an expectation is not met (a method outside its bounds, a failed case).
+EXIT_NOT_MET = 1
 #: Exit code for a user error (bad scenario, missing file, bad arguments), as argparse uses.
 EXIT_USAGE = 2
-#: Exit code after Ctrl-C.
+#: Exit code after Ctrl-C (SIGTERM gives 128 + 15).
 EXIT_INTERRUPTED = 130
 
 
-def _error(message: str) -> None:
-    """Print one user-facing error line on stderr (newlines inside it become spaces)."""
+def close_bars() -> None:
+    """Close every open tqdm progress bar, so that the next line starts on a clean line."""
+    tqdm_module = sys.modules.get("tqdm")
+    if tqdm_module is None:
+        return
+    for bar in list(getattr(tqdm_module.tqdm, "_instances", ())):
+        bar.close()
+
+
+def print_error(message: str) -> None:
+    """Print one user-facing error line on stderr, after closing any open progress bar.
+
+    Newlines inside `message` become spaces: an error is always one line.
+    """
+    close_bars()
     print(f"error: {' '.join(str(message).split())}", file=sys.stderr)
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose usage errors are one line (no usage block) and exit 2."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``error: <prog>: <message>`` and exit with :data:`EXIT_USAGE`."""
+        print_error(f"{self.prog}: {message} (see {self.prog} --help)")
+        raise SystemExit(EXIT_USAGE)
+
+
 # --------------------------------------------------------------------------------------------
-# Output paths (run, campaign, report): write only where asked
+# Argument types (argparse turns their ArgumentTypeError into the one-line usage error)
 # --------------------------------------------------------------------------------------------
 
-#: Pseudo file systems no result is ever written to.
-_FORBIDDEN_ROOTS = (Path("/proc"), Path("/sys"), Path("/dev"))
 
+def int_at_least(least: int) -> Callable[[str], int]:
+    """An argparse type: an integer >= `least` (``1e4`` is read as 10000)."""
 
-def safe_folder_name(name: str) -> str:
-    """A scenario name made safe as one folder name under ``results/``.
-
-    Every character outside ``A-Z a-z 0-9 _ . -`` becomes ``_`` (so ``/`` makes no nested
-    folder), and leading or trailing dots and underscores are stripped (so ``..`` climbs
-    nowhere): ``"../../escape"`` -> ``"escape"``. An empty result is ``"scenario"``.
-    """
-    safe = re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("._")
-    return safe[:100] or "scenario"
-
-
-def _resolve_out(value: str | Path, flag: str = "--out") -> Path:
-    """Resolve an output path; refuse a symlink loop and the pseudo file systems."""
-    try:
-        resolved = Path(value).expanduser().resolve()
-    except (OSError, RuntimeError) as exc:  # RuntimeError: a symlink loop (Python < 3.13)
-        raise HarnessError(f"{flag} {value}: cannot resolve the path: {exc}") from None
-    for root in _FORBIDDEN_ROOTS:
-        if resolved == root or resolved.is_relative_to(root):
-            raise HarnessError(f"{flag} {value}: is under {root}, not a place for results")
-    for parent in resolved.parents:
-        if parent.exists() and not parent.is_dir():
-            raise HarnessError(f"{flag} {value}: {parent} is a file, not a directory")
-    return resolved
-
-
-def _out_dir(value: str | None, scenario_name: str) -> Path:
-    """The results directory of ``run``/``campaign``: ``--out`` checked, or the safe default."""
-    if value is None:
-        return Path("results") / safe_folder_name(scenario_name)
-    resolved = _resolve_out(value)
-    if resolved.exists() and not resolved.is_dir():
-        raise HarnessError(f"--out {value}: is an existing file (--out names a directory)")
-    return Path(value)
-
-
-_CAMPAIGN_FILES = ("manifest.jsonl", "cases.csv", "campaign.json", "results.csv")
-
-
-def _kind_in(out: Path) -> str | None:
-    """The kind of result already in `out`: "run", "campaign", None (none) or "foreign".
-
-    "foreign" is a summary.json the harness did not write.
-    """
-    import json
-
-    if (out / "manifest.jsonl").is_file() or (out / "campaign.json").is_file():
-        return "campaign"
-    path = out / "summary.json"
-    if not path.exists():
-        return None
-    try:
-        summary = json.loads(path.read_text())
-    except (OSError, ValueError, UnicodeDecodeError):
-        return "foreign"
-    if not isinstance(summary, dict) or "harness_version" not in summary:
-        return "foreign"
-    kind = summary.get("kind", "run")
-    return kind if kind in ("run", "campaign") else "foreign"
-
-
-def _one_kind(out: Path, kind: str, overwrite: bool) -> None:
-    """Refuse to write a `kind` result over the other kind's, unless `overwrite`.
-
-    With `overwrite` the other kind's files (all written by the harness) are removed, so the
-    folder holds one kind.
-    """
-    other = _kind_in(out)
-    if other == "foreign" and not overwrite:
-        raise HarnessError(
-            f"{out}/summary.json: exists and is not a harness summary; not overwriting it "
-            "(use another --out, or --overwrite)"
-        )
-    if other in (None, "foreign", kind):
-        return
-    if not overwrite:
-        raise HarnessError(
-            f"{out}: holds a {other} result; a {kind} there would replace its summary.json; "
-            "use another --out, or --overwrite"
-        )
-    _LOG.warning("%s: replacing a %s result (--overwrite)", out, other)
-    if other == "campaign":
-        for name in (*_CAMPAIGN_FILES, "summary.json"):
-            (out / name).unlink(missing_ok=True)
-    else:
-        import json
-
+    def parse(text: str) -> int:
         try:
-            runs = json.loads((out / "summary.json").read_text()).get("runs") or []
-        except (OSError, ValueError, AttributeError):
-            runs = []
-        for run in runs:
-            method = run.get("method") if isinstance(run, dict) else None
-            if isinstance(method, str) and safe_folder_name(method) == method:
-                (out / f"{method}.csv").unlink(missing_ok=True)
-        (out / "summary.json").unlink(missing_ok=True)
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if not value.is_integer():
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
+        if value < least:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {least}, got {text}")
+        return int(value)
+
+    parse.__name__ = f"integer >= {least}"
+    return parse
 
 
-# --------------------------------------------------------------------------------------------
-# --methods (run, bench, campaign, check, compare, the studies) and --report
-# --------------------------------------------------------------------------------------------
+def samples_arg(text: str) -> int:
+    """``--samples``: an integer, also written as ``1e4`` (its range is checked by the command)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if not value.is_integer():
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
+    return int(value)
 
 
-def _methods_arg(value: str | None) -> tuple[str, ...] | None:
+def methods_arg(value: str | None) -> tuple[str, ...] | None:
+    """Parse ``--methods a,b``: known method names, none twice (None when not given).
+
+    Raises
+    ------
+    HarnessError
+        An empty, unknown or repeated name (with a "did you mean" hint).
+    """
     if value is None:
         return None
-    from harness.config.scenario import METHODS
+    from harness.config.scenario import METHODS as KNOWN
 
     names = tuple(m.strip() for m in value.split(","))
     if not any(names):
-        raise HarnessError(
-            f"--methods: expected one or more of {', '.join(METHODS)}, got {value!r}"
-        )
+        raise HarnessError(f"--methods: expected one or more of {', '.join(KNOWN)}, got {value!r}")
     if not all(names):
         raise HarnessError(f"--methods: an empty name in {value!r}")
     for name in names:
         if names.count(name) > 1:
             raise HarnessError(f"--methods: {name!r} is named twice")
-        if name not in METHODS:
-            import difflib
-
-            close = difflib.get_close_matches(name, METHODS, n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else f"; one of {', '.join(METHODS)}"
+        if name not in KNOWN:
+            close = difflib.get_close_matches(name, KNOWN, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else f"; one of {', '.join(KNOWN)}"
             raise HarnessError(f"--methods: unknown method {name!r}{hint}")
     return names
 
 
-def _add_report_flag(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--report",
-        action="store_true",
-        help="build DIR/report.html and DIR/report.pdf at the end (see `harness report`)",
-    )
+# --------------------------------------------------------------------------------------------
+# Parent parsers: each shared flag declared here, once
+# --------------------------------------------------------------------------------------------
 
 
-def _print_written(written: dict) -> None:
-    for path in written.values():
-        print(f"report: {path}")
+def _parent() -> argparse.ArgumentParser:
+    return argparse.ArgumentParser(add_help=False)
 
 
-def _report_if_asked(args: argparse.Namespace, out) -> None:
-    if getattr(args, "report", False):
-        from reports.build import write_report
+#: ``SCENARIO``: the scenario TOML file.
+SCENARIO = _parent()
+SCENARIO.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
 
-        _print_written(write_report([out]))
+#: ``--quiet``: no progress bar.
+QUIET = _parent()
+QUIET.add_argument("--quiet", action="store_true", help="no progress bar")
+
+#: ``--overwrite``: replace what the output folder holds (another kind's result included).
+OVERWRITE = _parent()
+OVERWRITE.add_argument(
+    "--overwrite",
+    action="store_true",
+    help="replace the result already in DIR (of this kind or another)",
+)
+
+#: ``--resume``: continue the campaign or study in DIR.
+RESUME = _parent()
+RESUME.add_argument(
+    "--resume", action="store_true", help="continue in DIR (the finished runs are kept)"
+)
+
+#: ``--report``: build the report at the end.
+REPORT = _parent()
+REPORT.add_argument(
+    "--report",
+    action="store_true",
+    help="build DIR/report.html and DIR/report.pdf at the end (see `harness report`)",
+)
+
+#: ``--methods A,B``: a subset of the scenario's methods.
+METHODS = _parent()
+METHODS.add_argument("--methods", metavar="A,B", help="comma-separated subset of methods")
+
+#: ``--executor``, ``--workers``, ``--scheduler``: where the runs of a campaign or study go.
+EXECUTION = _parent()
+EXECUTION.add_argument(
+    "--executor",
+    choices=("serial", "process", "dask"),
+    default="process",
+    help="where runs go (default: process, one worker per core)",
+)
+EXECUTION.add_argument(
+    "--workers", type=int_at_least(1), help="worker processes (default: one per core)"
+)
+EXECUTION.add_argument(
+    "--scheduler", metavar="ADDRESS", help="dask scheduler, e.g. tcp://10.0.0.5:8786"
+)
+
+
+def add_out(parser: argparse.ArgumentParser, default: str, what: str = "results directory") -> None:
+    """Add ``--out DIR`` (the one output option; its checks: :mod:`harness.cli.output`)."""
+    parser.add_argument("--out", metavar="DIR", help=f"{what} (default: {default})")

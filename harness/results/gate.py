@@ -10,7 +10,7 @@ violations are the counts made during the run, against the run's own control bou
 
 The gate: each method has an expectation (the scenario's ``[expect]``, recorded in the
 result): ``within`` (every case within the bounds, or the probabilistic requirement of
-``--probability``/``--confidence``), ``outside`` (no case within) or ``any``. A method meets it
+``--max-p-fail``/``--confidence``), ``outside`` (no case within) or ``any``. A method meets it
 or not. A judged number that is missing, empty, text or not finite in a row that says it
 finished is a violation of its own, named with the case and the field, whatever the
 expectation: the gate never passes a number it cannot read.
@@ -53,9 +53,9 @@ class MethodCheck:
 
     Each row is judged by :func:`harness.results.contract.judge`. Without a probabilistic
     requirement
-    ``passed`` says every case is within the bounds; with ``probability`` P and
+    ``passed`` says every case is within the bounds; with ``max_p_fail`` P and
     ``confidence`` C it says the one-sided Clopper-Pearson upper bound on the failure
-    probability, at confidence C, is at most 1 - P. ``meets`` says the method meets its
+    probability, at confidence C, is at most P. ``meets`` says the method meets its
     expectation (``expect``), which is what the exit code of ``harness check`` follows.
     """
 
@@ -73,7 +73,7 @@ class MethodCheck:
     bad_numbers: list[tuple[Any, str, Any]] = field(default_factory=list)
     n_bad_numbers: int = 0
     reasons: list[tuple[Any, str]] = field(default_factory=list)
-    probability: float | None = None
+    max_p_fail: float | None = None
     confidence: float | None = None
 
     @property
@@ -93,9 +93,23 @@ class MethodCheck:
         """The requirement holds (see the class docstring), every judged number readable."""
         if self.n == 0 or self.n_bad_numbers:
             return False
-        if self.probability is None:
+        if self.max_p_fail is None:
             return self.within == self.n
-        return self.p_fail_upper <= 1.0 - self.probability
+        return self.p_fail_upper <= self.max_p_fail
+
+    def requirement_text(self) -> str:
+        """The probabilistic requirement's result, as the bound computed (empty without one).
+
+        ``p_fail <= 0.99 % at 95 % confidence (0 of 300 cases outside the bounds):
+        requirement p_fail <= 1 % met``.
+        """
+        if self.max_p_fail is None or self.p_fail_upper is None:
+            return ""
+        return (
+            f"p_fail <= {100 * self.p_fail_upper:.3g} % at {100 * self.confidence:g} % "
+            f"confidence ({self.n_outside} of {self.n} cases outside the bounds): requirement "
+            f"p_fail <= {100 * self.max_p_fail:.3g} % {'met' if self.passed else 'not met'}"
+        )
 
     @property
     def meets(self) -> bool:
@@ -160,8 +174,24 @@ def _rows(results_dir: Path, summary: dict[str, Any]) -> Iterator[tuple[Any, dic
         for run in runs:
             yield "-", flatten(run)
         return
+    n_cases = summary.get("n_cases")
     for row in read_results_csv(results_dir / RESULTS):
-        yield row.get("case_id"), row
+        case = row.get("case_id")
+        if isinstance(n_cases, int) and not _case_in(case, n_cases):
+            raise ResultsError(
+                f"{results_dir / RESULTS}: case_id {case!r}: not a case of this campaign "
+                f"(expected an integer in [0, {n_cases - 1}])"
+            )
+        yield case, row
+
+
+def _case_in(case: Any, n_cases: int) -> bool:
+    """`case` is an integer case id of a campaign of `n_cases` cases."""
+    try:
+        x = float(case)
+    except (TypeError, ValueError):
+        return False
+    return x.is_integer() and 0 <= x < n_cases
 
 
 def _type(x: Any) -> str:
@@ -183,7 +213,7 @@ def check_results(
     bounds: Mapping[str, Any] | None = None,
     methods: Sequence[str] | None = None,
     *,
-    probability: float | None = None,
+    max_p_fail: float | None = None,
     confidence: float | None = None,
 ) -> tuple[dict[str, float], list[MethodCheck], dict[str, Any]]:
     """Check every row of a run or campaign against the bounds and the expectations.
@@ -197,9 +227,10 @@ def check_results(
         TOML file) that replace those stored in the summary.
     methods : sequence of str, optional
         Check only these methods (each must be in the result).
-    probability, confidence : float, optional
-        A probabilistic requirement: "a fraction `probability` of cases within the bounds,
-        shown with `confidence`". Given together; without them every case must pass.
+    max_p_fail, confidence : float, optional
+        A probabilistic requirement: "the failure probability is at most `max_p_fail`,
+        shown with `confidence`" (the Clopper-Pearson bound). Given together; without them
+        every case must pass.
 
     Returns
     -------
@@ -229,6 +260,8 @@ def check_results(
             x = bounds[key]
             if isinstance(x, str) or not math.isfinite(number(x)):
                 raise ResultsError(f"{where}: bounds: {key}: expected a number, got {x!r}")
+            if number(x) < 0:  # |dh| <= -1 m judges nothing: a tampered or broken summary
+                raise ResultsError(f"{where}: bounds: {key}: expected a number >= 0, got {x!r}")
     expect = _expectations(summary)
     checks: dict[str, MethodCheck] = {}
     for case, row in _rows(results_dir, summary):
@@ -239,7 +272,7 @@ def check_results(
             recorded = row.get("expect")
             chosen = recorded if recorded in EXPECTATIONS else expect.get(method, "within")
             checks[method] = MethodCheck(
-                method, expect=chosen, probability=probability, confidence=confidence
+                method, expect=chosen, max_p_fail=max_p_fail, confidence=confidence
             )
         checks[method].add(case, row, bounds)
     if methods is not None:
@@ -282,6 +315,8 @@ def gate_messages(checks: Iterable[MethodCheck], campaign: bool) -> list[str]:
             if campaign
             else ("within the bounds" if c.within else "outside the bounds")
         )
+        if c.max_p_fail is not None:
+            got = c.requirement_text()
         if c.failed:
             case, reason = c.reasons[0]
             got += f"; {c.failed} failed ({_case(case, campaign)}: {reason})"
@@ -301,8 +336,9 @@ def verdict_json(
         ``bounds``, ``bounds_source`` and per method in ``methods``: ``method``, ``expect``,
         ``meets_expectation``, ``result``, ``cases``, ``failed``, ``within_bounds``, ``over``,
         ``worst`` (null where no number), ``commanded_violations``, ``failing_cases`` and
-        ``unreadable`` (case, field, value) lists (at most 1000 each), ``probability``,
-        ``confidence`` and ``p_fail_upper`` (null without a requirement), and ``messages``.
+        ``unreadable`` (case, field, value) lists (at most 1000 each), ``max_p_fail``,
+        ``confidence`` and ``p_fail_upper`` (null without a requirement; ``probability`` is
+        ``1 - max_p_fail``, the pass fraction, kept for older readers), and ``messages``.
     """
 
     def num(x: float | None) -> float | None:
@@ -330,7 +366,8 @@ def verdict_json(
                     {"case": _jsonable_case(case), "field": col, "value": _jsonable_value(v)}
                     for case, col, v in c.bad_numbers
                 ],
-                "probability": c.probability,
+                "max_p_fail": c.max_p_fail,
+                "probability": None if c.max_p_fail is None else 1.0 - c.max_p_fail,
                 "confidence": c.confidence,
                 "p_fail_upper": num(c.p_fail_upper),
             }
@@ -392,11 +429,6 @@ def format_check(
         "within / outside / any)"
     )
     for c in checks:
-        if c.probability is not None:
-            lines.append(
-                f"{c.method}: {c.n_outside} of {c.n} cases outside the bounds; "
-                f"p_fail <= {100 * c.p_fail_upper:.3g} % at {100 * c.confidence:g} % confidence "
-                f"(requirement: <= {100 * (1 - c.probability):.3g} %) -> "
-                f"{'PASS' if c.passed else 'FAIL'}"
-            )
+        if c.max_p_fail is not None and c.n:
+            lines.append(f"{c.method}: {c.requirement_text()}")
     return "\n".join(lines)

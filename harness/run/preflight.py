@@ -15,7 +15,7 @@ from guidance.reference import Reference
 from harness.config.scenario import Scenario
 from harness.errors import ScenarioError
 
-__all__ = ["check_aircraft", "preflight"]
+__all__ = ["check_aircraft", "check_plant", "preflight"]
 
 
 def check_aircraft(scenario: Scenario) -> None:
@@ -45,8 +45,40 @@ def check_aircraft(scenario: Scenario) -> None:
         raise bad(f"not a JSBSim aircraft (root element <{root.tag}>, expected <fdm_config>)")
 
 
+def check_plant(scenario: Scenario, ref: Reference) -> None:
+    """Build the scenario's truth plant at its initial state, as a run does, and drop it.
+
+    What a run refuses of the plant (JSBSim cannot load the aircraft, a property the plant
+    needs is missing from it, the initial mass or state lies outside the aircraft's) is refused
+    here, before anything flies. A plant that loads but cannot be trimmed is a failed run, not
+    a bad input, and passes.
+
+    Raises
+    ------
+    PlantError
+        As the plant raises it (a :class:`~harness.errors.HarnessError`).
+    """
+    from harness.config.vehicle_data import load_ghame3
+    from harness.errors import PlantFailure
+    from harness.sim.closed_loop import initial_truth_state
+    from harness.sim.plants import make_plant
+
+    period = scenario.guidance.period_s
+    try:
+        make_plant(
+            scenario,
+            load_ghame3(),
+            ref,
+            initial_truth_state(scenario, ref),
+            ref.control_at(0.5 * period),
+            scenario.bounds,
+        )
+    except PlantFailure:
+        pass
+
+
 def preflight(
-    scenario: Scenario, *, reference: bool = True, cases: bool = False
+    scenario: Scenario, *, reference: bool = True, cases: bool = False, plant: bool = False
 ) -> Reference | None:
     """Read and check everything a run (or a campaign) of `scenario` will read.
 
@@ -60,6 +92,8 @@ def preflight(
     cases : bool
         Also draw the campaign's case table (size limits, drawn values in each key's range)
         when the scenario has dispersions.
+    plant : bool
+        Also build the truth plant as a run does (:func:`check_plant`; needs `reference`).
 
     Returns
     -------
@@ -71,6 +105,8 @@ def preflight(
     ScenarioError
         On a bad reference file or sidecar, a guidance period not shorter than the reference
         flight, a bad aircraft file, a case table too large, or a drawn value out of range.
+    PlantError
+        With `plant`: a plant the run could not build.
     """
     from harness.config.reference_io import read_reference
 
@@ -86,6 +122,8 @@ def preflight(
             )
     if scenario.plant.type == "jsbsim":
         check_aircraft(scenario)
+        if plant and ref is not None:
+            check_plant(scenario, ref)
     if cases and scenario.campaign.dispersions:
         from harness.run.campaign import build_cases
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 
 import numpy as np
@@ -33,11 +33,16 @@ def run_and_store(
     out_dir: Path,
     methods: Iterable[str] | None = None,
     on_done: Callable[[RunResult], None] | None = None,
+    compile_s: Mapping[str, float] | None = None,
 ) -> dict:
     """Fly each method and write ``out_dir/summary.json`` and ``out_dir/<method>.csv``.
 
     The summary is rewritten (atomically) after every method, so an interrupted run keeps the
     methods that finished.
+
+    ``compile_s`` (from :func:`harness.run.warmup.warm_up`, run before) is recorded in each
+    method's row as ``compile_s`` (0.0 when not given): the numba compile its warm-up paid,
+    which is not in ``wall_s``.
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -48,6 +53,7 @@ def run_and_store(
             out_dir / f"{method}.csv", result.to_pandas().to_csv(index=False, float_format="%.9g")
         )
         entry = result.summary(scenario.bounds)
+        entry["compile_s"] = float((compile_s or {}).get(method, 0.0))
         summary["runs"].append(record_expectation(entry, scenario.expect.of(method)))
         write_summary(out_dir, summary)
         if on_done is not None:
@@ -72,10 +78,13 @@ def format_table(summary: dict, paper: bool = True) -> str:
     A ``!`` after a number marks a bound it breaks.
     """
     b = summary["bounds"]
+    # compile_s: the first run's numba compile, shown only when a run paid one
+    compiled = any(r.get("compile_s") for r in summary["runs"])
     head = (
         f"{'method':24s} {'status':6s} {'dh_m':>10s} {'dv_mps':>10s} {'dgamma_deg':>10s} "
         f"{'q_max_kpa':>10s} {'viol_cmd':>8s} {'viol_app':>8s} {'wall_s':>7s} "
-        f"{'step_ms':>13s}  result expect  {'gate':>7s}"
+        + (f"{'compile_s':>9s} " if compiled else "")
+        + f"{'step_ms':>13s}  result expect  {'gate':>7s}"
     )
     lines = [
         f"bounds: |dh| <= {b['dh_m']:g} m, |dv| <= {b['dv_mps']:g} m/s, "
@@ -96,7 +105,9 @@ def format_table(summary: dict, paper: bool = True) -> str:
             f"{r['method']:24s} {r['status']:6s} {_mark(t['dh_m'], b['dh_m'])}"
             f"{_mark(t['dv_mps'], b['dv_mps'])}{_mark(t['dgamma_deg'], b['dgamma_deg'])}"
             f"{_mark(q, b['q_max_kpa'])}{vc:8d}{'!' if vc else ' '}{va:8d} {r['wall_s']:7.2f} "
-            f"{step['median']:6.2f}/{step['p95']:6.2f}  {'PASS' if r['within_bounds'] else 'FAIL'}"
+            + (f"{r.get('compile_s') or 0.0:9.2f} " if compiled else "")
+            + f"{step['median']:6.2f}/{step['p95']:6.2f}  "
+            f"{'PASS' if r['within_bounds'] else 'FAIL'}"
             f"   {r.get('expect', 'within'):7s} {_gate(r):>7s}"
         )
         if r["status"] != "ok":

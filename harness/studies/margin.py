@@ -41,6 +41,7 @@ from harness.studies.engine import Evaluation, Evaluator, Search, StudyError, bo
 __all__ = [
     "BRACKET_FRACTIONS",
     "MAX_BOX_CORNERS",
+    "check_margin_table",
     "format_margin",
     "margin_search",
     "run_margin",
@@ -233,6 +234,21 @@ def _check_box(scenario: Scenario, points: Callable, k: float) -> None:
                     f"({exc.message}); lower toward",
                     table="margin",
                 ) from None
+
+
+def check_margin_table(scenario: Scenario) -> None:
+    """Check the ``[margin]`` axes exactly as :func:`run_margin` does before it flies (no run).
+
+    For ``harness validate``, which must refuse what ``harness margin`` would refuse.
+
+    Raises
+    ------
+    ScenarioError
+        No ``[margin]`` table, or an axis :func:`run_margin` refuses.
+    """
+    for axis in _axes(scenario):
+        if axis["key"] == BOX_SCALE:
+            _check_box(scenario, _box_points(scenario), axis["toward"])
 
 
 def run_margin(

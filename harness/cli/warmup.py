@@ -1,0 +1,122 @@
+"""``harness warmup [SCENARIO ...]``: compile the numerical core ahead (CI images, clusters).
+
+Also :func:`compile_first`, which every command that flies calls before its first run: on a
+cold numba cache (a fresh install, or after an edit of ``guidance/core``) it prints one line,
+``compiling the numerical core, first run only, about N s``, shows a progress bar over the
+methods, and compiles by flying a few guidance steps of each
+(:func:`harness.run.warmup.warm_up`), so that the compile stays out of every run's ``wall_s``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Sequence
+
+from harness.cli.options import QUIET
+
+__all__ = ["add_parser", "compile_first", "run"]
+
+
+def compile_first(
+    scenario, model, ref, methods: Sequence[str], *, quiet: bool = False, always: bool = False
+) -> dict[str, float]:
+    """Compile the kernels `methods` need on `scenario`'s plant before anything is timed.
+
+    Parameters
+    ----------
+    scenario, model, ref
+        What the command will fly.
+    methods : sequence of str
+        The methods it will fly.
+    quiet : bool
+        No progress bar (the one-line announcement is still printed, on stderr).
+    always : bool
+        Warm up even when the cache looks warm (``harness run``: the kernels are then loaded
+        before the timed loop too, and a partly cold cache is still measured).
+
+    Returns
+    -------
+    dict
+        ``{method: compile_s}`` (see :func:`harness.run.warmup.warm_up`); empty when nothing
+        was warmed.
+    """
+    from harness.run.warmup import compile_announcement, core_state, warm_up
+
+    state = core_state()
+    if not (state.is_cold or always):
+        return {}
+    bar = None
+    if state.is_cold:
+        print(compile_announcement(state), file=sys.stderr, flush=True)
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(methods), desc="compiling", unit="method", disable=quiet, leave=False)
+
+    started: list[str] = []
+
+    def step(method: str) -> None:
+        if bar is not None:
+            if started:
+                bar.update(1)
+            bar.set_postfix_str(method)
+        started.append(method)
+
+    try:
+        return warm_up(scenario, model, ref, methods, on_method=step)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register ``harness warmup [SCENARIO ...]``."""
+    parser = subparsers.add_parser(
+        "warmup",
+        parents=[QUIET],
+        help="compile the numerical core ahead (for CI images and clusters)",
+        description="Compile every kernel the given scenarios' methods call (default: the "
+        "shipped point-mass and JSBSim scenarios) into numba's on-disk cache, so that the "
+        "first run of a new install, image or cluster worker does not compile. Prints what "
+        "was compiled and how long it took.",
+    )
+    parser.add_argument(
+        "scenarios", nargs="*", metavar="SCENARIO", help="scenario TOML files to warm for"
+    )
+    parser.set_defaults(func=run)
+    return parser
+
+
+def _default_scenarios() -> list[str]:
+    from pathlib import Path
+
+    from harness.errors import HarnessError
+
+    here = Path(__file__).resolve().parents[2] / "scenarios"
+    paths = [here / "paper_comparison.toml", here / "jsbsim_nominal.toml"]
+    if not all(p.is_file() for p in paths):
+        raise HarnessError(
+            f"{here}: the shipped scenarios are not there; name a SCENARIO to warm up for"
+        )
+    return [str(p) for p in paths]
+
+
+def run(args: argparse.Namespace) -> int:
+    """Warm the cache for each scenario's methods; print the compile time."""
+    from harness.config.scenario import METHODS
+    from harness.run.single import prepare
+    from harness.run.warmup import core_state
+
+    before = core_state()
+    tic = time.perf_counter()
+    for path in args.scenarios or _default_scenarios():
+        scenario, model, ref = prepare(path)
+        methods = [m for m in METHODS if m in scenario.methods or m != "nmpc"]
+        compile_first(scenario, model, ref, methods, quiet=args.quiet, always=True)
+    after = core_state()
+    print(
+        f"warm: {after.n_kernels - len(after.cold)} of {after.n_kernels} kernels cached "
+        f"({len(before.cold) - len(after.cold)} compiled now, {time.perf_counter() - tic:.1f} s)"
+    )
+    return 0
