@@ -77,6 +77,7 @@ class OneLineParser(argparse.ArgumentParser):
 
     def error(self, message: str) -> NoReturn:
         """Print ``error: <prog>: <message>`` and exit with :data:`EXIT_USAGE`."""
+        message = message.removeprefix("argument ")  # "--workers: expected ...", as ours read
         print_error(f"{self.prog}: {message} (see {self.prog} --help)")
         raise SystemExit(EXIT_USAGE)
 

@@ -257,9 +257,10 @@ def one_kind(out: Path, kind: str, overwrite: bool) -> None:
         return
     other = kind_in(out)
     if other == "foreign" and not overwrite:
+        name = "study.json" if (out / "study.json").exists() else "summary.json"
         raise HarnessError(
-            f"{out}: holds a summary.json or study.json the harness did not write; not "
-            "overwriting it (use another --out, or --overwrite)"
+            f"{out}/{name}: exists and is not a harness summary; not overwriting it "
+            "(use another --out, or --overwrite)"
         )
     if other is None or other == "foreign":
         return

@@ -111,8 +111,8 @@ def results_dirs(values: Sequence[str]) -> list[str]:
     """Check each results directory argument is a folder (one line otherwise)."""
     for value in values:
         resolved = resolve_out(value, "RESULTS_DIR")
-        if not resolved.is_dir():
-            raise HarnessError(f"{value}: not a results directory")
+        if resolved.exists() and not resolved.is_dir():
+            raise HarnessError(f"{value}: a file, not a results directory")
     return list(values)
 
 

@@ -78,7 +78,11 @@ def run_study(
 
     if args.resume and args.overwrite:
         raise HarnessError("--resume and --overwrite: give one (continue, or start again)")
-    scenario = load_scenario(Path(args.scenario).resolve())
+    try:
+        absolute = Path(args.scenario).resolve()
+    except (OSError, RuntimeError) as exc:  # RuntimeError: a symlink loop (Python < 3.13)
+        raise HarnessError(f"{args.scenario}: cannot resolve the path: {exc}") from None
+    scenario = load_scenario(absolute)
     ref = preflight(scenario)
     out = output_dir(args.out, scenario.name, kind, overwrite=args.overwrite, suffix=f"_{kind}")
     with locked(out):

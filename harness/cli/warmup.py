@@ -112,7 +112,8 @@ def run(args: argparse.Namespace) -> int:
     tic = time.perf_counter()
     for path in args.scenarios or _default_scenarios():
         scenario, model, ref = prepare(path)
-        methods = [m for m in METHODS if m in scenario.methods or m != "nmpc"]
+        # a named scenario: its methods; the shipped ones: every method but nmpc (no kernels)
+        methods = scenario.methods if args.scenarios else [m for m in METHODS if m != "nmpc"]
         compile_first(scenario, model, ref, methods, quiet=args.quiet, always=True)
     after = core_state()
     print(

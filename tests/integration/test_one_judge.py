@@ -135,7 +135,7 @@ def test_check_gates_on_the_probabilistic_requirement(
     [
         (["--probability", "1.5"], "--probability: expected a number in (0, 1), got 1.5"),
         (["--probability", "0.99", "--confidence", "0"], "--confidence: expected a number"),
-        (["--confidence", "0.9"], "--confidence: needs --probability"),
+        (["--confidence", "0.9"], "--confidence: needs --max-p-fail"),
     ],
 )
 def test_bad_levels_are_one_line_exit_2(tmp_path, capsys, args, match):
