@@ -40,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
         methods = ("tmpsp_classic", *methods)
     if "nmpc" in methods and "proposed" not in methods:  # nmpc is read against proposed
         methods = (*methods, "proposed")
-    compile_first(scenario, model, ref, methods, quiet=args.quiet, always=True)
+    compile_first(scenario, model, ref, methods, quiet=args.quiet)
     rows, terminal = {}, {}
     for method in methods:
         steps, walls = [], []

@@ -56,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
     out = output_dir(args.out, scenario.name, "run", overwrite=args.overwrite)
     todo = methods or scenario.methods
     with locked(out):
-        compile_s = compile_first(scenario, model, ref, todo, quiet=args.quiet, always=True)
+        compile_s = compile_first(scenario, model, ref, todo, quiet=args.quiet)
         bar = tqdm(
             total=len(todo), desc=scenario.name, unit="method", disable=args.quiet, leave=False
         )

@@ -1,10 +1,10 @@
 """``harness warmup [SCENARIO ...]``: compile the numerical core ahead (CI images, clusters).
 
 Also :func:`compile_first`, which every command that flies calls before its first run: on a
-cold numba cache (a fresh install, or after an edit of ``guidance/core``) it prints one line,
-``compiling the numerical core, first run only, about N s``, shows a progress bar over the
-methods, and compiles by flying a few guidance steps of each
-(:func:`harness.run.warmup.warm_up`), so that the compile stays out of every run's ``wall_s``.
+cold numba cache (a fresh install, or after an edit of ``guidance/core``) it compiles by flying a
+few guidance steps of each method (:func:`harness.run.warmup.warm_up`), so that the compile
+stays out of every run's ``wall_s``, and, when numba does compile, prints one line,
+``compiling the numerical core, first run only, about N s``, and a progress bar.
 """
 
 from __future__ import annotations
@@ -20,9 +20,14 @@ __all__ = ["add_parser", "compile_first", "run"]
 
 
 def compile_first(
-    scenario, model, ref, methods: Sequence[str], *, quiet: bool = False, always: bool = False
+    scenario, model, ref, methods: Sequence[str], *, quiet: bool = False
 ) -> dict[str, float]:
-    """Compile the kernels `methods` need on `scenario`'s plant before anything is timed.
+    """Compile (or load) the kernels `methods` need on `scenario`'s plant before any timing.
+
+    Flies a few guidance steps of each method (:func:`harness.run.warmup.warm_up`). When numba
+    starts a real compile (its cache missed), prints one line on stderr, ``compiling the
+    numerical core, first run only, about N s``, and shows a progress bar over the methods;
+    a warm cache prints nothing.
 
     Parameters
     ----------
@@ -31,42 +36,44 @@ def compile_first(
     methods : sequence of str
         The methods it will fly.
     quiet : bool
-        No progress bar (the one-line announcement is still printed, on stderr).
-    always : bool
-        Warm up even when the cache looks warm (``harness run``: the kernels are then loaded
-        before the timed loop too, and a partly cold cache is still measured).
+        No progress bar (the one-line announcement is still printed).
 
     Returns
     -------
     dict
-        ``{method: compile_s}`` (see :func:`harness.run.warmup.warm_up`); empty when nothing
-        was warmed.
+        ``{method: compile_s}`` (see :func:`harness.run.warmup.warm_up`).
     """
     from harness.run.warmup import compile_announcement, core_state, warm_up
 
     state = core_state()
-    if not (state.is_cold or always):
-        return {}
-    bar = None
-    if state.is_cold:
-        print(compile_announcement(state), file=sys.stderr, flush=True)
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(methods), desc="compiling", unit="method", disable=quiet, leave=False)
-
+    bars: list = []
     started: list[str] = []
 
+    def announce() -> None:
+        from tqdm import tqdm
+
+        print(compile_announcement(state), file=sys.stderr, flush=True)
+        bar = tqdm(
+            total=len(methods),
+            initial=max(0, len(started) - 1),
+            desc="compiling",
+            unit="method",
+            disable=quiet,
+            leave=False,
+        )
+        bar.set_postfix_str(started[-1] if started else "")
+        bars.append(bar)
+
     def step(method: str) -> None:
-        if bar is not None:
-            if started:
-                bar.update(1)
-            bar.set_postfix_str(method)
+        if bars and started:
+            bars[0].update(1)
+            bars[0].set_postfix_str(method)
         started.append(method)
 
     try:
-        return warm_up(scenario, model, ref, methods, on_method=step)
+        return warm_up(scenario, model, ref, methods, on_method=step, on_first_compile=announce)
     finally:
-        if bar is not None:
+        for bar in bars:
             bar.close()
 
 
@@ -114,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
         scenario, model, ref = prepare(path)
         # a named scenario: its methods; the shipped ones: every method but nmpc (no kernels)
         methods = scenario.methods if args.scenarios else [m for m in METHODS if m != "nmpc"]
-        compile_first(scenario, model, ref, methods, quiet=args.quiet, always=True)
+        compile_first(scenario, model, ref, methods, quiet=args.quiet)
     after = core_state()
     print(
         f"warm: {after.n_kernels - len(after.cold)} of {after.n_kernels} kernels cached "

@@ -7,9 +7,12 @@ compile inside its timed loop would report a minute of ``wall_s`` for a law that
 
 So a run warms the core first (:func:`warm_up`: a few guidance steps of each method on the
 scenario's own plant and types, which compiles exactly the kernels and signatures the run will
-call), times that, and records it as ``compile_s``, apart from ``wall_s``. :func:`cold_kernels`
-says beforehand whether there is anything to compile (numba's own cache index, read through the
-dispatchers: a kernel without a valid index entry, stale or missing, will compile).
+call), times that, and records it as ``compile_s``, apart from ``wall_s``. Whether anything
+compiled is numba's own word: its ``numba:compile`` event, which it emits only after the disk
+cache missed (the moment to announce the compile), and its per-kernel cache-miss counts.
+:func:`core_state` reads numba's cache index of every kernel (a kernel without a valid entry,
+stale or missing, compiles on its first call): the "about N s" of the announcement, and what
+``harness warmup`` reports.
 """
 
 from __future__ import annotations
@@ -62,16 +65,6 @@ class CoreState:
 
     n_kernels: int
     cold: tuple[str, ...]
-
-    @property
-    def is_cold(self) -> bool:
-        """True when most kernels are not cached: a fresh install, or an edit of the core.
-
-        A few kernels stay uncached after any run (one only ever called from other kernels,
-        those of options the run did not use), so "any kernel cold" would announce a compile
-        on every run; an edit of any core source makes every kernel stale at once.
-        """
-        return 2 * len(self.cold) > self.n_kernels
 
     @property
     def estimate_s(self) -> float:
@@ -132,12 +125,37 @@ def _cache_misses() -> int:
     return sum(sum(d.stats.cache_misses.values()) for d in _dispatchers())
 
 
+class _FirstCompile:
+    """A numba event listener that calls `callback` once, when the first real compile starts.
+
+    numba emits ``numba:compile`` only after the disk cache missed, so a warm cache never
+    calls it.
+    """
+
+    def __init__(self, callback: Callable[[], None] | None) -> None:
+        from numba.core import event
+
+        class Listener(event.Listener):
+            def on_start(inner, ev) -> None:  # noqa: N805 - numba's listener interface
+                if not self.fired:
+                    self.fired = True
+                    if callback is not None:
+                        callback()
+
+            def on_end(inner, ev) -> None:  # noqa: N805
+                pass
+
+        self.fired = False
+        self.listener = Listener()
+
+
 def warm_up(
     scenario: Scenario,
     model: GhameModel,
     ref: Reference,
     methods: Iterable[str],
     on_method: Callable[[str], None] | None = None,
+    on_first_compile: Callable[[], None] | None = None,
 ) -> dict[str, float]:
     """Fly :data:`WARM_STEPS` guidance steps of each method, so every kernel it calls is ready.
 
@@ -149,6 +167,9 @@ def warm_up(
         The methods the run will fly.
     on_method : callable, optional
         Called with each method's name before its warm-up (a progress indication).
+    on_first_compile : callable, optional
+        Called once, when numba starts the first compile (not at all when every kernel
+        loads from the cache): the moment to announce it.
 
     Returns
     -------
@@ -161,17 +182,20 @@ def warm_up(
 
     period = scenario.guidance.period_s
     short = dataclasses.replace(ref, t_final_s=min(ref.t_final_s, WARM_STEPS * period))
+    from numba.core import event
+
     compile_s: dict[str, float] = {}
-    for method in methods:
-        if on_method is not None:
-            on_method(method)
-        misses = _cache_misses()
-        tic = time.perf_counter()
-        run_method(
-            method, scenario, model, short, np.random.default_rng(scenario.seed), warn_clip=False
-        )
-        took = time.perf_counter() - tic
-        compiled = _cache_misses() - misses
-        compile_s[method] = took if compiled else 0.0
-        _LOG.info("%s: warm-up %.2f s, %d kernel compiles", method, took, compiled)
+    first = _FirstCompile(on_first_compile)
+    with event.install_listener("numba:compile", first.listener):
+        for method in methods:
+            if on_method is not None:
+                on_method(method)
+            misses = _cache_misses()
+            tic = time.perf_counter()
+            rng = np.random.default_rng(scenario.seed)
+            run_method(method, scenario, model, short, rng, warn_clip=False)
+            took = time.perf_counter() - tic
+            compiled = _cache_misses() - misses
+            compile_s[method] = took if compiled else 0.0
+            _LOG.info("%s: warm-up %.2f s, %d kernel compiles", method, took, compiled)
     return compile_s
