@@ -193,7 +193,12 @@ def warm_up(
             misses = _cache_misses()
             tic = time.perf_counter()
             rng = np.random.default_rng(scenario.seed)
-            run_method(method, scenario, model, short, rng, warn_clip=False)
+            try:
+                run_method(method, scenario, model, short, rng, warn_clip=False)
+            except Exception as exc:  # noqa: BLE001 - a head start only: the run itself
+                # flies the same steps and reports what went wrong where it belongs (a failed
+                # case, a bad input); the warm-up must not fail in its place.
+                _LOG.debug("%s: warm-up flight raised %s: %s", method, type(exc).__name__, exc)
             took = time.perf_counter() - tic
             compiled = _cache_misses() - misses
             compile_s[method] = took if compiled else 0.0
