@@ -118,6 +118,7 @@ def _configure_logging(verbosity: int) -> None:
     )
     # force: an import that configured the root logger first must not swallow -v / -vv.
     logging.basicConfig(level=level, handlers=[handler], force=True)
+    logging.captureWarnings(True)  # Python warnings too go through the bar-safe handler
     if verbosity >= 2:  # -vv is about the harness; third-party debug chatter stays out
         for name in ("numba", "matplotlib", "fontTools", "distributed", "asyncio", "PIL"):
             logging.getLogger(name).setLevel(logging.INFO)
