@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 from aircraft.decks import deck_text
 from guidance.ghame_constants import CHORD_M, S_REF_M2, SPAN_M
-from guidance.tables import Table2D, _locate, parse_deck
+from guidance.tables import Table2D, locate, parse_deck
 
 RAD_TO_DEG = 180.0 / math.pi
 # the tables the schedule reads at alpha -+ h (static curves) and at alpha
@@ -84,8 +84,8 @@ class NominalTables:
         a = min(max(alpha_deg, -3.0), 21.0)
         m = min(max(mach, 0.4), 24.0)
         t0 = self.tables[names[0]]
-        i, s = _locate(t0.x1, a, t0.name, t0.variables[0])
-        j, t = _locate(t0.x2, m, t0.name, t0.variables[1])
+        i, s = locate(t0.x1, a, t0.name, t0.variables[0])
+        j, t = locate(t0.x2, m, t0.name, t0.variables[1])
         out = []
         for name in names:
             z = self.tables[name].z

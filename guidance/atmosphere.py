@@ -28,7 +28,7 @@ __all__ = [
 ]
 
 
-def _range_error(h_m: float) -> AtmosphereRangeError:
+def range_error(h_m: float) -> AtmosphereRangeError:
     return atmosphere_range_error(h_m, _core.H_MIN_M, _core.H_MAX_M)
 
 
@@ -65,7 +65,7 @@ def us76(h_m: float) -> tuple[float, float, float, float]:
     """
     status, t, p, rho, a = _core.us76(float(h_m))
     if status:
-        raise _range_error(h_m)
+        raise range_error(h_m)
     return t, p, rho, a
 
 
@@ -105,7 +105,7 @@ def us76_density_sound(h_m: float) -> tuple[float, float, float, float]:
     """
     status, rho, drho_dh, a, da_dh = _core.density_sound(float(h_m))
     if status:
-        raise _range_error(h_m)
+        raise range_error(h_m)
     return rho, drho_dh, a, da_dh
 
 

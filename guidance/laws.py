@@ -37,10 +37,10 @@ from guidance.settings import BETA_LIMIT
 from guidance.tmpsp import (
     ControlBounds,
     TmpspSettings,
-    _newton_constants,
-    _newton_solution,
-    _qp_constants,
-    _qp_solution,
+    newton_constants,
+    newton_solution,
+    qp_constants,
+    qp_solution,
     solve_window,
 )
 from guidance.vehicle import GhameModel
@@ -249,7 +249,7 @@ class Tmpsp:
                 alpha_prev is not None, 0.0 if alpha_prev is None else alpha_prev,
                 float(self.period_s), *tail,
             )  # fmt: skip
-            sol = _qp_solution(self.model, *out)
+            sol = qp_solution(self.model, *out)
         elif newton is not None:
             # the none / paper treatments: the same, with the Newton step by numpy's dgesv
             (tab, step_s, q_bar, r_bar, u_min, u_max, rate_max), tail = newton
@@ -258,7 +258,7 @@ class Tmpsp:
                 prev_du, tab, _vec(x), _vec(beta), step_s, q_bar, r_bar, u_min, u_max, rate_max,
                 *tail,
             )  # fmt: skip
-            sol = _newton_solution(self.model, *out)
+            sol = newton_solution(self.model, *out)
         else:
             # Reference at the nodes and the warm start (_warm_start's numbers) in one call
             u_ref, y_ref, u_init = _core_tmpsp.window_inputs(
@@ -312,8 +312,8 @@ class Tmpsp:
             constants = newton = None
             if self.path is None:
                 n = self.settings.horizon - 1
-                constants = _qp_constants(self.model, self.bounds, self.settings, n)
-                newton = _newton_constants(self.model, self.bounds, self.settings, n)
+                constants = qp_constants(self.model, self.bounds, self.settings, n)
+                newton = newton_constants(self.model, self.bounds, self.settings, n)
             self._cached = ((_vec(ref.t_s), _vec(ref.x), _vec(ref.u)), constants, newton)
             self._key = (self.model, ref, self.bounds, self.settings, self.path)
         return self._cached

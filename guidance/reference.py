@@ -28,7 +28,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.optimize import minimize
 
-from guidance.atmosphere import _range_error, us76
+from guidance.atmosphere import range_error, us76
 from guidance.core import atmosphere as _core_atmosphere
 from guidance.core import plant as _core
 from guidance.core import tables as _core_tables
@@ -150,7 +150,7 @@ def _density_sound_profile(h_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """US76 density and speed of sound along ``h_m`` (one compiled call)."""
     status, bad, rho, a = _core_atmosphere.density_profile(_vec(h_m))
     if status:
-        raise _range_error(bad)
+        raise range_error(bad)
     return rho, a
 
 

@@ -21,7 +21,7 @@ from guidance.errors import TableRangeError
 _END_SLACK = 1e-9
 
 
-def _locate(
+def locate(
     breakpoints: tuple[float, ...], x: float, table: str, variable: str
 ) -> tuple[int, float]:
     """Return the segment index ``i`` and fraction ``s`` with x = b[i] + s (b[i+1] - b[i])."""
@@ -69,13 +69,13 @@ class Table1D:
 
     def __call__(self, x: float) -> float:
         """Interpolate y at ``x``; raise TableRangeError outside the breakpoints."""
-        i, s = _locate(self.x, x, self.name, self.variable)
+        i, s = locate(self.x, x, self.name, self.variable)
         y0 = self.y[i]
         return y0 + s * (self.y[i + 1] - y0)
 
     def value_slope(self, x: float) -> tuple[float, float]:
         """Return (y, dy/dx); the slope is that of the segment holding ``x``."""
-        i, s = _locate(self.x, x, self.name, self.variable)
+        i, s = locate(self.x, x, self.name, self.variable)
         y0, y1 = self.y[i], self.y[i + 1]
         return y0 + s * (y1 - y0), (y1 - y0) / (self.x[i + 1] - self.x[i])
 
@@ -118,8 +118,8 @@ class Table2D:
 
     def value_gradient(self, x1: float, x2: float) -> tuple[float, float, float]:
         """Return (z, dz/dx1, dz/dx2) of the bilinear patch holding (x1, x2)."""
-        i, s = _locate(self.x1, x1, self.name, self.variables[0])
-        j, t = _locate(self.x2, x2, self.name, self.variables[1])
+        i, s = locate(self.x1, x1, self.name, self.variables[0])
+        j, t = locate(self.x2, x2, self.name, self.variables[1])
         z00 = self.z[i][j]
         z01 = self.z[i][j + 1]
         z10 = self.z[i + 1][j]

@@ -100,17 +100,6 @@ def _vec(a) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=float)
 
 
-def _window_linearisation(
-    model: GhameModel, x1: np.ndarray, u: np.ndarray, beta: np.ndarray, step_s: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`rollout` and :func:`sensitivity_matrix` of one window in one compiled call."""
-    status, bad, x, big_g = _core.window_linearisation(
-        model.arrays, _vec(x1), _vec(u), _vec(beta), float(step_s)
-    )
-    raise_status(status, bad, model)
-    return x, big_g
-
-
 def sensitivity_matrix(f_x: list[np.ndarray], f_u: list[np.ndarray]) -> np.ndarray:
     """Stacked output sensitivities B^k_j of (32), the products of the recursion (33).
 
@@ -349,13 +338,11 @@ def solve_window(
     WindowSolution
     """
     period = settings.window_step_s if period_s is None else period_s
-    constants = (
-        None if path is not None else _qp_constants(model, bounds, settings, u_init.shape[0])
-    )
+    constants = None if path is not None else qp_constants(model, bounds, settings, u_init.shape[0])
     if constants is not None:
         return _solve_window_qp(model, x1, y_ref, u_init, beta, constants, alpha_prev_rad, period)
     newton = (
-        None if path is not None else _newton_constants(model, bounds, settings, u_init.shape[0])
+        None if path is not None else newton_constants(model, bounds, settings, u_init.shape[0])
     )
     if newton is not None:
         return _solve_window_newton(model, x1, y_ref, u_init, beta, newton)
@@ -409,7 +396,7 @@ def solve_window(
     return WindowSolution(u=u, x=x, iterations=iterations, converged=converged, passes=passes)
 
 
-def _qp_constants(
+def qp_constants(
     model: GhameModel, bounds: ControlBounds, settings: TmpspSettings, n: int
 ) -> tuple | None:
     """The arguments of the compiled ``qp`` iteration that are fixed per law, in kernel order.
@@ -438,7 +425,7 @@ def _kernel_head(
     )  # fmt: skip
 
 
-def _qp_solution(
+def qp_solution(
     model: GhameModel, status: int, bad: float, flag: int, u, x, iterations: int, converged: bool
 ) -> WindowSolution:
     """The compiled ``qp`` iteration's result as :func:`solve_window` returns or raises it."""
@@ -475,10 +462,10 @@ def _solve_window_qp(
         tab, _vec(x1), _vec(u_init), _vec(beta), step_s, _vec(y_ref), q_bar, r_bar, u_min, u_max,
         rate_max, has_prev, float(alpha_prev_rad) if has_prev else 0.0, float(period_s), *tail,
     )  # fmt: skip
-    return _qp_solution(model, *out)
+    return qp_solution(model, *out)
 
 
-def _newton_constants(
+def newton_constants(
     model: GhameModel, bounds: ControlBounds, settings: TmpspSettings, n: int
 ) -> tuple | None:
     """The arguments of the compiled ``none`` / ``paper`` iteration fixed per law, in kernel order.
@@ -508,7 +495,7 @@ def _sigma(sigma: tuple[float, ...]) -> np.ndarray:
     return out
 
 
-def _newton_solution(
+def newton_solution(
     model: GhameModel, status: int, bad: float, info: int, u, x, iterations: int, converged: bool
 ) -> WindowSolution:
     """The compiled ``none`` / ``paper`` iteration's result as :func:`solve_window` gives it."""
@@ -532,4 +519,4 @@ def _solve_window_newton(
         tab, _vec(x1), _vec(u_init), _vec(beta), step_s, _vec(y_ref), q_bar, r_bar, u_min,
         u_max, rate_max, *tail,
     )  # fmt: skip
-    return _newton_solution(model, *out)
+    return newton_solution(model, *out)

@@ -25,8 +25,6 @@ from guidance.ghame_constants import (  # noqa: F401  (re-exported)
 )
 from guidance.tables import Table1D, Table2D, parse_deck
 
-THROTTLE_IDLE = 0.05
-
 
 @dataclass(frozen=True)
 class GhameModel:

@@ -14,17 +14,17 @@ from harness.errors import ResultsError
 from harness.results.contract import confidence_text
 from reports import campaign_figures
 from reports.cells import (
-    _BOUND_ROWS,
-    _TERMINAL_DIGITS,
-    _WORST_NAMES,
-    _dispersed,
-    _expect_cells,
-    _figure,
-    _judged,
-    _num,
-    _plain,
+    BOUND_ROWS,
+    TERMINAL_DIGITS,
+    WORST_NAMES,
     clean_reason,
+    dispersed_specs,
+    expect_cells,
     fmt,
+    judged_cell,
+    num,
+    plain,
+    report_figure,
 )
 from reports.document import Cell, Facts, Paragraph, Section, Table
 from reports.load import CampaignResults
@@ -77,7 +77,7 @@ def verdict_campaign(results: Sequence[CampaignResults]) -> Section:
             s = _stats(res, method)
             done, n = _finished(s)
             within = int(s.get("n_within_bounds", 0) or 0)
-            expect, meets = _expect_cells(s)
+            expect, meets = expect_cells(s)
             rows.append(
                 [Cell(method)]
                 + ([Cell(res.label)] if compare else [])
@@ -139,7 +139,7 @@ def _stat_cell(value: Any, limit: float, digits: int, n_failed: int) -> Cell:
     """
     if value is None and n_failed > 0:
         return Cell("failed case", "fail", numeric=True)
-    return _judged(value, limit, digits)
+    return judged_cell(value, limit, digits)
 
 
 def _order_table(results: Sequence[CampaignResults]) -> Table | None:
@@ -170,7 +170,7 @@ def _order_table(results: Sequence[CampaignResults]) -> Table | None:
                     ]
                 )
                 continue
-            for key, label, unit, _ in _BOUND_ROWS[:4]:
+            for key, label, unit, _ in BOUND_ROWS[:4]:
                 o = stats.get(key)
                 if not isinstance(o, dict):
                     continue
@@ -187,9 +187,9 @@ def _order_table(results: Sequence[CampaignResults]) -> Table | None:
                     cells += [
                         Cell("failed case", "fail", numeric=True)
                         if bound is None
-                        else _judged(bound, b[key], _TERMINAL_DIGITS[key]),
+                        else judged_cell(bound, b[key], TERMINAL_DIGITS[key]),
                         Cell(f"{o.get('m')}-th largest of {o.get('n')}"),
-                        _plain(_num(o.get("achieved_confidence")), 3),
+                        plain(num(o.get("achieved_confidence")), 3),
                     ]
                 cells.append(Cell(f"{b[key]:g}", numeric=True))
                 rows.append(cells)
@@ -239,9 +239,9 @@ def _campaign_tables(results: Sequence[CampaignResults]) -> list:
                 ]
             )
             pct = s.get("percentiles", {}) or {}
-            for key, label, unit, _ in _BOUND_ROWS[:4]:
+            for key, label, unit, _ in BOUND_ROWS[:4]:
                 cells = [
-                    _stat_cell((pct.get(p) or {}).get(key), b[key], _TERMINAL_DIGITS[key], n_failed)
+                    _stat_cell((pct.get(p) or {}).get(key), b[key], TERMINAL_DIGITS[key], n_failed)
                     for p in ("p50", "p95", "p99")
                 ]
                 worst = m.get(key) if key != "q_max_kpa" else s.get("q_max_kpa")
@@ -251,7 +251,7 @@ def _campaign_tables(results: Sequence[CampaignResults]) -> list:
                         Cell(f"{label} ({unit})"),
                         Cell(f"{done} of {n}", "pass" if done == n else "fail", numeric=True),
                         *cells,
-                        _stat_cell(worst, b[key], _TERMINAL_DIGITS[key], n_failed),
+                        _stat_cell(worst, b[key], TERMINAL_DIGITS[key], n_failed),
                         Cell(f"{b[key]:g}", numeric=True),
                     ]
                 )
@@ -323,17 +323,17 @@ def _worst_table(results: Sequence[CampaignResults]) -> Table | None:
                 cells = [Cell(method)] + ([Cell(res.label)] if compare else [])
                 failed = str(r.get("status", "ok")) != "ok"
                 cells += [
-                    Cell(_WORST_NAMES.get(quantity, quantity)),
+                    Cell(WORST_NAMES.get(quantity, quantity)),
                     Cell(f"{int(case_id)} (failed)", "fail", numeric=True)
                     if failed
-                    else _plain(int(case_id)),
+                    else plain(int(case_id)),
                 ]
-                cells += [_plain(_num(r.get(k)), 4) for k in drawn]
+                cells += [plain(num(r.get(k)), 4) for k in drawn]
                 cells += [
-                    _judged(r.get("terminal.dh_m"), b["dh_m"], 3),
-                    _judged(r.get("terminal.dv_mps"), b["dv_mps"], 3),
-                    _judged(r.get("terminal.dgamma_deg"), b["dgamma_deg"], 4),
-                    _judged(r.get("q_max_kpa"), b["q_max_kpa"], 3),
+                    judged_cell(r.get("terminal.dh_m"), b["dh_m"], 3),
+                    judged_cell(r.get("terminal.dv_mps"), b["dv_mps"], 3),
+                    judged_cell(r.get("terminal.dgamma_deg"), b["dgamma_deg"], 4),
+                    judged_cell(r.get("q_max_kpa"), b["q_max_kpa"], 3),
                 ]
                 rows.append(cells)
     if not rows:
@@ -447,7 +447,7 @@ def _case_history_blocks(results: Sequence[CampaignResults]) -> list:
             continue
         for method in res.methods:
             cases, left = _history_cases(res, method)
-            block = _figure(
+            block = report_figure(
                 campaign_figures.case_histories,
                 f"Case histories: {method}" + (f" ({res.label})" if len(results) > 1 else ""),
                 f"Tracking errors, q and α of {method}'s worst finished case and its failed "
@@ -466,8 +466,8 @@ def _case_history_blocks(results: Sequence[CampaignResults]) -> list:
 def _timing_items(res: CampaignResults) -> list[tuple[str, str]]:
     s, ex = res.summary, res.summary.get("execution", {}) or {}
     items = [
-        ("wall time (s)", fmt(_num(s.get("wall_s")), 1)),
-        ("cases per second", fmt(_num(s.get("cases_per_s")), 2)),
+        ("wall time (s)", fmt(num(s.get("wall_s")), 1)),
+        ("cases per second", fmt(num(s.get("cases_per_s")), 2)),
     ]
     for key in ("executor", "workers", "scheduler", "cases_run", "cases_resumed", "interrupted"):
         if key in ex and ex[key] is not None:
@@ -517,7 +517,7 @@ def campaign_sections(results: Sequence[CampaignResults]) -> list[Section]:
     box = f"±{b['dh_m']:g} m, ±{b['dv_mps']:g} m/s, ±{b['dgamma_deg']:g} deg"
     with figure_style():
         for method in dict.fromkeys(m for r in results for m in r.methods):
-            block = _figure(
+            block = report_figure(
                 campaign_figures.campaign_scatter,
                 f"Terminal deviations: {method}",
                 f"Each finished case of {method}: 3-D scatter and its three projections, "
@@ -527,7 +527,7 @@ def campaign_sections(results: Sequence[CampaignResults]) -> list[Section]:
             )
             if block is not None:
                 figs.blocks.append(block)
-        block = _figure(
+        block = report_figure(
             campaign_figures.campaign_distributions,
             "Distributions",
             "Empirical CDFs over all cases of |Δh|, |ΔV|, |Δγ| (log scale) and q_max, with the "
@@ -537,8 +537,8 @@ def campaign_sections(results: Sequence[CampaignResults]) -> list[Section]:
         )
         if block is not None:
             figs.blocks.append(block)
-        for key in dict.fromkeys(k for r in results for k in _dispersed(r)):
-            block = _figure(
+        for key in dict.fromkeys(k for r in results for k in dispersed_specs(r)):
+            block = report_figure(
                 campaign_figures.campaign_drivers,
                 f"Drivers: {key}",
                 f"|Δh|, |ΔV|, |Δγ| and q_max of every finished case against the drawn {key}, "

@@ -20,13 +20,13 @@ from matplotlib.ticker import MaxNLocator
 
 from reports.figures import (
     TRACKED,
-    _bound_handle,
-    _grid,
-    _legend,
-    _methods,
-    _ncols,
-    _panels,
-    _width,
+    bound_handle,
+    figure_legend,
+    legend_columns,
+    methods_of,
+    panel_grid,
+    stacked_panels,
+    width,
 )
 from reports.load import CampaignResults
 from reports.style import (
@@ -87,7 +87,7 @@ def campaign_scatter(
         m = max(float(np.abs(d[col]).max()) for _, d in data)
         span.append(1.15 * m if m > 0 else 0.1 * half[j])
     rows, cols = (4, 1) if narrow else (2, 2)
-    fig = Figure(figsize=(_width(narrow), 13.0 if narrow else 8.0), layout="constrained")
+    fig = Figure(figsize=(width(narrow), 13.0 if narrow else 8.0), layout="constrained")
     fig.suptitle(mpl_text(f"Terminal deviations over the cases: {method}"), wrap=True)
     ax3 = fig.add_subplot(rows, cols, 1, projection="3d")
     colour = method_colour(method)
@@ -171,7 +171,7 @@ def campaign_scatter(
             label=f"{method}: {n} of {total} cases finished",
         ),
     )
-    fig.legend(handles=handles, loc="outside lower center", ncols=_ncols(fig, len(handles)))
+    fig.legend(handles=handles, loc="outside lower center", ncols=legend_columns(fig, len(handles)))
     return fig
 
 
@@ -210,11 +210,11 @@ def campaign_distributions(
 
     The bounds are shaded; failed cases keep each curve below 1.
     """
-    methods = _methods(results)
+    methods = methods_of(results)
     if not any(len(_ok_rows(r, m)) for r in results for m in methods):
         return None
     b = results[0].summary["bounds"]
-    fig, axes = _grid(4, "Distribution over all cases: empirical CDFs", narrow, 3.5)
+    fig, axes = panel_grid(4, "Distribution over all cases: empirical CDFs", narrow, 3.5)
     for ax, (col, key, xlabel, log) in zip(axes, JUDGED, strict=True):
         bound = b[key]
         for i, res in enumerate(results):
@@ -238,7 +238,7 @@ def campaign_distributions(
         ax.set_xlabel(xlabel)
         ax.set_ylabel("fraction of all cases")
         ax.set_ylim(0, 1.04)
-    _legend(fig, methods, [r.label for r in results], [_bound_handle()])
+    figure_legend(fig, methods, [r.label for r in results], [bound_handle()])
     return fig
 
 
@@ -254,8 +254,8 @@ def campaign_drivers(
     if not data:
         return None
     b = results[0].summary["bounds"]
-    fig, axes = _grid(4, mpl_text(f"Terminal errors and q_max against {key}"), narrow, 2.9)
-    methods = _methods(results)
+    fig, axes = panel_grid(4, mpl_text(f"Terminal errors and q_max against {key}"), narrow, 2.9)
+    methods = methods_of(results)
     for ax, (col, bkey, ylabel, absolute) in zip(axes, JUDGED, strict=True):
         top = b[bkey]
         for i, res in enumerate(data):
@@ -300,7 +300,7 @@ def campaign_drivers(
         Line2D([], [], ls="", marker="x", color="0.3", label="failed case (top edge)"),
         Line2D([], [], color=BOUND_STYLE["color"], lw=1.0, label="bound"),
     ]
-    _legend(fig, methods, [r.label for r in results], extra)
+    figure_legend(fig, methods, [r.label for r in results], extra)
     return fig
 
 
@@ -324,7 +324,7 @@ def case_histories(
     if not hists:
         return None
     b = res.summary["bounds"]
-    fig, axes = _panels(5, mpl_text(f"Case histories: {method}"), 1.9, narrow=narrow)
+    fig, axes = stacked_panels(5, mpl_text(f"Case histories: {method}"), 1.9, narrow=narrow)
     styles = ("-", "--", ":", "-.", (0, (5, 1, 1, 1)), (0, (1, 1)))
     palette = ("#000000", "#D55E00", "#0072B2", "#009E73", "#CC79A7", "#E69F00")
     labels = []
@@ -347,5 +347,5 @@ def case_histories(
         axes[4].axhline(lim, color=BOUND_STYLE["color"], lw=1.0)
     axes[4].set_ylabel(r"$\alpha$ (deg)")
     axes[-1].set_xlabel("time t (s)")
-    fig.legend(handles=labels, loc="outside lower center", ncols=_ncols(fig, len(labels)))
+    fig.legend(handles=labels, loc="outside lower center", ncols=legend_columns(fig, len(labels)))
     return fig

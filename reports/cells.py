@@ -25,7 +25,7 @@ MAX_LISTED = 40
 
 # Fields of a run entry the Table 2 analogue shows; any other scalar field (a plant's extras,
 # e.g. JSBSim's alpha-tracking RMS) goes into the "plant-specific results" table.
-_KNOWN_RUN_FIELDS = {
+KNOWN_RUN_FIELDS = {
     *RUN_FIELDS,
     "beta_estimate",
     "beta_error",
@@ -38,7 +38,7 @@ _KNOWN_RUN_FIELDS = {
     "expect",
     "meets_expectation",
 }
-_BOUND_ROWS = (
+BOUND_ROWS = (
     ("dh_m", "terminal |Δh|", "m", "≤"),
     ("dv_mps", "terminal |ΔV|", "m/s", "≤"),
     ("dgamma_deg", "terminal |Δγ|", "deg", "≤"),
@@ -49,8 +49,8 @@ _BOUND_ROWS = (
     ("throttle_max", "throttle φ, max", "-", "≤"),
     ("alpha_rate_max_dps", "|α rate|", "deg/s", "≤"),
 )
-_WORST_NAMES = {"dh_m": "|Δh|", "dv_mps": "|ΔV|", "dgamma_deg": "|Δγ|", "q_max_kpa": "q_max"}
-_TERMINAL_DIGITS = {"dh_m": 3, "dv_mps": 3, "dgamma_deg": 4, "q_max_kpa": 3}
+WORST_NAMES = {"dh_m": "|Δh|", "dv_mps": "|ΔV|", "dgamma_deg": "|Δγ|", "q_max_kpa": "q_max"}
+TERMINAL_DIGITS = {"dh_m": 3, "dv_mps": 3, "dgamma_deg": 4, "q_max_kpa": 3}
 
 
 def fmt(value: Any, digits: int = 3) -> str:
@@ -66,10 +66,10 @@ def fmt(value: Any, digits: int = 3) -> str:
     return str(value)
 
 
-_num = number
+num = number
 
 
-def _judged(value: Any, limit: float, digits: int) -> Cell:
+def judged_cell(value: Any, limit: float, digits: int) -> Cell:
     """A number judged by :func:`harness.results.contract.within`: pass, fail or unjudged."""
     ok = within(value, limit)
     if ok is None:
@@ -77,23 +77,23 @@ def _judged(value: Any, limit: float, digits: int) -> Cell:
     return Cell(fmt(number(value), digits), "pass" if ok else "fail", numeric=True)
 
 
-def _plain(value: Any, digits: int = 3) -> Cell:
+def plain(value: Any, digits: int = 3) -> Cell:
     return Cell(fmt(value, digits), None, numeric=isinstance(value, int | float))
 
 
-def _verdict(ok: bool) -> Cell:
+def verdict_cell(ok: bool) -> Cell:
     return Cell("PASS" if ok else "FAIL", "pass" if ok else "fail")
 
 
-def _value_text(v: Any) -> str:
+def value_text(v: Any) -> str:
     if isinstance(v, list | tuple):
-        return "[" + ", ".join(_value_text(x) for x in v) + "]"
+        return "[" + ", ".join(value_text(x) for x in v) + "]"
     if isinstance(v, float):
         return f"{v:g}"
     return fmt(v)
 
 
-def _dispersed(res: Results) -> dict[str, dict]:
+def dispersed_specs(res: Results) -> dict[str, dict]:
     """A campaign's dispersed keys (dotted) and their specs; empty for a run."""
     if not isinstance(res, CampaignResults):
         return {}
@@ -103,12 +103,12 @@ def _dispersed(res: Results) -> dict[str, dict]:
     return {k: (v if isinstance(v, dict) else {"dist": v}) for k, v in disp.items()}
 
 
-def _spec_text(spec: dict) -> str:
-    params = ", ".join(f"{k} {_value_text(v)}" for k, v in spec.items() if k != "dist")
+def spec_text(spec: dict) -> str:
+    params = ", ".join(f"{k} {value_text(v)}" for k, v in spec.items() if k != "dist")
     return f"{spec.get('dist', '?')}" + (f" ({params})" if params else "")
 
 
-def _run_rows(results: Sequence[RunResults]):
+def run_rows(results: Sequence[RunResults]):
     """(result, run entry) pairs ordered by method, then result."""
     methods = list(dict.fromkeys(m for r in results for m in r.methods))
     for method in methods:
@@ -131,7 +131,7 @@ def clean_reason(text: Any) -> str:
     return _FLOAT.sub(lambda m: f"{float(m.group()):.6g}", text.strip())
 
 
-def _expect_cells(entry: dict) -> tuple[Cell, Cell]:
+def expect_cells(entry: dict) -> tuple[Cell, Cell]:
     """The expectation and whether it is met; dashes where the result records none."""
     expect = entry.get("expect")
     meets = entry.get("meets_expectation")
@@ -141,7 +141,7 @@ def _expect_cells(entry: dict) -> tuple[Cell, Cell]:
     return e, Cell("—")
 
 
-def _figure(make: Callable, title: str, caption: str, *args) -> Figure | None:
+def report_figure(make: Callable, title: str, caption: str, *args) -> Figure | None:
     """The figure `make(*args)` with its phone version, or None.
 
     The phone version is stacked and narrower, and drawn only when the HTML needs it.

@@ -17,14 +17,14 @@ from harness.results.contract import flatten
 from harness.results.provenance import PACKAGES, environment
 from reports.campaign_content import campaign_sections, verdict_campaign
 from reports.cells import (
-    _BOUND_ROWS,
+    BOUND_ROWS,
     MAX_LISTED,
     Results,
-    _dispersed,
-    _spec_text,
-    _value_text,
     clean_reason,
+    dispersed_specs,
     fmt,
+    spec_text,
+    value_text,
 )
 from reports.document import Cell, Facts, Report, Section, Table
 from reports.load import CampaignResults
@@ -70,11 +70,11 @@ def _deviation_items(res: Results) -> list[tuple[str, str]]:
     s = _settings(res)
     defaults = _defaults(res)
     plant = str(res.summary.get("plant", "unknown"))
-    dispersed = _dispersed(res)
+    dispersed = dispersed_specs(res)
 
     def shown(table: str, key: str, value: Any) -> str:
         spec = dispersed.get(f"{table}.{key}")
-        return f"drawn per case: {_spec_text(spec)}" if spec is not None else _value_text(value)
+        return f"drawn per case: {spec_text(spec)}" if spec is not None else value_text(value)
 
     items: list[tuple[str, str]] = [
         (f"[deviations] {k} (fraction)", shown("deviations", k, v))
@@ -122,7 +122,7 @@ def _changed_keys(res: Results) -> list[str]:
 def _changed_items(res: Results) -> list[tuple[str, str]]:
     defaults, flat = dict(_flat(_defaults(res))), dict(_flat(_settings(res)))
     return [
-        (_shown_key(k), f"{_value_text(flat[k])} (default {_value_text(defaults.get(k))})")
+        (_shown_key(k), f"{value_text(flat[k])} (default {value_text(defaults.get(k))})")
         for k in _changed_keys(res)
     ]
 
@@ -131,7 +131,7 @@ def _bounds_items(res: Results) -> list[tuple[str, str]]:
     b = res.summary["bounds"]
     return [
         (f"{label} ({unit})", f"{sign} {b[key]:g}")
-        for key, label, unit, sign in _BOUND_ROWS
+        for key, label, unit, sign in BOUND_ROWS
         if key in b
     ]
 
@@ -211,12 +211,12 @@ def _provenance_table(results: Sequence[Results], env: dict[str, str]) -> Table:
 
 
 def _dispersion_table(res: CampaignResults) -> Table | None:
-    disp = _dispersed(res)
+    disp = dispersed_specs(res)
     if not disp:
         return None
     rows = []
     for key, spec in disp.items():
-        params = ", ".join(f"{k} {_value_text(v)}" for k, v in spec.items() if k != "dist")
+        params = ", ".join(f"{k} {value_text(v)}" for k, v in spec.items() if k != "dist")
         drawn = _num_stats(res.cases[key]) if key in res.cases else "—"
         rows.append([Cell(str(key)), Cell(str(spec.get("dist", "?"))), Cell(params), Cell(drawn)])
     return Table(
@@ -283,7 +283,7 @@ def _header_compare(results: Sequence[Results]) -> Section:
     if all(isinstance(r, CampaignResults) for r in results):
 
         def disp(r: Results) -> list[tuple[str, str]]:
-            return [(k, _spec_text(v)) for k, v in _dispersed(r).items()]
+            return [(k, spec_text(v)) for k, v in dispersed_specs(r).items()]
 
         groups.insert(2, ("dispersions", disp))
     rows: list[list[Cell]] = []
@@ -302,7 +302,7 @@ def _header_compare(results: Sequence[Results]) -> Section:
             keys = list(dict.fromkeys(k for r in results for k in _changed_keys(r)))
             flats = [dict(_flat(_settings(r))) for r in results]
             for key in keys:
-                add(_shown_key(key), [_value_text(f.get(key, "—")) for f in flats])
+                add(_shown_key(key), [value_text(f.get(key, "—")) for f in flats])
             continue
         per = [dict(items_of(r)) for r in results]
         for key in dict.fromkeys(k for d in per for k in d):

@@ -65,28 +65,28 @@ JSBSIM_COLUMNS = {
 }
 
 
-def _width(narrow: bool) -> float:
+def width(narrow: bool) -> float:
     return NARROW_WIDTH_IN if narrow else FIG_WIDTH_IN
 
 
-def _panels(
+def stacked_panels(
     n: int, title: str, height_per_panel: float = 2.45, narrow: bool = False
 ) -> tuple[Figure, list[Axes]]:
     h = height_per_panel * (0.95 if narrow else 1.0)
-    fig = Figure(figsize=(_width(narrow), 1.1 + h * n), layout="constrained")
+    fig = Figure(figsize=(width(narrow), 1.1 + h * n), layout="constrained")
     axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
     fig.suptitle(title, wrap=True)  # titles are the harness's own (mathtext allowed)
     return fig, list(axes)
 
 
-def _grid(
+def panel_grid(
     n: int, title: str, narrow: bool, height: float = 3.4, ncols: int = 2, **kw
 ) -> tuple[Figure, list[Axes]]:
     """`n` panels: `ncols` per row on a page, one per row (stacked) in the phone version."""
     cols = 1 if narrow else ncols
     rows = -(-n // cols)
     per = height * (0.8 if narrow else 1.0)
-    fig = Figure(figsize=(_width(narrow), 1.2 + per * rows), layout="constrained")
+    fig = Figure(figsize=(width(narrow), 1.2 + per * rows), layout="constrained")
     axes = fig.subplots(rows, cols, squeeze=False, **kw).ravel()
     for ax in axes[n:]:
         ax.set_visible(False)
@@ -94,11 +94,11 @@ def _grid(
     return fig, list(axes[:n])
 
 
-def _ncols(fig: Figure, n: int) -> int:
+def legend_columns(fig: Figure, n: int) -> int:
     return min(2 if fig.get_figwidth() < 6 else 4, n)
 
 
-def _legend(fig: Figure, methods: Sequence[str], labels: Sequence[str], extra=()) -> None:
+def figure_legend(fig: Figure, methods: Sequence[str], labels: Sequence[str], extra=()) -> None:
     """Figure legend: one entry per method, per compared result, then `extra`.
 
     A method gets a colour (and, in one result, a line style), a compared result a line style.
@@ -121,14 +121,14 @@ def _legend(fig: Figure, methods: Sequence[str], labels: Sequence[str], extra=()
             for i, lab in enumerate(labels)
         ]
     handles += list(extra)
-    fig.legend(handles=handles, loc="outside lower center", ncols=_ncols(fig, len(handles)))
+    fig.legend(handles=handles, loc="outside lower center", ncols=legend_columns(fig, len(handles)))
 
 
 def _ref_handle() -> Line2D:
     return Line2D([], [], label="reference", **REFERENCE_STYLE)
 
 
-def _bound_handle(label: str = "outside bounds") -> Patch:
+def bound_handle(label: str = "outside bounds") -> Patch:
     return Patch(label=label, **{k: v for k, v in BOUND_STYLE.items() if k != "linewidth"})
 
 
@@ -141,7 +141,7 @@ def _histories(results: Sequence[RunResults]):
                 yield i, res, run["method"], run, hist
 
 
-def _methods(results: Sequence[RunResults | CampaignResults]) -> list[str]:
+def methods_of(results: Sequence[RunResults | CampaignResults]) -> list[str]:
     return list(dict.fromkeys(m for r in results for m in r.methods))
 
 
@@ -181,7 +181,9 @@ def trajectory(results: Sequence[RunResults], narrow: bool = False) -> Figure | 
     """h, V and gamma against time for every method, with the reference (Fig. 2 a-c)."""
     if not any(True for _ in _histories(results)):
         return None
-    fig, axes = _panels(3, "Trajectory: altitude, velocity, flight-path angle", narrow=narrow)
+    fig, axes = stacked_panels(
+        3, "Trajectory: altitude, velocity, flight-path angle", narrow=narrow
+    )
     spec = (
         ("h_m", "h_ref_m", 1e-3, "altitude h (km)"),
         ("v_mps", "v_ref_mps", 1.0, "velocity V (m/s)"),
@@ -193,7 +195,7 @@ def trajectory(results: Sequence[RunResults], narrow: bool = False) -> Figure | 
             _line(ax, i, method, hist["t_s"], hist[col] * scale)
         ax.set_ylabel(ylabel)
     axes[-1].set_xlabel("time t (s)")
-    _legend(fig, _methods(results), [r.label for r in results], [_ref_handle()])
+    figure_legend(fig, methods_of(results), [r.label for r in results], [_ref_handle()])
     return fig
 
 
@@ -242,7 +244,7 @@ def tracking_errors(results: Sequence[RunResults], narrow: bool = False) -> Figu
     ]
     groups = [(name, g) for name, g in groups if g]
     n = len(TRACKED) * len(groups)
-    fig, axes = _grid(
+    fig, axes = panel_grid(
         n,
         "Tracking error (truth minus reference) and terminal tolerance",
         narrow,
@@ -287,11 +289,11 @@ def tracking_errors(results: Sequence[RunResults], narrow: bool = False) -> Figu
                 ax.set_title(name, fontsize=10)
             if q == len(TRACKED) - 1 or narrow:
                 ax.set_xlabel("time t (s)")
-    _legend(
+    figure_legend(
         fig,
-        _methods(results),
+        methods_of(results),
         [r.label for r in results],
-        [_ref_handle(), _bound_handle("outside tolerance (final time)")],
+        [_ref_handle(), bound_handle("outside tolerance (final time)")],
     )
     return fig
 
@@ -301,7 +303,7 @@ def controls(results: Sequence[RunResults], narrow: bool = False) -> Figure | No
     if not any(True for _ in _histories(results)):
         return None
     b = results[0].summary["bounds"]
-    fig, axes = _panels(
+    fig, axes = stacked_panels(
         2, r"Controls: angle of attack $\alpha$ and throttle $\varphi$", narrow=narrow
     )
     spec = (
@@ -333,9 +335,9 @@ def controls(results: Sequence[RunResults], narrow: bool = False) -> Figure | No
     extra = [
         Line2D([], [], color="0.3", lw=1.6, label="applied"),
         Line2D([], [], color="0.3", lw=0.8, alpha=0.7, label="commanded"),
-        _bound_handle(),
+        bound_handle(),
     ]
-    _legend(fig, _methods(results), [r.label for r in results], extra)
+    figure_legend(fig, methods_of(results), [r.label for r in results], extra)
     return fig
 
 
@@ -348,7 +350,7 @@ def rate_and_q(results: Sequence[RunResults], narrow: bool = False) -> Figure | 
     if not any(True for _ in _histories(results)):
         return None
     b = results[0].summary["bounds"]
-    fig, axes = _panels(2, r"$\alpha$ rate and dynamic pressure q", narrow=narrow)
+    fig, axes = stacked_panels(2, r"$\alpha$ rate and dynamic pressure q", narrow=narrow)
     ax_rate, ax_q = axes
     for i, _, method, _, hist in _styled(results):
         t = hist["t_s"].to_numpy()
@@ -371,9 +373,9 @@ def rate_and_q(results: Sequence[RunResults], narrow: bool = False) -> Figure | 
     extra = [
         Line2D([], [], color="0.3", lw=1.6, label="applied"),
         Line2D([], [], color="0.3", lw=0.8, alpha=0.7, label="commanded"),
-        _bound_handle("outside bounds (q above q_max)"),
+        bound_handle("outside bounds (q above q_max)"),
     ]
-    _legend(fig, _methods(results), [r.label for r in results], extra)
+    figure_legend(fig, methods_of(results), [r.label for r in results], extra)
     return fig
 
 
@@ -415,7 +417,7 @@ def ekf_estimates(results: Sequence[RunResults], narrow: bool = False) -> Figure
     has_std = any(f"{n}_std" in h for *_, h in ekf for n in BETA_NAMES)
     has_nees = any("beta_nees" in h for *_, h in ekf)
     n = 4 + int(has_std) + int(has_nees)
-    fig, axes = _panels(
+    fig, axes = stacked_panels(
         n, "EKF estimates of the deviations (7), ±2σ bands", height_per_panel=2.1, narrow=narrow
     )
     t_end = max(float(h["t_s"].iloc[-1]) for *_, h in ekf)
@@ -488,7 +490,9 @@ def ekf_estimates(results: Sequence[RunResults], narrow: bool = False) -> Figure
     ]
     if has_nees:
         extra.append(Patch(color="#4DAF4A", alpha=0.3, label="one-step NEES 95 % band"))
-    _legend(fig, list(dict.fromkeys(m for _, _, m, _, _ in ekf)), [r.label for r in results], extra)
+    figure_legend(
+        fig, list(dict.fromkeys(m for _, _, m, _, _ in ekf)), [r.label for r in results], extra
+    )
     return fig
 
 
@@ -530,7 +534,9 @@ def jsbsim_tracking(results: Sequence[RunResults], narrow: bool = False) -> Figu
     ]
     if not quantities:
         return None
-    fig, axes = _panels(len(quantities), "JSBSim plant: attitude-autopilot tracking", narrow=narrow)
+    fig, axes = stacked_panels(
+        len(quantities), "JSBSim plant: attitude-autopilot tracking", narrow=narrow
+    )
     stops: set[float] = set()
     for ax, quantity in zip(axes, quantities, strict=True):
         for i, _, method, run, hist in _styled(results):
@@ -549,7 +555,7 @@ def jsbsim_tracking(results: Sequence[RunResults], narrow: bool = False) -> Figu
         ax.set_ylabel(JSBSIM_COLUMNS[quantity][1])
     axes[-1].set_xlabel("time t (s)")
     extra = [Line2D([], [], color=BOUND_STYLE["color"], lw=1.2, ls="--", label="elevator stop")]
-    _legend(fig, _methods(results), [r.label for r in results], extra if stops else ())
+    figure_legend(fig, methods_of(results), [r.label for r in results], extra if stops else ())
     return fig
 
 
@@ -568,7 +574,7 @@ def differences(results: Sequence[RunResults], narrow: bool = False) -> Figure |
                 pairs.append((j, res, m, h))
     if not pairs:
         return None
-    fig, axes = _panels(
+    fig, axes = stacked_panels(
         3,
         mpl_text(f"Differences from {results[0].label} (B − A), per shared method"),
         narrow=narrow,
@@ -584,7 +590,7 @@ def differences(results: Sequence[RunResults], narrow: bool = False) -> Figure |
         ax.axhline(0.0, **REFERENCE_STYLE)
         ax.set_ylabel(ylabel)
     axes[-1].set_xlabel("time t (s)")
-    _legend(
+    figure_legend(
         fig,
         list(dict.fromkeys(m for _, _, m, _ in pairs)),
         [mpl_text(r.label) for r in results[1:]],

@@ -12,16 +12,16 @@ from collections.abc import Sequence
 from harness.results.contract import PAPER_TABLE2, judge
 from reports import figures
 from reports.cells import (
-    _KNOWN_RUN_FIELDS,
-    _expect_cells,
-    _figure,
-    _judged,
-    _num,
-    _plain,
-    _run_rows,
-    _verdict,
+    KNOWN_RUN_FIELDS,
     clean_reason,
+    expect_cells,
     fmt,
+    judged_cell,
+    num,
+    plain,
+    report_figure,
+    run_rows,
+    verdict_cell,
 )
 from reports.document import Cell, Paragraph, Section, Table
 from reports.load import RunResults
@@ -32,7 +32,7 @@ __all__ = ["run_sections", "verdict_run"]
 
 def _violations_text(v: dict) -> tuple[str, int]:
     counts = [
-        int(_num(v.get(k)) if math.isfinite(_num(v.get(k))) else 0)
+        int(num(v.get(k)) if math.isfinite(num(v.get(k))) else 0)
         for k in ("alpha", "throttle", "alpha_rate")
     ]
     return "/".join(str(c) for c in counts), sum(counts)
@@ -59,7 +59,7 @@ def _robustness(run: dict, bounds: dict) -> tuple[float | None, str | None]:
     """
     rob, binding = run.get("robustness"), run.get("binding")
     if isinstance(binding, str):
-        return (_num(rob) if rob is not None else None), binding
+        return (num(rob) if rob is not None else None), binding
     try:
         from harness.results.contract import robustness
     except ImportError:
@@ -129,9 +129,9 @@ def verdict_run(results: Sequence[RunResults]) -> Section:
     """
     compare = len(results) > 1
     rows, n_pass, n_meet, n_expect, n_total = [], 0, 0, 0, 0
-    for res, r in _run_rows(results):
+    for res, r in run_rows(results):
         ok = judge(r, res.summary["bounds"])
-        expect, meets = _expect_cells(r)
+        expect, meets = expect_cells(r)
         n_total += 1
         n_pass += ok
         if isinstance(r.get("meets_expectation"), bool):
@@ -141,7 +141,7 @@ def verdict_run(results: Sequence[RunResults]) -> Section:
             [Cell(r["method"])]
             + ([Cell(res.label)] if compare else [])
             + [
-                _verdict(ok),
+                verdict_cell(ok),
                 expect,
                 meets,
                 Cell(_binding_text(r, res.summary["bounds"])),
@@ -186,7 +186,7 @@ def _table2(results: Sequence[RunResults]) -> Table:
         "step median / p95 (ms)",
     ]
     rows = []
-    for res, r in _run_rows(results):
+    for res, r in run_rows(results):
         b = res.summary["bounds"]
         t = r.get("terminal", {}) or {}
         vc_text, vc = _violations_text(r["violations"].get("commanded", {}))
@@ -196,17 +196,17 @@ def _table2(results: Sequence[RunResults]) -> Table:
         if compare:
             row.append(Cell(res.label))
         row += [
-            _verdict(judge(r, b)),
-            _judged(t.get("dh_m"), b["dh_m"], 3),
-            _judged(t.get("dv_mps"), b["dv_mps"], 3),
-            _judged(t.get("dgamma_deg"), b["dgamma_deg"], 4),
-            _judged(r.get("q_max_kpa"), b["q_max_kpa"], 3),
+            verdict_cell(judge(r, b)),
+            judged_cell(t.get("dh_m"), b["dh_m"], 3),
+            judged_cell(t.get("dv_mps"), b["dv_mps"], 3),
+            judged_cell(t.get("dgamma_deg"), b["dgamma_deg"], 4),
+            judged_cell(r.get("q_max_kpa"), b["q_max_kpa"], 3),
             Cell(vc_text, "fail" if vc else "pass", numeric=True),
             Cell(r["status"], "pass" if r["status"] == "ok" else "fail"),
             Cell(va_text, None, numeric=True),
-            _plain(r.get("wall_s"), 2),
+            plain(r.get("wall_s"), 2),
             Cell(
-                f"{fmt(_num(step.get('median')), 2)} / {fmt(_num(step.get('p95')), 2)}",
+                f"{fmt(num(step.get('median')), 2)} / {fmt(num(step.get('p95')), 2)}",
                 numeric=True,
             ),
         ]
@@ -244,7 +244,7 @@ def _beta_table(results: Sequence[RunResults]) -> Table | None:
     """Final estimate of each deviation against its truth, in sigmas, with the 2-sigma mark."""
     compare = len(results) > 1
     rows = []
-    for res, r in _run_rows(results):
+    for res, r in run_rows(results):
         est, err, std = r.get("beta_estimate"), r.get("beta_error"), r.get("beta_std")
         if not isinstance(est, dict):
             continue
@@ -252,9 +252,9 @@ def _beta_table(results: Sequence[RunResults]) -> Table | None:
         clipped = r.get("beta_clipped_steps")
         clipped = clipped if isinstance(clipped, dict) else {}
         for name in figures.BETA_NAMES:
-            e = _num(est.get(name))
-            d = math.nan if no_truth else _num(err.get(name))
-            sd = _num(std.get(name)) if isinstance(std, dict) else math.nan
+            e = num(est.get(name))
+            d = math.nan if no_truth else num(err.get(name))
+            sd = num(std.get(name)) if isinstance(std, dict) else math.nan
             row = [Cell(r["method"])] + ([Cell(res.label)] if compare else []) + [Cell(name)]
             n_clip = clipped.get(name)
             clip = (
@@ -264,7 +264,7 @@ def _beta_table(results: Sequence[RunResults]) -> Table | None:
             )
             if no_truth:
                 # no four numbers describe the plant (e.g. the GHAME6 deck)
-                row += [Cell("none"), _plain(e, 4), _plain(sd, 4), Cell("—"), Cell("—")]
+                row += [Cell("none"), plain(e, 4), plain(sd, 4), Cell("—"), Cell("—")]
                 row += [Cell("—"), clip]
             else:
                 z = d / sd if math.isfinite(d) and math.isfinite(sd) and sd > 0 else math.nan
@@ -274,11 +274,11 @@ def _beta_table(results: Sequence[RunResults]) -> Table | None:
                     else (Cell("yes", "pass") if abs(z) <= 2.0 else Cell("NO", "fail"))
                 )
                 row += [
-                    _plain(e - d if math.isfinite(d) else math.nan, 4),
-                    _plain(e, 4),
-                    _plain(sd, 4),
-                    _plain(d, 4),
-                    _plain(z, 2),
+                    plain(e - d if math.isfinite(d) else math.nan, 4),
+                    plain(e, 4),
+                    plain(sd, 4),
+                    plain(d, 4),
+                    plain(z, 2),
                     within,
                     clip,
                 ]
@@ -311,10 +311,10 @@ def _ekf_consistency(results: Sequence[RunResults]) -> Table | None:
     """Per method: the mean NEES of beta against the recorded 95 % band, where truth is known."""
     compare = len(results) > 1
     rows = []
-    for res, r in _run_rows(results):
+    for res, r in run_rows(results):
         if not isinstance(r.get("beta_estimate"), dict):
             continue
-        nees = _num(r.get("beta_nees_mean"))
+        nees = num(r.get("beta_nees_mean"))
         band = r.get("beta_nees_band_95")
         if r.get("beta_truth") == "none":
             cells = [Cell("no truth"), Cell("—")]
@@ -344,7 +344,7 @@ def _estimator_warnings(results: Sequence[RunResults]) -> list[Paragraph]:
     Then the value is the clip, not an estimate.
     """
     out = []
-    for res, r in _run_rows(results):
+    for res, r in run_rows(results):
         who = f"{r['method']} ({res.label})" if len(results) > 1 else r["method"]
         clipped = r.get("beta_clipped_steps")
         clipped = {k: n for k, n in (clipped if isinstance(clipped, dict) else {}).items() if n}
@@ -368,7 +368,7 @@ def _plant_table(results: Sequence[RunResults]) -> Table | None:
             for res in results
             for r in res.runs
             for k, v in r.items()
-            if k not in _KNOWN_RUN_FIELDS and isinstance(v, int | float | str | bool)
+            if k not in KNOWN_RUN_FIELDS and isinstance(v, int | float | str | bool)
         )
     )
     jsbsim = any(
@@ -382,7 +382,7 @@ def _plant_table(results: Sequence[RunResults]) -> Table | None:
         return None
     compare = len(results) > 1
     rows = []
-    for res, r in _run_rows(results):
+    for res, r in run_rows(results):
         cells = [Cell(r["method"])] + ([Cell(res.label)] if compare else [])
         for k in fields:
             if k == "elevator_saturation_fraction":
@@ -402,7 +402,7 @@ def _plant_table(results: Sequence[RunResults]) -> Table | None:
                     )
                 )
             else:
-                cells.append(_plain(r.get(k), 4))
+                cells.append(plain(r.get(k), 4))
         rows.append(cells)
     return Table(
         "Plant- and law-specific results",
@@ -417,7 +417,7 @@ def _plant_table(results: Sequence[RunResults]) -> Table | None:
 
 def _failures(results: Sequence[RunResults]) -> list[Paragraph]:
     out = []
-    for res, r in _run_rows(results):
+    for res, r in run_rows(results):
         if r["status"] != "ok":
             who = f"{r['method']} ({res.label})" if len(results) > 1 else r["method"]
             out.append(Paragraph(f"{who} failed: {clean_reason(r.get('reason'))}"))
@@ -490,7 +490,7 @@ def run_sections(results: Sequence[RunResults]) -> list[Section]:
     }
     with figure_style():
         for make, (title, caption) in captions.items():
-            block = _figure(make, title, caption, results)
+            block = report_figure(make, title, caption, results)
             if block is not None:
                 figs.blocks.append(block)
     return [tables, figs]

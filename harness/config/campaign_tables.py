@@ -32,7 +32,7 @@ from harness.config.schema import Number as _Number
 from harness.config.schema import OpenUnit as _OpenUnit
 from harness.config.schema import Sub as _Sub
 from harness.config.schema import did_you_mean as _did_you_mean
-from harness.config.schema import fmt_num as _num
+from harness.config.schema import fmt_num as num
 from harness.config.schema import key as _key
 from harness.config.schema import schema_of as _schema
 from harness.config.schema import schema_table as _schema_table
@@ -132,7 +132,7 @@ class _Dispersions(_Kind):
                         spec.kind.check(x)
                     except _Invalid as exc:
                         raise _Invalid(
-                            f"{path}: {end} = {_num(x)} is outside the key's range ({exc.message})"
+                            f"{path}: {end} = {num(x)} is outside the key's range ({exc.message})"
                         ) from None
             out[path] = disp.to_file()
         return out
@@ -153,7 +153,7 @@ BOX_SCALE = "box_scale"
 
 
 @dataclass(frozen=True)
-class _MarginAxes(_Kind):
+class MarginAxes(_Kind):
     """``[margin]``: dotted numeric scenario keys (or ``box_scale``) -> search axes.
 
     Each axis is ``{ toward, tolerance, from }`` in file units (``tolerance`` and ``from``
@@ -219,7 +219,7 @@ class _MarginAxes(_Kind):
         return {k: dict(v) for k, v in value}
 
 
-def _no_margin(ctx: _Context) -> dict:
+def no_margin(ctx: _Context) -> dict:
     return {}
 
 

@@ -44,9 +44,9 @@ from guidance.settings import BETA_LIMIT, ControlBounds, ReferenceSettings, Tmps
 from harness.config.campaign_tables import (
     BOX_SCALE,
     CampaignConfig,
-    _MarginAxes,
-    _no_margin,
+    MarginAxes,
     bind_scenario,
+    no_margin,
 )
 
 # The engine under the private names this module has always used, so that tables written
@@ -65,7 +65,7 @@ from harness.config.schema import Key as _Key
 from harness.config.schema import Number as _Number
 from harness.config.schema import NumberList as _NumberList
 from harness.config.schema import String as _String
-from harness.config.schema import fmt_num as _num
+from harness.config.schema import fmt_num as num
 from harness.config.schema import inherited_keys
 from harness.config.schema import key as _key
 from harness.config.schema import parse_table as _parse_table
@@ -123,7 +123,7 @@ def _check_min_below_max(low: str, high: str) -> Callable[[Mapping[str, Any]], N
     def check(values: Mapping[str, Any]) -> None:
         if not values[low] < values[high]:
             raise _Invalid(
-                f"must be < {high} = {_num(values[high])}, got {_num(values[low])}", key=low
+                f"must be < {high} = {num(values[high])}, got {num(values[low])}", key=low
             )
 
     return check
@@ -136,8 +136,8 @@ def _check_rk4_divides_period(values: Mapping[str, Any]) -> None:
     n = round(ratio)
     if n < 1 or abs(ratio - n) > 1e-9 * max(1.0, ratio):
         raise _Invalid(
-            f"must divide [guidance] period_s = {_num(period)} into an integer number of "
-            f"steps, got {_num(step)} ({ratio:.6g} steps)",
+            f"must divide [guidance] period_s = {num(period)} into an integer number of "
+            f"steps, got {num(step)} ({ratio:.6g} steps)",
             key="plant.rk4_step_s",
         )
 
@@ -149,8 +149,8 @@ def _check_jsbsim_step_divides_period(values: Mapping[str, Any]) -> None:
     ratio = period / step
     if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio):
         raise _Invalid(
-            f"must divide [guidance] period_s = {_num(period)} into an integer number of "
-            f"steps, got {_num(step)} ({ratio:.6g} steps)",
+            f"must divide [guidance] period_s = {num(period)} into an integer number of "
+            f"steps, got {num(step)} ({ratio:.6g} steps)",
             key="plant.dt_s",
         )
 
@@ -549,7 +549,7 @@ def _check_period_within_flight(values: Mapping[str, Any]) -> None:
     if period >= duration:
         raise _Invalid(
             f"must be shorter than the flight ([reference.generator] duration_s = "
-            f"{_num(duration)}), got {_num(period)}",
+            f"{num(duration)}), got {num(period)}",
             key="guidance.period_s",
         )
 
@@ -588,8 +588,8 @@ class Scenario:
     campaign: CampaignConfig = _table(CampaignConfig, doc="Monte Carlo campaign.")
     expect: ExpectConfig = _table(ExpectConfig, doc="Per-method expectations of the gate.")
     margin: tuple = _key(
-        _no_margin,
-        _MarginAxes(),
+        no_margin,
+        MarginAxes(),
         doc="Axes of ``harness margin``: ``deviations.drho = { toward = 0.4, tolerance = "
         "0.005 }``, or ``box_scale = { toward = 3 }`` for the dispersion box.",
     )

@@ -49,7 +49,6 @@ __all__ = [
     "RUN_FIELDS",
     "SUMMARY",
     "TERMINAL",
-    "TIMING_FIELDS",
     "VIOLATION_KINDS",
     "MethodStats",
     "SummaryError",
@@ -110,8 +109,6 @@ RUN_FIELDS = (
 )
 #: The fields a reader requires of a run row (rows written before robustness existed qualify).
 REQUIRED_RUN_FIELDS = ("method", "status", "terminal", "q_max_kpa", "within_bounds", "violations")
-#: Flat fields that measure time, not the numerics (they differ between identical runs).
-TIMING_FIELDS = ("wall_s", "guidance_step_ms.median", "guidance_step_ms.p95")
 #: Percentiles of the campaign statistics.
 PERCENTILES = (50, 95, 99)
 

@@ -34,7 +34,7 @@ from guidance.tmpsp import ControlBounds
 from guidance.vehicle import GhameModel
 from harness.config.scenario import Bounds, Scenario, bounds_dict
 from harness.errors import HarnessError, MissingExtraError, PlantFailure
-from harness.results.contract import run_row
+from harness.results.contract import VIOLATION_KINDS, run_row
 from harness.sim.plants import make_plant
 from harness.sim.sensors import SensorMismatch, Sensors, sensor_std
 
@@ -47,7 +47,6 @@ NEES_BAND_95 = (0.4844, 11.1433)
 # Tolerance on counting a constraint violation: well below any physical significance
 # (1e-6 rad = 6e-5 deg), above the round-off of the QP and active-set solutions.
 VIOLATION_TOL = 1e-6
-VIOLATION_KINDS = ("alpha", "throttle", "alpha_rate")  # the keys of a violation count
 
 
 def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference) -> GuidanceLaw:
