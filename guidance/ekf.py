@@ -1,19 +1,24 @@
 """Parameter-identification EKF (11)-(20) on the augmented state x_a = [h, v, gamma, m, beta].
 
-Built on :class:`filterpy.kalman.ExtendedKalmanFilter` (its state and covariance attributes).
-The update step is filterpy's algorithm, the Joseph form (18) with the measurement covariance
-written once (docs/decisions.md D2), computed by the compiled kernel
-:func:`guidance.core.ekf.update` (filterpy's numpy calls cost ten times the arithmetic at this
-size); the iterated first update by :func:`guidance.core.ekf.update_iterated`.
-The predict step is the paper's and is overridden: the second-order Taylor prediction (15)
-``x- = x + f dt + F f dt^2 / 2`` and ``P- = Phi P Phi' + Q`` (16) with ``Phi = I + F dt``.
-The deviations are modelled as constants driven by small process noise.
+A plain class over the compiled kernels of :mod:`guidance.core.ekf`. It keeps filterpy's
+attribute names (``x``, ``P``, ``Q``, ``R``, ``z``, ``x_prior``, ``P_prior``, ``x_post``,
+``P_post``, ``dim_x``, ``dim_z``) but does not derive from filterpy's
+``ExtendedKalmanFilter``: it overrode both of that class's steps, and the inherited methods
+(``predict_x``, ``update``, ``predict_update``) would have run a linear predict with
+``F = I``. filterpy is the *oracle* of the update instead
+(``tests/unit/test_ekf_filterpy_oracle.py``): its ``ExtendedKalmanFilter.update``, the Joseph
+form (18) with the measurement covariance written once (docs/decisions.md D2), gives the
+compiled :func:`guidance.core.ekf.update`'s estimate and covariance to round-off.
+The predict step is the paper's: the second-order Taylor prediction (15)
+``x- = x + f dt + F f dt^2 / 2`` and ``P- = Phi P Phi' + Q`` (16) with ``Phi = I + F dt``; its
+covariance part is filterpy's ``predict`` with ``F = Phi``. The iterated first update is
+:func:`guidance.core.ekf.update_iterated`. The deviations are modelled as constants driven by
+small process noise. See docs/method/estimator.md.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from filterpy.kalman import ExtendedKalmanFilter
 
 from guidance.core import ekf as _core
 from guidance.core.errors import raise_status
@@ -23,7 +28,7 @@ N_AUG = 8
 N_MEAS = 7
 
 
-class ParameterEKF(ExtendedKalmanFilter):
+class ParameterEKF:
     """EKF of Section 3.1 identifying beta = [d_rho, d_CT, d_CL, d_CD].
 
     Parameters
@@ -48,12 +53,15 @@ class ParameterEKF(ExtendedKalmanFilter):
         process_cov: np.ndarray,
         meas_cov: np.ndarray,
     ) -> None:
-        super().__init__(dim_x=N_AUG, dim_z=N_MEAS)
+        self.dim_x, self.dim_z = N_AUG, N_MEAS
         self.model = model
         self.x = np.array(x0, dtype=float)
         self.P = np.array(p0, dtype=float)
+        self.z: np.ndarray | None = None
         self.Q = np.array(process_cov, dtype=float)
         self.R = np.array(meas_cov, dtype=float)
+        self.x_prior, self.P_prior = self.x.copy(), self.P.copy()
+        self.x_post, self.P_post = self.x.copy(), self.P.copy()
 
     def augmented_jacobian(self, xa: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """f_a(x_a, u) of (11) and F = d f_a / d x_a, shapes (8,) and (8, 8)."""
@@ -121,7 +129,7 @@ class ParameterEKF(ExtendedKalmanFilter):
         return x4, beta, std
 
     def _posterior(self, x: np.ndarray, p: np.ndarray, z: np.ndarray) -> None:
-        """Store a measurement update's estimate and covariance as filterpy does."""
+        """Store a measurement update's estimate and covariance (filterpy's attribute names)."""
         self.x, self.P, self.z = x, p, z
         self.x_post = self.x.copy()
         self.P_post = self.P.copy()
