@@ -22,6 +22,9 @@ The norms (1e-12 on each; measured worst below):
   Measured worst 3.3e-13 (random), 1.2e-13 (recorded): the gain's round-off on the small
   components (beta, gamma) in their prior sigmas.
 
+The tolerance has teeth: a relative change of 1e-9 in R or in P moves the result by 2.6e-10
+at the least over 100 of the random steps (measured), 260 times the tolerance.
+
 Where the compiled filter differs from filterpy by design (docs/method/estimator.md):
 
 - the state prediction (15) is the second-order Taylor step ``x + f dt + F f dt^2/2`` of the

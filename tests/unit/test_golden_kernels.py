@@ -45,8 +45,9 @@ def test_kernel_outputs_are_the_golden_bits(compiled):
         got = golden.kernel_digest(values)
         assert got["n"] == want[name]["n"], f"{name}: {want[name]['n']} outputs, got {got['n']}"
         assert got == want[name], (
-            f"{name}: bits differ from golden.json; first values {want[name]['first']} "
-            f"expected, got {got['first']} (regenerate only for a deliberate change)"
+            f"{name}: the SHA-256 of its {got['n']} outputs' bits differs from golden.json; "
+            f"first values {want[name]['first']} expected, got {got['first']} (regenerate "
+            "only for a deliberate change, with a GOLDEN_CHANGELOG.md entry)"
         )
 
 
