@@ -43,6 +43,16 @@ class ParameterEKF:
         Q_k of (16), per filter step.
     meas_cov : numpy.ndarray, shape (7, 7)
         Measurement-noise covariance (V_k = R_k of (17)-(18)).
+
+    Attributes
+    ----------
+    x, P : numpy.ndarray, shapes (8,) and (8, 8)
+        Current estimate and covariance (filterpy's names; the class is not a filterpy
+        filter, see the module docstring).
+    x_prior, P_prior, x_post, P_post : numpy.ndarray
+        Copies after the last predict and the last measurement update.
+    z : numpy.ndarray or None
+        Last measurement, shape (7,).
     """
 
     def __init__(
