@@ -1,7 +1,8 @@
 """Exceptions raised by the guidance numerics.
 
-They subclass :class:`ValueError` so that pure-numerics users can catch them without importing
-the harness; the harness turns them into ``status: failed`` runs with the message as reason.
+The envelope errors subclass :class:`ValueError` and the solver error
+:class:`FloatingPointError`, so that pure-numerics users can catch them without importing the
+harness; the harness turns them into ``status: failed`` runs with the message as reason.
 """
 
 
@@ -11,3 +12,11 @@ class EnvelopeError(ValueError):
 
 class TableRangeError(EnvelopeError):
     """A table lookup fell outside the table's breakpoints."""
+
+
+class SolverError(FloatingPointError):
+    """A solver returned a point outside its own constraints by more than its tolerance.
+
+    A :class:`FloatingPointError` like the other numerical failures of a window solve, so the
+    harness records the run as ``failed`` with the message as reason.
+    """

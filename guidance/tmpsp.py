@@ -25,7 +25,10 @@ Constraint treatments (docs/decisions.md D5):
     the ``qpsolvers`` wrapper's checks cost more than the solve at this size. Without path rows
     the whole window iteration is one compiled call that calls DAQP's C API
     (:mod:`guidance.core.qp`; ``daqp.solve``'s numbers to the bit), or ``daqp.solve`` when the
-    installed daqp is not the tested one.
+    installed daqp is not the tested one. DAQP holds the box rows to its primal tolerance
+    (1e-6), so each ``U + dU`` is brought onto the box when it lies outside by no more than
+    that, before the next rollout's tables see it; a control further out raises
+    :class:`~guidance.errors.SolverError` (:func:`guidance.core.tmpsp.project_box`).
 
 The alpha-rate rows include the window's first control against the alpha applied last
 (docs/decisions.md D7); the throttle has no rate bound in Table 1, so only alpha has rate rows. The
@@ -375,6 +378,8 @@ def solve_window(
     # QP (43) of the plain qp treatment without the compiled DAQP call (guidance.core.qp):
     # daqp.solve on the kernel's A, b (what solve_increment does)
     direct_qp = path is None and settings.treatment == "qp"
+    # the QP's U + dU is in the box only to DAQP's tolerance (guidance.core.tmpsp.project_box)
+    project = settings.treatment == "qp"
     has_prev = alpha_prev_rad is not None
     alpha_prev = float(alpha_prev_rad) if has_prev else 0.0
     y_ref = _vec(y_ref)
@@ -403,6 +408,8 @@ def solve_window(
             )
         passes.append(npass)
         u = u + du.reshape(u.shape)
+        if project:  # DAQP's round-off onto the box before the next rollout's tables see it
+            raise_status(*_core.project_box(u, u_min, u_max, _qp.BOX_TOL), model)
         if np.abs(du).max() < tol:
             converged = True
             break

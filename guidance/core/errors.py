@@ -9,6 +9,8 @@ ALPHA = 3  # alpha_deg outside the capture-area table (value: alpha_deg)
 THROTTLE = 4  # throttle outside the specific-impulse table (value: throttle)
 NOT_FINITE = 5  # the plant state is not finite (value: unused)
 GROUND = 6  # the plant reached h <= 0 (value: the altitude one step before)
+BOX_ALPHA = 7  # the QP (43) returned an alpha outside the box beyond its tolerance (value: it)
+BOX_THROTTLE = 8  # the same for a throttle (value: the throttle)
 
 
 def raise_status(status: int, value: float, model=None) -> None:
@@ -41,5 +43,14 @@ def raise_status(status: int, value: float, model=None) -> None:
         raise TableRangeError(
             f"table {table}: {variable} = {value:.6g} outside the data range "
             f"[{bp[0]:g}, {bp[-1]:g}]"
+        )
+    if status in (BOX_ALPHA, BOX_THROTTLE):
+        from guidance.core.qp import BOX_TOL
+        from guidance.errors import SolverError
+
+        variable = "alpha_rad" if status == BOX_ALPHA else "throttle"
+        raise SolverError(
+            f"T-MPSP window QP (43) returned {variable} = {value:.6g}, outside the control box "
+            f"by more than the solver tolerance {BOX_TOL:.3g}"
         )
     raise FloatingPointError(f"kernel status {status}")

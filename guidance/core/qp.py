@@ -120,6 +120,17 @@ if not AVAILABLE:
 
 _quadprog_c = external(_SYMBOL, _CTYPES_QUADPROG, 3)  # (result, problem, settings)
 
+PRIMAL_TOL = float(inspect.signature(daqp.solve).parameters["primal_tol"].default)
+"""DAQP's primal feasibility tolerance (``daqp.solve``'s default, which :data:`SETTINGS` holds).
+
+A solution may leave a row ``a z <= b`` by up to this much: an optimum on the box (5) can put a
+control this far outside it (a throttle of -6.35e-7 was seen)."""
+BOX_TOL = PRIMAL_TOL + 1e-12
+"""How far a control leaving the QP (43) may lie outside the box (5) and still be round-off.
+
+The box rows are unit rows, so their residual is the distance outside; ``U + dU`` adds a few
+ulps of ``|U| <= 2`` (< 1e-15), covered by the 1e-12. A control further out is a defect."""
+
 
 @njit(cache=True)
 def _call(res, prob, settings, x, lam, hess, grad, a, bupper, blower, sense):

@@ -10,7 +10,7 @@ from numba import njit
 
 from guidance.core import lapack, qp
 from guidance.core.dynamics import derivative_jacobians
-from guidance.core.errors import OK
+from guidance.core.errors import BOX_ALPHA, BOX_THROTTLE, OK
 from guidance.core.tables import interp_columns
 
 N_OUT = 3  # Y = [h, v, gamma]
@@ -244,6 +244,30 @@ def clip_box(u, u_min, u_max):
 
 
 @njit(cache=True)
+def project_box(u, u_min, u_max, box_tol):
+    """Bring a control leaving the QP (43) onto the box (5), in place; ``u`` (n, 2).
+
+    The QP holds its box rows to DAQP's primal tolerance, so an optimum on a bound can lie up
+    to ``box_tol`` outside it: such a control is set to the bound (one within the box is not
+    touched, so its bits stay). Returns ``(status, value)``: ``OK`` and 0.0, or ``BOX_ALPHA`` /
+    ``BOX_THROTTLE`` and the first control further out than ``box_tol`` (left as it is). NaN
+    is left to the rollout, which reports it.
+    """
+    for j in range(u.shape[0]):
+        for c in range(2):
+            v = u[j, c]
+            if v < u_min[c]:
+                if u_min[c] - v > box_tol:
+                    return (BOX_ALPHA if c == 0 else BOX_THROTTLE), v
+                u[j, c] = u_min[c]
+            elif v > u_max[c]:
+                if v - u_max[c] > box_tol:
+                    return (BOX_ALPHA if c == 0 else BOX_THROTTLE), v
+                u[j, c] = u_max[c]
+    return OK, 0.0
+
+
+@njit(cache=True)
 def window_solve_qp(
     tab,
     x1,
@@ -267,10 +291,11 @@ def window_solve_qp(
 
     ``U`` starts as ``u_init`` clipped to the box; each iteration is :func:`window_qp` and the
     QP (43) by DAQP (:func:`guidance.core.qp.solve`, ``settings`` its
-    :data:`~guidance.core.qp.SETTINGS`), ``U <- U + dU``, until ``max |dU| < tolerance`` or
-    ``max_iterations`` (>= 1). Returns ``(status, bad_value, exitflag, u, x, iterations,
-    converged)``: a kernel status stops the iteration with ``exitflag`` 1, an infeasible QP
-    with ``exitflag <= 0``; ``x`` is the last rollout.
+    :data:`~guidance.core.qp.SETTINGS`), ``U <- U + dU`` brought onto the box within DAQP's
+    tolerance (:func:`project_box`; further out stops with its status), until
+    ``max |dU| < tolerance`` or ``max_iterations`` (>= 1). Returns ``(status, bad_value,
+    exitflag, u, x, iterations, converged)``: a kernel status stops the iteration with
+    ``exitflag`` 1, an infeasible QP with ``exitflag <= 0``; ``x`` is the last rollout.
     """
     n = u_init.shape[0]
     u = clip_box(u_init, u_min, u_max)
@@ -293,6 +318,9 @@ def window_solve_qp(
                 d = du[2 * j + c]
                 u[j, c] = u[j, c] + d
                 small = small and abs(d) < tolerance  # as max |dU| < tol, NaN included
+        st, bad = project_box(u, u_min, u_max, qp.BOX_TOL)
+        if st != OK:
+            return st, bad, 1, u, x, iterations, False
         if small:
             return OK, 0.0, 1, u, x, iterations, True
     return OK, 0.0, 1, u, x, iterations, False
