@@ -16,13 +16,18 @@ D15). This module builds one: alpha(t) and throttle(t) are natural cubic splines
 The trajectory is integrated with RK4 on the nominal model (beta = 0). It is extended by
 ``pad_s`` seconds past the final time with the controls held, so that a receding-horizon window
 near the end still has a reference to look at.
+
+The optimiser meets its constraints on its own coarse grid and at the final time only, so the
+reference it returns can still leave them between: :func:`check_reference` checks the output
+grid up to the final time (Mach overshoot, q, alpha and its rate, throttle, gamma, the terminal
+targets, and a monotonic altitude where asked) and returns what it finds as data.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -274,3 +279,170 @@ def generate_reference(
         "optimiser": {"message": str(result.message), "iterations": int(result.nit)},
     }
     return Reference(t_s=t, x=xs, u=u, t_final_s=s.duration_s, settings=meta)
+
+
+# How far the output grid may pass a limit before check_reference reports it: the optimiser
+# holds its inequalities to 1 Pa / 1e-3 deg on its own grid, and the output grid samples the
+# same splines between those points (the shipped reference peaks at 125.002 kPa for 125 kPa).
+Q_TOL_PA = 100.0
+ANGLE_TOL_RAD = math.radians(0.05)
+RATE_TOL_RADPS = math.radians(0.05)
+THROTTLE_TOL = 1e-3
+# Terminal tolerances, a tenth of Table 1's (500 m, 50 m/s ~ Mach 0.17, 0.5 deg): the optimiser
+# meets the targets to 10 m, Mach 0.01 and 0.01 deg on its grid.
+TERMINAL_DH_TOL_M = 50.0
+TERMINAL_DMACH_TOL = 0.02
+TERMINAL_DGAMMA_TOL_RAD = math.radians(0.05)
+ALTITUDE_DROP_TOL_M = 1.0
+
+
+@dataclass(frozen=True)
+class ReferenceFinding:
+    """One limit or target a reference misses (:func:`check_reference`).
+
+    Attributes
+    ----------
+    check : str
+        Which check: ``mach_overshoot``, ``q_max``, ``alpha``, ``alpha_rate``, ``throttle``,
+        ``gamma``, ``terminal_h``, ``terminal_mach``, ``terminal_gamma``, ``altitude_drop``.
+    t_s : float
+        Where it is worst.
+    value, limit : float
+        The worst value and the limit or target it passes, in the units of ``message``
+        (Mach, kPa, deg, deg/s, throttle, m).
+    message : str
+        One line saying it, for people.
+    """
+
+    check: str
+    t_s: float
+    value: float
+    limit: float
+    message: str
+
+    def to_dict(self) -> dict:
+        """The finding as a JSON-ready dict."""
+        return asdict(self)
+
+
+def check_reference(ref: Reference, settings: ReferenceSettings) -> list[ReferenceFinding]:
+    """Check a generated reference against its generator's limits and targets.
+
+    Over ``0 <= t <= t_final_s`` (the pad is not checked): Mach at most ``mach_overshoot_max``
+    above the larger of the start and target Mach, q at most ``q_peak_pa``, alpha and throttle
+    inside ``alpha_bounds_rad`` / ``throttle_bounds``, |alpha rate| at most
+    ``alpha_rate_limit_radps``, |gamma| at most ``gamma_max_rad`` (each with the small
+    tolerance of this module's ``*_TOL`` constants); the state at ``t_final_s`` within
+    ``TERMINAL_*_TOL`` of the altitude, Mach and gamma targets; and, with
+    ``monotonic_altitude``, no fall of more than ``ALTITUDE_DROP_TOL_M`` below the highest
+    altitude reached so far.
+
+    Parameters
+    ----------
+    ref : Reference
+        The reference, as :func:`generate_reference` returns it.
+    settings : ReferenceSettings
+        The settings it was generated with.
+
+    Returns
+    -------
+    list of ReferenceFinding
+        Empty when the reference meets everything.
+    """
+    s = settings
+    keep = ref.t_s <= ref.t_final_s + 1e-9
+    t, x, u = ref.t_s[keep], ref.x[keep], ref.u[keep]
+    mach, q = (v[keep] for v in ref.mach_q())
+    found: list[ReferenceFinding] = []
+
+    def add(check: str, i: int, value: float, limit: float, message: str) -> None:
+        found.append(ReferenceFinding(check, float(t[i]), float(value), float(limit), message))
+
+    mach_target = s.mach0 + s.target_dmach
+    ceiling = max(float(mach[0]), mach_target) + s.mach_overshoot_max
+    i = int(np.argmax(mach))
+    if mach[i] > ceiling:
+        add(
+            "mach_overshoot", i, mach[i], mach_target,
+            f"Mach {mach[i]:.2f} at t = {t[i]:.1f} s overshoots the target Mach "
+            f"{mach_target:g} by {mach[i] - mach_target:.2f} (more than mach_overshoot_max "
+            f"{s.mach_overshoot_max:g})",
+        )  # fmt: skip
+    i = int(np.argmax(q))
+    if q[i] > s.q_peak_pa + Q_TOL_PA:
+        add(
+            "q_max", i, q[i] / 1000.0, s.q_peak_pa / 1000.0,
+            f"q {q[i] / 1000.0:.2f} kPa at t = {t[i]:.1f} s exceeds q_peak "
+            f"{s.q_peak_pa / 1000.0:g} kPa",
+        )  # fmt: skip
+    lo, hi = s.alpha_bounds_rad
+    for i, bound, word in (
+        (int(np.argmin(u[:, 0])), lo, "below"),
+        (int(np.argmax(u[:, 0])), hi, "above"),
+    ):
+        a = u[i, 0]
+        if (a < lo - ANGLE_TOL_RAD) if word == "below" else (a > hi + ANGLE_TOL_RAD):
+            add(
+                "alpha", i, math.degrees(a), math.degrees(bound),
+                f"alpha {math.degrees(a):.2f} deg at t = {t[i]:.1f} s is {word} the generator's "
+                f"bound {math.degrees(bound):g} deg",
+            )  # fmt: skip
+    lo, hi = s.throttle_bounds
+    for i, bound, word in (
+        (int(np.argmin(u[:, 1])), lo, "below"),
+        (int(np.argmax(u[:, 1])), hi, "above"),
+    ):
+        p = u[i, 1]
+        if (p < lo - THROTTLE_TOL) if word == "below" else (p > hi + THROTTLE_TOL):
+            add(
+                "throttle", i, p, bound,
+                f"throttle {p:.3f} at t = {t[i]:.1f} s is {word} the generator's bound {bound:g}",
+            )  # fmt: skip
+    if len(t) > 1:
+        rate = np.abs(np.diff(u[:, 0]) / np.diff(t))
+        i = int(np.argmax(rate))
+        if rate[i] > s.alpha_rate_limit_radps + RATE_TOL_RADPS:
+            add(
+                "alpha_rate", i, math.degrees(rate[i]), math.degrees(s.alpha_rate_limit_radps),
+                f"|alpha rate| {math.degrees(rate[i]):.2f} deg/s at t = {t[i]:.1f} s exceeds "
+                f"{math.degrees(s.alpha_rate_limit_radps):g} deg/s",
+            )  # fmt: skip
+    i = int(np.argmax(np.abs(x[:, 2])))
+    if abs(x[i, 2]) > s.gamma_max_rad + ANGLE_TOL_RAD:
+        add(
+            "gamma", i, math.degrees(x[i, 2]), math.degrees(s.gamma_max_rad),
+            f"|gamma| {abs(math.degrees(x[i, 2])):.2f} deg at t = {t[i]:.1f} s exceeds "
+            f"gamma_max {math.degrees(s.gamma_max_rad):g} deg",
+        )  # fmt: skip
+    xf = ref.final_state
+    i = len(t) - 1
+    h_target = s.h0_m + s.target_dh_m
+    if abs(xf[0] - h_target) > TERMINAL_DH_TOL_M:
+        add(
+            "terminal_h", i, xf[0], h_target,
+            f"final altitude {xf[0]:.0f} m misses the target {h_target:.0f} m by "
+            f"{xf[0] - h_target:+.0f} m",
+        )  # fmt: skip
+    mach_f = float(xf[1] / _density_sound_profile(np.array([xf[0]]))[1][0])
+    if abs(mach_f - mach_target) > TERMINAL_DMACH_TOL:
+        add(
+            "terminal_mach", i, mach_f, mach_target,
+            f"final Mach {mach_f:.3f} misses the target {mach_target:g} by "
+            f"{mach_f - mach_target:+.3f}",
+        )  # fmt: skip
+    if abs(xf[2] - s.target_gamma_f_rad) > TERMINAL_DGAMMA_TOL_RAD:
+        add(
+            "terminal_gamma", i, math.degrees(xf[2]), math.degrees(s.target_gamma_f_rad),
+            f"final gamma {math.degrees(xf[2]):.3f} deg misses the target "
+            f"{math.degrees(s.target_gamma_f_rad):g} deg",
+        )  # fmt: skip
+    if s.monotonic_altitude:
+        drop = np.maximum.accumulate(x[:, 0]) - x[:, 0]
+        i = int(np.argmax(drop))
+        if drop[i] > ALTITUDE_DROP_TOL_M:
+            add(
+                "altitude_drop", i, drop[i], ALTITUDE_DROP_TOL_M,
+                f"altitude falls {drop[i]:.1f} m below its highest so far at t = {t[i]:.1f} s "
+                "(monotonic_altitude asked)",
+            )  # fmt: skip
+    return found

@@ -110,7 +110,10 @@ class TmpspSettings:
 class ReferenceSettings:
     """Settings of the reference generator (SI, radians).
 
-    Defaults give a GHAME ascent from Mach 5, 20 km, lasting 250 s.
+    Defaults give a GHAME ascent from Mach 5, 20 km, lasting 250 s. The last two fields are
+    read by :func:`guidance.reference.check_reference` only: ``mach_overshoot_max`` is how far
+    above the larger of the start and target Mach the ascent may fly before it is reported,
+    ``monotonic_altitude`` asks for an altitude that never falls (beyond 1 m) along the ascent.
     """
 
     h0_m: float = 20_000.0
@@ -133,3 +136,5 @@ class ReferenceSettings:
     pad_s: float = 15.0
     optimiser_dt_s: float = 1.0
     max_optimiser_iterations: int = 200
+    mach_overshoot_max: float = 0.5
+    monotonic_altitude: bool = False

@@ -197,7 +197,7 @@ def cmd_reference(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from guidance.reference import generate_reference
+    from guidance.reference import check_reference, generate_reference
     from harness.reference_io import (
         check_reference_target,
         settings_from_config,
@@ -224,7 +224,8 @@ def cmd_reference(args: argparse.Namespace) -> int:
         raise HarnessError(f"{args.scenario}: [reference.generator]: {exc}") from None
     finally:
         bar.close()
-    write_reference(target, ref, settings)
+    findings = check_reference(ref, settings)
+    write_reference(target, ref, settings, warnings=findings)
     mach, q = ref.mach_q()
     i = int(np.searchsorted(ref.t_s, ref.t_final_s))
     x0, xf = ref.x[0], ref.x[i]
@@ -235,6 +236,8 @@ def cmd_reference(args: argparse.Namespace) -> int:
         f"gamma_f {math.degrees(xf[2]):.3f} deg, q_max {q[: i + 1].max() / 1000:.1f} kPa, "
         f"|alpha rate| <= {max_rate_dps:.2f} deg/s"
     )
+    for finding in findings:  # also in the sidecar's "warnings"
+        print(f"warning: reference: {finding.message}", file=sys.stderr)
     return 0
 
 

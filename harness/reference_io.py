@@ -2,7 +2,8 @@
 
 ``<name>.csv`` holds one row per sample: ``t_s, h_m, v_mps, gamma_deg, m_kg, alpha_deg,
 throttle, mach, q_kpa``. ``<name>.json`` records the final time and the generator settings, so
-that ``harness reference SCENARIO`` can regenerate the same file.
+that ``harness reference SCENARIO`` can regenerate the same file, and the ``warnings`` the
+generator's check found (limits or targets the reference misses).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from guidance.reference import Reference, ReferenceSettings
+from guidance.reference import Reference, ReferenceFinding, ReferenceSettings
 from harness.errors import ScenarioError
 from harness.results import atomic_write_text
 from harness.scenario import ReferenceGeneratorConfig
@@ -40,8 +41,18 @@ def sidecar_path(csv_path: Path) -> Path:
     return csv_path.with_suffix(".json")
 
 
-def write_reference(csv_path: Path, ref: Reference, settings: ReferenceSettings) -> None:
-    """Write the CSV and its JSON sidecar atomically."""
+def write_reference(
+    csv_path: Path,
+    ref: Reference,
+    settings: ReferenceSettings,
+    warnings: list[ReferenceFinding] | None = None,
+) -> None:
+    """Write the CSV and its JSON sidecar atomically.
+
+    ``warnings`` (:func:`guidance.reference.check_reference`'s findings) go into the sidecar's
+    ``warnings`` list, one dict per finding (``check``, ``t_s``, ``value``, ``limit``,
+    ``message``); the list is written empty when there are none.
+    """
     mach, q = ref.mach_q()
     frame = pd.DataFrame(
         {
@@ -66,6 +77,7 @@ def write_reference(csv_path: Path, ref: Reference, settings: ReferenceSettings)
         },
         "generator_units": "SI, radians",
         "result": ref.settings,
+        "warnings": [w.to_dict() for w in warnings or ()],
         "written_by": WRITTEN_BY,
     }
     atomic_write_text(sidecar_path(csv_path), json.dumps(meta, indent=2) + "\n")

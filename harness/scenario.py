@@ -226,6 +226,14 @@ class ReferenceGeneratorConfig:
     max_optimiser_iterations: int = _key(
         _REF.max_optimiser_iterations, _Integer(ge=1), doc="SLSQP iteration limit."
     )
+    mach_overshoot_max: float = _key(
+        _REF.mach_overshoot_max,
+        _Number(ge=0.0),
+        doc="Mach above the larger of start and target the reference may reach without a warning.",
+    )
+    monotonic_altitude: bool = _key(
+        _REF.monotonic_altitude, _Bool(), doc="Warn when the reference's altitude falls."
+    )
 
 
 @_schema_table
