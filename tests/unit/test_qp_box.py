@@ -160,7 +160,30 @@ def _solve_direct(ghame, monkeypatch, excess):
     return solve_window(ghame, X1, y_ref, u_init, BETA, BOUNDS, SETTINGS)
 
 
-ROUTES = pytest.mark.parametrize("route", [_solve_path, _solve_direct], ids=["q_rows", "daqp"])
+def _solve_compiled(ghame, monkeypatch, excess):
+    """The plain ``qp`` route's compiled iteration, run as Python around the compiled QP call.
+
+    ``window_solve_qp.py_func`` is the kernel's own source; it calls ``qp.solve`` (compiled,
+    shifted here), ``window_qp`` and ``project_box`` (compiled) as the kernel does.
+    """
+    import guidance.tmpsp as tm
+
+    assert core_qp.AVAILABLE, "DAQP's C API is not available: the compiled route is not used"
+    shift, real = _shift_first_solve(excess), core_qp.solve
+
+    def solve(h, g, a, b, settings):
+        z, flag = real(h, g, a, b, settings)
+        return shift(z, b, 2 * N_CTRL), flag
+
+    monkeypatch.setattr(core_qp, "solve", solve)
+    monkeypatch.setattr(tm._core, "window_solve_qp", core_tmpsp.window_solve_qp.py_func)
+    y_ref, u_init = _window_inputs(ghame)
+    return solve_window(ghame, X1, y_ref, u_init, BETA, BOUNDS, SETTINGS)
+
+
+ROUTES = pytest.mark.parametrize(
+    "route", [_solve_path, _solve_direct, _solve_compiled], ids=["q_rows", "daqp", "compiled"]
+)
 
 
 @ROUTES
