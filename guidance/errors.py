@@ -1,7 +1,8 @@
 """Exceptions raised by the guidance numerics.
 
-They subclass :class:`ValueError` so that pure-numerics users can catch them without importing
-the harness; the harness turns them into ``status: failed`` runs with the message as reason.
+The envelope errors subclass :class:`ValueError` and the solver error
+:class:`FloatingPointError`, so that pure-numerics users can catch them without importing the
+harness; the harness turns them into ``status: failed`` runs with the message as reason.
 """
 
 
@@ -23,3 +24,11 @@ def atmosphere_range_error(h_m: float, h_min_m: float, h_max_m: float) -> Atmosp
         f"geometric altitude {float(h_m)!r} m is outside the US76 model range "
         f"[{h_min_m:g}, {h_max_m:g}] m"
     )
+
+
+class SolverError(FloatingPointError):
+    """A solver returned a point outside its own constraints by more than its tolerance.
+
+    A :class:`FloatingPointError` like the other numerical failures of a window solve, so the
+    harness records the run as ``failed`` with the message as reason.
+    """
