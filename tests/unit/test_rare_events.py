@@ -9,6 +9,10 @@ the known value, |log(p_hat / p)| <= 3 CoV, on a few fixed seeds and a small bud
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import openturns as ot
@@ -270,3 +274,21 @@ def test_bad_limit_states_and_settings():
         )
     with pytest.raises(ReliabilityError, match="from_points"):
         estimate(linear(3.0), NORMALS, method="subset", budget=1000, seed=0, from_points=[[0] * 4])
+
+
+def test_imports_only_numpy_openturns_and_harness_errors():
+    code = (
+        "import sys, harness.studies.rare_events; "
+        "print(sorted(m for m in sys.modules if m.startswith(('harness', 'scipy', 'guidance'))))"
+    )
+    root = Path(__file__).resolve().parents[2]
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, PYTHONPATH=str(root)),
+        check=True,
+    )
+    loaded = set(eval(out.stdout))  # noqa: S307 - our own subprocess prints a list of names
+    allowed = {"harness", "harness.errors", "harness.studies", "harness.studies.rare_events"}
+    assert loaded <= allowed, f"expected only {sorted(allowed)}, got {sorted(loaded)}"
