@@ -199,8 +199,8 @@ class Level:
     probability : float
         Estimate of P(g < g_i), the product of the conditional probabilities so far.
     coefficient_of_variation : float
-        OpenTURNS' coefficient of variation of `probability` at this level (chain correlation
-        included, Au & Beck 2001 eq. 29).
+        Coefficient of variation of `probability` at this level, Au & Beck 2001 eq. (29):
+        every level's term, the chains' correlation (OpenTURNS' gamma) included.
     """
 
     threshold: float
@@ -220,7 +220,9 @@ class ReliabilityEstimate:
     probability : float
         The estimate of P(fail).
     coefficient_of_variation : float
-        The estimator's coefficient of variation as the method reports it (std / mean).
+        The estimator's coefficient of variation (std / mean): OpenTURNS' for importance
+        sampling; for subset simulation the last level's (:class:`Level`), which adds the
+        first level's term OpenTURNS 1.27 leaves out.
     confidence_level : float
         Level of `confidence_interval`, e.g. 0.95.
     confidence_interval : tuple of float
@@ -406,14 +408,27 @@ def _subset(
     return algo, settings
 
 
-def _levels(algo: ot.SubsetSampling) -> tuple[Level, ...]:
+def _levels(algo: ot.SubsetSampling, n: int) -> tuple[Level, ...]:
+    """The levels, with the CoV of Au & Beck 2001 eq. (29) summed over *every* level.
+
+    delta_i^2 = sum_{k <= i} (1 + gamma_k) (1 - p_k) / (p_k N), gamma_1 = 0 (the Monte Carlo
+    level), gamma_k OpenTURNS' chain-correlation factor. OpenTURNS 1.27 leaves the first
+    level's term out of its reported CoV (its per-step CoV is 0 at the first level, and the
+    final CoV equals the sum over levels 2.. only): with p0 = 0.1 and N = 1660 that term is
+    0.0054, the CoV 0.257 instead of 0.246 at P = 1e-5.
+    """
     thresholds = list(algo.getThresholdPerStep())
     probs = list(algo.getProbabilityEstimatePerStep())
-    covs = list(algo.getCoefficientOfVariationPerStep())
+    gammas = list(algo.getGammaPerStep())
     out = []
     prev = 1.0
-    for t, p, c in zip(thresholds, probs, covs, strict=True):
-        out.append(Level(float(t), float(p / prev) if prev > 0 else 0.0, float(p), float(c)))
+    var = 0.0
+    for k, (t, p, gamma) in enumerate(zip(thresholds, probs, gammas, strict=True)):
+        pc = float(p / prev) if prev > 0 else 0.0
+        if pc > 0.0:
+            var += (1.0 + (gamma if k else 0.0)) * (1.0 - pc) / (pc * n)
+        cov = math.sqrt(var) if pc > 0.0 else math.inf
+        out.append(Level(float(t), pc, float(p), cov))
         prev = p
     return tuple(out)
 
@@ -607,7 +622,8 @@ def estimate(
     levels: tuple[Level, ...] = ()
     proposal = None
     if method == "subset":
-        levels = _levels(algo)
+        levels = _levels(algo, settings["samples_per_level"])
+        cov = levels[-1].coefficient_of_variation if p > 0 else math.inf
     elif from_points is None:
         proposal = _nais_proposal(result.getAuxiliaryDistribution())
     else:

@@ -242,6 +242,13 @@ def test_subset_levels_and_failing_points():
         math.prod(lv.conditional_probability for lv in r.levels), r.probability, rtol=1e-12
     )
     np.testing.assert_allclose(r.levels[-1].probability, r.probability, rtol=1e-12)
+    # the first level is plain Monte Carlo of N = 1000 points: CoV sqrt((1 - p0) / (p0 N))
+    n = r.settings["samples_per_level"]
+    assert n == 1000
+    np.testing.assert_allclose(r.levels[0].coefficient_of_variation, math.sqrt(0.9 / 100.0))
+    covs = [lv.coefficient_of_variation for lv in r.levels]
+    assert all(a < b for a, b in zip(covs, covs[1:], strict=False)), covs
+    assert r.coefficient_of_variation == covs[-1]
     assert len(r.failing_values) > 0
     assert np.all(r.failing_values < 0)
     np.testing.assert_allclose(g(r.failing_inputs), r.failing_values, rtol=0, atol=0)
