@@ -8,7 +8,9 @@ to P, the spread over seeds (sample std / mean, ddof = 1), the mean reported CoV
 spread / reported CoV, the largest number of evaluations, and how many seeds' 95 % intervals
 hold P. The issue's criteria, checked on every row: mean within 20 % of P, at most 1e4
 evaluations, spread within a factor 2 of the reported CoV (0.5 <= ratio <= 2). Exit code 0
-when every row meets them, 1 otherwise::
+when every row meets them, 1 otherwise. Two more rows, not criteria, show ``is`` started from
+two given failing points (cross-entropy IS): near the design point of the linear state, and on
+one branch of the four-branch system (whose other three branches it does not find)::
 
     PYTHONPATH=$PWD python benchmarks/rare_events.py --seeds 10 --budget 10000
 """
@@ -86,6 +88,39 @@ def main(argv: list[str] | None = None) -> int:
                 f"| {spread:.3f} | {cov.mean():.3f} | {ratio:.2f} | {evals} "
                 f"| {covered}/{len(runs)} | {'yes' if ok else 'NO'} |"
             )
+    # informative rows: importance sampling from given failing points (cross entropy)
+    extra = [
+        (
+            "linear, beta = 4.265, from 2 points",
+            linear(4.265),
+            4,
+            linear_exact(4.265),
+            np.array([[2.2, 2.1, 2.0, 2.3], [2.0, 2.2, 2.1, 2.4]]),
+        ),
+        (
+            "four-branch, from 2 points on one branch",
+            four_branch,
+            2,
+            four_branch_exact(),
+            np.array([[2.3, 2.2], [2.4, 2.0]]),
+        ),
+    ]
+    for name, g, d, p_true, pts in extra:
+        marginals = [{"dist": "normal", "mean": 0.0, "std": 1.0}] * d
+        runs = [
+            estimate(g, marginals, method="is", budget=args.budget, seed=s, from_points=pts)
+            for s in range(args.seeds)
+        ]
+        p = np.array([r.probability for r in runs])
+        cov = np.array([r.coefficient_of_variation for r in runs])
+        covered = sum(r.confidence_interval[0] <= p_true <= r.confidence_interval[1] for r in runs)
+        mean = float(p.mean())
+        spread = float(p.std(ddof=1) / mean)
+        print(
+            f"| {name} | is (cross entropy) | {p_true:.4e} | {mean:.4e} | {mean / p_true:.3f} "
+            f"| {spread:.3f} | {cov.mean():.3f} | {spread / cov.mean():.2f} "
+            f"| {max(r.evaluations for r in runs)} | {covered}/{len(runs)} | (not a criterion) |"
+        )
     wall = time.perf_counter() - tic
     print(f"\n{args.seeds} seeds, budget {args.budget}, {wall:.1f} s wall; all rows meet: {all_ok}")
     return 0 if all_ok else 1

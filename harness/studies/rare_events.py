@@ -17,7 +17,10 @@ Methods
     reaches 0. With ``from_points`` (failing points found elsewhere, e.g. by the falsifier)
     it is cross-entropy importance sampling instead (OpenTURNS'
     ``PhysicalSpaceCrossEntropyImportanceSampling``, Rubinstein & Kroese 2004) whose Gaussian
-    proposal starts at those points: NAIS has no initial proposal to set.
+    proposal starts at those points: NAIS has no initial proposal to set. One Gaussian covers
+    one failure region: started on one branch of the four-branch system it finds 41 % of
+    P(fail) with a CoV of 6 % (docs/results/rare_events.md). Its CoV cannot see a region it
+    never sampled; check a ``from_points`` estimate against ``subset`` or plain NAIS.
 
 All three run in the *standard space*: u ~ N(0, I_d) and x = T^{-1}(u), T^{-1} the marginal
 transformation x_j = F_j^{-1}(Phi(u_j)) (``getInverseIsoProbabilisticTransformation``). Every
@@ -522,7 +525,9 @@ def estimate(
         Importance sampling's rho: each iteration's threshold is this quantile of g.
     from_points : numpy.ndarray, optional
         Shape (m, d), physical units: failing points to start an importance-sampling proposal
-        from (method ``"is"`` only).
+        from (method ``"is"`` only): cross-entropy IS with a Gaussian proposal in the standard
+        space, mean the points' mean, unit standard deviations. Unbiased only if that one
+        Gaussian reaches every failure region (module docstring).
     confidence_level : float
         Level of the reported confidence interval.
 
