@@ -8,6 +8,7 @@ the known value, |log(p_hat / p)| <= 3 CoV, on a few fixed seeds and a small bud
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import subprocess
@@ -266,6 +267,10 @@ def test_nais_reports_its_proposal():
     # the kernels sit on the failure side of the design point u* = 1.5 (1, 1, 1, 1)
     centre = np.average(prop["centres_u"], axis=0, weights=prop["weights"])
     assert np.all(centre > 1.0), f"expected the proposal near u = 1.5, got {centre}"
+    back = json.loads(json.dumps(r.to_dict()))
+    assert back["proposal"]["kind"] == "gaussian_kernel_mixture"
+    np.testing.assert_allclose(back["proposal"]["centres_u"], prop["centres_u"])
+    assert back["probability"] == r.probability
 
 
 def test_bad_limit_states_and_settings():
