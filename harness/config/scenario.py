@@ -563,6 +563,7 @@ def _check_period_within_flight(values: Mapping[str, Any]) -> None:
 
 
 def _stem(ctx: _Context) -> str:
+    """The file's name without its suffix (``x.toml``: ``x``)."""
     return Path(ctx.path).stem
 
 
