@@ -1113,7 +1113,7 @@ def _engage(name: str, ap_value: str, free: str) -> str:
 def generate_autopilot_xml() -> str:
     """Return the text of ``ghame/systems/autopilot.xml``: the attitude autopilot.
 
-    The control law of ``harness/plants/autopilot.py`` (its docstring derives the gains)::
+    The control law of ``aircraft/autopilot_design.py`` (its docstring derives the gains)::
 
         alpha_c <- alpha_target approached at alpha-rate-rps (a step when <= 0)
         de = de_ff + K_a (alpha_c - alpha) - K_q q + K_i I,
@@ -1156,7 +1156,7 @@ def generate_autopilot_xml() -> str:
   GENERATED FILE - do not edit. Regenerate with: python -m aircraft.build_ghame
   Attitude autopilot of the GHAME aircraft: alpha tracking with the elevator (trim feedforward,
   PI on alpha, pitch-rate damping, conditional integration), wings level with the aileron and
-  zero sideslip with the rudder. The gains are scheduled outside (harness/plants/autopilot.py,
+  zero sideslip with the rudder. The gains are scheduled outside (aircraft/autopilot_design.py,
   once per guidance step) and written to the {AP}/k-* properties; the law itself runs here at
   the JSBSim rate. Inputs (defaults in brackets):
 {chr(10).join(f"    {AP}/{n}: {d}" for n, d in AP_INPUTS)}
@@ -1324,7 +1324,7 @@ HOLD_DAMPING = 0.8
 def alpha_hold_gains(alpha_deg: float = HOLD_ALPHA_DEG) -> dict[str, float]:
     """The harness's scheduled gains at the script's start, by their ``ghame/ap/*`` names.
 
-    The schedule of ``harness/plants/autopilot.py`` at full fuel, the README's full-fuel
+    The schedule of ``aircraft/autopilot_design.py`` at full fuel, the README's full-fuel
     inertia and the deck's thrust.
     """
     from aircraft.autopilot_design import AttitudeAutopilot, FlightCondition, NominalTables

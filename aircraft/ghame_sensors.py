@@ -12,7 +12,7 @@ Timing. JSBSim runs the systems after its state integration and atmosphere but b
 mass balance, auxiliary (flight-path angle, qbar), propulsion and force models. In a frame the
 altitude and speed channels are therefore those of the frame's end, the other five those of the
 previous frame's end: their lag is one update behind, which the reader completes with the
-current sample (``harness/plants/jsbsim_plant.py``, ``AircraftSensorLag``).
+current sample (``harness/sim/plants/jsbsim_plant.py``, ``AircraftSensorLag``).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 State ``x = [h_m, v_mps, gamma_rad, m_kg]``, control ``u = [alpha_rad, throttle]``,
 deviations ``beta = [d_rho, d_CT, d_CL, d_CD]`` of (7)-(8). The EKF's augmented state is
 ``x_a = [x, beta]`` (12) and the measurement is ``y = [h, v, gamma, m, a_x, a_z, q]`` (13) with
-S_ref restored (docs/decisions.md D1): a_x = (q S_ref C_x + T) / m, a_z = q S_ref C_z / m.
+S_ref restored (docs/method/decisions.md D1): a_x = (q S_ref C_x + T) / m, a_z = q S_ref C_z / m.
 
 All functions take and return plain floats and small arrays; the arithmetic is done by the
 compiled kernels of :mod:`guidance.core.dynamics`, and these wrappers raise the

@@ -7,7 +7,7 @@ attribute names (``x``, ``P``, ``Q``, ``R``, ``z``, ``x_prior``, ``P_prior``, ``
 (``predict_x``, ``update``, ``predict_update``) would have run a linear predict with
 ``F = I``. filterpy is the *oracle* of the update instead
 (``tests/unit/test_ekf_filterpy_oracle.py``): its ``ExtendedKalmanFilter.update``, the Joseph
-form (18) with the measurement covariance written once (docs/decisions.md D2), gives the
+form (18) with the measurement covariance written once (docs/method/decisions.md D2), gives the
 compiled :func:`guidance.core.ekf.update`'s estimate and covariance to round-off.
 The predict step is the paper's: the second-order Taylor prediction (15)
 ``x- = x + f dt + F f dt^2 / 2`` and ``P- = Phi P Phi' + Q`` (16) with ``Phi = I + F dt``; its

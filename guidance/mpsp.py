@@ -9,7 +9,8 @@ the controls close to the reference controls, ``1/2 sum (U_j + dU_j - U*_j)' R (
 has the closed-form solution used below. Controls are clipped to the box afterwards, and an
 update whose predicted flight leaves the model's envelope is halved until it does not.
 
-Trust region (an addition to Padhi's update, see the README's *Methods*): the closed-form step
+Trust region (an addition to Padhi's update; docs/method/paper-to-code.md, *MPSP and its trust
+region*): the closed-form step
 is the minimum-norm solution of a linearisation over the whole remaining flight, so far from
 the solution it can be many degrees of alpha, and the nonlinear flight it predicts leaves the
 atmosphere. With ``trust_fraction`` set, each iteration's control change is scaled down (its

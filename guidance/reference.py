@@ -1,6 +1,6 @@
 """Reference-ascent generator: an optimised, smooth nominal control history on the nominal model.
 
-The paper gives no reference trajectory, initial or terminal conditions (docs/decisions.md
+The paper gives no reference trajectory, initial or terminal conditions (docs/method/decisions.md
 D15). This module builds one: alpha(t) and throttle(t) are natural cubic splines through
 ``n_knots`` equally spaced knots; SLSQP chooses the knots to
 

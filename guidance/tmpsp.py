@@ -5,7 +5,7 @@ over each interval and the model is discretised by Euler (50). Each iteration li
 rollout, forms the output sensitivities ``dY_k = sum_j B^k_j dU_j`` (31)-(33), solves for ``dU``
 and sets ``U <- U + dU`` (49), until ``|dU|`` is small or the iteration limit is reached.
 
-Constraint treatments (docs/decisions.md D5):
+Constraint treatments (docs/method/decisions.md D5):
 
 ``none``
     Tracking law (35) only; ``U + dU`` is clipped to the box afterwards (classic T-MPSP).
@@ -31,9 +31,9 @@ Constraint treatments (docs/decisions.md D5):
     :class:`~guidance.errors.SolverError` (:func:`guidance.core.tmpsp.project_box`).
 
 The alpha-rate rows include the window's first control against the alpha applied last
-(docs/decisions.md D7); the throttle has no rate bound in Table 1, so only alpha has rate rows. The
-rate inequalities are the corrected form of (42) (docs/decisions.md D4), summed over k = 1..Ny-2
-(D6).
+(docs/method/decisions.md D7); the throttle has no rate bound in Table 1, so only alpha has rate
+rows. The rate inequalities are the corrected form of (42) (docs/method/decisions.md D4), summed
+over k = 1..Ny-2 (D6).
 """
 
 from __future__ import annotations

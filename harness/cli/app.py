@@ -314,7 +314,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------------------------
-# report, compare (the --report flag of run, campaign and the studies: harness/cli_common.py)
+# report, compare (the --report flag of run, campaign and the studies: harness/cli/options.py)
 # --------------------------------------------------------------------------------------------
 
 

@@ -30,8 +30,8 @@ __all__ = [
 
 
 # --------------------------------------------------------------------------------------------
-# margin, falsify, sensitivity: the verification studies (harness/margin.py, falsify.py,
-# sensitivity.py on harness/evaluations.py)
+# margin, falsify, sensitivity: the verification studies (harness/studies/margin.py, falsify.py,
+# sensitivity.py on harness/studies/engine.py)
 # --------------------------------------------------------------------------------------------
 
 

@@ -164,7 +164,7 @@ def _check_mismatch_needs_jsbsim(values: Mapping[str, Any]) -> None:
         return
     for key, (_, spec) in _schema(MismatchConfig).items():
         if key.startswith(SENSOR_MISMATCH_PREFIX):
-            continue  # the sensor models (harness/sensors.py) fly on every plant
+            continue  # the sensor models (harness/sim/sensors.py) fly on every plant
         if values["mismatch"][key] != spec.default:
             raise _Invalid(
                 f"is only flown by the JSBSim plant; [plant] type is "
@@ -437,7 +437,7 @@ class MismatchConfig:
 
     Every item is off at its default (0, or 1 for a scale) and is a number, so campaigns can
     disperse it. The sensor items (``sensor_*``, :mod:`harness.sim.sensors`) fly on both plants;
-    the others only on the JSBSim plant, and ``harness/plants/jsbsim_plant.py`` says how.
+    the others only on the JSBSim plant, and ``harness/sim/plants/jsbsim_plant.py`` says how.
     """
 
     # +-300 m/s: above the strongest stratospheric jets (~100-150 m/s) with margin; a wind of

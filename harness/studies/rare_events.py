@@ -77,7 +77,7 @@ __all__ = [
 ]
 
 #: Distributions a reliability study takes and their parameters (the key names of
-#: ``[campaign.dispersions]``, harness/dispersions.py, plus ``lognormal``).
+#: ``[campaign.dispersions]``, harness/config/dispersions.py, plus ``lognormal``).
 DISTRIBUTION_PARAMETERS: dict[str, tuple[str, ...]] = {
     "uniform": ("low", "high"),
     "normal": ("mean", "std"),
@@ -129,7 +129,7 @@ def distribution(spec: Mapping[str, Any] | Any) -> ot.Distribution:
         - ``normal``: ``mean``, ``std`` -> ``ot.Normal(mean, std)``;
         - ``truncnorm``: ``mean``, ``std``, ``low``, ``high``: a normal of that mean and std
           cut to [low, high] (``mean`` and ``std`` are the parent normal's, as in
-          harness/dispersions.py and ``scipy.stats.truncnorm``) ->
+          harness/config/dispersions.py and ``scipy.stats.truncnorm``) ->
           ``ot.TruncatedNormal(mean, std, low, high)``;
         - ``lognormal``: ``mean``, ``std`` *of the variable itself* (not of its log) ->
           ``ot.LogNormal(mu_log, sigma_log)`` with ``sigma_log^2 = log(1 + (std/mean)^2)``,

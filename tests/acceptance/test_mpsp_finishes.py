@@ -2,7 +2,7 @@
 
 Without it (``mpsp_trust_fraction = 0``, Padhi's full step) its own prediction leaves the
 atmosphere model and the run fails; the report tests use that as their real failure. Whether
-mpsp then meets Table 1 is a measured finding (README), not asserted here.
+mpsp then meets Table 1 is a measured finding (docs/results/paper_comparison.md), not asserted here.
 """
 
 import math

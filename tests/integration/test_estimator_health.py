@@ -94,7 +94,8 @@ def test_effective_truth_on_jsbsim_follows_density_and_drifts(loaded):
     dh_km = (p.state[0] - x0[0]) / 1000.0
     assert abs(dh_km) > 0.05, "the test needs an altitude change"
     # JSBSim's USSA1976 density times the aircraft's factor, against the guidance model's: the
-    # two implementations differ by <= 3.9e-6 relative at 11-25 km (README, "Atmosphere")
+    # two implementations differ by <= 3.9e-6 relative at 11-25 km
+    # (docs/method/jsbsim-plant.md, *Atmosphere*)
     np.testing.assert_allclose(
         eff[0], 0.1 + 0.02 * dh_km, rtol=0, atol=1.1 * 4e-6, err_msg="local drho"
     )

@@ -1,4 +1,4 @@
-"""The JSBSim plant (harness/plants/jsbsim_plant.py): set-up, trim, sensors, the autopilot's
+"""The JSBSim plant (harness/sim/plants/jsbsim_plant.py): set-up, trim, sensors, the autopilot's
 step response and each item of the mismatch catalogue (the sensor mismatch, flown by both
 plants: tests/integration/test_sensor_mismatch.py).
 
@@ -104,8 +104,8 @@ def test_spherical_earth_is_the_point_mass_gravity(loaded):
 
 def test_the_density_flown_is_us76_times_one_plus_drho(loaded):
     """JSBSim's USSA1976 density times the aircraft's factor 1 + drho: the harness's USSA1976
-    times 1.1 within the two implementations' 3.9e-6 (11-25 km, README "Atmosphere"); the
-    dynamic pressure the aerodynamics use is 0.5 rho V^2 with that density."""
+    times 1.1 within the two implementations' 3.9e-6 (11-25 km, docs/method/jsbsim-plant.md,
+    *Atmosphere*); the dynamic pressure the aerodynamics use is 0.5 rho V^2 with that density."""
     p = build(loaded, deviations={"drho": 0.1})
     h = p.state[0]
     factor = p.fdm["ghame/atmosphere/density-factor"]

@@ -1,4 +1,4 @@
-"""The sensor mismatch (harness/sensors.py) flies on both plants: the lag fed at each plant's
+"""The sensor mismatch (harness/sim/sensors.py) flies on both plants: the lag fed at each plant's
 integration rate, and a biased altimeter moving the point-mass closed loop by the bias."""
 
 from __future__ import annotations

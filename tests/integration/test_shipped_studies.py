@@ -1,6 +1,6 @@
 """The shipped margin scenarios run: each one's study, cut to one axis and a coarse tolerance.
 
-The full studies are CLI runs (README, *Verification studies*); here every shipped `[margin]`
+The full studies are CLI runs (docs/guide/studies.md); here every shipped `[margin]`
 file is loaded as users load it and one of its axes is searched end to end through the campaign
 engine, so a broken axis, key or plant setting in a shipped file fails a test.
 """

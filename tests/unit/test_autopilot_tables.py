@@ -1,4 +1,4 @@
-"""The autopilot's table lookups (harness/plants/autopilot.py): one segment search per point."""
+"""The autopilot's table lookups (aircraft/autopilot_design.py): one segment search per point."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The sensor models (harness/sensors.py): lag, bias, the extra noise of the mismatch, and the
+"""The sensor models (harness/sim/sensors.py): lag, bias, the extra noise of the mismatch, and the
 scenario accepting the sensor mismatch on the point-mass plant."""
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
   GENERATED FILE - do not edit. Regenerate with: python -m aircraft.build_ghame
   Attitude autopilot of the GHAME aircraft: alpha tracking with the elevator (trim feedforward,
   PI on alpha, pitch-rate damping, conditional integration), wings level with the aileron and
-  zero sideslip with the rudder. The gains are scheduled outside (harness/plants/autopilot.py,
+  zero sideslip with the rudder. The gains are scheduled outside (aircraft/autopilot_design.py,
   once per guidance step) and written to the ghame/ap/k-* properties; the law itself runs here at
   the JSBSim rate. Inputs (defaults in brackets):
     ghame/ap/engage: 1: the autopilot drives fcs/{elevator,aileron,rudder}-cmd-deg; 0 (default): free

@@ -1,7 +1,7 @@
 """JSBSim truth plant: the GHAME 6-DoF aircraft behind the point-mass plant's interface.
 
 The aircraft (``aircraft/ghame``) is flown through its attitude autopilot
-(``aircraft/ghame/systems/autopilot.xml``, gains scheduled by ``harness/plants/autopilot.py``
+(``aircraft/ghame/systems/autopilot.xml``, gains scheduled by ``aircraft/autopilot_design.py``
 once per guidance step).
 
 Per JSBSim step there is no Python work beyond ``run()`` (issue 10, item 4): the autopilot, the
@@ -49,10 +49,11 @@ computed in the aircraft would be one frame old and 0 at a first ``run_ic``. Bef
 wrote the harness's USSA1976 (:func:`guidance.atmosphere.us76_density_sound`, the guidance
 model's law) times ``1 + drho`` at the previous frame's altitude into the override before every
 ``run()``. JSBSim's and the harness's USSA1976 differ in density by 3.9e-6 (11-25 km) to
-3.5e-5 (86 km), relative (README, "Atmosphere"); without the frame lag the density flown moves
-by up to ~4e-5 more (a 26 m/s climb: 0.26 m a frame over the 6.5 km scale height). Terminal
-numbers before and after: ``docs/decisions.md``, D17. Above the harness's 86 km the run ends
-with a :class:`~harness.errors.PlantError` (checked once per guidance step).
+3.5e-5 (86 km), relative (docs/method/jsbsim-plant.md, *Atmosphere*); without the frame lag
+the density flown moves by up to ~4e-5 more (a 26 m/s climb: 0.26 m a frame over the 6.5 km
+scale height). Terminal numbers before and after: ``docs/method/decisions.md``, D17. Above the
+harness's 86 km the run ends with a :class:`~harness.errors.PlantError` (checked once per
+guidance step).
 
 Mismatch catalogue (``[mismatch]``, each off at its default):
 
