@@ -7,8 +7,9 @@ Table 2 deviations on both plants; the reference open loop replayed on each, sen
 Residual sources, all small: the alpha loop lags each 1 s command step (RMS ~0.001 deg), JSBSim
 integrates with Adams-Bashforth / Euler at 100 Hz against RK4 at 10 Hz, the tank lags the fuel
 flow by one frame (~1.7 kg at the start), JSBSim's USSA1976 speed of sound (Mach) differs from
-the harness's by ~2e-6, and the 6-DoF vehicle flies its pitch rotation. Measured (JSBSim 1.3.3):
-|dh| 2.7 m, |dV| 0.24 m/s, |dgamma| 0.0030 deg, |dm| 0.0021 %. The tolerances (10 m, 1 m/s,
+the harness's by ~2e-6, and the 6-DoF vehicle flies its pitch rotation. Measured (JSBSim 1.3.3,
+code of 068b5a9; docs/results/cadac_ghame6.md): |dh| 1.87 m, |dV| 0.212 m/s, |dgamma| 0.0019 deg,
+|dm| 0.0021 %. The tolerances (10 m, 1 m/s,
 0.01 deg, 0.01 %) are the error budget of those residual sources, a tenth of the issue's example
 (100 m, 5 m/s, 0.1 deg, 0.5 %): any wiring error (a unit, a frame, a sign) shows at the 100 m
 level, so a later difference on the full plant comes from the mismatch, not the wiring.
