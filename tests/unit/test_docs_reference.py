@@ -144,3 +144,70 @@ def test_results_page_lists_the_contract_run_fields_in_order():
     section = page.split("RUN_FIELDS`, in order:", 1)[1].split("\n\n", 2)[1]
     names = [line.split("`")[1] for line in section.splitlines() if line.startswith("| `")]
     assert names == list(RUN_FIELDS)
+
+
+# The hand-written docs: the README's size and commands, links, and the paths they name.
+
+DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
+LINK = re.compile(r"\[[^\]]*\]\(([^)\s]+)\)")
+CODE_PATH = re.compile(
+    r"`((?:harness|guidance|reports|aircraft|tests|benchmarks|scenarios|docs)/[^`\s:(),*<]+)"
+    r"(?::([A-Za-z_][A-Za-z0-9_]*))?"
+)
+
+
+def _slug(heading: str) -> str:
+    """GitHub's anchor of a Markdown heading."""
+    text = heading.strip().lower().replace("`", "")
+    text = re.sub(r"[^\w\- ]", "", text)
+    return text.replace(" ", "-")
+
+
+def _anchors(path: Path) -> set[str]:
+    return {
+        _slug(line.lstrip("#"))
+        for line in path.read_text(encoding="utf-8").splitlines()
+        if line.startswith("#")
+    }
+
+
+def test_readme_is_short_and_installs_and_tests_as_ci_does():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    n = len(readme.splitlines())
+    assert n <= 250, f"expected README.md of at most 250 lines, got {n}"
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
+    install = [line for line in ci if line.startswith("pip install")]
+    assert install == ["pip install -e '.[test]' && pytest"], f".ci/run installs with {install}"
+    assert f"\n{install[0]}\n" in readme, f"expected README.md to show `{install[0]}` as .ci/run"
+
+
+@pytest.mark.parametrize("doc", DOCS, ids=lambda p: str(p.relative_to(ROOT)))
+def test_links_resolve(doc):
+    text = doc.read_text(encoding="utf-8")
+    broken = []
+    for target in LINK.findall(text):
+        if re.match(r"[a-z]+:", target):
+            continue  # http(s), mailto
+        file_part, _, anchor = target.partition("#")
+        dest = (doc.parent / file_part).resolve() if file_part else doc
+        if not dest.exists():
+            broken.append(f"{target} (no such file)")
+        elif anchor and dest.is_file() and anchor not in _anchors(dest):
+            broken.append(f"{target} (no heading #{anchor})")
+    assert broken == [], f"{doc.relative_to(ROOT)}: broken links {broken}"
+
+
+@pytest.mark.parametrize("doc", DOCS, ids=lambda p: str(p.relative_to(ROOT)))
+def test_named_paths_and_functions_exist(doc):
+    text = doc.read_text(encoding="utf-8")
+    missing = []
+    for path, name in CODE_PATH.findall(text):
+        path = path.rstrip(".")
+        target = ROOT / path
+        if not target.exists():
+            missing.append(path)
+        elif name and not re.search(
+            rf"^\s*(def|class) {name}\b", target.read_text(encoding="utf-8"), re.M
+        ):
+            missing.append(f"{path}:{name}")
+    assert missing == [], f"{doc.relative_to(ROOT)}: names that do not exist {missing}"
