@@ -49,6 +49,8 @@ __all__ = [
     "results_fields_markdown",
     "scenario_keys_markdown",
     "stale_pages",
+    "undocumented_fields",
+    "unit_of_key",
     "write_pages",
 ]
 
@@ -114,6 +116,43 @@ def _default_text(spec: Key) -> str:
     return f"`{show(value)}`"
 
 
+#: Unit of a file key, by its name's suffix (STYLE: every key with a unit ends in it), longest
+#: suffix first.
+_SUFFIX_UNITS = (
+    ("_per_100s", "1/(100 s)"),
+    ("_per_km", "1/km"),
+    ("_radps", "rad/s"),
+    ("_mps2", "m/s^2"),
+    ("_mps", "m/s"),
+    ("_dps", "deg/s"),
+    ("_deg", "deg"),
+    ("_kpa", "kPa"),
+    ("_km", "km"),
+    ("_kg", "kg"),
+    ("_m", "m"),
+    ("_s", "s"),
+)
+
+
+def unit_of_key(file_key: str) -> str:
+    """The unit a scenario file key carries, read from its suffix (``""`` for none).
+
+    Parameters
+    ----------
+    file_key : str
+        A key as written in the file (``q_max_kpa``, ``sensor_bias_ax_mps2``).
+
+    Returns
+    -------
+    str
+        ``kPa``, ``m/s^2``, ...; ``""`` for a key without a unit suffix (a fraction, a count).
+    """
+    for suffix, label in _SUFFIX_UNITS:
+        if file_key.endswith(suffix):
+            return label
+    return ""
+
+
 def _walk_tables(cls: type, name: str) -> list[tuple[str, type]]:
     """Every table below `cls` in file order, as (dotted table name, dataclass)."""
     out = [(name, cls)]
@@ -161,7 +200,7 @@ def scenario_keys_markdown() -> str:
                         f"`{dotted}`",
                         _default_text(spec),
                         spec.kind.describe(),
-                        spec.unit.label if spec.unit is not None else "",
+                        spec.unit.label if spec.unit is not None else unit_of_key(file_key),
                         "yes" if dispersible else "",
                         spec.doc,
                     )

@@ -124,7 +124,7 @@ def distribution(spec: Mapping[str, Any] | Any) -> ot.Distribution:
     spec : mapping or object
         A dispersion table as written in ``[campaign.dispersions]`` (``{dist = "normal",
         mean = 0.0, std = 0.05}``), or any object with the same attributes (a
-        ``harness.dispersions.Dispersion``). Kinds and parameters:
+        ``harness.config.dispersions.Dispersion``). Kinds and parameters:
 
         - ``normal``: ``mean``, ``std`` -> ``ot.Normal(mean, std)``;
         - ``truncnorm``: ``mean``, ``std``, ``low``, ``high``: a normal of that mean and std

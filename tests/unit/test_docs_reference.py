@@ -211,3 +211,21 @@ def test_named_paths_and_functions_exist(doc):
         ):
             missing.append(f"{path}:{name}")
     assert missing == [], f"{doc.relative_to(ROOT)}: names that do not exist {missing}"
+
+
+def test_unit_column_reads_the_suffix_as_the_schema_converts_it():
+    """A key the loader converts (deg, kPa, deg/s) gets the same unit from its name's suffix."""
+    from harness.config.scenario import Scenario
+    from harness.config.schema import Key, Sub, schema_of
+
+    def walk(cls):
+        for file_key, (_, spec) in schema_of(cls).items():
+            if isinstance(spec, Sub):
+                yield from walk(spec.cls)
+            elif isinstance(spec, Key) and spec.unit is not None:
+                yield file_key, spec.unit.label
+
+    pairs = list(walk(Scenario))
+    assert len(pairs) > 15
+    for file_key, label in pairs:
+        assert docgen.unit_of_key(file_key) == label, f"{file_key}: expected unit {label}"
