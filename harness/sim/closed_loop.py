@@ -37,6 +37,7 @@ from harness.errors import HarnessError, MissingExtraError, PlantFailure
 from harness.results.contract import VIOLATION_KINDS, run_row
 from harness.sim.plants import make_plant
 from harness.sim.sensors import SensorMismatch, Sensors, sensor_std
+from harness.sim.effective_truth import EFFECTIVE_COLUMNS
 
 log = logging.getLogger(__name__)
 
@@ -161,6 +162,8 @@ class RunResult:
     plant_summary: dict = field(default_factory=dict)
     law_summary: dict = field(default_factory=dict)
     plant_history: list = field(default_factory=list)
+    beta_eff: list = field(default_factory=list)
+    step_history: list = field(default_factory=list)
 
     def to_pandas(self) -> pd.DataFrame:
         """Time history, one row per guidance step, SI columns with angles in degrees."""
@@ -208,10 +211,20 @@ class RunResult:
                 }
             )
         if self.beta_nees:
-            data["beta_nees"] = self.beta_nees[:n]
+            nees = self.beta_nees[:n]
+            data["beta_nees"] = nees + [math.nan] * (n - len(nees))  # a step not flown (JSBSim)
         if self.plant_history:
             for key in self.plant_history[0]:
                 data[key] = [row[key] for row in self.plant_history[:n]]
+        # the effective deviations of each step flown (NaN for a step not flown to its end)
+        if self.beta_eff:
+            eff = np.full((n, 4), np.nan)
+            eff[: len(self.beta_eff)] = np.array(self.beta_eff[:n])
+            data.update(zip(EFFECTIVE_COLUMNS, eff.T, strict=True))
+        if self.step_history:
+            for key in self.step_history[0]:
+                col = [row[key] for row in self.step_history[:n]]
+                data[key] = col + [np.nan] * (n - len(col))
         return pd.DataFrame(data)
 
     def summary(self, bounds: Bounds) -> dict:
@@ -223,8 +236,9 @@ class RunResult:
             extra["beta_estimate"] = dict(
                 zip(("drho", "dct", "dcl", "dcd"), final.tolist(), strict=True)
             )
-            # Against the deviations the plant flies at the final time (drifts, local density),
-            # or null where no four numbers describe the plant (beta_truth "none").
+            # Against the effective deviations of the last step (harness.sim.effective_truth:
+            # on the point mass its own), or null where no four numbers describe the plant
+            # (beta_truth "none").
             extra["beta_truth"] = self.beta_truth
             extra["beta_error"] = (
                 None
@@ -239,7 +253,11 @@ class RunResult:
                 )
             )
         if self.beta_nees:
-            extra["beta_nees_mean"] = float(np.mean(self.beta_nees))
+            nees = np.array(self.beta_nees)
+            # NaN at a step whose effective truth is undefined (JSBSim): the mean of the rest
+            extra["beta_nees_mean"] = float(
+                np.mean(nees) if np.all(np.isfinite(nees)) else np.nanmean(nees)
+            )
             extra["beta_nees_band_95"] = list(NEES_BAND_95)
         return run_row(
             self.method,
@@ -384,6 +402,12 @@ def _run_method(
     # the point-mass plant flies constant deviations
     beta_flown = np.ascontiguousarray(plant.effective_beta(), dtype=float) if nees else None
     history_row = getattr(plant, "history_row", None)
+    # The effective deviations of each step (harness.sim.effective_truth), known once it is
+    # flown: the truth of the estimate made at its start (the beta the law predicts the step
+    # with). The 6-DoF plant's NEES is judged against them, the point mass's as before.
+    effective = getattr(plant, "effective_beta", None)
+    step_row = getattr(plant, "step_row", None)
+    nees_flown = ekf_est is not None and not nees and effective is not None
     alpha_start = float(plant.u[0])  # the alpha rate of the first step is judged from it
     perf = time.perf_counter
     # The per-step lists, bound once (the loop is the run's own cost beside the law's)
@@ -420,6 +444,14 @@ def _run_method(
                 if nees:
                     res.beta_nees.append(_beta_nees(ekf_est, beta_flown))
             q_max = max(q_max, plant.advance(period))
+            if effective is not None:
+                eff = np.ascontiguousarray(effective(), dtype=float)
+                res.beta_eff.append(eff)
+                if nees_flown:
+                    ok = bool(np.all(np.isfinite(eff)))
+                    res.beta_nees.append(_beta_nees(ekf_est, eff) if ok else math.nan)
+            if step_row is not None:
+                res.step_history.append(step_row())
             u_law_prev = law.u_expected
         x_f = plant.state
         res.x.append(x_f)
@@ -460,9 +492,16 @@ def _run_method(
             ", ".join(f"{k} {n}" for k, n in clipped.items() if n),
             len(res.t_s),
         )
-    effective = getattr(plant, "effective_beta", None)
+    # The truth of the final estimate: the effective deviations of the last step. "none" where
+    # no four numbers reproduce it (a component undefined: a zero nominal force, the model
+    # outside its envelope) and on a failed 6-DoF run (its last step was not flown to its end).
     if effective is not None and res.status == "ok":
         res.beta_true = effective()
-        res.beta_truth = "effective" if res.beta_true is not None else "none"
+        defined = res.beta_true is not None and bool(np.all(np.isfinite(res.beta_true)))
+        res.beta_truth = "effective" if defined else "none"
+        if not defined:
+            res.beta_true = None
+    elif plant.name != "point_mass":
+        res.beta_true, res.beta_truth = None, "none"
     res.wall_s = time.perf_counter() - start
     return res

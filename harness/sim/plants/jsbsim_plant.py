@@ -146,6 +146,12 @@ from guidance.units import (
 from guidance.vehicle import GhameModel
 from harness.errors import PlantError, PlantFailure
 from harness.sim.plants.failures import ground_impact
+from harness.sim.effective_truth import (
+    EFFECTIVE_COLUMNS,
+    effective_deviations,
+    sample_frames,
+    weighted_means,
+)
 
 log = logging.getLogger(__name__)
 
@@ -225,7 +231,8 @@ class JsbsimPlant:
     config : JsbsimPlantConfig
         The aircraft, its integration and autopilot, the truth deviations and the mismatch.
     model : GhameModel
-        Nominal point-mass model: only for the pitch rate of the initial condition.
+        Nominal point-mass model: for the pitch rate of the initial condition and the
+        effective deviations of each step.
     x0 : numpy.ndarray, shape (4,)
         Initial state ``[h_m, v_mps, gamma_rad, m_kg]``.
     u0 : numpy.ndarray, shape (2,)
@@ -259,6 +266,9 @@ class JsbsimPlant:
         self.u = np.clip(np.array(u0, dtype=float), limits.u_min, limits.u_max)
         self._iscale_w = np.zeros(3)  # inertia-scale point-mass weights w_x, w_y, w_z [kg]
         self._wind_ned = np.array(cfg.wind_ned_mps, dtype=float)
+        self._model = model
+        self._effective = np.full(4, math.nan)  # effective deviations of the last step flown
+        self._flown = (math.nan, math.nan, math.nan)  # its q-weighted alpha, Mach, elevator
         self.fdm = self._load(cfg)
         self._bind()
         self._configure()
@@ -328,6 +338,10 @@ class JsbsimPlant:
         self._vt = node("velocities/vt-fps")
         self._mass = node("inertia/mass-slugs")
         self._thrust = node("ghame/propulsion/thrust-lbf")
+        # the aerodynamic force in wind axes (drag positive aft, lift positive up), for the
+        # effective deviations (harness.sim.effective_truth)
+        self._drag_w = node("forces/fwx-aero-lbs")
+        self._lift_w = node("forces/fwz-aero-lbs")
         self._inertia = [node(f"inertia/i{a}{a}-slugs_ft2") for a in "xyz"]
         self._gear = node("forces/fbz-gear-lbs")
         self._de_cmd = node("fcs/elevator-cmd-deg")
@@ -630,8 +644,16 @@ class JsbsimPlant:
         ap["elevator-max-deg"].set_double_value(self._de_max_deg)
         run, dt, t0 = self.fdm.run, self.dt_s, self.t_s
         k = 0
+        samples = []  # the forces flown at a few frames, for the effective deviations
+        for j in sample_frames(n):
+            while k < j and run():
+                k += 1
+            if k < j:
+                break
+            samples.append(self._force_sample())
         while k < n and run():
             k += 1
+        self._step_effective(samples)
         self._ground_check(t0 + k * dt, k)  # before anything an impact may have caused
         if k < n:
             raise PlantError(f"JSBSim run() failed at t = {t0 + k * dt:.2f} s")
@@ -722,21 +744,60 @@ class JsbsimPlant:
             "elevator_deg": self._de_pos.get_double_value(),
         }
 
-    def effective_beta(self) -> np.ndarray | None:
-        """The deviations of (7) the vehicle flies now, or None when none exist.
+    def _force_sample(self) -> tuple[float, ...]:
+        """The state, density and forces of the frame now (SI): one sample of the step.
 
-        drho is the local density factor (drift, gradient and wave at the current altitude),
-        the others the drifting coefficients. On the GHAME6 deck (not the guidance's polar) or
-        with an Isp scale (thrust scales, fuel flow does not) no four numbers describe the
-        plant, so there is no effective truth.
+        ``(h, V, rho, T, L, D, q, alpha, Mach, elevator_deg)``; JSBSim computes the forces, the
+        density and the air data of a frame from the state it has just propagated to.
         """
-        if self.cfg.aero_deck != "ghame3" or self.cfg.isp_scale != 1.0:
-            return None
-        h_m = self._h.get_double_value()
-        d = self.beta + self.drift * self.t_s
         rho = self._rho_jsbsim.get_double_value() * self._factor.get_double_value()
-        d[0] = rho * SLUGFT3_TO_KGM3 / us76_density_sound(h_m)[0] - 1.0
-        return d
+        return (
+            self._h.get_double_value(),
+            self._reads[1].get_double_value() * FTPS_TO_MPS,  # the state's Earth-relative V
+            rho * SLUGFT3_TO_KGM3,
+            self._thrust.get_double_value() * LBF_TO_N,
+            self._lift_w.get_double_value() * LBF_TO_N,
+            self._drag_w.get_double_value() * LBF_TO_N,
+            self._qbar.get_double_value() * PSF_TO_PA,
+            self._alpha.get_double_value(),
+            self._mach.get_double_value(),
+            self._de_pos.get_double_value(),
+        )
+
+    def _step_effective(self, samples: list) -> None:
+        """The effective deviations and the flown air data of the step from its samples."""
+        a = np.array(samples, dtype=float).reshape(-1, 10).T
+        self._effective = effective_deviations(self._model, self.u, *a[:6])
+        self._flown = weighted_means(a[6], a[7], a[8], a[9])
+
+    def effective_beta(self) -> np.ndarray:
+        """The effective deviations of (7) over the last step flown, shape (4,).
+
+        The four numbers with which the guidance model, at the step's state and command,
+        reproduces the mean density and the impulse of thrust, lift and drag the aircraft
+        flew over the step (:mod:`harness.sim.effective_truth`), from the frames of
+        :func:`~harness.sim.effective_truth.sample_frames`: the density flown (JSBSim's times
+        the aircraft's density factor), the thrust of the propulsion section, and JSBSim's
+        aerodynamic force in wind axes. Every deck, Earth and mismatch has them; a component is
+        NaN where the model's nominal force is zero over the step, or the model cannot be
+        evaluated (all four NaN before the first step).
+        """
+        return self._effective.copy()
+
+    def step_row(self) -> dict:
+        """Plant columns of the time history about the step just flown.
+
+        The effective deviations (:meth:`effective_beta`) and the dynamic-pressure-weighted
+        means of alpha, Mach and the elevator over the step's samples (what the deviations
+        see: a coefficient linear in alpha and the elevator at one Mach, weighted by q, is the
+        coefficient at these means).
+        """
+        alpha, mach, de = self._flown
+        row = dict(zip(EFFECTIVE_COLUMNS, self._effective.tolist(), strict=True))
+        row.update(
+            {"alpha_flown_deg": math.degrees(alpha), "mach_flown": mach, "elevator_flown_deg": de}
+        )
+        return row
 
     def extra_summary(self) -> dict:
         """Plant fields of the run summary.
