@@ -18,6 +18,9 @@ A plant provides:
                              integration step (the sensor lag of :mod:`harness.sim.sensors`)
 ``extra_summary()``          optional: plant-specific summary fields (dict)
 ``history_row()``            optional: plant-specific time-history columns now (dict)
+``effective_beta()``         optional: the effective deviations of the last step flown, shape
+                             (4,), NaN where undefined (:mod:`harness.sim.effective_truth`)
+``step_row()``               optional: plant-specific columns about the step just flown (dict)
 
 Each plant is built from its own frozen config (:class:`~harness.sim.plants.point_mass.
 PointMassPlantConfig`, :class:`~harness.sim.plants.jsbsim_plant.JsbsimPlantConfig`); this module's

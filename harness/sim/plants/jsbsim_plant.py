@@ -268,7 +268,7 @@ class JsbsimPlant:
         self._wind_ned = np.array(cfg.wind_ned_mps, dtype=float)
         self._model = model
         self._effective = np.full(4, math.nan)  # effective deviations of the last step flown
-        self._flown = (math.nan, math.nan, math.nan)  # its q-weighted alpha, Mach, elevator
+        self._flown = (math.nan,) * 5  # its q-weighted alpha, Mach, elevator, throttle, spread
         self.fdm = self._load(cfg)
         self._bind()
         self._configure()
@@ -342,6 +342,7 @@ class JsbsimPlant:
         # effective deviations (harness.sim.effective_truth)
         self._drag_w = node("forces/fwx-aero-lbs")
         self._lift_w = node("forces/fwz-aero-lbs")
+        self._throttle_pos = node("ghame/throttle-pos")  # the lagged throttle the engine flies
         self._inertia = [node(f"inertia/i{a}{a}-slugs_ft2") for a in "xyz"]
         self._gear = node("forces/fbz-gear-lbs")
         self._de_cmd = node("fcs/elevator-cmd-deg")
@@ -747,8 +748,9 @@ class JsbsimPlant:
     def _force_sample(self) -> tuple[float, ...]:
         """The state, density and forces of the frame now (SI): one sample of the step.
 
-        ``(h, V, rho, T, L, D, q, alpha, Mach, elevator_deg)``; JSBSim computes the forces, the
-        density and the air data of a frame from the state it has just propagated to.
+        ``(h, V, rho, T, L, D, q, alpha, Mach, elevator_deg, throttle)``; JSBSim computes the
+        forces, the density and the air data of a frame from the state it has just propagated
+        to (its propagation runs first in a frame).
         """
         rho = self._rho_jsbsim.get_double_value() * self._factor.get_double_value()
         return (
@@ -762,13 +764,18 @@ class JsbsimPlant:
             self._alpha.get_double_value(),
             self._mach.get_double_value(),
             self._de_pos.get_double_value(),
+            self._throttle_pos.get_double_value(),
         )
 
     def _step_effective(self, samples: list) -> None:
         """The effective deviations and the flown air data of the step from its samples."""
-        a = np.array(samples, dtype=float).reshape(-1, 10).T
+        a = np.array(samples, dtype=float).reshape(-1, 11).T
         self._effective = effective_deviations(self._model, self.u, *a[:6])
-        self._flown = weighted_means(a[6], a[7], a[8], a[9])
+        alpha, mach, de, throttle, alpha_sq = weighted_means(
+            a[6], a[7], a[8], a[9], a[10], a[7] ** 2
+        )
+        spread = math.sqrt(max(alpha_sq - alpha * alpha, 0.0)) if len(a[7]) else math.nan
+        self._flown = (alpha, mach, de, throttle, spread)
 
     def effective_beta(self) -> np.ndarray:
         """The effective deviations of (7) over the last step flown, shape (4,).
@@ -788,14 +795,21 @@ class JsbsimPlant:
         """Plant columns of the time history about the step just flown.
 
         The effective deviations (:meth:`effective_beta`) and the dynamic-pressure-weighted
-        means of alpha, Mach and the elevator over the step's samples (what the deviations
-        see: a coefficient linear in alpha and the elevator at one Mach, weighted by q, is the
-        coefficient at these means).
+        means of alpha, Mach, the elevator and the (lagged) throttle over the step's samples,
+        with the weighted standard deviation of alpha: what the deviations see (a coefficient
+        linear in alpha and the elevator at one Mach, weighted by q, is the coefficient at
+        these means; a quadratic one adds its curvature times the variance).
         """
-        alpha, mach, de = self._flown
+        alpha, mach, de, throttle, spread = self._flown
         row = dict(zip(EFFECTIVE_COLUMNS, self._effective.tolist(), strict=True))
         row.update(
-            {"alpha_flown_deg": math.degrees(alpha), "mach_flown": mach, "elevator_flown_deg": de}
+            {
+                "alpha_flown_deg": math.degrees(alpha),
+                "alpha_flown_std_deg": math.degrees(spread),
+                "mach_flown": mach,
+                "elevator_flown_deg": de,
+                "throttle_flown": throttle,
+            }
         )
         return row
 

@@ -92,7 +92,11 @@ class PointMassPlant:
         return q
 
     def effective_beta(self) -> np.ndarray:
-        """The deviations the vehicle flies now, shape (4,): the constant truth ``beta``."""
+        """The effective deviations over any step, shape (4,): the constant truth ``beta``.
+
+        The guidance model with ``beta`` is this plant, so the effective deviations of
+        :mod:`harness.sim.effective_truth` are ``beta`` itself, at every step.
+        """
         return self.beta.copy()
 
     def true_measurement(self) -> np.ndarray:
