@@ -78,6 +78,7 @@ def test_nees_history_is_the_filters_error_against_its_covariance(loaded):
     assert entry["beta_nees_band_95"] == list(NEES_BAND_95)
 
 
+@pytest.mark.jsbsim
 def test_effective_truth_on_jsbsim_follows_density_and_drifts(loaded):
     scenario, model, ref = loaded
     data = copy.deepcopy(scenario.to_dict())
@@ -90,34 +91,44 @@ def test_effective_truth_on_jsbsim_follows_density_and_drifts(loaded):
     p.command(u0, 1.0)
     for _ in range(20):
         p.advance(1.0)
-    eff = p.effective_beta()
+    eff = p.effective_beta()  # over the 20th second, the command held since the start
+    row = p.step_row()
     dh_km = (p.state[0] - x0[0]) / 1000.0
     assert abs(dh_km) > 0.05, "the test needs an altitude change"
     # JSBSim's USSA1976 density times the aircraft's factor, against the guidance model's: the
-    # two implementations differ by <= 3.9e-6 relative at 11-25 km (README, "Atmosphere")
+    # two implementations differ by <= 3.9e-6 relative at 11-25 km (README, "Atmosphere"); the
+    # step's mean altitude is within its climb of the end's
+    climb_km = abs(p.state[1] * math.sin(p.state[2])) / 1000.0
     np.testing.assert_allclose(
-        eff[0], 0.1 + 0.02 * dh_km, rtol=0, atol=1.1 * 4e-6, err_msg="local drho"
+        eff[0], 0.1 + 0.02 * dh_km, rtol=0, atol=1.1 * 4e-6 + 0.02 * climb_km, err_msg="drho"
     )
-    np.testing.assert_allclose(eff[2], -0.1 + 0.05 * 20.0 / 100.0, rtol=1e-9, err_msg="dcl(t)")
-    np.testing.assert_allclose(eff[[1, 3]], [-0.05, 0.1], rtol=1e-12)
-    # GHAME6 deck: no four numbers describe the plant
+    # dcl(t) at the step's middle (t = 19.5 s), moved by the alpha flown off the command
+    c = model.coefficients(row["mach_flown"], math.degrees(u0[0]), 1.0)
+    rel_alpha = c[6] * (row["alpha_flown_deg"] - math.degrees(u0[0]))
+    rel_alpha /= c[8] + c[6] * math.degrees(u0[0])
+    want = (1 - 0.1 + 0.05 * 19.5 / 100.0) * (1 + rel_alpha) - 1
+    np.testing.assert_allclose(eff[2], want, rtol=0, atol=1e-4, err_msg="dcl(t)")
+    # GHAME6 deck: the effective truth too, now (tests/integration/test_effective_truth.py)
     data["plant"]["aero_deck"] = "ghame6"
     s6 = scenario_from_dict(data, SCENARIO)
     r = run_method("proposed", s6, model, ref, np.random.default_rng(0))
     entry = r.summary(s6.bounds)
-    assert entry["beta_truth"] == "none" and entry["beta_error"] is None, entry
-    assert "beta_nees_mean" not in entry and not math.isnan(entry["beta_estimate"]["drho"])
+    assert entry["beta_truth"] == "effective" and entry["beta_error"] is not None, entry
+    assert np.isfinite(entry["beta_nees_mean"]) and not math.isnan(entry["beta_estimate"]["drho"])
 
 
+@pytest.mark.jsbsim
 def test_report_says_none_for_no_truth_and_warns_about_the_clip(loaded, tmp_path):
-    """JSBSim's GHAME6 deck: the report's truth column says none; drag 70 % above the model on
-    the point-mass plant: the report warns that the estimate sat at the clip."""
+    """A failed JSBSim run (no effective truth over its unfinished last step): the report's
+    truth column says none; drag 70 % above the model on the point-mass plant: the report warns
+    that the estimate sat at the clip."""
     from harness.run.single import run_and_store
     from reports.build import write_report
 
     scenario, model, ref = loaded
     data = copy.deepcopy(scenario.to_dict())
     data["plant"]["type"] = "jsbsim"
+    data["mismatch"]["cg_offset_x_m"] = -2.0  # the CG 2 m aft: departs at about 21 s
     run_and_store(scenario_from_dict(data, SCENARIO), model, ref, tmp_path / "j", ("proposed",))
     html = write_report([tmp_path / "j"], tmp_path / "j" / "r", formats=("html",), phone=False)[
         "html"
