@@ -35,9 +35,9 @@ from guidance.vehicle import GhameModel
 from harness.config.scenario import Bounds, Scenario, bounds_dict
 from harness.errors import HarnessError, MissingExtraError, PlantFailure
 from harness.results.contract import VIOLATION_KINDS, run_row
+from harness.sim.effective_truth import EFFECTIVE_COLUMNS
 from harness.sim.plants import make_plant
 from harness.sim.sensors import SensorMismatch, Sensors, sensor_std
-from harness.sim.effective_truth import EFFECTIVE_COLUMNS
 
 log = logging.getLogger(__name__)
 

@@ -18,10 +18,10 @@ import pytest
 from aircraft.build_ghame import AERO_DECK
 from guidance.dynamics import force_terms
 from guidance.tables import parse_deck
-from harness.runner import run_method
-from harness.scenario import scenario_from_dict
+from harness.config.scenario import scenario_from_dict
+from harness.run.single import prepare
+from harness.sim.closed_loop import run_method
 from harness.sim.effective_truth import EFFECTIVE_COLUMNS, effective_deviations, sample_frames
-from harness.study import prepare
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 PAPER = SCENARIOS / "paper_comparison.toml"

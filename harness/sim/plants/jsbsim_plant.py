@@ -145,13 +145,13 @@ from guidance.units import (
 )
 from guidance.vehicle import GhameModel
 from harness.errors import PlantError, PlantFailure
-from harness.sim.plants.failures import ground_impact
 from harness.sim.effective_truth import (
     EFFECTIVE_COLUMNS,
     effective_deviations,
     sample_frames,
     weighted_means,
 )
+from harness.sim.plants.failures import ground_impact
 
 log = logging.getLogger(__name__)
 
