@@ -150,6 +150,7 @@ class RunResult:
     u_cmd: list = field(default_factory=list)
     u_applied: list = field(default_factory=list)
     q_pa: list = field(default_factory=list)
+    q_step_max_pa: list = field(default_factory=list)
     step_ms: list = field(default_factory=list)
     x_ref: list = field(default_factory=list)
     terminal: dict = field(default_factory=dict)
@@ -162,6 +163,8 @@ class RunResult:
     plant_summary: dict = field(default_factory=dict)
     law_summary: dict = field(default_factory=dict)
     plant_history: list = field(default_factory=list)
+    alpha_start_rad: float = float("nan")
+    x_ref_final: np.ndarray | None = None
 
     def to_pandas(self) -> pd.DataFrame:
         """Time history, one row per guidance step, SI columns with angles in degrees."""
@@ -186,6 +189,7 @@ class RunResult:
             "alpha_deg": np.degrees(ua[:, 0]),
             "throttle": ua[:, 1],
             "q_kpa": np.array(self.q_pa) / 1000.0,
+            "q_step_max_kpa": np.array(self.q_step_max_pa[:n]) / 1000.0,
             "guidance_step_ms": self.step_ms,
         }
         if self.x_hat:
@@ -214,6 +218,48 @@ class RunResult:
             for key in self.plant_history[0]:
                 data[key] = [row[key] for row in self.plant_history[:n]]
         return pd.DataFrame(data)
+
+    def signal_history(self) -> dict[str, np.ndarray]:
+        """The histories requirements judge (:mod:`harness.results.requirements`), by column.
+
+        The :meth:`to_pandas` columns at the N guidance steps, then (a finished run) one more
+        sample at the final instant ``t_N = N period``: the final state and the reference's
+        final state, every per-step column (commands, controls, q, EKF, plant) holding its
+        last value. Two columns more: ``alpha_prev_deg``, the applied alpha in effect before
+        each step (the plant's at the start for step 0; the commanded rate is judged from
+        it), and ``step_flown``, 1 at the guidance steps and 0 at the final instant.
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            Each of shape (N + 1,), or (N,) for a run that did not finish.
+        """
+        frame = self.to_pandas()
+        n = len(frame)
+        out = {k: frame[k].to_numpy(dtype=float) for k in frame.columns}
+        if n == 0:
+            return out
+        alpha = out["alpha_deg"]
+        out["alpha_prev_deg"] = np.concatenate(([math.degrees(self.alpha_start_rad)], alpha[:-1]))
+        out["step_flown"] = np.ones(n)
+        if self.status != "ok" or len(self.x) <= n or self.x_ref_final is None:
+            return out
+        out = {k: np.append(v, v[-1]) for k, v in out.items()}
+        x_f, r_f = np.asarray(self.x[n], dtype=float), np.asarray(self.x_ref_final, dtype=float)
+        out["t_s"][-1] = self.t_s[-1] + (self.t_s[-1] - self.t_s[-2] if n > 1 else 0.0)
+        for key, value in (
+            ("h_m", x_f[0]),
+            ("v_mps", x_f[1]),
+            ("gamma_deg", math.degrees(x_f[2])),
+            ("m_kg", x_f[3]),
+            ("h_ref_m", r_f[0]),
+            ("v_ref_mps", r_f[1]),
+            ("gamma_ref_deg", math.degrees(r_f[2])),
+        ):
+            out[key][-1] = value
+        out["alpha_prev_deg"][-1] = alpha[-1]
+        out["step_flown"][-1] = 0.0
+        return out
 
     def summary(self, bounds: Bounds) -> dict:
         """The per-method entry of ``summary.json`` (file units: degrees, kPa)."""
@@ -388,6 +434,8 @@ def _run_method(
     beta_flown = np.ascontiguousarray(plant.effective_beta(), dtype=float) if nees else None
     history_row = getattr(plant, "history_row", None)
     alpha_start = float(plant.u[0])  # the alpha rate of the first step is judged from it
+    res.alpha_start_rad = alpha_start
+    res.x_ref_final = ref.final_state
     perf = time.perf_counter
     # The per-step lists, bound once (the loop is the run's own cost beside the law's)
     t_hist, x_hist, u_cmd_hist, u_app_hist = res.t_s, res.x, res.u_cmd, res.u_applied
@@ -422,7 +470,9 @@ def _run_method(
                 res.beta_std.append(ekf_est.beta_std)
                 if nees:
                     res.beta_nees.append(_beta_nees(ekf_est, beta_flown))
-            q_max = max(q_max, plant.advance(period))
+            q_step = plant.advance(period)
+            res.q_step_max_pa.append(q_step)
+            q_max = max(q_max, q_step)
             u_law_prev = law.u_expected
         x_f = plant.state
         res.x.append(x_f)

@@ -39,7 +39,13 @@ def test_schema_and_summary_load_nothing_heavy(module):
 
 def test_summary_imports_only_numpy_stdlib_and_light_harness_modules():
     loaded = _loaded("harness.summary", ("harness", "guidance", "pandas", "scipy"))
-    assert set(loaded) <= {"harness", "harness.summary", "harness.errors", "harness.results"}, (
+    assert set(loaded) <= {
+        "harness",
+        "harness.summary",
+        "harness.errors",
+        "harness.results",
+        "harness.results.io",
+    }, (
         loaded
     )
 
