@@ -168,9 +168,13 @@ class RunResult:
 
     def to_pandas(self) -> pd.DataFrame:
         """Time history, one row per guidance step, SI columns with angles in degrees."""
+        return pd.DataFrame(self._columns())
+
+    def _columns(self) -> dict:
+        """The :meth:`to_pandas` columns, by name (empty before the first step)."""
         n = len(self.t_s)
         if n == 0:
-            return pd.DataFrame()
+            return {}
         x = np.array(self.x[:n])
         xr = np.array(self.x_ref[:n])
         uc = np.array(self.u_cmd)
@@ -217,7 +221,7 @@ class RunResult:
         if self.plant_history:
             for key in self.plant_history[0]:
                 data[key] = [row[key] for row in self.plant_history[:n]]
-        return pd.DataFrame(data)
+        return data
 
     def signal_history(self) -> dict[str, np.ndarray]:
         """The histories requirements judge (:mod:`harness.results.requirements`), by column.
@@ -234,9 +238,8 @@ class RunResult:
         dict of str to numpy.ndarray
             Each of shape (N + 1,), or (N,) for a run that did not finish.
         """
-        frame = self.to_pandas()
-        n = len(frame)
-        out = {k: frame[k].to_numpy(dtype=float) for k in frame.columns}
+        out = {k: np.asarray(v, dtype=float) for k, v in self._columns().items()}
+        n = len(self.t_s)
         if n == 0:
             return out
         alpha = out["alpha_deg"]

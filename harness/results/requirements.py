@@ -33,7 +33,10 @@ This module imports only numpy, rtamt, the standard library and :mod:`harness.er
 
 from __future__ import annotations
 
+import contextlib
 import difflib
+import functools
+import io
 import logging
 import math
 import string
@@ -479,16 +482,18 @@ def _error(source: str, rid: str, key: str | None, message: str) -> ScenarioErro
     return ScenarioError(source, key, message, table=f"requirements.{rid}")
 
 
-def _identifiers(formula: str) -> list[tuple[str, int]]:
+@functools.lru_cache(maxsize=1024)
+def _identifiers(formula: str) -> tuple[tuple[str, int], ...]:
     """The identifiers of `formula` with their columns (RTAMT's own lexer)."""
     from antlr4 import InputStream
     from rtamt.antlr.parser.stl.StlLexer import StlLexer
 
-    lexer = StlLexer(InputStream(formula))
+    with contextlib.redirect_stdout(io.StringIO()):  # ANTLR prints a version note
+        lexer = StlLexer(InputStream(formula))
     lexer.removeErrorListeners()
-    return [
+    return tuple(
         (tok.text, tok.column) for tok in lexer.getAllTokens() if tok.type == StlLexer.Identifier
-    ]
+    )
 
 
 def parse_requirements(
@@ -631,10 +636,7 @@ def default_requirements(
     """
     if plant not in PLANTS:
         raise ValueError(f"plant: expected one of {', '.join(PLANTS)}, got {plant!r}")
-    text = _default_text()
-    values = {k: repr(float(_bound(bounds, k))) for k in _BOUND_KEYS}
-    table = tomllib.loads(string.Template(text).substitute(values))["requirements"]
-    reqs = parse_requirements(table, source=DEFAULT_FILE, signals=SIGNALS)
+    reqs = _defaults_on(_key(bounds))
     off = set(disabled)
     unknown = off - {r.id for r in reqs}
     if unknown:
@@ -689,7 +691,8 @@ def _compile(formula: str, period_s: float = 1.0) -> Any:
     spec.set_sampling_period(period_s, "s", 0.01)
     spec.spec = formula
     try:
-        spec.parse()
+        with contextlib.redirect_stdout(io.StringIO()):  # ANTLR prints a version note
+            spec.parse()
     except rtamt.RTAMTException as exc:
         raise _SyntaxError(str(exc)) from None
     except Exception as exc:  # the ANTLR tree walk on malformed input  # noqa: BLE001
