@@ -39,6 +39,7 @@ import functools
 import io
 import logging
 import math
+import re
 import string
 import tomllib
 from collections.abc import Iterable, Mapping, Sequence
@@ -262,20 +263,26 @@ def _running_fraction(flag: np.ndarray, step: np.ndarray) -> np.ndarray:
     return np.cumsum(flag * step) / steps
 
 
+#: Up to this many averaged steps the band is exact (chi-square quantiles by bisection, cached);
+#: beyond, Wilson-Hilferty's approximation, within 0.3 % there.
+_NEES_EXACT_STEPS = 25
+
+
 def nees_band(k: np.ndarray | float, dof: int = 4, p: float = 0.95) -> tuple[Any, Any]:
     """Two-sided `p` band of a time-averaged NEES over `k` steps (Bar-Shalom et al. 2001, 5.4).
 
     ``k`` times the time average is chi-square with ``dof k`` degrees of freedom when the
     filter is consistent and its errors are independent in time; the band is its
-    ``(1 -+ p) / 2`` quantiles divided by ``k``, by the Wilson-Hilferty approximation
-    (relative error below 1e-3 for ``dof k >= 4``).
+    ``(1 -+ p) / 2`` quantiles divided by ``k``. They are exact (bisection on the chi-square
+    CDF, closed form for an even number of degrees of freedom) up to
+    :data:`_NEES_EXACT_STEPS` steps and Wilson-Hilferty's approximation beyond.
 
     Parameters
     ----------
     k : float or numpy.ndarray
-        Steps averaged, >= 1.
+        Steps averaged (whole numbers >= 1).
     dof : int, optional
-        Degrees of freedom of one NEES (4: the deviations).
+        Degrees of freedom of one NEES (4: the deviations; must be even).
     p : float, optional
         Probability of the band.
 
@@ -284,12 +291,47 @@ def nees_band(k: np.ndarray | float, dof: int = 4, p: float = 0.95) -> tuple[Any
     lo, hi : float or numpy.ndarray
         The band, like `k`.
     """
+    kk = np.asarray(k, dtype=float)
+    n = dof * kk
     z = _normal_quantile(0.5 + 0.5 * p)
-    n = dof * np.asarray(k, dtype=float)
     c = 2.0 / (9.0 * n)
-    lo = n * (1.0 - c - z * np.sqrt(c)) ** 3 / np.asarray(k, dtype=float)
-    hi = n * (1.0 - c + z * np.sqrt(c)) ** 3 / np.asarray(k, dtype=float)
+    lo = n * (1.0 - c - z * np.sqrt(c)) ** 3 / kk
+    hi = n * (1.0 - c + z * np.sqrt(c)) ** 3 / kk
+    small = kk <= _NEES_EXACT_STEPS
+    if np.any(small):
+        lo, hi = np.array(lo, dtype=float, ndmin=1), np.array(hi, dtype=float, ndmin=1)
+        ks = np.array(kk, ndmin=1)
+        for i in np.flatnonzero(np.array(small, ndmin=1)):
+            ki = int(round(ks[i]))
+            lo[i] = _chi2_quantile_even(0.5 - 0.5 * p, dof * ki) / ki
+            hi[i] = _chi2_quantile_even(0.5 + 0.5 * p, dof * ki) / ki
+        if kk.ndim == 0:
+            return float(lo[0]), float(hi[0])
     return lo, hi
+
+
+@functools.lru_cache(maxsize=512)
+def _chi2_quantile_even(p: float, dof: int) -> float:
+    """The `p` quantile of chi-square with an even `dof`, by bisection on its closed-form CDF."""
+    m = dof // 2
+
+    def cdf(x: float) -> float:  # 1 - P(Poisson(x / 2) < m)
+        y = 0.5 * x
+        if y <= 0:
+            return 0.0
+        terms = [math.exp(-y + j * math.log(y) - math.lgamma(j + 1)) for j in range(m)]
+        return 1.0 - math.fsum(terms)
+
+    lo, hi = 0.0, max(10.0, 10.0 * dof)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if cdf(mid) < p:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo <= 1e-13 * hi:
+            break
+    return 0.5 * (lo + hi)
 
 
 def _normal_quantile(p: float) -> float:
@@ -583,7 +625,7 @@ def parse_requirements(
         try:
             _compile(formula)
         except _SyntaxError as exc:
-            raise _error(source, rid, "formula", f"not STL: {exc}") from None
+            raise _error(source, rid, "formula", f"not STL at {exc}") from None
         out.append(
             Requirement(
                 id=str(rid),
@@ -694,7 +736,13 @@ def _compile(formula: str, period_s: float = 1.0) -> Any:
         with contextlib.redirect_stdout(io.StringIO()):  # ANTLR prints a version note
             spec.parse()
     except rtamt.RTAMTException as exc:
-        raise _SyntaxError(str(exc)) from None
+        text = str(exc).strip()
+        m = re.search(r"(\d+):(\d+):\s*(?:Syntax ERROR,\s*)?(.*)", text)
+        if m is None:
+            raise _SyntaxError(text) from None
+        line, col, what = int(m.group(1)), int(m.group(2)) + 1, m.group(3).strip()
+        where = f"column {col}" if line == 1 else f"line {line}, column {col}"
+        raise _SyntaxError(f"{where}: {what}") from None
     except Exception as exc:  # the ANTLR tree walk on malformed input  # noqa: BLE001
         raise _SyntaxError(f"{type(exc).__name__}: {exc}") from None
     _COMPILED[key] = spec
