@@ -357,14 +357,14 @@ def test_constants_match_their_owners():
 # --------------------------------------------------------------------------------------------
 
 
-@pytest.fixture(scope="module")
-def flown():
-    """paper_comparison flown by proposed, open_loop, tmpsp_classic and mpsp (point mass)."""
+@pytest.fixture(scope="module", params=["paper_comparison", "paper_dense_air"])
+def flown(request):
+    """A shipped scenario flown by proposed, open_loop, tmpsp_classic and mpsp (point mass)."""
     from harness.runner import run_method
     from harness.study import bounds_dict, prepare
     from tests.fixtures.scenarios import REPO_ROOT
 
-    scenario, model, ref = prepare(REPO_ROOT / "scenarios" / "paper_comparison.toml")
+    scenario, model, ref = prepare(REPO_ROOT / "scenarios" / f"{request.param}.toml")
     runs = [
         run_method(m, scenario, model, ref, np.random.default_rng(7))
         for m in ("proposed", "open_loop", "tmpsp_classic", "mpsp")
@@ -403,6 +403,7 @@ def test_default_set_is_identical_to_summary_robustness_on_real_runs(flown):
             n = res.violations["commanded"][kind]
             assert final[f"commanded.{kind}"].robustness == (1.0 if n == 0 else -n)
     assert len(seen) >= 2, f"the runs should bind on different terms, got {seen}"
+    assert {r.status for r in runs} == {"ok"}
 
 
 def test_every_signal_of_a_real_run_is_documented(flown):
@@ -414,3 +415,21 @@ def test_every_signal_of_a_real_run_is_documented(flown):
     assert set(sig) <= set(R.SIGNALS), f"undocumented: {sorted(set(sig) - set(R.SIGNALS))}"
     missing = R.plant_signals("point_mass") - set(sig)
     assert missing == set(), f"documented for the point mass but not produced: {missing}"
+
+
+def test_the_guide_lists_every_signal_and_its_examples_parse():
+    import re
+    import tomllib
+
+    from tests.fixtures.scenarios import REPO_ROOT
+
+    text = (REPO_ROOT / "docs" / "guide" / "requirements.md").read_text(encoding="utf-8")
+    missing = [n for n in R.SIGNALS if f"`{n}`" not in text]
+    assert missing == [], f"signals not in docs/guide/requirements.md: {missing}"
+    blocks = [b for b in re.findall(r"```toml\n(.*?)```", text, re.S) if "[requirements." in b]
+    assert len(blocks) >= 6
+    n = 0
+    for block in blocks:
+        table = tomllib.loads(block)["requirements"]
+        n += len(R.parse_requirements(table, source="guide", signals=PM))
+    assert n >= 8
