@@ -165,6 +165,7 @@ class RunResult:
     plant_history: list = field(default_factory=list)
     alpha_start_rad: float = float("nan")
     x_ref_final: np.ndarray | None = None
+    plant_final: dict = field(default_factory=dict)
 
     def to_pandas(self) -> pd.DataFrame:
         """Time history, one row per guidance step, SI columns with angles in degrees."""
@@ -227,11 +228,12 @@ class RunResult:
         """The histories requirements judge (:mod:`harness.results.requirements`), by column.
 
         The :meth:`to_pandas` columns at the N guidance steps, then (a finished run) one more
-        sample at the final instant ``t_N = N period``: the final state and the reference's
-        final state, every per-step column (commands, controls, q, EKF, plant) holding its
-        last value. Two columns more: ``alpha_prev_deg``, the applied alpha in effect before
-        each step (the plant's at the start for step 0; the commanded rate is judged from
-        it), and ``step_flown``, 1 at the guidance steps and 0 at the final instant.
+        sample at the final instant ``t_N = N period``: the final state, the reference's final
+        state and the plant's own columns there, every other per-step column (commands,
+        controls, q, EKF) holding its last value. Two columns more: ``alpha_prev_deg``, the
+        applied alpha in effect before each step (the plant's at the start for step 0; the
+        commanded rate is judged from it), and ``step_flown``, 1 at the guidance steps and 0
+        at the final instant.
 
         Returns
         -------
@@ -259,6 +261,8 @@ class RunResult:
             ("v_ref_mps", r_f[1]),
             ("gamma_ref_deg", math.degrees(r_f[2])),
         ):
+            out[key][-1] = value
+        for key, value in self.plant_final.items():
             out[key][-1] = value
         out["alpha_prev_deg"][-1] = alpha[-1]
         out["step_flown"][-1] = 0.0
@@ -479,6 +483,8 @@ def _run_method(
             u_law_prev = law.u_expected
         x_f = plant.state
         res.x.append(x_f)
+        if history_row is not None:  # the plant's columns at the final instant
+            res.plant_final = history_row()
         dx = x_f - ref.final_state
         res.terminal = {
             "dh_m": float(dx[0]),

@@ -712,14 +712,16 @@ class JsbsimPlant:
     def history_row(self) -> dict:
         """Plant columns of the time history at this instant.
 
-        The alpha the vehicle flies, its error against the command in effect, and the elevator
-        deflection.
+        The alpha the vehicle flies, its error against the command in effect, the elevator
+        deflection and the fraction of the JSBSim steps so far that ended at its stop.
         """
         alpha = self._alpha.get_double_value()
         return {
             "alpha_true_deg": math.degrees(alpha),
             "alpha_error_deg": math.degrees(float(self.u[0]) - alpha),
             "elevator_deg": self._de_pos.get_double_value(),
+            # the extra_summary's elevator_saturation_fraction over the JSBSim steps so far
+            "elevator_stop_fraction": self._de_stop_count / n if (n := self._n_steps) else 0.0,
         }
 
     def effective_beta(self) -> np.ndarray | None:

@@ -184,6 +184,9 @@ def _signals() -> dict[str, SignalInfo]:
         ("alpha_error_deg", "deg", "alpha command in effect minus the alpha flown", js,
          "history"),
         ("elevator_deg", "deg", "elevator deflection (stop at +-20 deg)", js, "history"),
+        ("elevator_stop_fraction", "1",
+         "fraction of the JSBSim steps so far that ended with the elevator at its stop (at "
+         "the end: the summary's elevator_saturation_fraction)", js, "history"),
         ("dh_m", "m", "altitude tracking error h_m - h_ref_m (terminal error at the last sample)",
          both, "derived"),
         ("dv_mps", "m/s", "speed tracking error v_mps - v_ref_mps", both, "derived"),
@@ -222,8 +225,7 @@ def _signals() -> dict[str, SignalInfo]:
         ("beta_nees_hi", "1", "upper end of that band", pm, "derived"),
         ("elevator_at_stop", "1", "1 where |elevator_deg| >= 20 - 1e-6 deg, else 0", js,
          "derived"),
-        ("elevator_stop_fraction", "1",
-         "fraction of the guidance steps so far with the elevator at its stop", js, "derived"),
+
     ]  # fmt: skip
     return {r[0]: SignalInfo(*r) for r in rows}
 
@@ -422,7 +424,6 @@ def derived_signals(
     if "elevator_deg" in h:
         at = (np.abs(h["elevator_deg"]) >= SURFACE_LIMIT_DEG - STOP_TOL_DEG).astype(float)
         out["elevator_at_stop"] = at
-        out["elevator_stop_fraction"] = _running_fraction(at, step)
     return out
 
 
