@@ -194,7 +194,11 @@ class RunResult:
             "alpha_deg": np.degrees(ua[:, 0]),
             "throttle": ua[:, 1],
             "q_kpa": np.array(self.q_pa) / 1000.0,
-            "q_step_max_kpa": np.array(self.q_step_max_pa[:n]) / 1000.0,
+            # NaN for a step whose integration failed (the run ends in it)
+            "q_step_max_kpa": np.r_[
+                self.q_step_max_pa[:n], [np.nan] * (n - len(self.q_step_max_pa))
+            ]
+            / 1000.0,
             "guidance_step_ms": self.step_ms,
         }
         if self.x_hat:

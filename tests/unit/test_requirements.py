@@ -433,3 +433,34 @@ def test_the_guide_lists_every_signal_and_its_examples_parse():
         table = tomllib.loads(block)["requirements"]
         n += len(R.parse_requirements(table, source="guide", signals=PM))
     assert n >= 8
+
+
+def test_a_failed_run_has_no_final_sample_and_aggregates_as_failed():
+    """Open loop into the ground (90 % of the lift and density gone): the run fails mid-step."""
+    from harness.runner import run_method
+    from harness.scenario import scenario_from_dict
+    from harness.study import bounds_dict, prepare
+    from harness.summary import robustness
+    from tests.fixtures.scenarios import REPO_ROOT
+
+    _, model, ref = prepare(REPO_ROOT / "scenarios" / "paper_comparison.toml")
+    s = scenario_from_dict(
+        {
+            "reference": {"file": "paper_reference.csv"},
+            "sensors": {"enabled": False},
+            "deviations": {"drho": -0.9, "dcl": -0.9},
+        },
+        REPO_ROOT / "scenarios" / "test_failures.toml",
+    )
+    res = run_method("open_loop", s, model, ref, np.random.default_rng(0))
+    assert res.status == "failed", res.reason
+    hist = res.signal_history()
+    n = len(res.t_s)
+    assert hist["t_s"].size == n and len(res.to_pandas()) == n
+    assert np.isnan(hist["q_step_max_kpa"][-1]), "the failed step's q is unknown"
+    b = bounds_dict(s.bounds)
+    sig = R.requirement_signals(hist, beta_limit=0.5, bounds=b)
+    results = R.evaluate_default(R.default_requirements(b, plant="point_mass"), sig,
+                                 t_s=hist["t_s"], bounds=b)  # fmt: skip
+    row = res.summary(s.bounds)
+    assert R.aggregate(results, status=res.status) == robustness(row, b) == (-1000.0, "failed")
