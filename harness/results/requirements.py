@@ -299,16 +299,23 @@ def nees_band(k: np.ndarray | float, dof: int = 4, p: float = 0.95) -> tuple[Any
     c = 2.0 / (9.0 * n)
     lo = n * (1.0 - c - z * np.sqrt(c)) ** 3 / kk
     hi = n * (1.0 - c + z * np.sqrt(c)) ** 3 / kk
-    small = kk <= _NEES_EXACT_STEPS
+    small = np.array(kk <= _NEES_EXACT_STEPS, ndmin=1)
     if np.any(small):
         lo, hi = np.array(lo, dtype=float, ndmin=1), np.array(hi, dtype=float, ndmin=1)
-        ks = np.array(kk, ndmin=1)
-        for i in np.flatnonzero(np.array(small, ndmin=1)):
-            ki = int(round(ks[i]))
-            lo[i] = _chi2_quantile_even(0.5 - 0.5 * p, dof * ki) / ki
-            hi[i] = _chi2_quantile_even(0.5 + 0.5 * p, dof * ki) / ki
+        exact_lo, exact_hi = _exact_band(dof, p)
+        ks = np.rint(np.array(kk, ndmin=1)[small]).astype(int) - 1
+        lo[small], hi[small] = exact_lo[ks], exact_hi[ks]
         if kk.ndim == 0:
             return float(lo[0]), float(hi[0])
+    return lo, hi
+
+
+@functools.lru_cache(maxsize=8)
+def _exact_band(dof: int, p: float) -> tuple[np.ndarray, np.ndarray]:
+    """The exact band of :func:`nees_band` for 1 .. :data:`_NEES_EXACT_STEPS` steps."""
+    ks = range(1, _NEES_EXACT_STEPS + 1)
+    lo = np.array([_chi2_quantile_even(0.5 - 0.5 * p, dof * k) / k for k in ks])
+    hi = np.array([_chi2_quantile_even(0.5 + 0.5 * p, dof * k) / k for k in ks])
     return lo, hi
 
 
@@ -336,6 +343,7 @@ def _chi2_quantile_even(p: float, dof: int) -> float:
     return 0.5 * (lo + hi)
 
 
+@functools.lru_cache(maxsize=8)
 def _normal_quantile(p: float) -> float:
     """Standard normal quantile, by bisection on :func:`math.erf` (p in (0, 1))."""
     lo, hi = -10.0, 10.0
