@@ -13,6 +13,7 @@ from harness.results import requirements as R
 from tests.fixtures.scenarios import REPO_ROOT
 
 pytest.importorskip("jsbsim")
+pytestmark = pytest.mark.jsbsim
 
 
 @pytest.fixture(scope="module")
