@@ -28,7 +28,8 @@ term (:func:`aggregate` gives the run's robustness and binding requirement).
 :func:`evaluate_default` evaluates the default set with numpy alone (the same numbers as
 RTAMT, a fraction of the cost); :func:`evaluate` evaluates any set with RTAMT.
 
-This module imports only numpy, rtamt, the standard library and :mod:`harness.errors`.
+This module imports only numpy, rtamt (and its ANTLR runtime, whose lexer lists a formula's
+signals), the standard library and :mod:`harness.errors`; rtamt is imported on first use.
 """
 
 from __future__ import annotations
@@ -846,6 +847,7 @@ def evaluate(
     signals: Mapping[str, np.ndarray],
     *,
     t_s: np.ndarray,
+    plant: str | None = None,
 ) -> list[RequirementResult]:
     """The robustness of each enabled requirement on one run, with RTAMT.
 
@@ -853,7 +855,7 @@ def evaluate(
     taken from them, so intervals are in seconds), at the first sample, or at the last for a
     ``final`` requirement. A requirement naming a signal that `signals` lacks (an EKF signal
     on a law without an EKF, a plant signal of another plant) is not judged for this run and
-    is left out of the list, as are disabled ones.
+    is left out of the list, as are disabled ones and, given `plant`, those for another plant.
 
     ``worst_t_s``, the time at which the robustness is attained, is defined by descending the
     formula from its evaluation sample: ``always[a:b] phi`` at sample i goes to the sample of
@@ -871,6 +873,8 @@ def evaluate(
         History columns and derived signals (:func:`requirement_signals`), each of shape (n,).
     t_s : numpy.ndarray, shape (n,)
         Sample times, s.
+    plant : str, optional
+        The run's plant; a requirement with another ``plant`` is left out (None: none is).
 
     Returns
     -------
@@ -888,7 +892,7 @@ def evaluate(
     n = len(t)
     out = []
     for req in requirements:
-        if not req.enabled or n == 0:
+        if not req.enabled or n == 0 or (plant and req.plant and req.plant != plant):
             continue
         data = _signal_series(req.formula, signals, n)
         if data is None:
@@ -1003,6 +1007,7 @@ def evaluate_default(
     *,
     t_s: np.ndarray,
     bounds: Mapping[str, Any],
+    plant: str | None = None,
 ) -> list[RequirementResult]:
     """:func:`evaluate` with numpy for the entries of the default set, RTAMT for the rest.
 
@@ -1022,6 +1027,8 @@ def evaluate_default(
     t_s : numpy.ndarray, shape (n,)
     bounds : mapping
         The bounds the default set was made from (file units).
+    plant : str, optional
+        As :func:`evaluate`.
 
     Returns
     -------
@@ -1032,7 +1039,7 @@ def evaluate_default(
     t = np.asarray(t_s, dtype=float)
     out: list[RequirementResult] = []
     for req in requirements:
-        if not req.enabled or t.size == 0:
+        if not req.enabled or t.size == 0 or (plant and req.plant and req.plant != plant):
             continue
         fast = table.get(req.id)
         if fast is None or (req.formula, req.scale, req.final) != fast[0]:

@@ -329,6 +329,16 @@ def test_rtamt_and_the_numpy_default_set_agree_on_synthetic_histories():
     assert R.aggregate(fast) == R.aggregate(slow) == (-3.0, "commanded.alpha_rate")
 
 
+def test_a_requirement_for_another_plant_is_left_out():
+    hist = _history()
+    sig = _signals(hist)
+    req = _one({"formula": "always (h_m >= 0)", "plant": "jsbsim"})
+    assert R.evaluate([req], sig, t_s=hist["t_s"], plant="point_mass") == []
+    (r,) = R.evaluate([req], sig, t_s=hist["t_s"], plant="jsbsim")
+    np.testing.assert_allclose(r.robustness, hist["h_m"].min(), rtol=0, atol=1e-9)
+    assert R.evaluate_default([req], sig, t_s=hist["t_s"], bounds=BOUNDS, plant="point_mass") == []
+
+
 def test_a_changed_default_goes_to_rtamt():
     hist = _history()
     sig = _signals(hist)
