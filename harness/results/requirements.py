@@ -515,7 +515,10 @@ class RequirementResult:
         The formula's robustness divided by the requirement's scale (NaN: a signal was not
         finite).
     satisfied : bool
-        ``robustness >= 0`` (False when it is NaN).
+        The formula's robustness >= 0, decided before the division by the scale (so a value
+        one ulp over a bound is a violation even where the quotient rounds to 0); False for
+        NaN. For the default set, the bound's direct comparison (``|dh| <= dh_max``, ...), as
+        ``harness.summary.judge`` decides it.
     severity : str
     worst_t_s : float
         The time at which the robustness is attained (see :func:`evaluate`).
@@ -899,13 +902,15 @@ def evaluate(
             continue
         rho = _rtamt_series(req.formula, data, t, period)
         i = n - 1 if req.final else 0
-        r = float(rho[i]) / req.scale
+        raw = float(rho[i])
+        r = raw / req.scale
         if math.isnan(r):
             j = i
         else:
             node = _compile(req.formula, period).ast.specs[0]
             j = _worst_index(node, i, data, t, period, 0)
-        out.append(RequirementResult(req.id, r, bool(r >= 0), req.severity, t[j], req.formula))
+        # satisfied by direct comparison: the formula's own robustness, not its quotient
+        out.append(RequirementResult(req.id, r, raw >= 0, req.severity, t[j], req.formula))
     return out
 
 
@@ -937,31 +942,34 @@ def _make_fast_table(
         limit = float(bounds[key])
 
         def f(s, t):
-            return 1.0 - abs(float(s[name][-1])) / limit, len(t) - 1
+            e = abs(float(s[name][-1]))
+            return 1.0 - e / limit, len(t) - 1, e <= limit
 
         return f
 
     def q_term(s, t):
         q = s["q_step_max_kpa"]
         k = int(np.argmax(q))
-        return 1.0 - float(q[k]) / float(bounds["q_max_kpa"]), k
+        limit = float(bounds["q_max_kpa"])
+        return 1.0 - float(q[k]) / limit, k, float(q[k]) <= limit
 
     def count(name: str):
         def f(s, t):
             c = float(s[name][-1])
-            return (1.0 if c == 0 else -c), len(t) - 1
+            return (1.0 if c == 0 else -c), len(t) - 1, c == 0
 
         return f
 
     def fraction(name: str, limit: float = 0.05):
         def f(s, t):
-            return (limit - float(s[name][-1])) / limit, len(t) - 1
+            x = float(s[name][-1])
+            return (limit - x) / limit, len(t) - 1, x <= limit
 
         return f
 
     def nees(s, t):
         m, lo, hi = (float(s[k][-1]) for k in ("beta_nees_mean", "beta_nees_lo", "beta_nees_hi"))
-        return min(m - lo, hi - m), len(t) - 1
+        return min(m - lo, hi - m), len(t) - 1, lo <= m <= hi
 
     evaluators: dict[str, tuple[tuple[str, ...], Any]] = {
         "dh_m": (("dh_m",), terminal("dh_m", "dh_m")),
@@ -1048,9 +1056,10 @@ def evaluate_default(
         names, ev = fast[1], fast[2]
         if any(n not in signals for n in names):
             continue
-        r, j = ev(signals, t)
-        r = float(r)
-        out.append(RequirementResult(req.id, r, r >= 0, req.severity, float(t[j]), req.formula))
+        r, j, ok = ev(signals, t)
+        out.append(
+            RequirementResult(req.id, float(r), bool(ok), req.severity, float(t[j]), req.formula)
+        )
     return out
 
 

@@ -474,3 +474,15 @@ def test_a_failed_run_has_no_final_sample_and_aggregates_as_failed():
                                  t_s=hist["t_s"], bounds=b)  # fmt: skip
     row = res.summary(s.bounds)
     assert R.aggregate(results, status=res.status) == robustness(row, b) == (-1000.0, "failed")
+
+
+def test_one_ulp_over_a_bound_is_a_violation_both_ways():
+    hist = _history()
+    hist["h_ref_m"][-1] = 0.0
+    hist["h_m"][-1] = np.nextafter(500.0, np.inf)
+    sig = _signals(hist)
+    (req,) = (r for r in R.default_requirements(BOUNDS, plant="point_mass") if r.id == "dh_m")
+    (fast,) = R.evaluate_default([req], sig, t_s=hist["t_s"], bounds=BOUNDS)
+    (slow,) = R.evaluate([req], sig, t_s=hist["t_s"])
+    assert not fast.satisfied and not slow.satisfied
+    assert fast.robustness <= 0.0 and slow.robustness <= 0.0
