@@ -45,9 +45,7 @@ def test_summary_imports_only_numpy_stdlib_and_light_harness_modules():
         "harness.errors",
         "harness.results",
         "harness.results.io",
-    }, (
-        loaded
-    )
+    }, loaded
 
 
 def test_schema_loads_only_the_light_guidance_modules():
