@@ -48,6 +48,11 @@ from harness.config.campaign_tables import (
     bind_scenario,
     no_margin,
 )
+from harness.config.requirements_table import (
+    RequirementsTable,
+    check_requirement_signals,
+    no_requirements,
+)
 
 # The engine under the private names this module has always used, so that tables written
 # against them (here and in parallel branches) read unchanged.
@@ -76,6 +81,7 @@ from harness.config.schema import table as _table
 from harness.config.schema import to_file as _to_file
 from harness.errors import ScenarioError
 from harness.results.contract import EXPECTATIONS
+from harness.results.verdict import RequirementSpec
 
 _REF = ReferenceSettings()
 
@@ -601,10 +607,18 @@ class Scenario:
         doc="Axes of ``harness margin``: ``deviations.drho = { toward = 0.4, tolerance = "
         "0.005 }``, or ``box_scale = { toward = 3 }`` for the dispersion box.",
     )
+    requirements: RequirementSpec = _key(
+        no_requirements,
+        RequirementsTable(),
+        doc='STL requirements: ``[requirements.<id>] formula = "always[30:250] (alpha_deg <= '
+        '12)"``, ``scale``, ``severity``, ``final``, ``doc``; ``disable = [ids]`` switches '
+        "defaults off (docs/guide/requirements.md).",
+    )
     path: Path
     directory: Path
 
     _checks: ClassVar[tuple[Callable[[Mapping[str, Any]], None], ...]] = (
+        check_requirement_signals,
         _check_rk4_divides_period,
         _check_jsbsim_step_divides_period,
         _check_mismatch_needs_jsbsim,

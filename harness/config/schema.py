@@ -726,6 +726,9 @@ def parse_table(
             values[file_key] = value
             kwargs[field_name] = spec.to_si(value, ctx)
         except Invalid as exc:
+            if exc.key is not None:  # a kind that locates the error inside its own value
+                where = _join(_join(table, file_key), exc.key)
+                raise ScenarioError(ctx.path, where, exc.message) from None
             raise ScenarioError(ctx.path, file_key, exc.message, table=table) from None
 
     for check in getattr(cls, "_checks", ()):

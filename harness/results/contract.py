@@ -34,6 +34,7 @@ import numpy as np
 
 from harness.errors import ResultsError
 from harness.results.io import atomic_writer, write_json
+from harness.results.verdict import meets
 
 __all__ = [
     "BOUND_KEYS",
@@ -58,6 +59,7 @@ __all__ = [
     "failed_row",
     "flatten",
     "judge",
+    "judged_by_requirements",
     "judged_row",
     "meets_expectation",
     "number",
@@ -103,6 +105,8 @@ RUN_FIELDS = (
     "within_bounds",
     "robustness",
     "binding",
+    "verdict",
+    "requirements",
     "violations",
     "wall_s",
     "guidance_step_ms",
@@ -329,7 +333,10 @@ def record_expectation(entry: dict, expect: str) -> dict:
         `entry`.
     """
     entry["expect"] = expect
-    entry["meets_expectation"] = meets_expectation(bool(entry.get("within_bounds")), expect)
+    if "verdict" in entry:
+        entry["meets_expectation"] = meets(entry["verdict"], expect)
+    else:
+        entry["meets_expectation"] = meets_expectation(bool(entry.get("within_bounds")), expect)
     return entry
 
 
@@ -354,6 +361,29 @@ def judged_row(row: Mapping[str, Any], bounds: Mapping[str, Any] | None) -> dict
         out[k] = v
         if k == "q_max_kpa":
             out.update(within_bounds=ok, robustness=r, binding=b)
+    return out
+
+
+def judged_by_requirements(row: Mapping[str, Any], judgement: Any) -> dict[str, Any]:
+    """A copy of `row` judged by its requirement set (a :class:`harness.results.verdict.Judgement`).
+
+    ``robustness`` and ``binding`` become the requirement set's (on the default set they equal
+    :func:`robustness`'s), ``within_bounds`` is "no fail-severity requirement violated" (on the
+    default set: :func:`judge`), and ``verdict`` and ``requirements`` follow ``binding``.
+    """
+    out: dict[str, Any] = {}
+    for k, v in row.items():
+        if k in ("within_bounds", "robustness", "binding", "verdict", "requirements"):
+            continue
+        out[k] = v
+        if k == "q_max_kpa":
+            out.update(
+                within_bounds=judgement.verdict != "FAIL",
+                robustness=judgement.robustness,
+                binding=judgement.binding,
+                verdict=judgement.verdict,
+                requirements=judgement.requirements,
+            )
     return out
 
 

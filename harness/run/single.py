@@ -14,6 +14,7 @@ from harness.config.scenario import Scenario, load_scenario
 from harness.config.vehicle_data import load_ghame3
 from harness.results.contract import PAPER_TABLE2, record_expectation, write_summary
 from harness.results.io import atomic_write_text
+from harness.results.verdict import row_verdict
 from harness.run.header import summary_header
 from harness.run.preflight import preflight
 from harness.sim.closed_loop import RunResult, run_method
@@ -96,7 +97,7 @@ def format_table(summary: dict, paper: bool = True) -> str:
             f"{r['method']:24s} {r['status']:6s} {_mark(t['dh_m'], b['dh_m'])}"
             f"{_mark(t['dv_mps'], b['dv_mps'])}{_mark(t['dgamma_deg'], b['dgamma_deg'])}"
             f"{_mark(q, b['q_max_kpa'])}{vc:8d}{'!' if vc else ' '}{va:8d} {r['wall_s']:7.2f} "
-            f"{step['median']:6.2f}/{step['p95']:6.2f}  {'PASS' if r['within_bounds'] else 'FAIL'}"
+            f"{step['median']:6.2f}/{step['p95']:6.2f}  {row_verdict(r)}"
             f"   {r.get('expect', 'within'):7s} {_gate(r):>7s}"
         )
         if r["status"] != "ok":

@@ -34,7 +34,9 @@ from guidance.tmpsp import ControlBounds
 from guidance.vehicle import GhameModel
 from harness.config.scenario import Bounds, Scenario, bounds_dict
 from harness.errors import HarnessError, MissingExtraError, PlantFailure
-from harness.results.contract import VIOLATION_KINDS, run_row
+from harness.results.contract import VIOLATION_KINDS, judged_by_requirements, run_row
+from harness.results.requirements import evaluate_default, requirement_signals
+from harness.results.verdict import Judgement, judge_results, requirement_set
 from harness.sim.effective_truth import EFFECTIVE_COLUMNS
 from harness.sim.plants import make_plant
 from harness.sim.sensors import SensorMismatch, Sensors, sensor_std
@@ -163,6 +165,11 @@ class RunResult:
     plant_summary: dict = field(default_factory=dict)
     law_summary: dict = field(default_factory=dict)
     plant_history: list = field(default_factory=list)
+    #: What the run is judged against (harness.results.verdict.requirement_set), the plant it
+    #: flew and the EKF's clip (for the ``<d>_at_clip`` signals).
+    requirement_set: tuple = ()
+    plant_type: str = "point_mass"
+    beta_limit: float = float("nan")
     beta_eff: list = field(default_factory=list)
     step_history: list = field(default_factory=list)
     alpha_start_rad: float = float("nan")
@@ -316,7 +323,8 @@ class RunResult:
                 np.mean(nees) if np.all(np.isfinite(nees)) else np.nanmean(nees)
             )
             extra["beta_nees_band_95"] = list(NEES_BAND_95)
-        return run_row(
+        b = bounds_dict(bounds)
+        row = run_row(
             self.method,
             self.status,
             self.reason,
@@ -325,9 +333,23 @@ class RunResult:
             self.violations,
             self.wall_s,
             self.step_ms,
-            bounds_dict(bounds),
+            b,
             extra,
         )
+        return judged_by_requirements(row, self.judge(b))
+
+    def judge(self, bounds: dict) -> Judgement:
+        """The run against its requirement set (:mod:`harness.results.verdict`)."""
+        reqs = self.requirement_set or requirement_set(bounds, self.plant_type)
+        results = []
+        if self.t_s:
+            sig = requirement_signals(
+                self.signal_history(), beta_limit=self.beta_limit, bounds=bounds
+            )
+            results = evaluate_default(
+                reqs, sig, t_s=sig["t_s"], bounds=bounds, plant=self.plant_type
+            )
+        return judge_results(results, status=self.status)
 
 
 def violation_counts(
@@ -434,6 +456,11 @@ def _run_method(
     beta_true = scenario.deviations.as_array()
     u0 = ref.control_at(0.5 * period)
     res = RunResult(method=method, beta_true=beta_true)
+    res.plant_type = scenario.plant.type
+    res.beta_limit = scenario.ekf.beta_limit
+    res.requirement_set = requirement_set(
+        bounds_dict(scenario.bounds), scenario.plant.type, scenario.requirements
+    )
     no_steps = dict.fromkeys(VIOLATION_KINDS, 0)
     counts = {"commanded": no_steps, "applied": dict(no_steps)}
     plant_rng = rng.spawn(1)[0]  # the plant's and the sensor mismatch's stream

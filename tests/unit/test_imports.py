@@ -45,6 +45,8 @@ def test_summary_imports_only_numpy_stdlib_and_light_harness_modules():
         "harness.results.contract",
         "harness.errors",
         "harness.results.io",
+        "harness.results.requirements",
+        "harness.results.verdict",
     }, loaded
 
 
