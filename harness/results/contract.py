@@ -28,6 +28,7 @@ import json
 import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -369,8 +370,18 @@ def judged_by_requirements(row: Mapping[str, Any], judgement: Any) -> dict[str, 
 
     ``robustness`` and ``binding`` become the requirement set's (on the default set they equal
     :func:`robustness`'s), ``within_bounds`` is "no fail-severity requirement violated" (on the
-    default set: :func:`judge`), and ``verdict`` and ``requirements`` follow ``binding``.
+    default set: :func:`judge`), and ``verdict`` and ``requirements`` follow ``binding``. With
+    `judgement` None (no history to judge) the row keeps its Table 1 judgement and its verdict
+    is PASS or FAIL from it.
     """
+    if judgement is None:
+        ok = bool(row.get("within_bounds"))
+        judgement = SimpleNamespace(
+            verdict="PASS" if ok else "FAIL",
+            robustness=row.get("robustness"),
+            binding=row.get("binding"),
+            requirements={},
+        )
     out: dict[str, Any] = {}
     for k, v in row.items():
         if k in ("within_bounds", "robustness", "binding", "verdict", "requirements"):

@@ -336,7 +336,8 @@ class RunResult:
             b,
             extra,
         )
-        return judged_by_requirements(row, self.judge(b))
+        # A result without a history (built by hand) is judged on its row by Table 1 alone.
+        return judged_by_requirements(row, self.judge(b) if self.t_s else None)
 
     def judge(self, bounds: dict) -> Judgement:
         """The run against its requirement set (:mod:`harness.results.verdict`)."""
