@@ -251,13 +251,20 @@ FIELD_DOCS: dict[str, str] = {
     "terminal.dv_mps": "Terminal speed error, m/s.",
     "terminal.dgamma_deg": "Terminal flight-path-angle error, deg.",
     "q_max_kpa": "Peak dynamic pressure over every plant step, kPa.",
-    "within_bounds": "The one verdict (`harness.results.contract.judge`): terminal tolerances, "
-    "the q limit and no commanded control violation; a number that is not finite never passes.",
-    "robustness": "Signed normalised distance to the bounds: min of 1 - |dh|/dh_max, "
-    "1 - |dv|/dv_max, 1 - |dgamma|/dgamma_max, 1 - q_max/q_limit and, per commanded violation "
-    "kind, 1 or -count; floored at -100; -1000 for a failed run. Positive inside Table 1.",
-    "binding": "The term that sets `robustness` (`dh_m`, `q_max_kpa`, "
-    "`violations.commanded.alpha_rate`, `failed`, ...).",
+    "within_bounds": "No fail-severity requirement violated (on the default set, Table 1: the "
+    "terminal tolerances, the q limit and no commanded control violation, "
+    "`harness.results.contract.judge`); a number that is not finite never passes.",
+    "robustness": "The least fail-severity requirement robustness, floored at -100; -1000 for "
+    "a failed run. On the default set (Table 1) the min of 1 - |dh|/dh_max, 1 - |dv|/dv_max, "
+    "1 - |dgamma|/dgamma_max, 1 - q_max/q_limit and, per commanded violation kind, 1 or "
+    "-count: positive inside Table 1.",
+    "binding": "The id of the requirement that sets `robustness` (`dh_m`, `q_max_kpa`, "
+    "`commanded.alpha_rate`, `failed`, ...).",
+    "verdict": "PASS, WARN or FAIL against the run's requirement set "
+    "(`harness.results.verdict`): FAIL when the run failed or a fail-severity requirement is "
+    "violated, WARN when only warn-severity ones are (the health checks), PASS otherwise.",
+    "requirements": "Per requirement id: `robustness`, `satisfied`, `severity`, `worst_t_s` "
+    "(docs/guide/requirements.md).",
     "violations": "Guidance steps whose control broke a bound, per kind (alpha, throttle, "
     "alpha_rate): `commanded` (what the law asked for; judged) and `applied` (after the "
     "plant's limits; not judged). A violation counts above 1e-6 rad.",
@@ -274,7 +281,8 @@ FIELD_DOCS: dict[str, str] = {
     "guidance_step_ms.p95": "95th-percentile guidance-step wall time, ms.",
     # gate
     "expect": f"The method's `[expect]` value ({', '.join(EXPECTATIONS)}).",
-    "meets_expectation": "Whether the verdict meets `expect` (what the exit code is made of).",
+    "meets_expectation": "Whether the verdict meets `expect`: `within` by PASS or WARN, "
+    "`outside` by FAIL, `any` always (what the exit code is made of).",
     # campaign per-method statistics: harness.results.contract.MethodStats.summary
     "methods.n_cases": "Cases of the method in the table.",
     "methods.n_finished": "Cases that flew to the final time (status ok).",
@@ -318,9 +326,10 @@ EXTRA_RUN_FIELDS: tuple[tuple[str, str, str], ...] = (
     (
         "beta_truth",
         "EKF laws",
-        '"effective" (the deviations the plant flies at the final time, '
-        '`plant.effective_beta()`), "none" (no four numbers describe the plant: the GHAME6 '
-        'deck, an Isp scale) or "scenario" (a failed run: against `[deviations]`).',
+        '"effective" (the effective deviations of the last guidance step, '
+        "`plant.effective_beta()`, docs/method/effective_truth.md), \"none\" (no four numbers "
+        'describe what the plant flew) or "scenario" (a failed point-mass run: against '
+        "`[deviations]`).",
     ),
     ("beta_error", "EKF laws", "Final estimate minus the truth; null when `beta_truth` is none."),
     ("beta_std", "EKF laws", "The filter's final 1-sigma of each beta."),
@@ -332,12 +341,12 @@ EXTRA_RUN_FIELDS: tuple[tuple[str, str, str], ...] = (
     ),
     (
         "beta_nees_mean",
-        "EKF laws, point-mass plant",
-        "Mean NEES of the unclipped beta estimate against the exact truth.",
+        "EKF laws",
+        "Mean NEES of the unclipped beta estimate against the truth.",
     ),
     (
         "beta_nees_band_95",
-        "EKF laws, point-mass plant",
+        "EKF laws",
         "The 95 % chi-square band (4 dof) of one NEES value: [0.484, 11.14].",
     ),
     (

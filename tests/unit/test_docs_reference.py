@@ -67,7 +67,7 @@ def test_every_loader_key_is_on_the_scenario_page_and_nothing_else():
 
     def leaves(d, prefix=""):
         for k, v in d.items():
-            if isinstance(v, dict) and k not in ("margin",) and not k.endswith("dispersions"):
+            if isinstance(v, dict) and v:  # a table (a key's default value is never a full table)
                 yield from leaves(v, f"{prefix}{k}.")
             else:
                 yield prefix + k
