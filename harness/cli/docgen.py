@@ -327,7 +327,7 @@ EXTRA_RUN_FIELDS: tuple[tuple[str, str, str], ...] = (
         "beta_truth",
         "EKF laws",
         '"effective" (the effective deviations of the last guidance step, '
-        "`plant.effective_beta()`, docs/method/effective_truth.md), \"none\" (no four numbers "
+        '`plant.effective_beta()`, docs/method/effective_truth.md), "none" (no four numbers '
         'describe what the plant flew) or "scenario" (a failed point-mass run: against '
         "`[deviations]`).",
     ),
