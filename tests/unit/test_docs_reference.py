@@ -149,9 +149,6 @@ def test_results_page_lists_the_contract_run_fields_in_order():
 # The hand-written docs: the README's size and commands, links, and the paths they name.
 
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
-#: Pages other branches add, linked before they land; once a page exists its links and
-#: anchors are checked like any other (delete its entry after the merge).
-ARRIVING = {"docs/guide/requirements.md", "docs/method/effective_truth.md"}
 LINK = re.compile(r"\[[^\]]*\]\(([^)\s]+)\)")
 CODE_PATH = re.compile(
     r"`((?:harness|guidance|reports|aircraft|tests|benchmarks|scenarios|docs)/[^`\s:(),*<]+)"
@@ -194,8 +191,6 @@ def test_links_resolve(doc):
         file_part, _, anchor = target.partition("#")
         dest = (doc.parent / file_part).resolve() if file_part else doc
         if not dest.exists():
-            if dest.is_relative_to(ROOT) and str(dest.relative_to(ROOT)) in ARRIVING:
-                continue
             broken.append(f"{target} (no such file)")
         elif anchor and dest.is_file() and anchor not in _anchors(dest):
             broken.append(f"{target} (no heading #{anchor})")
