@@ -376,8 +376,6 @@ EXTRA_RUN_FIELDS: tuple[tuple[str, str, str], ...] = (
 
 #: Campaign summary fields outside the per-method statistics (``harness/run/campaign.py``).
 CAMPAIGN_FIELDS: tuple[tuple[str, str], ...] = (
-    ("kind", '"campaign".'),
-    ("scenario, bounds", "As in a run summary."),
     ("campaign", "The `[campaign]` settings the cases were drawn with."),
     ("n_cases", "Cases in the case table."),
     ("n_cases_done", "Cases with a manifest line."),
@@ -502,9 +500,12 @@ def results_fields_markdown() -> str:
     lines += _table(
         ("field", "written by", "meaning"), [(f"`{f}`", w, m) for f, w, m in EXTRA_RUN_FIELDS]
     )
+    header = ", ".join(f"`{k}`" for k in _run_header_keys() if k != "runs")
     lines += [
         "",
         "## `summary.json` of `harness campaign`",
+        "",
+        f'The run summary\'s header fields ({header}; `kind` is "campaign"), then:',
         "",
     ]
     lines += _table(("field", "meaning"), [(f"`{f}`", m) for f, m in CAMPAIGN_FIELDS])
