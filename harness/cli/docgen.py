@@ -607,11 +607,11 @@ def cli_markdown(parser: argparse.ArgumentParser | None = None) -> str:
         f"`{parser.prog} [-v | -vv] COMMAND ...` (also `python -m harness`). "
         + _first_paragraph(parser.description),
         "",
-        "Every command exits 0 when every expectation is met, 1 when one is not, 2 on bad input "
-        "(one line on stderr naming the file and the key, no traceback) and 130 when "
-        "interrupted by Ctrl-C (143 on SIGTERM where a command handles it). `-v` logs "
-        "progress, `-vv` debug detail, before or after the command. What the commands are "
-        "for: the [README](../../README.md) and the [guides](../guide/).",
+        "Exit codes: 0 every expectation met, 1 not met, 2 bad input (one line on stderr "
+        "naming the file and the key, no traceback), 130 interrupted; what each command counts "
+        "as met is in the [README's table](../../README.md#commands). `-v` logs progress, "
+        "`-vv` debug detail, before or after the command. What the commands are for: the "
+        "[README](../../README.md) and the [guides](../guide/).",
         "",
     ]
     lines += _table(("command", "what it does"), [(f"[`{n}`](#{n})", h) for n, h, _ in commands])
