@@ -531,7 +531,12 @@ def _subcommands(parser: argparse.ArgumentParser) -> list[tuple[str, str, argpar
     for action in parser._actions:  # noqa: SLF001 - argparse has no public accessor
         if isinstance(action, argparse._SubParsersAction):  # noqa: SLF001
             helps = {a.dest: a.help for a in action._choices_actions}  # noqa: SLF001
-            return [(name, helps.get(name, ""), p) for name, p in action.choices.items()]
+            out, seen = [], set()
+            for name, p in action.choices.items():
+                if id(p) not in seen:  # an alias maps to the same parser: one section
+                    seen.add(id(p))
+                    out.append((name, helps.get(name, ""), p))
+            return out
     return []
 
 
