@@ -32,6 +32,7 @@ from harness.results.contract import (
     JUDGED,
     RESULTS,
     SUMMARY,
+    VIOLATION_KINDS,
     clopper_pearson_upper,
     flatten,
     judge,
@@ -40,8 +41,17 @@ from harness.results.contract import (
     read_summary,
     value,
 )
+from harness.results.verdict import VERDICTS, meets, row_verdict
 
-__all__ = ["MethodCheck", "check_results", "format_check", "verdict_json"]
+__all__ = [
+    "TABLE1_IDS",
+    "MethodCheck",
+    "check_results",
+    "format_check",
+    "judge_table1",
+    "row_judgement",
+    "verdict_json",
+]
 
 #: Failing cases and unreadable numbers kept per method (the counts are exact).
 _KEEP = 1000
@@ -51,9 +61,12 @@ _KEEP = 1000
 class MethodCheck:
     """The check of one method over its cases (one case for a run).
 
-    Each row is judged by :func:`harness.results.contract.judge`. Without a probabilistic
-    requirement
-    ``passed`` says every case is within the bounds; with ``probability`` P and
+    Each row's verdict (PASS, WARN or FAIL) is decided by :mod:`harness.results.verdict`: the
+    Table 1 requirements are judged again from the row's numbers against `bounds` (which
+    ``--bounds`` may replace), every other requirement (health, the scenario's own) is taken
+    as the run recorded it. A case is *within* when its verdict is not FAIL (``strict``: when
+    it is PASS). Without a probabilistic requirement ``passed`` says every case is within;
+    with ``probability`` P and
     ``confidence`` C it says the one-sided Clopper-Pearson upper bound on the failure
     probability, at confidence C, is at most 1 - P. ``meets`` says the method meets its
     expectation (``expect``), which is what the exit code of ``harness check`` follows.
@@ -75,6 +88,8 @@ class MethodCheck:
     reasons: list[tuple[Any, str]] = field(default_factory=list)
     probability: float | None = None
     confidence: float | None = None
+    strict: bool = False
+    verdicts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(VERDICTS, 0))
 
     @property
     def n_outside(self) -> int:
@@ -114,8 +129,18 @@ class MethodCheck:
             return "FAIL (unreadable numbers)"
         return "PASS" if self.passed else "FAIL"
 
-    def add(self, case: Any, row: Mapping[str, Any], bounds: Mapping[str, float]) -> None:
-        """Judge one row (:func:`harness.results.contract.judge`) and fold it into the counts."""
+    def add(
+        self,
+        case: Any,
+        row: Mapping[str, Any],
+        bounds: Mapping[str, float],
+        replaced: frozenset[str] = frozenset(),
+    ) -> None:
+        """Judge one row (:func:`row_judgement`) and fold it into the counts.
+
+        `replaced` holds the Table 1 ids the scenario's ``[requirements]`` replaced: those are
+        taken as recorded, not judged again against `bounds`.
+        """
         self.n += 1
         ok = row.get("status") == "ok"
         if not ok:
@@ -139,7 +164,9 @@ class MethodCheck:
                     self._bad(case, column, value(row, column))
                 continue
             self.commanded_violations += int(x)
-        within = judge(row, bounds)
+        verdict = row_judgement(row, bounds, replaced)
+        self.verdicts[verdict] += 1
+        within = meets(verdict, "within", strict=self.strict)
         self.within += within
         if not within and len(self.failing_cases) < _KEEP:
             self.failing_cases.append(case)
@@ -148,6 +175,94 @@ class MethodCheck:
         self.n_bad_numbers += 1
         if len(self.bad_numbers) < _KEEP:
             self.bad_numbers.append((case, column, x))
+
+
+#: The ids of the Table 1 requirements (judged again from a row's numbers).
+TABLE1_IDS = (*BOUND_KEYS, *(f"commanded.{k}" for k in VIOLATION_KINDS))
+
+
+def _recorded_requirements(row: Mapping[str, Any]) -> dict[str, tuple[str, Any]]:
+    """``{id: (severity, satisfied)}`` as the run recorded them (flat CSV or nested row).
+
+    A requirement the run was not judged on (its cells empty in a campaign table, because
+    another method's run had it) is left out.
+    """
+    nested = row.get("requirements")
+    out: dict[str, tuple[str, Any]] = {}
+    if isinstance(nested, Mapping):
+        for rid, r in nested.items():
+            if isinstance(r, Mapping):
+                out[rid] = (r.get("severity"), r.get("satisfied"))
+        return out
+    for key in row:
+        if key.startswith("requirements.") and key.endswith(".severity"):
+            rid = key[len("requirements.") : -len(".severity")]
+            out[rid] = (row[key], row.get(f"requirements.{rid}.satisfied"))
+    # an empty cell: a requirement this run was not judged on (an EKF one on a law without EKF)
+    return {k: v for k, v in out.items() if v[0] in ("fail", "warn")}
+
+
+def _true(x: Any) -> bool | None:
+    if x is True or x in ("True", "true"):
+        return True
+    if x is False or x in ("False", "false"):
+        return False
+    return None
+
+
+def row_judgement(
+    row: Mapping[str, Any], bounds: Mapping[str, Any], replaced: frozenset[str] = frozenset()
+) -> str:
+    """The verdict of a stored row against `bounds`: Table 1 from its numbers, the rest recorded.
+
+    Parameters
+    ----------
+    row : mapping
+        A run row, nested or flat (a ``results.csv`` row).
+    bounds : mapping
+        The bounds the Table 1 requirements are judged against (file units).
+    replaced : frozenset of str, optional
+        Table 1 ids the scenario replaced with its own requirement: taken as recorded.
+
+    Returns
+    -------
+    str
+        PASS, WARN or FAIL. A requirement recorded with an unreadable ``satisfied`` counts as
+        violated: a missing answer is never a pass.
+    """
+    if row.get("status") != "ok":
+        return "FAIL"
+    fail = warn = False
+    if not judge_table1(row, bounds, replaced):
+        fail = True
+    recorded = _recorded_requirements(row)
+    for rid, (severity, satisfied) in recorded.items():
+        if rid in TABLE1_IDS and rid not in replaced:
+            continue
+        if _true(satisfied) is not True:
+            if severity == "warn":
+                warn = True
+            else:
+                fail = True
+    if not recorded and row.get("verdict") not in (None, ""):
+        stored = row_verdict(row)  # a row whose requirements were not kept: its own word
+        fail, warn = fail or stored == "FAIL", warn or stored == "WARN"
+    return "FAIL" if fail else ("WARN" if warn else "PASS")
+
+
+def judge_table1(
+    row: Mapping[str, Any], bounds: Mapping[str, Any], replaced: frozenset[str] = frozenset()
+) -> bool:
+    """Table 1 (:func:`harness.results.contract.judge`) on the ids the scenario did not replace."""
+    if not replaced & set(TABLE1_IDS):
+        return judge(row, bounds)
+    recorded = _recorded_requirements(row)
+    kept = {k: v for k, v in bounds.items()}
+    for key in BOUND_KEYS:
+        if key in replaced:
+            kept[key] = math.inf
+    ok = judge({**row, **{c: 0 for c in COMMANDED if c.split(".")[-1] in replaced}}, kept)
+    return ok and all(_true(recorded.get(r, (None, None))[1]) for r in replaced & set(TABLE1_IDS))
 
 
 def _rows(results_dir: Path, summary: dict[str, Any]) -> Iterator[tuple[Any, dict[str, Any]]]:
@@ -168,6 +283,16 @@ def _type(x: Any) -> str:
     return {dict: "a table", list: "a list", str: "a string"}.get(type(x), type(x).__name__)
 
 
+def _replaced_ids(summary: Mapping[str, Any]) -> frozenset[str]:
+    """The Table 1 ids the scenario's ``[requirements]`` replaced (recorded in its settings)."""
+    scenario = summary.get("scenario")
+    settings = scenario.get("settings") if isinstance(scenario, dict) else None
+    table = settings.get("requirements") if isinstance(settings, dict) else None
+    if not isinstance(table, dict):
+        return frozenset()
+    return frozenset(k for k in table if k in TABLE1_IDS)
+
+
 def _expectations(summary: Mapping[str, Any]) -> dict[str, str]:
     """The ``[expect]`` recorded with the scenario, if any."""
     scenario = summary.get("scenario")
@@ -185,6 +310,7 @@ def check_results(
     *,
     probability: float | None = None,
     confidence: float | None = None,
+    strict: bool = False,
 ) -> tuple[dict[str, float], list[MethodCheck], dict[str, Any]]:
     """Check every row of a run or campaign against the bounds and the expectations.
 
@@ -200,6 +326,8 @@ def check_results(
     probability, confidence : float, optional
         A probabilistic requirement: "a fraction `probability` of cases within the bounds,
         shown with `confidence`". Given together; without them every case must pass.
+    strict : bool, optional
+        A WARN verdict misses ``within`` too (``--strict``).
 
     Returns
     -------
@@ -230,6 +358,7 @@ def check_results(
             if isinstance(x, str) or not math.isfinite(number(x)):
                 raise ResultsError(f"{where}: bounds: {key}: expected a number, got {x!r}")
     expect = _expectations(summary)
+    replaced = _replaced_ids(summary)
     checks: dict[str, MethodCheck] = {}
     for case, row in _rows(results_dir, summary):
         method = row.get("method") or "?"
@@ -239,9 +368,13 @@ def check_results(
             recorded = row.get("expect")
             chosen = recorded if recorded in EXPECTATIONS else expect.get(method, "within")
             checks[method] = MethodCheck(
-                method, expect=chosen, probability=probability, confidence=confidence
+                method,
+                expect=chosen,
+                probability=probability,
+                confidence=confidence,
+                strict=strict,
             )
-        checks[method].add(case, row, bounds)
+        checks[method].add(case, row, bounds, replaced)
     if methods is not None:
         missing = [m for m in methods if m not in checks]
         if missing:
