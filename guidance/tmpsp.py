@@ -5,7 +5,7 @@ over each interval and the model is discretised by Euler (50). Each iteration li
 rollout, forms the output sensitivities ``dY_k = sum_j B^k_j dU_j`` (31)-(33), solves for ``dU``
 and sets ``U <- U + dU`` (49), until ``|dU|`` is small or the iteration limit is reached.
 
-Constraint treatments (docs/decisions.md D5):
+Constraint treatments (docs/method/decisions.md D5):
 
 ``none``
     Tracking law (35) only; ``U + dU`` is clipped to the box afterwards (classic T-MPSP).
@@ -25,12 +25,15 @@ Constraint treatments (docs/decisions.md D5):
     the ``qpsolvers`` wrapper's checks cost more than the solve at this size. Without path rows
     the whole window iteration is one compiled call that calls DAQP's C API
     (:mod:`guidance.core.qp`; ``daqp.solve``'s numbers to the bit), or ``daqp.solve`` when the
-    installed daqp is not the tested one.
+    installed daqp is not the tested one. DAQP holds the box rows to its primal tolerance
+    (1e-6), so each ``U + dU`` is brought onto the box when it lies outside by no more than
+    that, before the next rollout's tables see it; a control further out raises
+    :class:`~guidance.errors.SolverError` (:func:`guidance.core.tmpsp.project_box`).
 
 The alpha-rate rows include the window's first control against the alpha applied last
-(docs/decisions.md D7); the throttle has no rate bound in Table 1, so only alpha has rate rows. The
-rate inequalities are the corrected form of (42) (docs/decisions.md D4), summed over k = 1..Ny-2
-(D6).
+(docs/method/decisions.md D7); the throttle has no rate bound in Table 1, so only alpha has rate
+rows. The rate inequalities are the corrected form of (42) (docs/method/decisions.md D4), summed
+over k = 1..Ny-2 (D6).
 """
 
 from __future__ import annotations
@@ -98,17 +101,6 @@ def rollout(
 
 def _vec(a) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=float)
-
-
-def _window_linearisation(
-    model: GhameModel, x1: np.ndarray, u: np.ndarray, beta: np.ndarray, step_s: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`rollout` and :func:`sensitivity_matrix` of one window in one compiled call."""
-    status, bad, x, big_g = _core.window_linearisation(
-        model.arrays, _vec(x1), _vec(u), _vec(beta), float(step_s)
-    )
-    raise_status(status, bad, model)
-    return x, big_g
 
 
 def sensitivity_matrix(f_x: list[np.ndarray], f_u: list[np.ndarray]) -> np.ndarray:
@@ -349,13 +341,11 @@ def solve_window(
     WindowSolution
     """
     period = settings.window_step_s if period_s is None else period_s
-    constants = (
-        None if path is not None else _qp_constants(model, bounds, settings, u_init.shape[0])
-    )
+    constants = None if path is not None else qp_constants(model, bounds, settings, u_init.shape[0])
     if constants is not None:
         return _solve_window_qp(model, x1, y_ref, u_init, beta, constants, alpha_prev_rad, period)
     newton = (
-        None if path is not None else _newton_constants(model, bounds, settings, u_init.shape[0])
+        None if path is not None else newton_constants(model, bounds, settings, u_init.shape[0])
     )
     if newton is not None:
         return _solve_window_newton(model, x1, y_ref, u_init, beta, newton)
@@ -375,6 +365,8 @@ def solve_window(
     # QP (43) of the plain qp treatment without the compiled DAQP call (guidance.core.qp):
     # daqp.solve on the kernel's A, b (what solve_increment does)
     direct_qp = path is None and settings.treatment == "qp"
+    # the QP's U + dU is in the box only to DAQP's tolerance (guidance.core.tmpsp.project_box)
+    project = settings.treatment == "qp"
     has_prev = alpha_prev_rad is not None
     alpha_prev = float(alpha_prev_rad) if has_prev else 0.0
     y_ref = _vec(y_ref)
@@ -403,13 +395,15 @@ def solve_window(
             )
         passes.append(npass)
         u = u + du.reshape(u.shape)
+        if project:  # DAQP's round-off onto the box before the next rollout's tables see it
+            raise_status(*_core.project_box(u, u_min, u_max, _qp.BOX_TOL), model)
         if np.abs(du).max() < tol:
             converged = True
             break
     return WindowSolution(u=u, x=x, iterations=iterations, converged=converged, passes=passes)
 
 
-def _qp_constants(
+def qp_constants(
     model: GhameModel, bounds: ControlBounds, settings: TmpspSettings, n: int
 ) -> tuple | None:
     """The arguments of the compiled ``qp`` iteration that are fixed per law, in kernel order.
@@ -438,7 +432,7 @@ def _kernel_head(
     )  # fmt: skip
 
 
-def _qp_solution(
+def qp_solution(
     model: GhameModel, status: int, bad: float, flag: int, u, x, iterations: int, converged: bool
 ) -> WindowSolution:
     """The compiled ``qp`` iteration's result as :func:`solve_window` returns or raises it."""
@@ -475,10 +469,10 @@ def _solve_window_qp(
         tab, _vec(x1), _vec(u_init), _vec(beta), step_s, _vec(y_ref), q_bar, r_bar, u_min, u_max,
         rate_max, has_prev, float(alpha_prev_rad) if has_prev else 0.0, float(period_s), *tail,
     )  # fmt: skip
-    return _qp_solution(model, *out)
+    return qp_solution(model, *out)
 
 
-def _newton_constants(
+def newton_constants(
     model: GhameModel, bounds: ControlBounds, settings: TmpspSettings, n: int
 ) -> tuple | None:
     """The arguments of the compiled ``none`` / ``paper`` iteration fixed per law, in kernel order.
@@ -508,7 +502,7 @@ def _sigma(sigma: tuple[float, ...]) -> np.ndarray:
     return out
 
 
-def _newton_solution(
+def newton_solution(
     model: GhameModel, status: int, bad: float, info: int, u, x, iterations: int, converged: bool
 ) -> WindowSolution:
     """The compiled ``none`` / ``paper`` iteration's result as :func:`solve_window` gives it."""
@@ -532,4 +526,4 @@ def _solve_window_newton(
         tab, _vec(x1), _vec(u_init), _vec(beta), step_s, _vec(y_ref), q_bar, r_bar, u_min,
         u_max, rate_max, *tail,
     )  # fmt: skip
-    return _newton_solution(model, *out)
+    return newton_solution(model, *out)

@@ -8,6 +8,7 @@ it is written.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from harness.cli.options import QUIET, SCENARIO
@@ -36,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from guidance.reference import generate_reference
+    from guidance.reference import check_reference, generate_reference
     from harness.config.reference_io import (
         check_reference_target,
         settings_from_config,
@@ -65,8 +66,9 @@ def run(args: argparse.Namespace) -> int:
     finally:
         bar.close()
     try:
+        findings = check_reference(ref, settings)
         with locked(Path(scenario.reference.file).parent):
-            write_reference(target, ref, settings)
+            write_reference(target, ref, settings, warnings=findings)
     except OSError as exc:
         raise HarnessError(
             f"{scenario.reference.file}: cannot write the reference: {exc.strerror or exc}"
@@ -81,4 +83,6 @@ def run(args: argparse.Namespace) -> int:
         f"gamma_f {math.degrees(xf[2]):.3f} deg, q_max {q[: i + 1].max() / 1000:.1f} kPa, "
         f"|alpha rate| <= {max_rate_dps:.2f} deg/s"
     )
+    for finding in findings:  # also in the sidecar's "warnings"
+        print(f"warning: reference: {finding.message}", file=sys.stderr)
     return 0
