@@ -319,6 +319,12 @@ FIELD_DOCS: dict[str, str] = {
 #: cannot list them; they are listed here by hand.
 EXTRA_RUN_FIELDS: tuple[tuple[str, str, str], ...] = (
     (
+        "compile_s",
+        "`harness run` (`harness/run/single.py`)",
+        "Seconds of numba compile the method's warm-up paid before its timed run (0.0 on a "
+        "warm cache); never part of `wall_s` (timing).",
+    ),
+    (
         "beta_estimate",
         "EKF laws (`guidance/laws.py`)",
         "Final estimate of beta: drho, dct, dcl, dcd.",
