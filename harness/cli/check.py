@@ -59,6 +59,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         "--json", action="store_true", help="print the verdict as JSON on stdout (no table)"
     )
     parser.add_argument(
+        "--strict",
+        action="store_true",
+        help="a WARN verdict misses `within` too (default: within is met by PASS or WARN)",
+    )
+    parser.add_argument(
         "--max-p-fail",
         type=_level,
         metavar="P",
@@ -122,6 +127,7 @@ def run(args: argparse.Namespace) -> int:
         methods_arg(args.methods),
         max_p_fail=max_p_fail,
         confidence=confidence,
+        strict=args.strict,
     )
     source = args.bounds or "summary.json"
     campaign = summary.get("kind") == "campaign"
