@@ -418,6 +418,7 @@ SUBCOMMANDS: tuple[Callable[[argparse._SubParsersAction], argparse.ArgumentParse
     add_margin_parser,
     add_falsify_parser,
     add_sensitivity_parser,
+    __import__("harness.cli.ladder", fromlist=["_"]).add_ladder_parser,
 )
 
 

@@ -76,7 +76,7 @@ class Evaluation:
 
     Attributes
     ----------
-    values : tuple of (str, float)
+    values : tuple of (str, float or str)
         Dotted scenario keys and their values (file units), sorted by key.
     seed : int
         The run's top-level ``seed`` (sensor noise, turbulence).
@@ -84,19 +84,20 @@ class Evaluation:
         The guidance method.
     """
 
-    values: tuple[tuple[str, float], ...]
+    values: tuple[tuple[str, float | str], ...]
     seed: int
     method: str
 
     @classmethod
-    def of(cls, values: Mapping[str, float], seed: int, method: str) -> Evaluation:
-        """Build one from a dict of values."""
-        return cls(tuple(sorted((k, float(v)) for k, v in values.items())), int(seed), method)
+    def of(cls, values: Mapping[str, float | str], seed: int, method: str) -> Evaluation:
+        """Build one from a dict of values (numbers, or strings for choice keys)."""
+        vals = ((k, v if isinstance(v, str) else float(v)) for k, v in values.items())
+        return cls(tuple(sorted(vals)), int(seed), method)
 
     @property
     def key(self) -> str:
         """The identity of the evaluation (floats written to round-trip exactly)."""
-        vals = ",".join(f"{k}={float(v)!r}" for k, v in self.values)
+        vals = ",".join(f"{k}={v if isinstance(v, str) else float(v)!r}" for k, v in self.values)
         return f"{self.method}|{self.seed}|{vals}"
 
 
