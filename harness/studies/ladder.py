@@ -53,7 +53,7 @@ Writes ``DIR/ladder.json`` (:func:`run_ladder` returns it)::
      "budget": [{"step", "name", "no_change", "increments": {method: {output: delta}}}],
      "remove_one": [{"group", "step", "removed": [keys], "runs": [...], "stats": {...},
                      "cost": {method: {output: full - removed}}}],
-     "evaluations", "n_failed", "order_note"}
+     "outputs", "beta_limit", "evaluations", "n_failed", "order_note"}
 """
 
 from __future__ import annotations
@@ -596,6 +596,7 @@ def run_ladder(
         "methods": methods,
         "seeds": seed_list,
         "outputs": list(OUTPUTS),
+        "beta_limit": float(scenario.ekf.beta_limit),
         "steps": step_docs,
         "budget": budget,
         "remove_one": removed,
@@ -620,7 +621,7 @@ def format_ladder(doc: Mapping[str, Any]) -> str:
         + (" +- std" if n > 1 else "")
     ]
     head = (
-        f"{'':2s}{'step':<16s} {'dh_m':>16s} {'dv_mps':>14s} {'dgamma_deg':>14s} "
+        f"{'':2s}{'step':<15s} {'dh_m':>16s} {'dv_mps':>14s} {'dgamma_deg':>14s} "
         f"{'q_max_kpa':>14s} {'robustness':>14s}"
     )
 
@@ -633,13 +634,15 @@ def format_ladder(doc: Mapping[str, Any]) -> str:
         lines += ["", f"{method}:", head]
         for s in doc["steps"]:
             st = s["stats"][method]
-            mark = " (no change)" if s["no_change"] else ""
+            mark = "*" if s["no_change"] else " "
             lines.append(
-                f"  {s['step']} {s['name'] + mark:<14s} {cell(st, 'dh_m', 2):>16s} "
+                f"  {s['step']} {s['name']:<12s}{mark} {cell(st, 'dh_m', 2):>16s} "
                 f"{cell(st, 'dv_mps', 3):>14s} {cell(st, 'dgamma_deg', 4):>14s} "
                 f"{cell(st, 'q_max_kpa', 2):>14s} {cell(st, 'robustness', 3):>14s}"
                 + (f"  failed {st['n_failed']}" if st["n_failed"] else "")
             )
+        if any(s["no_change"] for s in doc["steps"]):
+            lines.append("  * no change: the scenario sets nothing of this group")
         if doc["remove_one"]:
             lines.append("  remove-one (full minus the group: the group's cost given the others):")
             for g in doc["remove_one"]:
