@@ -44,14 +44,19 @@ def _f(x: Any, digits: int = 3) -> str:
     return f"{x:.{digits}f}" if isinstance(x, float) else str(x)
 
 
+def _num(x: Any) -> float:
+    """A JSON number as a float; null (a NaN written to JSON) is NaN."""
+    return float("nan") if x is None else float(x)
+
+
 def _mean(step: dict[str, Any], method: str, name: str) -> float:
     s = step["stats"][method].get(name)
-    return float(s["mean"]) if s else float("nan")
+    return _num(s["mean"]) if s else float("nan")
 
 
 def _std(step: dict[str, Any], method: str, name: str) -> float:
     s = step["stats"][method].get(name)
-    return float(s["std"]) if s else float("nan")
+    return _num(s["std"]) if s else float("nan")
 
 
 def _labels(doc: dict[str, Any]) -> list[str]:
@@ -89,6 +94,7 @@ def waterfall_figure(doc: dict[str, Any], method: str) -> MplFigure:
             if math.isfinite(last):
                 ax.bar(x[-1], last, color=_TOTAL, width=0.7, hatch="//")
             ax.axhline(0.0, color="k", lw=0.6)
+            ax.margins(y=0.08)
             ax.set_xticks(x, [mpl_text(t) for t in labels] + ["as written"], rotation=60)
             ax.set_ylabel(mpl_text(label))
         fig.suptitle(mpl_text(f"Error budget of {method}: {doc['scenario']['name']}"))
@@ -202,16 +208,16 @@ def _remove_one_table(doc: dict[str, Any], method: str) -> Table:
             [
                 Cell(g["group"]),
                 Cell(", ".join(g["removed"])),
-                Cell(_f(st["dh_m"]["mean"], 2), numeric=True),
-                Cell(_f(st["dv_mps"]["mean"], 3), numeric=True),
-                Cell(_f(st["dgamma_deg"]["mean"], 4), numeric=True),
-                Cell(_f(st["q_max_kpa"]["mean"], 2), numeric=True),
-                Cell(_f(st["robustness"]["mean"], 3), numeric=True),
-                Cell(_f(c["abs_dh_m"], 2), numeric=True),
-                Cell(_f(c["abs_dv_mps"], 3), numeric=True),
-                Cell(_f(c["abs_dgamma_deg"], 4), numeric=True),
-                Cell(_f(c["q_max_kpa"], 2), numeric=True),
-                Cell(_f(c["robustness"], 3), numeric=True),
+                Cell(_f(_num(st["dh_m"]["mean"]), 2), numeric=True),
+                Cell(_f(_num(st["dv_mps"]["mean"]), 3), numeric=True),
+                Cell(_f(_num(st["dgamma_deg"]["mean"]), 4), numeric=True),
+                Cell(_f(_num(st["q_max_kpa"]["mean"]), 2), numeric=True),
+                Cell(_f(_num(st["robustness"]["mean"]), 3), numeric=True),
+                Cell(_f(_num(c["abs_dh_m"]), 2), numeric=True),
+                Cell(_f(_num(c["abs_dv_mps"]), 3), numeric=True),
+                Cell(_f(_num(c["abs_dgamma_deg"]), 4), numeric=True),
+                Cell(_f(_num(c["q_max_kpa"]), 2), numeric=True),
+                Cell(_f(_num(c["robustness"]), 3), numeric=True),
             ]
         )
     return Table(
