@@ -135,22 +135,8 @@ def beta_figure(doc: dict[str, Any], method: str) -> MplFigure:
 
 def _budget_table(doc: dict[str, Any], method: str) -> Table:
     n = len(doc["seeds"])
-    cols = [
-        "step",
-        "plant",
-        "added",
-        "dh_m",
-        "Δ dh",
-        "dv_mps",
-        "Δ dv",
-        "dgamma_deg",
-        "Δ dgamma",
-        "q_max_kpa",
-        "Δ q_max",
-        "robustness",
-        "Δ robustness",
-        "failed",
-    ]
+    cols = ["step", "dh_m", "Δ dh", "dv_mps", "Δ dv", "dgamma_deg", "Δ dgamma"]
+    cols += ["q_max_kpa", "Δ q_max", "robustness", "Δ rob.", "failed"]
     rows = []
     prev = None
     for s in doc["steps"]:
@@ -169,12 +155,9 @@ def _budget_table(doc: dict[str, Any], method: str) -> Table:
             )
 
         st = s["stats"][method]
-        added = "no change" if s["no_change"] else ", ".join(s["added"]) or "—"
         rows.append(
             [
-                Cell(f"{s['step']} {s['name']}"),
-                Cell(s["plant"]),
-                Cell(added),
+                Cell(f"{s['step']} {s['name']}{' *' if s['no_change'] else ''}"),
                 val("dh_m", 2),
                 inc("dh_m", 2),
                 val("dv_mps", 3),
@@ -192,22 +175,43 @@ def _budget_table(doc: dict[str, Any], method: str) -> Table:
     note = (
         f"Means over {n} noise seed(s) ({', '.join(str(x) for x in doc['seeds'])})"
         + (", ± one standard deviation" if n > 1 else "")
-        + ", over the finished runs. Δ: the increment from the step before (the error budget). "
-        + doc.get("order_note", "")
+        + ", over the finished runs. Δ: the increment from the step before (the error budget); "
+        "* no change (the scenario sets nothing of the group). " + doc.get("order_note", "")
     )
     return Table(f"Error budget of {method}", cols, rows, note)
 
 
+def _steps_table(doc: dict[str, Any]) -> Table:
+    rows = []
+    for s in doc["steps"]:
+        added = ", ".join(k.split(".", 1)[1] for k in s["added"])
+        rows.append(
+            [
+                Cell(f"{s['step']} {s['name']}"),
+                Cell(s["plant"]),
+                Cell(s.get("adds", "")),
+                Cell("no change" if s["no_change"] else added or "—"),
+            ]
+        )
+    return Table(
+        "The steps",
+        ["step", "plant", "adds", "keys the scenario sets (no change: none)"],
+        rows,
+        "Each step flies the scenario with the keys of the later steps at their floor (schema "
+        "default; point mass, GHAME3 polar and a fixed sphere for the plant's type, deck and "
+        "Earth); the last step is the scenario as written.",
+    )
+
+
 def _remove_one_table(doc: dict[str, Any], method: str) -> Table:
-    cols = ["group taken out", "keys", "dh_m", "dv_mps", "dgamma_deg", "q_max_kpa", "robustness"]
-    cols += ["cost |dh|", "cost |dv|", "cost |dgamma|", "cost q_max", "cost robustness"]
+    cols = ["group out", "dh_m", "dv_mps", "dgamma_deg", "q_max_kpa", "robustness"]
+    cols += ["cost |dh|", "cost |dv|", "cost |dgamma|", "cost q_max", "cost rob."]
     rows = []
     for g in doc["remove_one"]:
         st, c = g["stats"][method], g["cost"][method]
         rows.append(
             [
                 Cell(g["group"]),
-                Cell(", ".join(g["removed"])),
                 Cell(_f(_num(st["dh_m"]["mean"]), 2), numeric=True),
                 Cell(_f(_num(st["dv_mps"]["mean"]), 3), numeric=True),
                 Cell(_f(_num(st["dgamma_deg"]["mean"]), 4), numeric=True),
@@ -312,6 +316,7 @@ def ladder_report(dirs: Sequence[str | Path]) -> Report | None:
             )
         )
         budget.append(_budget_table(doc, m))
+    budget.append(_steps_table(doc))
     sections = [Section("budget", "Error budget along the ladder", budget)]
     if doc.get("remove_one"):
         sections.append(
