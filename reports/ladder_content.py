@@ -104,9 +104,10 @@ def waterfall_figure(doc: dict[str, Any], method: str) -> MplFigure:
 def beta_figure(doc: dict[str, Any], method: str) -> MplFigure:
     """The EKF's final estimate of each deviation against the effective truth, per step.
 
-    Estimate: filled circles with one standard deviation over the seeds; truth: open squares
-    (the estimate minus ``beta_error``; absent where the run has no truth); dashed lines: the
-    estimate's clip ``+-beta_limit``.
+    Estimate: filled circles (the mean over the seeds) with the filter's own ±2σ (its mean
+    final standard deviation) and, thick grey, one standard deviation over the seeds; truth:
+    open squares (the estimate minus ``beta_error``; absent where the run has no truth);
+    dashed lines: the estimate's clip ``+-beta_limit``.
     """
     steps = doc["steps"]
     labels = _labels(doc)
@@ -118,9 +119,27 @@ def beta_figure(doc: dict[str, Any], method: str) -> MplFigure:
         for ax, name in zip(axes, BETA_NAMES, strict=True):
             est = np.array([_mean(s, method, f"beta_estimate.{name}") for s in steps])
             est_sd = np.array([_std(s, method, f"beta_estimate.{name}") for s in steps])
+            sigma = np.array([_mean(s, method, f"beta_std.{name}") for s in steps])
             truth = np.array([_mean(s, method, f"beta_truth.{name}") for s in steps])
+            colour = method_colour(method)
             ax.errorbar(
-                x, est, yerr=est_sd, fmt="o", color=method_colour(method), label="EKF estimate"
+                x,
+                est,
+                yerr=2.0 * sigma,
+                fmt="o",
+                color=colour,
+                capsize=3,
+                label="EKF estimate ±2σ (filter)",
+            )
+            ax.errorbar(
+                x,
+                est,
+                yerr=est_sd,
+                fmt="none",
+                color="k",
+                lw=2.5,
+                alpha=0.5,
+                label="spread over seeds (1 std)",
             )
             ax.plot(x, truth, "s", mfc="none", color="k", label="effective truth")
             if clip:
@@ -235,29 +254,29 @@ def _remove_one_table(doc: dict[str, Any], method: str) -> Table:
 
 
 def _beta_table(doc: dict[str, Any], method: str) -> Table:
-    cols = ["step", "beta_truth"]
-    for name in BETA_NAMES:
-        cols += [f"{name} est.", f"{name} truth"]
+    cols = ["step", "beta_truth", "verdict", *(f"{n}: est. / truth (clipped)" for n in BETA_NAMES)]
+    clip = doc.get("beta_limit")
     rows = []
     for s in doc["steps"]:
-        kinds = sorted({str(r.get("beta_truth")) for r in s["runs"] if r["method"] == method})
-        row = [Cell(f"{s['step']} {s['name']}"), Cell(", ".join(kinds))]
+        mine = [r for r in s["runs"] if r["method"] == method]
+        kinds = sorted({str(r.get("beta_truth")) for r in mine})
+        verdicts = sorted({str(r.get("verdict")) for r in mine})
+        row = [Cell(f"{s['step']} {s['name']}"), Cell(", ".join(kinds)), Cell(", ".join(verdicts))]
         for name in BETA_NAMES:
             est = _mean(s, method, f"beta_estimate.{name}")
             truth = _mean(s, method, f"beta_truth.{name}")
-            clip = doc.get("beta_limit")
+            clipped = _mean(s, method, f"beta_clipped_steps.{name}")
             at_clip = clip is not None and math.isfinite(est) and abs(est) >= clip - 1e-9
-            row += [
-                Cell(_f(est, 4), "fail" if at_clip else None, True),
-                Cell(_f(truth, 4), numeric=True),
-            ]
+            text = f"{_f(est, 3)} / {_f(truth, 3)} ({_f(clipped, 1)})"
+            row.append(Cell(text, "fail" if at_clip else None, True))
         rows.append(row)
     return Table(
         f"EKF estimate against the effective truth: {method}",
         cols,
         rows,
-        "Final-time means over the seeds. Truth = estimate - beta_error (n/a where the run "
-        "has no truth). An estimate marked red sits at its clip +-beta_limit.",
+        "Final-time means over the seeds; truth = estimate - beta_error (n/a where the run "
+        "has no truth); clipped: mean number of guidance steps the estimate sat at its clip "
+        f"+-{_f(clip, 2)}. Red: the mean final estimate is at the clip.",
     )
 
 

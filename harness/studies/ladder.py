@@ -48,7 +48,8 @@ Writes ``DIR/ladder.json`` (:func:`run_ladder` returns it)::
      "steps": [{"step", "name", "plant", "adds", "added": [keys], "values": {key: value},
                 "no_change", "runs": [{"method", "seed", "status", "reason", "terminal",
                 "q_max_kpa", "robustness", "binding", "verdict", "within_bounds",
-                "beta_estimate", "beta_truth", "beta_error"}],
+                "beta_estimate", "beta_truth", "beta_error", "beta_std",
+                "beta_clipped_steps", "beta_nees_mean"}],
                 "stats": {method: {output: {"mean", "std", "n"}}}}],
      "budget": [{"step", "name", "no_change", "increments": {method: {output: delta}}}],
      "remove_one": [{"group", "step", "removed": [keys], "runs": [...], "stats": {...},
@@ -412,6 +413,9 @@ def _run_entry(outcome: Outcome, bounds: Mapping[str, float]) -> dict[str, Any]:
         "beta_estimate": row.get("beta_estimate"),
         "beta_truth": row.get("beta_truth"),
         "beta_error": row.get("beta_error"),
+        "beta_std": row.get("beta_std"),
+        "beta_clipped_steps": row.get("beta_clipped_steps"),
+        "beta_nees_mean": row.get("beta_nees_mean"),
     }
 
 
@@ -432,6 +436,12 @@ def _outputs(run: Mapping[str, Any], q_limit_kpa: float) -> dict[str, float]:
         out[f"beta_estimate.{name}"] = nan if e is None else float(e)
         out[f"beta_error.{name}"] = nan if d is None else float(d)
         out[f"beta_truth.{name}"] = nan if e is None or d is None else float(e) - float(d)
+        for field in ("beta_std", "beta_clipped_steps"):
+            v = run.get(field)
+            v = v.get(name) if isinstance(v, dict) else None
+            out[f"{field}.{name}"] = nan if v is None else float(v)
+    nees = run.get("beta_nees_mean")
+    out["beta_nees_mean"] = nan if nees is None else float(nees)
     return out
 
 

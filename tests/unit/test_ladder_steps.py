@@ -150,4 +150,4 @@ def test_evaluation_with_string_values_has_a_stable_key():
     b = Evaluation.of({"deviations.drho": 0.1, "plant.type": "point_mass"}, 3, "proposed")
     assert a == b and a.key == b.key
     assert a.key == "proposed|3|deviations.drho=0.1,plant.type='point_mass'"
-    assert Evaluation.of({"x": 1}, 0, "m").key == "proposed|0|x=1.0".replace("proposed", "m")
+    assert Evaluation.of({"x": 1}, 0, "m").key == "m|0|x=1.0", "a float key must not change"
