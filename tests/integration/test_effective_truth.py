@@ -101,7 +101,7 @@ def test_ghame3_without_mismatch_is_the_scenario_moved_by_the_alpha_flown(paper,
     Tolerance of that explanation: the Mach and alpha covariance within a step, cla_M R_M
     sigma_alpha / C_L* (R_M the Mach range of the step, sigma_alpha the alpha spread), plus 2e-5
     for the Mach of the two atmospheres. The density: JSBSim's USSA1976 against the harness's
-    differs by <= 3.9e-6 relative at 11-25 km (README, "Atmosphere")."""
+    differs by <= 3.9e-6 relative at 11-25 km (docs/method/jsbsim-plant.md, *Atmosphere*)."""
     _, model, _ = paper
     _, r = ghame3_run
     h = r.to_pandas()
