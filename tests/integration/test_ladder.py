@@ -173,3 +173,19 @@ def test_jsbsim_ladder_last_step_is_harness_run(tmp_path):
     assert _ladder(path, tmp_path / "serial", "--executor", "serial") == 0
     again = json.loads((tmp_path / "serial" / "ladder.json").read_text())
     assert again["steps"] == doc["steps"] and again["remove_one"] == doc["remove_one"]
+
+
+@pytest.mark.jsbsim
+def test_jsbsim_mismatch_last_step_is_harness_run(tmp_path):
+    """The shipped stack, the whole 250 s flight: its last step is `harness run`, bit for bit."""
+    path = SCENARIOS / "jsbsim_mismatch.toml"
+    out = tmp_path / "lad"
+    assert _ladder(path, out, "--methods", "proposed", "--no-remove-one", "--workers", "2") == 0
+    doc = json.loads((out / "ladder.json").read_text())
+    assert [s["no_change"] for s in doc["steps"]] == [False] * 7
+    assert doc["remove_one"] == []
+    run_dir = tmp_path / "run"
+    main(["run", str(path), "--methods", "proposed", "--out", str(run_dir), "--quiet"])
+    want = json.loads((run_dir / "summary.json").read_text())["runs"][0]
+    _assert_same_run(doc["steps"][-1]["runs"][0], want, "jsbsim_mismatch last step")
+    assert doc["steps"][-1]["runs"][0]["verdict"] == want["verdict"]
