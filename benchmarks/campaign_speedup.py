@@ -29,6 +29,7 @@ if str(ROOT) not in sys.path:
 
 from harness.config.scenario import load_scenario  # noqa: E402
 from harness.run.campaign import run_campaign  # noqa: E402
+from harness.run.options import ExecutionOptions  # noqa: E402
 
 TIMING = ["wall_s", "guidance_step_ms.median", "guidance_step_ms.p95"]
 
@@ -48,8 +49,8 @@ def main(argv: list[str] | None = None) -> int:
         for name, workers in (("serial", None), ("process", args.workers)):
             out = Path(tmp) / name
             s = run_campaign(
-                scenario, out, samples=args.samples, methods=methods, executor=name,
-                workers=workers,
+                scenario, out, samples=args.samples, methods=methods,
+                options=ExecutionOptions(executor=name, workers=workers),
             )  # fmt: skip
             ex = s["execution"]
             walls[name] = s["wall_s"]

@@ -80,11 +80,15 @@ if figure == "runs":
             out["dh_m"] = r.terminal["dh_m"]
 elif figure == "mc_s":
     from harness.run.campaign import run_campaign
+    from harness.run.options import ExecutionOptions
     from harness.config.scenario import load_scenario
     sc = load_scenario(root / "scenarios" / "paper_montecarlo.toml")
     with tempfile.TemporaryDirectory() as tmp:
         t = time.perf_counter()
-        s = run_campaign(sc, Path(tmp) / "mc", samples=samples, executor="process", workers=2)
+        s = run_campaign(
+            sc, Path(tmp) / "mc", samples=samples,
+            options=ExecutionOptions(executor="process", workers=2),
+        )  # fmt: skip
         out["mc_s"] = time.perf_counter() - t
         out["mc_failed"] = s.get("n_failed", s.get("failed"))
         # Where the wall goes: the runs themselves (results.csv wall_s, the closed loop only),

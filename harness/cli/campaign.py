@@ -156,6 +156,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     from harness.config.scenario import load_scenario
     from harness.run.campaign import discard_empty, format_campaign, run_campaign
     from harness.run.executors import ExecutorError
+    from harness.run.options import ExecutionOptions
     from harness.run.preflight import preflight
 
     if args.samples is not None and not 1 <= args.samples <= MAX_CASES:
@@ -194,13 +195,15 @@ def cmd_campaign(args: argparse.Namespace) -> int:
             out,
             samples=args.samples,
             methods=methods,
-            executor=args.executor,
-            workers=args.workers,
-            scheduler=args.scheduler,
-            resume=args.resume,
+            options=ExecutionOptions(
+                executor=args.executor,
+                workers=args.workers,
+                scheduler=args.scheduler,
+                resume=args.resume,
+                progress=progress,
+            ),
             overwrite=args.overwrite,
             save_histories=args.save_histories,
-            progress=progress,
         )
     except KeyboardInterrupt:
         if bar is not None:

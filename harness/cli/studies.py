@@ -64,6 +64,7 @@ def _run_study(args: argparse.Namespace, what: str, run: Callable) -> tuple[obje
     from tqdm import tqdm
 
     from harness.config.scenario import load_scenario
+    from harness.run.options import ExecutionOptions
 
     scenario = load_scenario(args.scenario)
     out = Path(args.out) if args.out else Path("results") / f"{scenario.name}_{what}"
@@ -83,11 +84,13 @@ def _run_study(args: argparse.Namespace, what: str, run: Callable) -> tuple[obje
         doc = run(
             scenario,
             out,
-            executor=args.executor,
-            workers=args.workers,
-            scheduler=args.scheduler,
-            resume=args.resume,
-            progress=progress,
+            options=ExecutionOptions(
+                executor=args.executor,
+                workers=args.workers,
+                scheduler=args.scheduler,
+                resume=args.resume,
+                progress=progress,
+            ),
         )
     except KeyboardInterrupt:
         bar.close()

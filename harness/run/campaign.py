@@ -70,7 +70,6 @@ from harness.results.contract import (
     write_summary,
 )
 from harness.results.io import _jsonable, atomic_write_text, write_json
-from harness.run.executors import make_executor
 from harness.run.header import summary_header
 from harness.run.manifest import (
     MANIFEST,
@@ -80,15 +79,19 @@ from harness.run.manifest import (
     read_record,
     scan,
 )
+from harness.run.options import ExecutionOptions
 
 __all__ = [
     "CampaignError",
     "CaseTable",
     "Progress",
+    "absolute_paths",
     "build_cases",
     "case_scenario_dict",
+    "case_task",
     "flatten",
     "rebuild",
+    "run_batch",
     "run_campaign",
     "run_case",
 ]
@@ -209,6 +212,23 @@ def case_scenario_dict(base: dict[str, Any], values: dict[str, float], seed: int
     return data
 
 
+#: The scenario keys that name files, relative to the scenario file's folder.
+_PATH_KEYS = (("reference", "file"), ("plant", "aircraft"))
+
+
+def absolute_paths(data: dict[str, Any], base_dir: Path) -> dict[str, Any]:
+    """Make the file paths of a scenario dict absolute against `base_dir`, in place.
+
+    A scenario flown away from its base scenario's folder (a case file, ``worst.toml``, a
+    task on a Dask worker started elsewhere) then names the same reference and aircraft.
+    """
+    for table, key in _PATH_KEYS:
+        value = data.get(table, {}).get(key)
+        if isinstance(value, str) and value and not Path(value).is_absolute():
+            data[table][key] = str((Path(base_dir) / value).resolve())
+    return data
+
+
 def _check_ranges(scenario: Scenario, table: CaseTable) -> None:
     """Validate the extreme drawn value of each column against its key (cheap: 2 per key)."""
     if not len(table):
@@ -292,15 +312,99 @@ def _reference(path: str):
     return read_reference(Path(path))
 
 
+#: Test hook (environment variable): a folder. A case whose ``hold_<case_id>`` file exists
+#: there writes ``started_<case_id>`` (its pid) and then waits for a shared lock on
+#: ``hold_<case_id>``, which a test holds exclusively until it lets the case go: tests that
+#: interrupt a campaign hold its workers at a known point instead of racing them.
+HOLD_ENV = "HARNESS_TEST_HOLD"
+
+
+def _hold(case_id: int) -> None:
+    """Wait at the test gate of :data:`HOLD_ENV`, if one is set for this case."""
+    folder = os.environ.get(HOLD_ENV)
+    if not folder:
+        return
+    gate = Path(folder) / f"hold_{case_id}"
+    if not gate.is_file():
+        return
+    import fcntl
+
+    with open(gate, "rb") as fh:
+        atomic_write_text(Path(folder) / f"started_{case_id}", f"{os.getpid()}\n")
+        fcntl.flock(fh, fcntl.LOCK_SH)
+
+
+def run_batch(batch: dict[str, Any]) -> list[dict[str, Any]]:
+    """Run the cases of one executor task, one after another; their records, in order.
+
+    Parameters
+    ----------
+    batch : dict
+        ``cases``: a list of :func:`run_case` tasks.
+
+    Returns
+    -------
+    list of dict
+        One :func:`run_case` record per case. A case whose run raised (a bug outside the
+        per-method isolation) is its own failed record; the batch's other cases still run.
+    """
+    records = []
+    for task in batch["cases"]:
+        try:
+            records.append(run_case(task))
+        except Exception as exc:  # noqa: BLE001 - one case's bug is that case's failure
+            log.warning("case %s raised", task["case_id"], exc_info=True)
+            records.append(failed_record(task, exc, task["methods"], task.get("bounds")))
+    return records
+
+
+class _Batcher:
+    """How many cases the next executor task carries.
+
+    A fixed size if one was given (``--batch``); otherwise sized from the measured case time
+    so that a task flies about :attr:`TARGET_S` seconds (one case until a time is known), and
+    never so large that the last tasks leave workers idle (at most the cases left over twice
+    the workers).
+    """
+
+    TARGET_S = 1.0
+    MAX = 1000
+
+    def __init__(self, fixed: int | None) -> None:
+        self.fixed = fixed
+        self._times: list[float] = []
+        self.largest = 0
+
+    def observe(self, case_wall_s: float | None) -> None:
+        """Record the wall time of one finished case (None: a case the executor lost)."""
+        if case_wall_s is not None and case_wall_s > 0:
+            self._times.append(float(case_wall_s))
+            del self._times[:-64]
+
+    def size(self, remaining: int, workers: int) -> int:
+        """The size of the next task, with `remaining` cases not yet sent to `workers`."""
+        if self.fixed is not None:
+            n = self.fixed
+        elif not self._times:
+            n = 1
+        else:
+            n = int(self.TARGET_S / float(np.median(self._times)))
+            n = min(n, self.MAX, -(-remaining // (2 * max(1, workers))))
+        n = max(1, min(n, remaining))
+        self.largest = max(self.largest, n)
+        return n
+
+
 def run_case(task: dict[str, Any]) -> dict[str, Any]:
     """Run every method of one case; never raises for a failure of the case itself.
 
     Parameters
     ----------
     task : dict
-        Plain data: ``case_id``, ``seed``, ``path`` (the base scenario file, anchoring relative
-        paths), ``scenario`` (the case's scenario dict, file units), ``methods``,
-        ``timeout_s`` and ``histories`` (a directory or None).
+        Plain data (:func:`case_task`): ``case_id``, ``seed``, ``path`` (the base scenario
+        file, absolute), ``scenario`` (the case's scenario dict, file units, its file paths
+        absolute), ``methods``, ``timeout_s``, ``histories`` (an absolute directory or None)
+        and ``bounds``. Nothing in it depends on the worker's working folder.
 
     Returns
     -------
@@ -312,6 +416,7 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
     from harness.config.vehicle_data import load_ghame3
     from harness.sim.closed_loop import run_method
 
+    _hold(int(task["case_id"]))
     start = time.perf_counter()
     methods = list(task["methods"])
     timeout = float(task["timeout_s"])
@@ -459,14 +564,16 @@ def rebuild(
 # --------------------------------------------------------------------------------------------
 
 
-def _campaign_settings(scenario: Scenario, cases: CaseTable, methods: Sequence[str]) -> dict:
+def _campaign_settings(
+    scenario: Scenario, cases: CaseTable, methods: Sequence[str], timeout_s: float
+) -> dict:
     c = scenario.campaign
     return {
         "sampler": c.sampler,
         "samples": len(cases),
         "seed": c.seed,
         "methods": list(methods),
-        "timeout_s": c.timeout_s,
+        "timeout_s": timeout_s,
         "dispersions": {d.key: d.to_file() for d in c.dispersions},
         "case_seed": "numpy SeedSequence([seed, case_id]).generate_state(1)[0]",
     }
@@ -518,15 +625,11 @@ def run_campaign(
     scenario: Scenario,
     out_dir: str | Path,
     *,
+    options: ExecutionOptions | None = None,
     samples: int | None = None,
     methods: Sequence[str] | None = None,
-    executor: str = "process",
-    workers: int | None = None,
-    scheduler: str | None = None,
-    resume: bool = False,
     overwrite: bool = False,
     save_histories: bool = False,
-    progress: Progress | None = None,
 ) -> dict[str, Any]:
     """Run a campaign and write its directory (see the module docstring).
 
@@ -536,24 +639,18 @@ def run_campaign(
         The base scenario with its ``[campaign]`` table.
     out_dir : str or pathlib.Path
         The campaign directory.
+    options : ExecutionOptions, optional
+        Executor, workers, scheduler, resume, progress (``progress(done, failed, total)``,
+        after the start and after each case), timeout and batch size; default
+        ``ExecutionOptions()``: a process pool of one worker per core.
     samples : int, optional
         Overrides ``[campaign] samples``.
     methods : sequence of str, optional
         Overrides ``[campaign] methods`` (which default to the scenario's ``methods``).
-    executor : str
-        ``"serial"``, ``"process"`` (default) or ``"dask"``.
-    workers : int, optional
-        Worker processes (default: one per core).
-    scheduler : str, optional
-        Dask scheduler address; without it ``dask`` starts a ``LocalCluster``.
-    resume : bool
-        Run only the cases missing from the manifest of an existing campaign.
     overwrite : bool
         Discard an existing campaign in `out_dir` and start again.
     save_histories : bool
         Write each case's time histories under ``histories/``.
-    progress : callable, optional
-        ``progress(done, failed, total)``, after the start and after each case.
 
     Returns
     -------
@@ -563,131 +660,269 @@ def run_campaign(
     Raises
     ------
     HarnessError
-        An existing campaign without `resume`/`overwrite`, changed settings on resume, a
+        An existing campaign without resume/`overwrite`, changed settings on resume, a
         drawn value outside its key's range, or an executor that cannot start.
     """
+    run = _set_up(
+        scenario,
+        Path(out_dir),
+        options or ExecutionOptions(),
+        samples=samples,
+        methods=methods,
+        overwrite=overwrite,
+        save_histories=save_histories,
+    )
+    try:
+        _loop(run)
+        run.complete = True
+    finally:
+        summary = _finish(run)
+    return summary
+
+
+@dataclass
+class _Run:
+    """The state of one campaign's driver, from its set-up to its finish."""
+
+    scenario: Scenario
+    out: Path
+    options: ExecutionOptions
+    pool: Any
+    cases: CaseTable
+    methods: tuple[str, ...]
+    settings: dict[str, Any]
+    header: dict[str, Any]
+    done: dict[int, int]  # the cases already in the manifest (case_id -> offset)
+    todo: list[int]
+    portable: dict[str, Any]  # what every task carries: paths resolved on this machine
+    batcher: _Batcher
+    t_start: float
+    t_setup: float = 0.0
+    t_run: float = 0.0
+    n_done: int = 0
+    n_failed: int = 0
+    dispatch_s: float = 0.0
+    manifest_s: float = 0.0
+    first_result_s: float | None = None  # the pool's start-up: workers and their first case
+    complete: bool = False
+
+    @property
+    def manifest(self) -> Path:
+        return self.out / MANIFEST
+
+
+def _set_up(
+    scenario: Scenario,
+    out: Path,
+    options: ExecutionOptions,
+    *,
+    samples: int | None,
+    methods: Sequence[str] | None,
+    overwrite: bool,
+    save_histories: bool,
+) -> _Run:
+    """Draw the cases, prepare the directory, read the manifest, start the pool."""
     t_start = time.perf_counter()
-    out = Path(out_dir)
     methods = tuple(methods or scenario.campaign.methods or scenario.methods)
-    pool = make_executor(executor, workers, scheduler)
+    pool = options.make_executor()
     pool.start()  # a process pool's forkserver warms up while the cases are drawn
     if samples is not None and scenario.campaign.sampler == "corners":
         log.warning("%s: the corners sampler ignores --samples", scenario.path)
     cases = build_cases(scenario, samples)
-    base = scenario.to_dict()
+    timeout_s = options.timeout_s or scenario.campaign.timeout_s
     settings = {
-        "scenario": base,
+        "scenario": scenario.to_dict(),
         # The file itself, however it was named (relative, absolute, from another directory).
         "path": str(Path(scenario.path).resolve()),
-        "campaign": _campaign_settings(scenario, cases, methods),
+        "campaign": _campaign_settings(scenario, cases, methods, timeout_s),
     }
-    cases_csv = cases.to_csv()
-    _prepare_dir(out, settings, cases_csv, resume, overwrite, len(cases))
-    manifest = out / MANIFEST
-    done = scan(manifest, repair=True, n_cases=len(cases))
+    _prepare_dir(out, settings, cases.to_csv(), options.resume, overwrite, len(cases))
+    done = scan(out / MANIFEST, repair=True, n_cases=len(cases))
     todo = [i for i in cases.case_ids.tolist() if i not in done]
-    cores = os.cpu_count() or 1
-    if workers is not None and workers > cores and not scheduler:
-        log.warning("--workers %d is more than the %d cores of this machine", workers, cores)
-    if todo and pool.workers > len(todo) and not scheduler:
-        log.info("%d workers capped at the %d cases to run", pool.workers, len(todo))
-        pool.workers = len(todo)
-    n_failed = 0
-    if done:
-        with open(manifest, "rb") as fh:
-            for i in done:
-                n_failed += any(r["status"] != "ok" for r in read_record(fh, done[i])["rows"])
-    hist = out / HISTORIES if save_histories else None
-    if hist is not None:
+    _cap_workers(pool, options, len(todo))
+    hist = None
+    if save_histories:
+        hist = out / HISTORIES
         hist.mkdir(exist_ok=True)
-    t_setup = time.perf_counter() - t_start
-    log.info("%s: %d cases, %d to run on %s", scenario.name, len(cases), len(todo), pool.name)
-
-    dispatch_s = 0.0
-
-    def tasks() -> Iterator[dict[str, Any]]:
-        nonlocal dispatch_s
-        for i in todo:
-            tic = time.perf_counter()
-            seed = int(cases.seeds[i])
-            task = {
-                "case_id": i,
-                "seed": seed,
-                "path": str(scenario.path),
-                "scenario": case_scenario_dict(base, cases.row(i), seed),
-                "methods": list(methods),
-                "timeout_s": scenario.campaign.timeout_s,
-                "histories": str(hist) if hist is not None else None,
-                "bounds": header["bounds"],
-            }
-            dispatch_s += time.perf_counter() - tic
-            yield task
-
-    n_done = len(done)
-    if progress is not None:
-        progress(n_done, n_failed, len(cases))
-    manifest_s = 0.0
-    first_result_s = None  # the pool's start-up: worker processes and their first case
-    t_run = time.perf_counter()
     header = summary_header(scenario)
     header.pop("runs", None)
     header["kind"] = "campaign"
     header["bounds"] = bounds_dict(scenario.bounds)
     header["campaign"] = settings["campaign"]
-    complete = False
-    try:
-        with open(manifest, "a") as fh:
-            for task, result in pool.run(run_case, tasks()):
-                tic = time.perf_counter()
-                if first_result_s is None:
-                    first_result_s = tic - t_run
-                if isinstance(result, BaseException):
-                    result = failed_record(task, result, methods, header["bounds"])
-                append(fh, result)
-                manifest_s += time.perf_counter() - tic
-                n_done += 1
-                n_failed += any(r["status"] != "ok" for r in result["rows"])
-                if progress is not None:
-                    progress(n_done, n_failed, len(cases))
-        complete = True
-    finally:
-        t_end = time.perf_counter()
-        run_s = t_end - t_run
-        wall = t_end - t_start
-        n_run = n_done - len(done)
-        header["wall_s"] = wall
-        header["cases_per_s"] = n_run / wall if wall > 0 else None
-        header["execution"] = {
-            "executor": pool.name,
-            "workers": pool.workers,
-            "scheduler": scheduler,
-            "cases_run": n_run,
-            "cases_resumed": len(done),
-            "interrupted": not complete,
-            "setup_s": t_setup,
-            "run_s": run_s,
-            "dispatch_s": dispatch_s,
-            "manifest_s": manifest_s,
-            "first_result_s": first_result_s,
-        }
-        tic = time.perf_counter()
-        summary = rebuild(
-            out,
-            cases,
-            methods,
-            header,
-            probability=scenario.campaign.probability,
-            confidence=scenario.campaign.confidence,
+    run = _Run(
+        scenario=scenario,
+        out=out,
+        options=options,
+        pool=pool,
+        cases=cases,
+        methods=methods,
+        settings=settings,
+        header=header,
+        done=done,
+        todo=todo,
+        portable=_portable(scenario, settings["path"], methods, timeout_s, hist, header),
+        t_start=t_start,
+        n_done=len(done),
+        n_failed=_failed_in_manifest(out / MANIFEST, done),
+        batcher=_Batcher(
+            # the serial executor gains nothing from batches: a case a task unless asked
+            options.batch if options.batch or pool.name != "serial" else 1
+        ),
+    )  # fmt: skip
+    run.t_setup = time.perf_counter() - t_start
+    log.info("%s: %d cases, %d to run on %s", scenario.name, len(cases), len(todo), pool.name)
+    return run
+
+
+def _cap_workers(pool: Any, options: ExecutionOptions, n_todo: int) -> None:
+    """Warn about more workers than cores; start no more workers than cases to run."""
+    cores = os.cpu_count() or 1
+    if options.workers is not None and options.workers > cores and not options.scheduler:
+        log.warning(
+            "--workers %d is more than the %d cores of this machine", options.workers, cores
         )
-        rebuild_s = time.perf_counter() - tic
-        overhead = t_setup + dispatch_s + manifest_s + rebuild_s
-        header["wall_s"] = wall + rebuild_s
-        header["cases_per_s"] = n_run / header["wall_s"] if header["wall_s"] > 0 else None
-        header["execution"]["rebuild_s"] = rebuild_s
-        header["execution"]["overhead_s"] = overhead
-        header["execution"]["overhead_fraction"] = overhead / header["wall_s"]
-        summary.update(header)
-        write_summary(out, summary)
+    if n_todo and pool.workers > n_todo and not options.scheduler:
+        log.info("%d workers capped at the %d cases to run", pool.workers, n_todo)
+        pool.workers = n_todo
+
+
+def _failed_in_manifest(manifest: Path, done: dict[int, int]) -> int:
+    """How many of the recorded cases `done` have a row that is not ok."""
+    n_failed = 0
+    if done:
+        with open(manifest, "rb") as fh:
+            for i in done:
+                n_failed += any(r["status"] != "ok" for r in read_record(fh, done[i])["rows"])
+    return n_failed
+
+
+def _portable(
+    scenario: Scenario,
+    path: str,
+    methods: Sequence[str],
+    timeout_s: float,
+    hist: Path | None,
+    header: dict[str, Any],
+) -> dict[str, Any]:
+    """What every task of the campaign carries, with each path resolved on this machine.
+
+    A worker may run in another folder (a Dask worker started elsewhere): it must not resolve
+    the scenario's relative paths, or the histories folder, against its own.
+    """
+    return {
+        "path": path,
+        "base": absolute_paths(scenario.to_dict(), scenario.directory),
+        "methods": list(methods),
+        "timeout_s": timeout_s,
+        "histories": str(hist.resolve()) if hist is not None else None,
+        "bounds": header["bounds"],
+    }
+
+
+def case_task(portable: dict[str, Any], case_id: int, seed: int, values: dict[str, float]):
+    """The plain-data task of one case for :func:`run_case`.
+
+    Parameters
+    ----------
+    portable : dict
+        ``path`` (absolute), ``base`` (the base scenario, file units, absolute file paths),
+        ``methods``, ``timeout_s``, ``histories`` (absolute or None) and ``bounds``.
+    case_id, seed : int
+        The case and its seed.
+    values : dict
+        The case's drawn values by dotted key.
+
+    Returns
+    -------
+    dict
+        The task (see :func:`run_case`).
+    """
+    task = {k: v for k, v in portable.items() if k != "base"}
+    task["case_id"] = int(case_id)
+    task["seed"] = int(seed)
+    task["scenario"] = case_scenario_dict(portable["base"], values, seed)
+    return task
+
+
+def _batches(run: _Run) -> Iterator[dict[str, Any]]:
+    """The executor's tasks: batches of consecutive cases, each sized when it is sent."""
+    todo = run.todo
+    i = 0
+    while i < len(todo):
+        tic = time.perf_counter()
+        size = run.batcher.size(len(todo) - i, run.pool.workers)
+        batch = [
+            case_task(run.portable, c, int(run.cases.seeds[c]), run.cases.row(c))
+            for c in todo[i : i + size]
+        ]
+        i += size
+        run.dispatch_s += time.perf_counter() - tic
+        yield {"case_id": batch[0]["case_id"], "cases": batch}
+
+
+def _loop(run: _Run) -> None:
+    """Send the cases to the pool; append each finished case to the manifest as it arrives."""
+    if run.options.progress is not None:
+        run.options.progress(run.n_done, run.n_failed, len(run.cases))
+    run.t_run = time.perf_counter()
+    bounds = run.header["bounds"]
+    with open(run.manifest, "a") as fh:
+        for task, result in run.pool.run(run_batch, _batches(run)):
+            tic = time.perf_counter()
+            if run.first_result_s is None:
+                run.first_result_s = tic - run.t_run
+            if isinstance(result, BaseException):
+                result = [failed_record(t, result, run.methods, bounds) for t in task["cases"]]
+            for record in result:
+                append(fh, record)
+                run.batcher.observe(record.get("case_wall_s"))
+                run.n_done += 1
+                run.n_failed += any(r["status"] != "ok" for r in record["rows"])
+                if run.options.progress is not None:
+                    run.options.progress(run.n_done, run.n_failed, len(run.cases))
+            run.manifest_s += time.perf_counter() - tic
+
+
+def _finish(run: _Run) -> dict[str, Any]:
+    """Record the execution figures; rebuild ``results.csv`` and ``summary.json``."""
+    header = run.header
+    t_end = time.perf_counter()
+    wall = t_end - run.t_start
+    n_run = run.n_done - len(run.done)
+    header["wall_s"] = wall
+    header["cases_per_s"] = n_run / wall if wall > 0 else None
+    header["execution"] = {
+        "executor": run.pool.name,
+        "workers": run.pool.workers,
+        "scheduler": run.options.scheduler,
+        "cases_run": n_run,
+        "cases_resumed": len(run.done),
+        "interrupted": not run.complete,
+        "batch": run.batcher.largest,
+        "setup_s": run.t_setup,
+        "run_s": t_end - run.t_run if run.t_run else 0.0,
+        "dispatch_s": run.dispatch_s,
+        "manifest_s": run.manifest_s,
+        "first_result_s": run.first_result_s,
+    }
+    tic = time.perf_counter()
+    summary = rebuild(
+        run.out,
+        run.cases,
+        run.methods,
+        header,
+        probability=run.scenario.campaign.probability,
+        confidence=run.scenario.campaign.confidence,
+    )
+    rebuild_s = time.perf_counter() - tic
+    overhead = run.t_setup + run.dispatch_s + run.manifest_s + rebuild_s
+    header["wall_s"] = wall + rebuild_s
+    header["cases_per_s"] = n_run / header["wall_s"] if header["wall_s"] > 0 else None
+    header["execution"]["rebuild_s"] = rebuild_s
+    header["execution"]["overhead_s"] = overhead
+    header["execution"]["overhead_fraction"] = overhead / header["wall_s"]
+    summary.update(header)
+    write_summary(run.out, summary)
     return summary
 
 

@@ -16,27 +16,15 @@ from typing import Any
 
 from harness.config.toml_writer import format_toml
 from harness.results.io import atomic_write_text
-from harness.run.campaign import CASES, SETTINGS, CampaignError, case_scenario_dict
+from harness.run.campaign import (
+    CASES,
+    SETTINGS,
+    CampaignError,
+    absolute_paths,
+    case_scenario_dict,
+)
 
 __all__ = ["absolute_paths", "case_scenario", "write_case"]
-
-
-# Keys of a scenario that name a file, relative to the scenario's directory.
-#: The scenario keys that name files, relative to the scenario file's folder.
-_PATH_KEYS = (("reference", "file"), ("plant", "aircraft"))
-
-
-def absolute_paths(data: dict[str, Any], base_dir: Path) -> dict[str, Any]:
-    """Make the file paths of a scenario dict absolute against `base_dir`, in place.
-
-    A scenario written away from its base scenario's folder (a case file, ``worst.toml``) then
-    names the same reference and aircraft.
-    """
-    for table, key in _PATH_KEYS:
-        value = data.get(table, {}).get(key)
-        if isinstance(value, str) and value and not Path(value).is_absolute():
-            data[table][key] = str((Path(base_dir) / value).resolve())
-    return data
 
 
 def _read_case(directory: Path, case_id: int) -> tuple[dict[str, float], int]:

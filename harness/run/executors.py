@@ -16,13 +16,25 @@ bounded number in flight, so the driver holds a few tasks, never the whole campa
 
 The function and its tasks must be picklable plain data (a case dict), never plant or model
 objects: workers build those themselves.
+
+A process pool's workers die with the driver, even when it is killed with ``kill -9`` (which
+runs no clean-up): each worker starts :func:`die_with`, a watchdog on the driver's pid. Without
+it the pool outlives the driver: the workers wait on their task queue, whose write end they
+hold themselves, and hold the forkserver's and the resource tracker's pipes open, so neither of
+those ever sees its end either.
 """
 
 from __future__ import annotations
 
+import ctypes
 import logging
 import multiprocessing
 import os
+import select
+import signal
+import sys
+import threading
+import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -36,6 +48,7 @@ __all__ = [
     "ExecutorError",
     "ProcessExecutor",
     "SerialExecutor",
+    "die_with",
     "make_executor",
 ]
 
@@ -79,6 +92,59 @@ class SerialExecutor:
         """Yield ``(task, fn(task))`` in task order; an exception of ``fn`` propagates."""
         for task in tasks:
             yield task, fn(task)
+
+
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def die_with(driver_pid: int) -> None:
+    """Make this process exit when the process `driver_pid` exits, however it ends.
+
+    A process pool's worker initializer. Two mechanisms, because a forkserver's worker is the
+    forkserver's child, not the driver's:
+
+    - on Linux, ``prctl(PR_SET_PDEATHSIG, SIGKILL)``: the kernel kills this process when its
+      parent exits (the driver itself under ``spawn``);
+    - everywhere, a daemon thread that waits for `driver_pid` to exit (``pidfd_open`` and
+      ``select`` on Linux, which cannot mistake a reused pid; else a poll of the pid every
+      0.5 s) and then ends this process with ``os._exit``.
+
+    Parameters
+    ----------
+    driver_pid : int
+        The driver's pid (``os.getpid()`` where the pool is created).
+    """
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):  # no libc prctl: the watchdog alone
+            pass
+    threading.Thread(target=_watch, args=(driver_pid,), name="die-with-driver", daemon=True).start()
+
+
+def _watch(pid: int) -> None:
+    """Return only when process `pid` has exited, then end this process."""
+    try:
+        fd = os.pidfd_open(pid)
+    except (AttributeError, OSError):  # not Linux >= 5.3, or `pid` is already gone
+        fd = None
+    if fd is not None:
+        select.select([fd], [], [])  # a pidfd turns readable when its process exits
+    else:
+        while _exists(pid):
+            time.sleep(0.5)
+    os._exit(70)  # EX_SOFTWARE: no clean-up, the driver that wanted the results is gone
+
+
+def _exists(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # a process of another user now has the pid: ours is gone
+        return False
+    return True
 
 
 def _start_method() -> str:
@@ -127,7 +193,12 @@ class ProcessExecutor:
         At most ``2 * workers`` tasks are in flight. A dead worker process raises
         :class:`ExecutorError`; stopping the iteration (or Ctrl-C) terminates the workers.
         """
-        pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=self._context())
+        pool = ProcessPoolExecutor(
+            max_workers=self.workers,
+            mp_context=self._context(),
+            initializer=die_with,
+            initargs=(os.getpid(),),
+        )
         limit = 2 * self.workers
         todo = iter(tasks)
         pending: dict[Any, Task] = {}

@@ -24,7 +24,7 @@ from __future__ import annotations
 import json
 import logging
 from collections import deque
-from collections.abc import Callable, Generator, Iterator, Mapping, Sequence
+from collections.abc import Generator, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -35,7 +35,7 @@ from harness.results.contract import robustness
 from harness.results.io import _jsonable, write_json
 from harness.run.campaign import case_scenario_dict, run_case
 from harness.run.case import absolute_paths
-from harness.run.executors import SerialExecutor, make_executor
+from harness.run.executors import SerialExecutor
 from harness.run.manifest import (
     MANIFEST,
     append,
@@ -44,6 +44,7 @@ from harness.run.manifest import (
     read_record,
     scan,
 )
+from harness.run.options import ExecutionOptions
 
 __all__ = [
     "OUTPUTS",
@@ -190,12 +191,12 @@ class Evaluator:
     settings : dict
         The study's own settings (kind, methods, budget, ...), stored in ``study.json``
         beside the base scenario; a resumed study must have the same.
-    executor, workers, scheduler
-        As for ``harness campaign``.
-    resume : bool
-        Continue the study in `out` (its finished evaluations are not run again).
-    progress : callable, optional
-        ``progress(evaluations_run, evaluations_failed)`` after each evaluation that ran.
+    options : ExecutionOptions, optional
+        Executor, workers and scheduler as for ``harness campaign``; ``resume`` continues
+        the study in `out` (its finished evaluations are not run again); ``progress`` is
+        called as ``progress(evaluations_run, evaluations_failed)`` after each evaluation
+        that ran; ``timeout_s`` overrides ``[campaign] timeout_s``. Default
+        ``ExecutionOptions()``.
 
     Raises
     ------
@@ -209,29 +210,30 @@ class Evaluator:
         out: str | Path,
         settings: dict[str, Any],
         *,
-        executor: str = "process",
-        workers: int | None = None,
-        scheduler: str | None = None,
-        resume: bool = False,
-        progress: Callable[[int, int], None] | None = None,
+        options: ExecutionOptions | None = None,
     ) -> None:
+        options = options or ExecutionOptions()
         self.scenario = scenario
         self.out = Path(out)
         self.base = scenario.to_dict()
         self.bounds = self.base["bounds"]
-        self.pool = make_executor(executor, workers, scheduler)
-        self.progress = progress
+        self.pool = options.make_executor()
+        self.progress = options.progress
+        self.timeout_s = options.timeout_s or scenario.campaign.timeout_s
         self.n_run = 0
         self.n_failed = 0
         self.n_cached = 0
         self.settings = {
             "scenario": self.base,
             "path": str(scenario.path),
-            "timeout_s": scenario.campaign.timeout_s,
+            "timeout_s": self.timeout_s,
             **settings,
         }
-        self._prepare(resume)
+        self._prepare(options.resume)
         self.pool.start()  # a process pool's forkserver warms up while the manifest is read
+        # what a task carries, resolved here: a worker may run in another folder
+        self._path = str(Path(scenario.path).resolve())
+        self._portable = absolute_paths(scenario.to_dict(), scenario.directory)
         self._cache: dict[str, dict[str, Any]] = {}
         self._next_id = 0
         manifest = self.out / MANIFEST
@@ -302,10 +304,10 @@ class Evaluator:
         return {
             "case_id": case_id,
             "seed": ev.seed,
-            "path": str(self.scenario.path),
-            "scenario": case_scenario_dict(self.base, dict(ev.values), ev.seed),
+            "path": self._path,
+            "scenario": case_scenario_dict(self._portable, dict(ev.values), ev.seed),
             "methods": [ev.method],
-            "timeout_s": self.scenario.campaign.timeout_s,
+            "timeout_s": self.timeout_s,
             "histories": None,
             "key": self._key(ev),
         }

@@ -35,6 +35,7 @@ from harness.config.scenario import Scenario, bounds_dict
 from harness.config.toml_writer import write_toml
 from harness.errors import ScenarioError
 from harness.results.io import write_json
+from harness.run.options import ExecutionOptions
 from harness.studies.engine import (
     Evaluation,
     Evaluator,
@@ -208,11 +209,7 @@ def run_falsify(
     optimizer: str = "cma",
     seed: int | None = None,
     lhs_baseline: bool = False,
-    executor: str = "process",
-    workers: int | None = None,
-    scheduler: str | None = None,
-    resume: bool = False,
-    progress: Callable[[int, int], None] | None = None,
+    options: ExecutionOptions | None = None,
 ) -> dict[str, Any]:
     """Falsify one method over the scenario's dispersion box (see the module docstring).
 
@@ -264,11 +261,7 @@ def run_falsify(
         scenario,
         out_dir,
         settings,
-        executor=executor,
-        workers=workers,
-        scheduler=scheduler,
-        resume=resume,
-        progress=progress,
+        options=options,
     )
     search = (cma_search if optimizer == "cma" else de_search)(len(keys), budget, seed, evaluation)
     searches: list[Search] = [search]

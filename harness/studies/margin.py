@@ -36,6 +36,7 @@ from harness.config.scenario import BOX_SCALE, Scenario, bounds_dict, scenario_f
 from harness.errors import ScenarioError
 from harness.results.io import atomic_write_text, write_json
 from harness.run.campaign import case_scenario_dict
+from harness.run.options import ExecutionOptions
 from harness.studies.engine import Evaluation, Evaluator, Search, StudyError, box_ends
 
 __all__ = [
@@ -241,11 +242,7 @@ def run_margin(
     *,
     methods: Sequence[str] | None = None,
     seeds: int = 3,
-    executor: str = "process",
-    workers: int | None = None,
-    scheduler: str | None = None,
-    resume: bool = False,
-    progress: Callable[[int, int], None] | None = None,
+    options: ExecutionOptions | None = None,
 ) -> dict[str, Any]:
     """Run the margin study of a scenario's ``[margin]`` axes and write ``DIR/margin.json``.
 
@@ -259,7 +256,7 @@ def run_margin(
         Default: the scenario's ``methods``.
     seeds : int
         Noise seeds per value (a value fails when any fails).
-    executor, workers, scheduler, resume, progress
+    options : ExecutionOptions, optional
         As for :class:`harness.studies.engine.Evaluator`.
 
     Returns
@@ -288,11 +285,7 @@ def run_margin(
         scenario,
         out_dir,
         settings,
-        executor=executor,
-        workers=workers,
-        scheduler=scheduler,
-        resume=resume,
-        progress=progress,
+        options=options,
     )
     searches, labels = [], []
     for axis in axes:

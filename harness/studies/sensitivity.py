@@ -26,7 +26,6 @@ from __future__ import annotations
 import logging
 import math
 import warnings
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -35,6 +34,7 @@ import numpy as np
 from harness.config.scenario import Scenario, bounds_dict
 from harness.errors import ScenarioError
 from harness.results.io import write_json
+from harness.run.options import ExecutionOptions
 from harness.studies.engine import (
     OUTPUTS,
     Evaluation,
@@ -112,11 +112,7 @@ def run_sensitivity(
     samples: int | None = None,
     guidance_method: str | None = None,
     seed: int | None = None,
-    executor: str = "process",
-    workers: int | None = None,
-    scheduler: str | None = None,
-    resume: bool = False,
-    progress: Callable[[int, int], None] | None = None,
+    options: ExecutionOptions | None = None,
 ) -> dict[str, Any]:
     """Global sensitivity of one method over the dispersion box; writes ``sensitivity.json``.
 
@@ -165,11 +161,7 @@ def run_sensitivity(
         scenario,
         out_dir,
         settings,
-        executor=executor,
-        workers=workers,
-        scheduler=scheduler,
-        resume=resume,
-        progress=progress,
+        options=options,
     )
     outcomes = ev.evaluate(
         [Evaluation.of(dict(zip(keys, row.tolist(), strict=True)), seed, law) for row in x]

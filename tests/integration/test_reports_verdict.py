@@ -98,6 +98,7 @@ def campaign_dir(tmp_path_factory) -> Path:
     mpsp finishes at dcd = -0.1 and leaves the atmosphere model at dcd = +0.1."""
     from harness.config.scenario import scenario_from_dict
     from harness.run.campaign import run_campaign
+    from harness.run.options import ExecutionOptions
 
     data = _scenario_data()
     data["guidance"]["mpsp_trust_fraction"] = 0.0  # Padhi's full step: a real failure
@@ -108,7 +109,12 @@ def campaign_dir(tmp_path_factory) -> Path:
         "dispersions": {"deviations.dcd": {"dist": "uniform", "low": -0.1, "high": 0.1}},
     }
     out = tmp_path_factory.mktemp("verdict") / "mc"
-    run_campaign(scenario_from_dict(data, SCENARIO), out, executor="serial", save_histories=True)
+    run_campaign(
+        scenario_from_dict(data, SCENARIO),
+        out,
+        options=ExecutionOptions(executor="serial"),
+        save_histories=True,
+    )
     return out
 
 

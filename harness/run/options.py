@@ -1,0 +1,89 @@
+"""How a campaign or study is executed: one frozen dataclass, passed through unchanged.
+
+:class:`ExecutionOptions` gathers what decides *where and how* cases run, as opposed to *what*
+they fly (the scenario): the executor and its workers, a Dask scheduler, resume, the progress
+callback, an override of the case timeout and the batch size of a task. The CLI builds one from
+its flags; :func:`harness.run.campaign.run_campaign` and :class:`harness.studies.engine.Evaluator`
+take it as ``options``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from harness.errors import HarnessError
+from harness.run.executors import EXECUTORS, make_executor
+
+__all__ = ["ExecutionOptions", "Progress"]
+
+#: Progress callback. A campaign calls ``progress(done, failed, total)`` after the start and
+#: after each case; a study calls ``progress(evaluations_run, evaluations_failed)`` after each
+#: evaluation that ran.
+Progress = Callable[..., None]
+
+
+@dataclass(frozen=True, kw_only=True)
+class ExecutionOptions:
+    """Where and how the cases of a campaign or study run.
+
+    Attributes
+    ----------
+    executor : str
+        ``"serial"``, ``"process"`` (default) or ``"dask"``
+        (:data:`harness.run.executors.EXECUTORS`).
+    workers : int, optional
+        Worker processes (default: one per core); ignored with a `scheduler`.
+    scheduler : str, optional
+        Address of a running Dask scheduler (``tcp://host:8786``); only with ``dask``.
+    resume : bool
+        Continue the campaign or study already in the output folder.
+    progress : callable, optional
+        See :data:`Progress`.
+    timeout_s : float, optional
+        Overrides the scenario's ``[campaign] timeout_s`` (the wall-time limit of one case); a
+        campaign records the value it used, so a resume must give the same.
+    batch : int, optional
+        Cases per executor task (default: sized from the measured case time, about a second
+        of flying per task). Results, the manifest and resume stay per case.
+
+    Raises
+    ------
+    HarnessError
+        On construction, for an unknown executor, ``workers < 1``, a scheduler without
+        ``dask``, ``timeout_s <= 0`` or ``batch < 1`` (one line naming the flag).
+    """
+
+    executor: str = "process"
+    workers: int | None = None
+    scheduler: str | None = None
+    resume: bool = False
+    progress: Progress | None = None
+    timeout_s: float | None = None
+    batch: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.executor not in EXECUTORS:
+            raise HarnessError(
+                f"--executor: expected one of {', '.join(EXECUTORS)}, got {self.executor!r}"
+            )
+        if self.scheduler and self.executor != "dask":
+            raise HarnessError(f"--scheduler: only with --executor dask, not {self.executor!r}")
+        _check_int("--workers", self.workers)
+        _check_int("--batch", self.batch)
+        if self.timeout_s is not None and not (
+            isinstance(self.timeout_s, int | float) and self.timeout_s > 0
+        ):
+            raise HarnessError(f"--timeout: expected a number of seconds > 0, got {self.timeout_s}")
+
+    def make_executor(self) -> Any:
+        """The executor these options name (see :func:`harness.run.executors.make_executor`)."""
+        return make_executor(self.executor, self.workers, self.scheduler)
+
+
+def _check_int(flag: str, value: object) -> None:
+    if value is None:
+        return
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise HarnessError(f"{flag}: expected an integer >= 1, got {value}")
