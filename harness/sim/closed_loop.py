@@ -11,6 +11,7 @@ import logging
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -354,6 +355,45 @@ def _run_method(
     rng: np.random.Generator,
     warn_clip: bool = True,
 ) -> RunResult:
+    """Set up the flight, fly its guidance steps, finish its result."""
+    flight = _set_up_flight(method, scenario, model, ref, rng)
+    if isinstance(flight, RunResult):  # no trim: a failed run
+        return flight
+    _fly(flight)
+    return _finish_flight(flight, warn_clip)
+
+
+@dataclass
+class _Flight:
+    """One closed-loop run between its set-up and its finish (see :func:`_run_method`)."""
+
+    method: str
+    res: RunResult
+    plant: Any
+    sensors: Sensors
+    law: Any
+    ref: Reference
+    period: float
+    n_steps: int
+    bounds: Bounds
+    counts: dict[str, dict[str, int]]
+    u_law_prev: np.ndarray
+    q_max: float
+    x_refs: np.ndarray
+    ekf_est: EkfEstimator | None
+    beta_flown: np.ndarray | None  # the truth the NEES is taken against (None: no NEES)
+    alpha_start: float
+    start: float = 0.0
+
+
+def _set_up_flight(
+    method: str,
+    scenario: Scenario,
+    model: GhameModel,
+    ref: Reference,
+    rng: np.random.Generator,
+) -> _Flight | RunResult:
+    """Build the plant, the sensors and the law; a plant that cannot trim is a failed result."""
     period = scenario.guidance.period_s
     n_steps = round(ref.t_final_s / period)
     bounds = scenario.bounds
@@ -375,22 +415,44 @@ def _run_method(
     sensors = Sensors(scenario.sensors, rng, mismatch, plant_rng)
     sensors.attach(plant)
     law = build_law(method, scenario, model, ref)
-    q_max = plant.dynamic_pressure_pa()
-    u_law_prev = u0.copy()
     # Per-step constants, found once: the reference states (the same numbers as state_at(t)
     # per step), whether an EKF is to be logged, the violation counters.
     x_refs = ref.state_at(np.arange(n_steps) * period) if n_steps else np.empty((0, 4))
     ekf_est = law.estimator if isinstance(law.estimator, EkfEstimator) else None
     nees = ekf_est is not None and plant.name == "point_mass"  # truth known: consistency
-    # the point-mass plant flies constant deviations
-    beta_flown = np.ascontiguousarray(plant.effective_beta(), dtype=float) if nees else None
+    return _Flight(
+        method=method,
+        res=res,
+        plant=plant,
+        sensors=sensors,
+        law=law,
+        ref=ref,
+        period=period,
+        n_steps=n_steps,
+        bounds=bounds,
+        counts=counts,
+        u_law_prev=u0.copy(),
+        q_max=plant.dynamic_pressure_pa(),
+        x_refs=x_refs,
+        ekf_est=ekf_est,
+        # the point-mass plant flies constant deviations
+        beta_flown=np.ascontiguousarray(plant.effective_beta(), dtype=float) if nees else None,
+        alpha_start=float(plant.u[0]),  # the alpha rate of the first step is judged from it
+    )
+
+
+def _fly(f: _Flight) -> None:
+    """The guidance steps: measure, command, advance; a failure ends the run with its reason."""
+    res, plant, sensors, law, period = f.res, f.plant, f.sensors, f.law, f.period
+    n_steps, ekf_est, beta_flown = f.n_steps, f.ekf_est, f.beta_flown
+    nees = beta_flown is not None
+    q_max, u_law_prev = f.q_max, f.u_law_prev
     history_row = getattr(plant, "history_row", None)
-    alpha_start = float(plant.u[0])  # the alpha rate of the first step is judged from it
     perf = time.perf_counter
     # The per-step lists, bound once (the loop is the run's own cost beside the law's)
     t_hist, x_hist, u_cmd_hist, u_app_hist = res.t_s, res.x, res.u_cmd, res.u_applied
     q_hist, step_ms = res.q_pa, res.step_ms
-    start = perf()
+    f.start = perf()
     stage = "plant"  # which part failed, for the reason: the law's model or the truth plant
     sensors.draw_ahead(n_steps)  # the run's noise in one draw, the numbers of one per step
     try:
@@ -424,7 +486,7 @@ def _run_method(
             u_law_prev = law.u_expected
         x_f = plant.state
         res.x.append(x_f)
-        dx = x_f - ref.final_state
+        dx = x_f - f.ref.final_state
         res.terminal = {
             "dh_m": float(dx[0]),
             "dv_mps": float(dx[1]),
@@ -433,16 +495,22 @@ def _run_method(
     except (EnvelopeError, FloatingPointError, np.linalg.LinAlgError, HarnessError) as exc:
         res.status, res.reason = "failed", failure_reason(stage, exc, plant)
         res.terminal = dict.fromkeys(("dh_m", "dv_mps", "dgamma_deg"), float("nan"))
-        log.info("%s failed: %s", method, res.reason)
+        log.info("%s failed: %s", f.method, res.reason)
     finally:
         sensors.release()
-    res.x_ref = list(x_refs[: len(res.t_s)])
+        f.q_max = q_max
+
+
+def _finish_flight(f: _Flight, warn_clip: bool) -> RunResult:
+    """Count the violations, gather the plant's and the law's summaries, time the run."""
+    res, plant, law, counts = f.res, f.plant, f.law, f.counts
+    res.x_ref = list(f.x_refs[: len(res.t_s)])
     if res.t_s:  # every step flown: the plant's u changes only by command (plant interface)
         u_app = np.array(res.u_applied)
-        alpha_prev = np.concatenate(([alpha_start], u_app[:-1, 0]))
-        counts["commanded"] = violation_counts(np.array(res.u_cmd), alpha_prev, bounds, period)
-        counts["applied"] = violation_counts(u_app, alpha_prev, bounds, period)
-    res.q_max_pa = q_max
+        alpha_prev = np.concatenate(([f.alpha_start], u_app[:-1, 0]))
+        counts["commanded"] = violation_counts(np.array(res.u_cmd), alpha_prev, f.bounds, f.period)
+        counts["applied"] = violation_counts(u_app, alpha_prev, f.bounds, f.period)
+    res.q_max_pa = f.q_max
     res.violations = counts
     extra = getattr(plant, "extra_summary", None)
     res.plant_summary = extra() if extra is not None else {}
@@ -456,7 +524,7 @@ def _run_method(
             logging.WARNING if warn_clip else logging.DEBUG,
             "%s: EKF beta at the clip +-%g (the guidance flew the clip, not an estimate) for %s "
             "of %d guidance steps",
-            method,
+            f.method,
             res.law_summary["beta_limit"],
             ", ".join(f"{k} {n}" for k, n in clipped.items() if n),
             len(res.t_s),
@@ -465,5 +533,5 @@ def _run_method(
     if effective is not None and res.status == "ok":
         res.beta_true = effective()
         res.beta_truth = "effective" if res.beta_true is not None else "none"
-    res.wall_s = time.perf_counter() - start
+    res.wall_s = time.perf_counter() - f.start
     return res
