@@ -18,14 +18,24 @@ import pytest
 from harness.cli import app as cli
 from harness.config.dispersions import case_seed
 from harness.config.scenario import load_scenario, scenario_from_dict
-from harness.run.campaign import CampaignError, build_cases, case_scenario_dict, run_campaign
+from harness.run.campaign import (
+    HOLD_ENV,
+    CampaignError,
+    build_cases,
+    case_scenario_dict,
+    run_campaign,
+)
+from harness.run.options import ExecutionOptions
 from harness.sim import closed_loop as runner
+from tests.fixtures.hold import Gate
 
 ROOT = Path(__file__).resolve().parents[2]
 REFERENCE = ROOT / "scenarios" / "paper_reference.csv"
 # Timing fields: the only ones allowed to differ between two runs of the same campaign.
 TIMING_COLUMNS = ("wall_s", "guidance_step_ms.median", "guidance_step_ms.p95")
 TIMING_KEYS = ("wall_s", "cases_per_s", "execution", "created_utc", "command")
+SERIAL = ExecutionOptions(executor="serial")
+RESUME = ExecutionOptions(executor="serial", resume=True)
 
 SMALL = f"""
 name = "small"
@@ -90,7 +100,7 @@ def small(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def serial_run(small, tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("serial")
-    run_campaign(load_scenario(small), out, executor="serial")
+    run_campaign(load_scenario(small), out, options=SERIAL)
     return out
 
 
@@ -241,7 +251,7 @@ def test_serial_campaign_writes_every_result(serial_run):
 
 
 def test_process_pool_with_two_workers_matches_serial(small, serial_run, tmp_path):
-    run_campaign(load_scenario(small), tmp_path, executor="process", workers=2)
+    run_campaign(load_scenario(small), tmp_path, options=ExecutionOptions(workers=2))
     assert_same_campaign(serial_run, tmp_path)
     pids = {json.loads(line)["pid"] for line in (tmp_path / "manifest.jsonl").open()}
     assert os.getpid() not in pids, "expected the cases to run in worker processes"
@@ -263,25 +273,27 @@ def test_dask_local_cluster_matches_serial(small, serial_run, tmp_path):
 
 
 def test_resume_after_kill_9_ends_identical_to_an_uninterrupted_run(small, serial_run, tmp_path):
+    """kill -9 while case 2 flies (held at a gate): cases 0 and 1 are kept, no results are
+    written, a torn last line is dropped, and --resume ends identical to an uninterrupted run."""
     out = tmp_path / "killed"
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    gate = Gate(tmp_path / "gate", [2])
+    env = dict(os.environ, PYTHONPATH=str(ROOT), **{HOLD_ENV: str(gate.folder)})
     proc = subprocess.Popen(
         [sys.executable, "-m", "harness", "campaign", str(small), "--executor", "serial",
          "--out", str(out), "--quiet"],
         cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
         start_new_session=True,
     )  # fmt: skip
+    try:
+        gate.wait_started(2, proc)
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    finally:
+        gate.release()
     manifest = out / "manifest.jsonl"
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and proc.poll() is None:
-        if manifest.is_file() and manifest.read_text().count("\n") >= 1:
-            break
-        time.sleep(0.02)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-    done = manifest.read_text().count("\n")
-    assert 1 <= done < 4, f"expected the kill to land mid-campaign, got {done} cases done"
-    assert not (out / "results.csv").exists() or done < 4
+    kept = [json.loads(x)["case_id"] for x in manifest.read_text().splitlines()]
+    assert kept == [0, 1], f"expected cases 0 and 1 recorded before case 2, got {kept}"
+    assert not (out / "results.csv").exists(), "expected no results.csv from a killed campaign"
     with manifest.open("a") as fh:  # a write torn by the kill
         fh.write('{"case_id": 3, "seed": 1, "rows": [{"meth')
 
@@ -292,7 +304,7 @@ def test_resume_after_kill_9_ends_identical_to_an_uninterrupted_run(small, seria
     assert proc2.returncode == 0, proc2.stderr
     lines = manifest.read_text().splitlines()
     assert len(lines) == 4 and all(json.loads(x) for x in lines), "expected 4 whole lines"
-    assert json.loads((out / "summary.json").read_text())["execution"]["cases_run"] == 4 - done
+    assert json.loads((out / "summary.json").read_text())["execution"]["cases_run"] == 2
     assert_same_campaign(serial_run, out)
 
 
@@ -302,12 +314,12 @@ def test_an_existing_campaign_needs_resume_or_overwrite(small, serial_run, tmp_p
     for name in ("manifest.jsonl", "campaign.json", "cases.csv"):
         (out / name).write_bytes((serial_run / name).read_bytes())
     with pytest.raises(CampaignError, match="pass --resume"):
-        run_campaign(load_scenario(small), out, executor="serial")
+        run_campaign(load_scenario(small), out, options=SERIAL)
     changed = _write(tmp_path / "small.toml", SMALL.replace("seed = 11", "seed = 12"))
     with pytest.raises(CampaignError, match=r"campaign\.json: campaign\.seed"):
-        run_campaign(load_scenario(changed), out, executor="serial", resume=True)
+        run_campaign(load_scenario(changed), out, options=RESUME)
     # Resuming a finished campaign runs nothing and rebuilds the same results.
-    run_campaign(load_scenario(small), out, executor="serial", resume=True)
+    run_campaign(load_scenario(small), out, options=RESUME)
     assert_same_campaign(serial_run, out)
     assert json.loads((out / "summary.json").read_text())["execution"]["cases_run"] == 0
 
@@ -328,7 +340,7 @@ def test_a_crashing_case_is_recorded_and_the_others_complete(small, tmp_path, mo
         return real(method, case, *args, **kwargs)
 
     monkeypatch.setattr(runner, "run_method", run_method)
-    summary = run_campaign(scenario, tmp_path, executor="serial", methods=("proposed",))
+    summary = run_campaign(scenario, tmp_path, options=SERIAL, methods=("proposed",))
     table = pd.read_csv(tmp_path / "results.csv")
     assert table.status.tolist() == ["ok", "failed", "ok", "ok"]
     assert table.reason[1] == "RuntimeError: solver blew up"
@@ -345,16 +357,33 @@ def test_a_crashing_case_is_recorded_and_the_others_complete(small, tmp_path, mo
     ), "median of three finite values and +inf: the mean of the 2nd and 3rd smallest"
 
 
-def test_a_case_over_its_timeout_is_cut_and_recorded(small, tmp_path):
+def test_a_case_over_its_timeout_is_cut_and_recorded(small, tmp_path, monkeypatch):
+    """A case that runs past ``timeout_s`` is cut there: the method in flight and the one that
+    never started are failed rows with the CaseTimeout reason, and the case took about the
+    timeout, not the run's length."""
+    cut: list[float] = []
+
+    def run_method(*args, **kwargs):  # a run far longer than the timeout, in Python bytecode
+        tic = time.perf_counter()
+        try:
+            _sleep_through(30.0)
+        finally:
+            cut.append(time.perf_counter() - tic)
+        return real(*args, **kwargs)
+
+    real = runner.run_method
+    monkeypatch.setattr(runner, "run_method", run_method)
     data = load_scenario(small).to_dict()
-    # 1 ms: far below one run of any method (the open loop alone takes several ms), so
-    # every case is cut whatever the machine's speed.
     data["campaign"]["timeout_s"] = 0.001
-    scenario = scenario_from_dict(data, small)
-    run_campaign(scenario, tmp_path, executor="serial", samples=2)
+    run_campaign(scenario_from_dict(data, small), tmp_path, options=SERIAL, samples=2)
     table = pd.read_csv(tmp_path / "results.csv")
-    assert (table.status == "failed").all() and len(table) == 4
+    assert table.method.tolist() == ["proposed", "open_loop"] * 2
+    assert (table.status == "failed").all(), table[["method", "status", "reason"]]
     assert table.reason.str.startswith("CaseTimeout").all(), table.reason.tolist()
+    assert len(cut) == 2, f"expected one cut run per case (open_loop never starts), got {cut}"
+    assert max(cut) < 5.0, f"expected each run cut near 1 ms, not run out (30 s): {cut}"
+    walls = [json.loads(x)["case_wall_s"] for x in (tmp_path / "manifest.jsonl").open()]
+    assert all(w < 5.0 for w in walls), f"expected the cases cut near 1 ms, got {walls}"
 
 
 def _sleep_through(seconds: float):
@@ -385,7 +414,7 @@ def test_a_timeout_in_any_form_is_recorded_as_the_timeout(small, tmp_path, monke
     monkeypatch.setattr(runner, "run_method", run_method)
     data = load_scenario(small).to_dict()
     data["campaign"]["timeout_s"] = 0.05
-    run_campaign(scenario_from_dict(data, small), tmp_path, executor="serial", samples=1)
+    run_campaign(scenario_from_dict(data, small), tmp_path, options=SERIAL, samples=1)
     table = pd.read_csv(tmp_path / "results.csv")
     assert (table.status == "failed").all(), table[["method", "status", "reason"]]
     assert table.reason.str.startswith("CaseTimeout").all(), table.reason.tolist()

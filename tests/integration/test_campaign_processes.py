@@ -1,0 +1,156 @@
+"""Campaign processes: a killed driver leaves no pool behind; Dask workers in another folder.
+
+Both start real processes (a campaign driver; a ``dask scheduler`` and ``dask worker``) and hold
+cases at a file lock (:class:`tests.fixtures.hold.Gate`) instead of racing them.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from harness.config.scenario import load_scenario
+from harness.run.campaign import HOLD_ENV, run_campaign
+from harness.run.options import ExecutionOptions
+from tests.fixtures.hold import Gate, alive, descendants
+
+ROOT = Path(__file__).resolve().parents[2]
+TIMING_COLUMNS = ["wall_s", "guidance_step_ms.median", "guidance_step_ms.p95"]
+
+# A reference named relative to the scenario's folder, as the shipped scenarios do.
+RELATIVE = """
+name = "relative"
+methods = ["proposed"]
+[reference]
+file = "paper_reference.csv"
+[campaign]
+samples = 4
+seed = 5
+[campaign.dispersions]
+deviations.drho = { dist = "uniform", low = -0.05, high = 0.05 }
+"""
+
+
+@pytest.fixture
+def scenario_dir(tmp_path) -> Path:
+    """A folder holding ``relative.toml`` and its reference CSV."""
+    folder = tmp_path / "scn"
+    folder.mkdir()
+    for name in ("paper_reference.csv", "paper_reference.json"):
+        shutil.copyfile(ROOT / "scenarios" / name, folder / name)
+    (folder / "relative.toml").write_text(RELATIVE)
+    return folder
+
+
+def _stop(proc: subprocess.Popen) -> None:
+    """End a process group we started: SIGTERM, then SIGKILL after 10 s."""
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGTERM)
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_kill_9_of_the_driver_ends_every_pool_process(scenario_dir, tmp_path):
+    """Both workers held at the gate, the driver killed with SIGKILL: every process it started
+    (the forkserver, the workers, the resource tracker) is gone within 10 s."""
+    gate = Gate(tmp_path / "gate", [0, 1])
+    env = dict(os.environ, PYTHONPATH=str(ROOT), **{HOLD_ENV: str(gate.folder)})
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "harness", "campaign", "relative.toml", "--workers", "2",
+         "--out", str(tmp_path / "c"), "--quiet"],
+        cwd=scenario_dir, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    pool: set[int] = set()
+    try:
+        workers = {gate.wait_started(0, proc), gate.wait_started(1, proc)}
+        pool = descendants(proc.pid)
+        assert workers <= pool and proc.pid not in workers, (
+            f"expected the held cases in worker processes of the driver, got {workers}, "
+            f"descendants {pool}"
+        )
+        proc.kill()
+        proc.wait()
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline and any(alive(p) for p in pool):
+            time.sleep(0.05)
+        left = sorted(p for p in pool if alive(p))
+        assert not left, f"expected no pool process 10 s after kill -9, still running: {left}"
+    finally:
+        gate.release()
+        _stop(proc)
+        for p in pool:  # never leave a pool behind, whatever the assertion said
+            if alive(p):
+                os.kill(p, signal.SIGKILL)
+
+
+def _dask_cli() -> Path:
+    dask = Path(sys.executable).with_name("dask")
+    if not dask.is_file():
+        pytest.skip("the dask command is not installed beside this Python")
+    return dask
+
+
+def test_relative_scenario_paths_fly_on_dask_workers_started_in_another_folder(
+    scenario_dir, tmp_path
+):
+    """A scenario given by a relative path, its reference relative to it, run from its folder
+    on a real Dask scheduler whose worker runs in another folder (where no reference is):
+    every case flies, with the numbers of the process executor."""
+    dask = _dask_cli()
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    address_file = tmp_path / "scheduler.json"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    common = dict(cwd=elsewhere, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                  start_new_session=True)  # fmt: skip
+    scheduler = subprocess.Popen(
+        [str(dask), "scheduler", "--port", "0", "--dashboard-address", ":0",
+         "--scheduler-file", str(address_file)], **common,
+    )  # fmt: skip
+    worker = None
+    try:
+        deadline = time.monotonic() + 60
+        while not address_file.is_file() or not address_file.read_text().strip():
+            assert scheduler.poll() is None, "the dask scheduler exited"
+            assert time.monotonic() < deadline, "no dask scheduler address within 60 s"
+            time.sleep(0.1)
+        address = json.loads(address_file.read_text())["address"]
+        worker = subprocess.Popen(
+            [str(dask), "worker", "--scheduler-file", str(address_file), "--nworkers", "1",
+             "--nthreads", "1", "--no-nanny", "--dashboard-address", ":0"], **common,
+        )  # fmt: skip
+        out = tmp_path / "dask"
+        proc = subprocess.run(
+            [sys.executable, "-m", "harness", "campaign", "relative.toml", "--executor", "dask",
+             "--scheduler", address, "--out", str(out), "--quiet"],
+            cwd=scenario_dir, env=env, capture_output=True, text=True, timeout=600,
+        )  # fmt: skip
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        table = pd.read_csv(out / "results.csv")
+        assert (table.status == "ok").all(), table.reason.tolist()
+        pids = {json.loads(x)["pid"] for x in (out / "manifest.jsonl").read_text().splitlines()}
+        assert pids == {worker.pid}, f"expected every case on the dask worker, got {pids}"
+    finally:
+        for p in (worker, scheduler):
+            if p is not None:
+                _stop(p)
+    local = tmp_path / "local"
+    run_campaign(load_scenario(scenario_dir / "relative.toml"), local, options=ExecutionOptions())
+    pd.testing.assert_frame_equal(
+        pd.read_csv(out / "results.csv", dtype=str).drop(columns=TIMING_COLUMNS),
+        pd.read_csv(local / "results.csv", dtype=str).drop(columns=TIMING_COLUMNS),
+        check_exact=True,
+    )
