@@ -129,6 +129,12 @@ def add_campaign_parser(subparsers: argparse._SubParsersAction) -> argparse.Argu
     parser.add_argument(
         "--scheduler", metavar="ADDRESS", help="dask scheduler, e.g. tcp://10.0.0.5:8786"
     )
+    parser.add_argument(
+        "--batch",
+        type=int,
+        metavar="N",
+        help="cases per executor task (default: sized to about 1 s of flying per task)",
+    )
     parser.add_argument("--methods", metavar="A,B", help="comma-separated subset of methods")
     parser.add_argument(
         "--out", metavar="DIR", help="campaign directory (default: results/<scenario name>)"
@@ -201,6 +207,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
                 scheduler=args.scheduler,
                 resume=args.resume,
                 progress=progress,
+                batch=args.batch,
             ),
             overwrite=args.overwrite,
             save_histories=args.save_histories,

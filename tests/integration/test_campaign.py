@@ -418,3 +418,51 @@ def test_a_timeout_in_any_form_is_recorded_as_the_timeout(small, tmp_path, monke
     table = pd.read_csv(tmp_path / "results.csv")
     assert (table.status == "failed").all(), table[["method", "status", "reason"]]
     assert table.reason.str.startswith("CaseTimeout").all(), table.reason.tolist()
+
+
+# --------------------------------------------------------------------------------------------
+# Batched tasks: one task carries several cases; the record stays per case
+# --------------------------------------------------------------------------------------------
+
+
+def test_batched_tasks_give_the_results_of_one_case_per_task(small, tmp_path):
+    """A fixed --batch of 5 on two workers, and the automatic size, give the serial run's
+    table (one case a task) value for value, one manifest line per case."""
+    scenario = load_scenario(small)
+    one = tmp_path / "one"
+    run_campaign(scenario, one, options=SERIAL, samples=24, methods=["open_loop"])
+    for name, batch in (("fixed", 5), ("auto", None)):
+        out = tmp_path / name
+        summary = run_campaign(
+            scenario, out, options=ExecutionOptions(workers=2, batch=batch), samples=24,
+            methods=["open_loop"],
+        )  # fmt: skip
+        pd.testing.assert_frame_equal(_table(one), _table(out), check_exact=True)
+        ids = [json.loads(x)["case_id"] for x in (out / "manifest.jsonl").open()]
+        assert sorted(ids) == list(range(24)), f"expected each case once, got {ids}"
+        if batch is not None:
+            assert summary["execution"]["batch"] == batch
+        else:  # an open-loop case is milliseconds: the first tasks measure it, then batches
+            assert summary["execution"]["batch"] > 1, summary["execution"]
+
+
+def test_a_case_that_raises_fails_alone_inside_its_batch(small, tmp_path, monkeypatch):
+    from harness.run import campaign
+
+    real = campaign.run_case
+
+    def run_case(task):
+        if task["case_id"] == 1:
+            raise RuntimeError("worker bug")
+        return real(task)
+
+    monkeypatch.setattr(campaign, "run_case", run_case)
+    run_campaign(
+        load_scenario(small), tmp_path, options=ExecutionOptions(executor="serial", batch=3),
+        methods=["open_loop"],
+    )  # fmt: skip
+    table = pd.read_csv(tmp_path / "results.csv")
+    assert table.status.tolist() == ["ok", "failed", "ok", "ok"], table.reason.tolist()
+    assert table.reason[1] == "RuntimeError: worker bug"
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["execution"]["batch"] == 3
