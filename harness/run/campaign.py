@@ -32,8 +32,16 @@ and ``guidance_step_ms`` of each row; ``wall_s``, ``cases_per_s``, ``execution``
 Each case is the base scenario with the drawn values substituted and the top-level ``seed``
 replaced by the case's seed (:func:`harness.config.dispersions.case_seed`), validated like any
 scenario; every method of a case flies the same noise sequence, as in ``harness run``. Workers
-get only plain data (the case's scenario dict) and build the model, the reference and the
-plant themselves, caching the model and reference per process.
+get only plain data (the case's scenario dict, its file paths made absolute on the driver, so
+that a worker in another folder or on another machine with the same files finds them) and
+build the model, the reference and the plant themselves, caching the model and reference per
+process.
+
+An executor task is a batch of consecutive cases (:func:`run_batch`), sized from the measured
+case time so that a task flies about a second (the first tasks carry one case each; ``--batch``
+fixes the size; the serial executor runs one case a task). Each case is still its own manifest
+line, its own failure and its own unit of resume. How the cases run is one
+:class:`~harness.run.options.ExecutionOptions`.
 """
 
 from __future__ import annotations
@@ -768,7 +776,7 @@ def _set_up(
             # the serial executor gains nothing from batches: a case a task unless asked
             options.batch if options.batch or pool.name != "serial" else 1
         ),
-    )  # fmt: skip
+    )
     run.t_setup = time.perf_counter() - t_start
     log.info("%s: %d cases, %d to run on %s", scenario.name, len(cases), len(todo), pool.name)
     return run
@@ -819,7 +827,9 @@ def _portable(
     }
 
 
-def case_task(portable: dict[str, Any], case_id: int, seed: int, values: dict[str, float]):
+def case_task(
+    portable: dict[str, Any], case_id: int, seed: int, values: dict[str, float]
+) -> dict[str, Any]:
     """The plain-data task of one case for :func:`run_case`.
 
     Parameters
