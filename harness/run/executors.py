@@ -12,7 +12,8 @@ bounded number in flight, so the driver holds a few tasks, never the whole campa
   warm; :meth:`ProcessExecutor.start` launches it early, so that this overlaps the driver's
   setup.
 - :class:`DaskExecutor`: ``dask.distributed``; connects to a running scheduler
-  (``tcp://host:8786``) or starts a ``LocalCluster`` of single-threaded worker processes.
+  (``tcp://host:8786``) or starts a ``LocalCluster`` of single-threaded worker processes,
+  each preloaded with :data:`PRELOAD`.
 
 The function and its tasks must be picklable plain data (a case dict), never plant or model
 objects: workers build those themselves.
@@ -53,6 +54,10 @@ __all__ = [
 ]
 
 log = logging.getLogger(__name__)
+
+#: The module a worker imports before its first case (see :mod:`harness.run.preload`); a Dask
+#: cluster's workers take it as ``dask worker --preload harness.run.preload``.
+PRELOAD = "harness.run.preload"
 
 #: Executor names, as the CLI's ``--executor`` takes them.
 EXECUTORS: tuple[str, ...] = ("serial", "process", "dask")
@@ -283,6 +288,7 @@ class DaskExecutor:
             processes=True,
             dashboard_address=":0",  # any free port: campaigns may run side by side
             silence_logs=logging.ERROR,
+            preload=[PRELOAD],  # each worker imports what a case needs before its first task
         )
         return Client(cluster), cluster
 
@@ -341,7 +347,7 @@ def make_executor(
     if name == "serial":
         return SerialExecutor()
     if name == "process":
-        return ProcessExecutor(workers, preload=["harness.run.preload"])
+        return ProcessExecutor(workers, preload=[PRELOAD])
     if name == "dask":
         return DaskExecutor(workers, scheduler)
     raise HarnessError(f"--executor: expected one of {', '.join(EXECUTORS)}, got {name!r}")

@@ -130,7 +130,8 @@ def test_relative_scenario_paths_fly_on_dask_workers_started_in_another_folder(
         address = json.loads(address_file.read_text())["address"]
         worker = subprocess.Popen(
             [str(dask), "worker", "--scheduler-file", str(address_file), "--nworkers", "1",
-             "--nthreads", "1", "--no-nanny", "--dashboard-address", ":0"], **common,
+             "--nthreads", "1", "--no-nanny", "--dashboard-address", ":0",
+             "--preload", "harness.run.preload"], **common,
         )  # fmt: skip
         out = tmp_path / "dask"
         proc = subprocess.run(

@@ -1,5 +1,6 @@
-"""The process executor's workers start warm (forked from a forkserver that preloaded them) and
-watch the driver; the execution options are one validated, frozen dataclass."""
+"""Executor workers start warm (the process pool from a preloaded forkserver, Dask workers with a
+preload module) and
+process workers watch the driver; the execution options are one validated, frozen dataclass."""
 
 from __future__ import annotations
 
@@ -30,8 +31,9 @@ def _modules_at_start(task: dict) -> dict:
     return {"pid": os.getpid(), "loaded": [m for m in WARM if m in sys.modules]}
 
 
-def test_process_workers_start_with_the_case_modules_already_imported():
-    pool = make_executor("process", 2)
+@pytest.mark.parametrize("executor", ["process", "dask"])
+def test_workers_start_with_the_case_modules_already_imported(executor):
+    pool = make_executor(executor, 2)
     pool.start()
     results = [r for _, r in pool.run(_modules_at_start, ({"i": i} for i in range(4)))]
     assert len(results) == 4, f"expected 4 results, got {results}"
