@@ -1,6 +1,6 @@
-"""Executor workers start warm (the process pool from a preloaded forkserver, Dask workers with a
-preload module) and
-process workers watch the driver; the execution options are one validated, frozen dataclass."""
+"""Executor workers start warm (the process pool from a preloaded forkserver, Dask workers with
+a preload module), process workers watch the driver, and the execution options are one
+validated, frozen dataclass."""
 
 from __future__ import annotations
 
@@ -15,9 +15,8 @@ from harness.errors import HarnessError
 from harness.run.executors import make_executor
 from harness.run.options import ExecutionOptions
 
-# What a campaign case imports on its first run (harness.sim.closed_loop and the point-mass plant
-# pull
-# in the guidance laws, numba and pandas): ~1.5 s a worker if each imported them itself.
+# What a campaign case imports on its first run (harness.sim.closed_loop and the point-mass
+# plant pull in the guidance laws, numba and pandas): ~1.5 s a worker if each imported them.
 WARM = (
     "harness.sim.closed_loop",
     "harness.sim.plants.point_mass",
