@@ -466,3 +466,65 @@ def test_a_case_that_raises_fails_alone_inside_its_batch(small, tmp_path, monkey
     assert table.reason[1] == "RuntimeError: worker bug"
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["execution"]["batch"] == 3
+
+
+# --------------------------------------------------------------------------------------------
+# Paths: a task means the same files in any working folder
+# --------------------------------------------------------------------------------------------
+
+
+@pytest.fixture
+def relative_scenario(tmp_path, monkeypatch) -> tuple[Path, Path]:
+    """(scenario folder, another folder); the working folder is the scenario's, the scenario
+    names its reference relative to itself, and the other folder has no reference."""
+    folder, elsewhere = tmp_path / "scn", tmp_path / "elsewhere"
+    folder.mkdir()
+    elsewhere.mkdir()
+    for name in ("paper_reference.csv", "paper_reference.json"):
+        (folder / name).write_bytes((ROOT / "scenarios" / name).read_bytes())
+    (folder / "relative.toml").write_text(
+        'methods = ["open_loop"]\n[reference]\nfile = "paper_reference.csv"\n'
+        "[campaign]\nsamples = 2\n[campaign.dispersions]\n"
+        'deviations.drho = { dist = "uniform", low = -0.05, high = 0.05 }\n'
+    )
+    monkeypatch.chdir(folder)
+    return folder, elsewhere
+
+
+def _in(folder: Path, fn):
+    """`fn` run with `folder` as the working folder (a worker started there)."""
+
+    def run(task):
+        here = os.getcwd()
+        os.chdir(folder)
+        try:
+            return fn(task)
+        finally:
+            os.chdir(here)
+
+    return run
+
+
+def test_a_campaign_case_flies_from_a_worker_in_another_folder(relative_scenario, monkeypatch):
+    """Scenario, reference and --out all relative to the driver's folder; the case runs in
+    another folder: it finds the reference and writes its history into the driver's --out."""
+    from harness.run import campaign
+
+    folder, elsewhere = relative_scenario
+    monkeypatch.setattr(campaign, "run_case", _in(elsewhere, campaign.run_case))
+    run_campaign(load_scenario("relative.toml"), "out", options=SERIAL, save_histories=True)
+    table = pd.read_csv(folder / "out" / "results.csv")
+    assert (table.status == "ok").all(), table.reason.tolist()
+    written = sorted(p.name for p in (folder / "out" / "histories").iterdir())
+    assert written == ["case_000000_open_loop.csv", "case_000001_open_loop.csv"], written
+    assert not list(elsewhere.iterdir()), "expected nothing written in the worker's folder"
+
+
+def test_a_study_evaluation_flies_from_a_worker_in_another_folder(relative_scenario, monkeypatch):
+    from harness.studies import engine
+
+    folder, elsewhere = relative_scenario
+    monkeypatch.setattr(engine, "run_case", _in(elsewhere, engine.run_case))
+    ev = engine.Evaluator(load_scenario("relative.toml"), "study", {"kind": "t"}, options=SERIAL)
+    (outcome,) = ev.evaluate([engine.Evaluation.of({"deviations.drho": 0.01}, 1, "open_loop")])
+    assert outcome.row["status"] == "ok", outcome.row.get("reason")
