@@ -360,7 +360,7 @@ def test_a_crashing_case_is_recorded_and_the_others_complete(small, tmp_path, mo
 def test_a_case_over_its_timeout_is_cut_and_recorded(small, tmp_path, monkeypatch):
     """A case that runs past ``timeout_s`` is cut there: the method in flight and the one that
     never started are failed rows with the CaseTimeout reason, and the case took about the
-    timeout, not the run's length."""
+    timeout, not the run's length (a run that would take 30 s, so no race with the 1 ms)."""
     cut: list[float] = []
 
     def run_method(*args, **kwargs):  # a run far longer than the timeout, in Python bytecode
@@ -380,8 +380,9 @@ def test_a_case_over_its_timeout_is_cut_and_recorded(small, tmp_path, monkeypatc
     assert table.method.tolist() == ["proposed", "open_loop"] * 2
     assert (table.status == "failed").all(), table[["method", "status", "reason"]]
     assert table.reason.str.startswith("CaseTimeout").all(), table.reason.tolist()
-    assert len(cut) == 2, f"expected one cut run per case (open_loop never starts), got {cut}"
-    assert max(cut) < 5.0, f"expected each run cut near 1 ms, not run out (30 s): {cut}"
+    # The deadline may even fire before the first run starts (1 ms); open_loop never starts.
+    assert len(cut) <= 2, f"expected at most the first method of each case started, got {cut}"
+    assert all(c < 5.0 for c in cut), f"expected each run cut near 1 ms, not run out (30 s): {cut}"
     walls = [json.loads(x)["case_wall_s"] for x in (tmp_path / "manifest.jsonl").open()]
     assert all(w < 5.0 for w in walls), f"expected the cases cut near 1 ms, got {walls}"
 
