@@ -18,6 +18,17 @@ bounded number in flight, so the driver holds a few tasks, never the whole campa
 The function and its tasks must be picklable plain data (a case dict), never plant or model
 objects: workers build those themselves.
 
+On a cluster: start ``dask scheduler`` on one machine and, on each worker machine (the
+package installed, the scenario's reference and aircraft files at the same absolute paths as
+on the client, e.g. a shared file system; ``NUMBA_CACHE_DIR`` on a shared folder, so that the
+cluster compiles the core once)::
+
+    dask worker tcp://HOST:8786 --nthreads 1 --preload harness.run.preload
+
+then ``harness campaign SCENARIO --executor dask --scheduler tcp://HOST:8786`` anywhere. The
+client resolves every path of a case before it sends it, so the workers' working folders do
+not matter.
+
 A process pool's workers die with the driver, even when it is killed with ``kill -9`` (which
 runs no clean-up): each worker starts :func:`die_with`, a watchdog on the driver's pid. Without
 it the pool outlives the driver: the workers wait on their task queue, whose write end they
