@@ -1,4 +1,5 @@
-"""Campaign processes: a killed driver leaves no pool behind; Dask workers in another folder.
+"""Campaign processes: a killed driver leaves no pool behind; Dask workers in another folder, and
+one killed in the middle of a case.
 
 Both start real processes (a campaign driver; a ``dask scheduler`` and ``dask worker``) and hold
 cases at a file lock (:class:`tests.fixtures.hold.Gate`) instead of racing them.
@@ -6,6 +7,7 @@ cases at a file lock (:class:`tests.fixtures.hold.Gate`) instead of racing them.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -103,24 +105,20 @@ def _dask_cli() -> Path:
     return dask
 
 
-def test_relative_scenario_paths_fly_on_dask_workers_started_in_another_folder(
-    scenario_dir, tmp_path
-):
-    """A scenario given by a relative path, its reference relative to it, run from its folder
-    on a real Dask scheduler whose worker runs in another folder (where no reference is):
-    every case flies, with the numbers of the process executor."""
+@contextlib.contextmanager
+def _dask_cluster(folder: Path, n_workers: int, env: dict[str, str]):
+    """A ``dask scheduler`` and `n_workers` single-thread ``dask worker`` processes (no nanny:
+    each worker is the process started), all in `folder`; yields (address, worker processes).
+    The scheduler listens on a free port (``--port 0``, its address read from its file)."""
     dask = _dask_cli()
-    elsewhere = tmp_path / "elsewhere"
-    elsewhere.mkdir()
-    address_file = tmp_path / "scheduler.json"
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    common = dict(cwd=elsewhere, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    address_file = folder / "scheduler.json"
+    common = dict(cwd=folder, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                   start_new_session=True)  # fmt: skip
     scheduler = subprocess.Popen(
         [str(dask), "scheduler", "--port", "0", "--dashboard-address", ":0",
          "--scheduler-file", str(address_file)], **common,
     )  # fmt: skip
-    worker = None
+    workers: list[subprocess.Popen] = []
     try:
         deadline = time.monotonic() + 60
         while not address_file.is_file() or not address_file.read_text().strip():
@@ -128,12 +126,33 @@ def test_relative_scenario_paths_fly_on_dask_workers_started_in_another_folder(
             assert time.monotonic() < deadline, "no dask scheduler address within 60 s"
             time.sleep(0.1)
         address = json.loads(address_file.read_text())["address"]
-        worker = subprocess.Popen(
-            [str(dask), "worker", "--scheduler-file", str(address_file), "--nworkers", "1",
-             "--nthreads", "1", "--no-nanny", "--dashboard-address", ":0",
-             "--preload", "harness.run.preload"], **common,
-        )  # fmt: skip
-        out = tmp_path / "dask"
+        for _ in range(n_workers):
+            workers.append(subprocess.Popen(
+                [str(dask), "worker", "--scheduler-file", str(address_file), "--nthreads", "1",
+                 "--no-nanny", "--dashboard-address", ":0", "--preload", "harness.run.preload"],
+                **common,
+            ))  # fmt: skip
+        yield address, workers
+    finally:
+        for p in [*workers, scheduler]:
+            _stop(p)
+
+
+def _results(out: Path) -> pd.DataFrame:
+    return pd.read_csv(out / "results.csv", dtype=str).drop(columns=TIMING_COLUMNS)
+
+
+def test_relative_scenario_paths_fly_on_dask_workers_started_in_another_folder(
+    scenario_dir, tmp_path
+):
+    """A scenario given by a relative path, its reference relative to it, run from its folder
+    on a real Dask scheduler whose worker runs in another folder (where no reference is):
+    every case flies, with the numbers of the process executor."""
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    out = tmp_path / "dask"
+    with _dask_cluster(elsewhere, 1, env) as (address, (worker,)):
         proc = subprocess.run(
             [sys.executable, "-m", "harness", "campaign", "relative.toml", "--executor", "dask",
              "--scheduler", address, "--out", str(out), "--quiet"],
@@ -144,14 +163,48 @@ def test_relative_scenario_paths_fly_on_dask_workers_started_in_another_folder(
         assert (table.status == "ok").all(), table.reason.tolist()
         pids = {json.loads(x)["pid"] for x in (out / "manifest.jsonl").read_text().splitlines()}
         assert pids == {worker.pid}, f"expected every case on the dask worker, got {pids}"
-    finally:
-        for p in (worker, scheduler):
-            if p is not None:
-                _stop(p)
     local = tmp_path / "local"
     run_campaign(load_scenario(scenario_dir / "relative.toml"), local, options=ExecutionOptions())
-    pd.testing.assert_frame_equal(
-        pd.read_csv(out / "results.csv", dtype=str).drop(columns=TIMING_COLUMNS),
-        pd.read_csv(local / "results.csv", dtype=str).drop(columns=TIMING_COLUMNS),
-        check_exact=True,
-    )
+    pd.testing.assert_frame_equal(_results(out), _results(local), check_exact=True)
+
+
+def test_a_dask_worker_killed_mid_case_loses_nothing(scenario_dir, tmp_path):
+    """Two dask workers; the one flying case 1 (held at the gate) is killed with SIGKILL: the
+    cluster runs its task again on the other, and the campaign ends complete, every case once,
+    with the process executor's numbers."""
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    gate = Gate(tmp_path / "gate", [1])
+    env = dict(os.environ, PYTHONPATH=str(ROOT), **{HOLD_ENV: str(gate.folder)})
+    out = tmp_path / "dask"
+    try:
+        with _dask_cluster(elsewhere, 2, env) as (address, workers):
+            proc = subprocess.Popen(
+                [sys.executable, "-m", "harness", "campaign", "relative.toml", "--executor",
+                 "dask", "--scheduler", address, "--out", str(out), "--quiet"],
+                cwd=scenario_dir, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                text=True,
+            )  # fmt: skip
+            try:
+                victim = gate.wait_started(1, proc)
+                by_pid = {w.pid: w for w in workers}
+                assert victim in by_pid, f"expected case 1 on a dask worker, got pid {victim}"
+                os.killpg(victim, signal.SIGKILL)
+                by_pid[victim].wait()
+                (gate.folder / "started_1").unlink()
+                gate.release()  # the task runs again, on the worker left
+                stdout, stderr = proc.communicate(timeout=600)
+            finally:
+                if proc.poll() is None:
+                    proc.kill()
+                    proc.wait()
+            assert proc.returncode == 0, stdout + stderr
+    finally:
+        gate.release()
+    records = [json.loads(x) for x in (out / "manifest.jsonl").read_text().splitlines()]
+    assert sorted(r["case_id"] for r in records) == [0, 1, 2, 3], "expected every case once"
+    (again,) = [r["pid"] for r in records if r["case_id"] == 1]
+    assert again != victim and again in by_pid, "expected case 1 run again on the other worker"
+    local = tmp_path / "local"
+    run_campaign(load_scenario(scenario_dir / "relative.toml"), local, options=ExecutionOptions())
+    pd.testing.assert_frame_equal(_results(out), _results(local), check_exact=True)
