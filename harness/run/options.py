@@ -45,8 +45,10 @@ class ExecutionOptions:
         Overrides the scenario's ``[campaign] timeout_s`` (the wall-time limit of one case); a
         campaign records the value it used, so a resume must give the same.
     batch : int, optional
-        Cases per executor task (default: sized from the measured case time, about a second
-        of flying per task). Results, the manifest and resume stay per case.
+        Cases per executor task of a campaign (default: sized from the measured case time,
+        about a second of flying per task; the serial executor runs one). Results, the
+        manifest and resume stay per case. A study sends its evaluations one a task (a
+        search waits on each batch it asks for).
 
     Raises
     ------
