@@ -129,6 +129,12 @@ def add_campaign_parser(subparsers: argparse._SubParsersAction) -> argparse.Argu
     parser.add_argument(
         "--scheduler", metavar="ADDRESS", help="dask scheduler, e.g. tcp://10.0.0.5:8786"
     )
+    parser.add_argument(
+        "--batch",
+        type=int,
+        metavar="N",
+        help="cases per executor task (default: sized to about 1 s of flying per task)",
+    )
     parser.add_argument("--methods", metavar="A,B", help="comma-separated subset of methods")
     parser.add_argument(
         "--out", metavar="DIR", help="campaign directory (default: results/<scenario name>)"
@@ -156,6 +162,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     from harness.config.scenario import load_scenario
     from harness.run.campaign import discard_empty, format_campaign, run_campaign
     from harness.run.executors import ExecutorError
+    from harness.run.options import ExecutionOptions
     from harness.run.preflight import preflight
 
     if args.samples is not None and not 1 <= args.samples <= MAX_CASES:
@@ -194,13 +201,16 @@ def cmd_campaign(args: argparse.Namespace) -> int:
             out,
             samples=args.samples,
             methods=methods,
-            executor=args.executor,
-            workers=args.workers,
-            scheduler=args.scheduler,
-            resume=args.resume,
+            options=ExecutionOptions(
+                executor=args.executor,
+                workers=args.workers,
+                scheduler=args.scheduler,
+                resume=args.resume,
+                progress=progress,
+                batch=args.batch,
+            ),
             overwrite=args.overwrite,
             save_histories=args.save_histories,
-            progress=progress,
         )
     except KeyboardInterrupt:
         if bar is not None:

@@ -18,14 +18,24 @@ import pytest
 from harness.cli import app as cli
 from harness.config.dispersions import case_seed
 from harness.config.scenario import load_scenario, scenario_from_dict
-from harness.run.campaign import CampaignError, build_cases, case_scenario_dict, run_campaign
+from harness.run.campaign import (
+    HOLD_ENV,
+    CampaignError,
+    build_cases,
+    case_scenario_dict,
+    run_campaign,
+)
+from harness.run.options import ExecutionOptions
 from harness.sim import closed_loop as runner
+from tests.fixtures.hold import Gate
 
 ROOT = Path(__file__).resolve().parents[2]
 REFERENCE = ROOT / "scenarios" / "paper_reference.csv"
 # Timing fields: the only ones allowed to differ between two runs of the same campaign.
 TIMING_COLUMNS = ("wall_s", "guidance_step_ms.median", "guidance_step_ms.p95")
 TIMING_KEYS = ("wall_s", "cases_per_s", "execution", "created_utc", "command")
+SERIAL = ExecutionOptions(executor="serial")
+RESUME = ExecutionOptions(executor="serial", resume=True)
 
 SMALL = f"""
 name = "small"
@@ -90,7 +100,7 @@ def small(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def serial_run(small, tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("serial")
-    run_campaign(load_scenario(small), out, executor="serial")
+    run_campaign(load_scenario(small), out, options=SERIAL)
     return out
 
 
@@ -241,7 +251,7 @@ def test_serial_campaign_writes_every_result(serial_run):
 
 
 def test_process_pool_with_two_workers_matches_serial(small, serial_run, tmp_path):
-    run_campaign(load_scenario(small), tmp_path, executor="process", workers=2)
+    run_campaign(load_scenario(small), tmp_path, options=ExecutionOptions(workers=2))
     assert_same_campaign(serial_run, tmp_path)
     pids = {json.loads(line)["pid"] for line in (tmp_path / "manifest.jsonl").open()}
     assert os.getpid() not in pids, "expected the cases to run in worker processes"
@@ -263,25 +273,27 @@ def test_dask_local_cluster_matches_serial(small, serial_run, tmp_path):
 
 
 def test_resume_after_kill_9_ends_identical_to_an_uninterrupted_run(small, serial_run, tmp_path):
+    """kill -9 while case 2 flies (held at a gate): cases 0 and 1 are kept, no results are
+    written, a torn last line is dropped, and --resume ends identical to an uninterrupted run."""
     out = tmp_path / "killed"
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    gate = Gate(tmp_path / "gate", [2])
+    env = dict(os.environ, PYTHONPATH=str(ROOT), **{HOLD_ENV: str(gate.folder)})
     proc = subprocess.Popen(
         [sys.executable, "-m", "harness", "campaign", str(small), "--executor", "serial",
          "--out", str(out), "--quiet"],
         cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
         start_new_session=True,
     )  # fmt: skip
+    try:
+        gate.wait_started(2, proc)
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    finally:
+        gate.release()
     manifest = out / "manifest.jsonl"
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and proc.poll() is None:
-        if manifest.is_file() and manifest.read_text().count("\n") >= 1:
-            break
-        time.sleep(0.02)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-    done = manifest.read_text().count("\n")
-    assert 1 <= done < 4, f"expected the kill to land mid-campaign, got {done} cases done"
-    assert not (out / "results.csv").exists() or done < 4
+    kept = [json.loads(x)["case_id"] for x in manifest.read_text().splitlines()]
+    assert kept == [0, 1], f"expected cases 0 and 1 recorded before case 2, got {kept}"
+    assert not (out / "results.csv").exists(), "expected no results.csv from a killed campaign"
     with manifest.open("a") as fh:  # a write torn by the kill
         fh.write('{"case_id": 3, "seed": 1, "rows": [{"meth')
 
@@ -292,7 +304,7 @@ def test_resume_after_kill_9_ends_identical_to_an_uninterrupted_run(small, seria
     assert proc2.returncode == 0, proc2.stderr
     lines = manifest.read_text().splitlines()
     assert len(lines) == 4 and all(json.loads(x) for x in lines), "expected 4 whole lines"
-    assert json.loads((out / "summary.json").read_text())["execution"]["cases_run"] == 4 - done
+    assert json.loads((out / "summary.json").read_text())["execution"]["cases_run"] == 2
     assert_same_campaign(serial_run, out)
 
 
@@ -302,12 +314,12 @@ def test_an_existing_campaign_needs_resume_or_overwrite(small, serial_run, tmp_p
     for name in ("manifest.jsonl", "campaign.json", "cases.csv"):
         (out / name).write_bytes((serial_run / name).read_bytes())
     with pytest.raises(CampaignError, match="pass --resume"):
-        run_campaign(load_scenario(small), out, executor="serial")
+        run_campaign(load_scenario(small), out, options=SERIAL)
     changed = _write(tmp_path / "small.toml", SMALL.replace("seed = 11", "seed = 12"))
     with pytest.raises(CampaignError, match=r"campaign\.json: campaign\.seed"):
-        run_campaign(load_scenario(changed), out, executor="serial", resume=True)
+        run_campaign(load_scenario(changed), out, options=RESUME)
     # Resuming a finished campaign runs nothing and rebuilds the same results.
-    run_campaign(load_scenario(small), out, executor="serial", resume=True)
+    run_campaign(load_scenario(small), out, options=RESUME)
     assert_same_campaign(serial_run, out)
     assert json.loads((out / "summary.json").read_text())["execution"]["cases_run"] == 0
 
@@ -328,7 +340,7 @@ def test_a_crashing_case_is_recorded_and_the_others_complete(small, tmp_path, mo
         return real(method, case, *args, **kwargs)
 
     monkeypatch.setattr(runner, "run_method", run_method)
-    summary = run_campaign(scenario, tmp_path, executor="serial", methods=("proposed",))
+    summary = run_campaign(scenario, tmp_path, options=SERIAL, methods=("proposed",))
     table = pd.read_csv(tmp_path / "results.csv")
     assert table.status.tolist() == ["ok", "failed", "ok", "ok"]
     assert table.reason[1] == "RuntimeError: solver blew up"
@@ -345,16 +357,34 @@ def test_a_crashing_case_is_recorded_and_the_others_complete(small, tmp_path, mo
     ), "median of three finite values and +inf: the mean of the 2nd and 3rd smallest"
 
 
-def test_a_case_over_its_timeout_is_cut_and_recorded(small, tmp_path):
+def test_a_case_over_its_timeout_is_cut_and_recorded(small, tmp_path, monkeypatch):
+    """A case that runs past ``timeout_s`` is cut there: the method in flight and the one that
+    never started are failed rows with the CaseTimeout reason, and the case took about the
+    timeout, not the run's length (a run that would take 30 s, so no race with the 1 ms)."""
+    cut: list[float] = []
+
+    def run_method(*args, **kwargs):  # a run far longer than the timeout, in Python bytecode
+        tic = time.perf_counter()
+        try:
+            _sleep_through(30.0)
+        finally:
+            cut.append(time.perf_counter() - tic)
+        return real(*args, **kwargs)
+
+    real = runner.run_method
+    monkeypatch.setattr(runner, "run_method", run_method)
     data = load_scenario(small).to_dict()
-    # 1 ms: far below one run of any method (the open loop alone takes several ms), so
-    # every case is cut whatever the machine's speed.
     data["campaign"]["timeout_s"] = 0.001
-    scenario = scenario_from_dict(data, small)
-    run_campaign(scenario, tmp_path, executor="serial", samples=2)
+    run_campaign(scenario_from_dict(data, small), tmp_path, options=SERIAL, samples=2)
     table = pd.read_csv(tmp_path / "results.csv")
-    assert (table.status == "failed").all() and len(table) == 4
+    assert table.method.tolist() == ["proposed", "open_loop"] * 2
+    assert (table.status == "failed").all(), table[["method", "status", "reason"]]
     assert table.reason.str.startswith("CaseTimeout").all(), table.reason.tolist()
+    # The deadline may even fire before the first run starts (1 ms); open_loop never starts.
+    assert len(cut) <= 2, f"expected at most the first method of each case started, got {cut}"
+    assert all(c < 5.0 for c in cut), f"expected each run cut near 1 ms, not run out (30 s): {cut}"
+    walls = [json.loads(x)["case_wall_s"] for x in (tmp_path / "manifest.jsonl").open()]
+    assert all(w < 5.0 for w in walls), f"expected the cases cut near 1 ms, got {walls}"
 
 
 def _sleep_through(seconds: float):
@@ -385,7 +415,117 @@ def test_a_timeout_in_any_form_is_recorded_as_the_timeout(small, tmp_path, monke
     monkeypatch.setattr(runner, "run_method", run_method)
     data = load_scenario(small).to_dict()
     data["campaign"]["timeout_s"] = 0.05
-    run_campaign(scenario_from_dict(data, small), tmp_path, executor="serial", samples=1)
+    run_campaign(scenario_from_dict(data, small), tmp_path, options=SERIAL, samples=1)
     table = pd.read_csv(tmp_path / "results.csv")
     assert (table.status == "failed").all(), table[["method", "status", "reason"]]
     assert table.reason.str.startswith("CaseTimeout").all(), table.reason.tolist()
+
+
+# --------------------------------------------------------------------------------------------
+# Batched tasks: one task carries several cases; the record stays per case
+# --------------------------------------------------------------------------------------------
+
+
+def test_batched_tasks_give_the_results_of_one_case_per_task(small, tmp_path):
+    """A fixed --batch of 5 on two workers, and the automatic size, give the serial run's
+    table (one case a task) value for value, one manifest line per case."""
+    scenario = load_scenario(small)
+    one = tmp_path / "one"
+    run_campaign(scenario, one, options=SERIAL, samples=24, methods=["open_loop"])
+    for name, batch in (("fixed", 5), ("auto", None)):
+        out = tmp_path / name
+        summary = run_campaign(
+            scenario, out, options=ExecutionOptions(workers=2, batch=batch), samples=24,
+            methods=["open_loop"],
+        )  # fmt: skip
+        pd.testing.assert_frame_equal(_table(one), _table(out), check_exact=True)
+        ids = [json.loads(x)["case_id"] for x in (out / "manifest.jsonl").open()]
+        assert sorted(ids) == list(range(24)), f"expected each case once, got {ids}"
+        if batch is not None:
+            assert summary["execution"]["batch"] == batch
+        else:  # an open-loop case is milliseconds: the first tasks measure it, then batches
+            assert summary["execution"]["batch"] > 1, summary["execution"]
+
+
+def test_a_case_that_raises_fails_alone_inside_its_batch(small, tmp_path, monkeypatch):
+    from harness.run import campaign
+
+    real = campaign.run_case
+
+    def run_case(task):
+        if task["case_id"] == 1:
+            raise RuntimeError("worker bug")
+        return real(task)
+
+    monkeypatch.setattr(campaign, "run_case", run_case)
+    run_campaign(
+        load_scenario(small), tmp_path, options=ExecutionOptions(executor="serial", batch=3),
+        methods=["open_loop"],
+    )  # fmt: skip
+    table = pd.read_csv(tmp_path / "results.csv")
+    assert table.status.tolist() == ["ok", "failed", "ok", "ok"], table.reason.tolist()
+    assert table.reason[1] == "RuntimeError: worker bug"
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["execution"]["batch"] == 3
+
+
+# --------------------------------------------------------------------------------------------
+# Paths: a task means the same files in any working folder
+# --------------------------------------------------------------------------------------------
+
+
+@pytest.fixture
+def relative_scenario(tmp_path, monkeypatch) -> tuple[Path, Path]:
+    """(scenario folder, another folder); the working folder is the scenario's, the scenario
+    names its reference relative to itself, and the other folder has no reference."""
+    folder, elsewhere = tmp_path / "scn", tmp_path / "elsewhere"
+    folder.mkdir()
+    elsewhere.mkdir()
+    for name in ("paper_reference.csv", "paper_reference.json"):
+        (folder / name).write_bytes((ROOT / "scenarios" / name).read_bytes())
+    (folder / "relative.toml").write_text(
+        'methods = ["open_loop"]\n[reference]\nfile = "paper_reference.csv"\n'
+        "[campaign]\nsamples = 2\n[campaign.dispersions]\n"
+        'deviations.drho = { dist = "uniform", low = -0.05, high = 0.05 }\n'
+    )
+    monkeypatch.chdir(folder)
+    return folder, elsewhere
+
+
+def _in(folder: Path, fn):
+    """`fn` run with `folder` as the working folder (a worker started there)."""
+
+    def run(task):
+        here = os.getcwd()
+        os.chdir(folder)
+        try:
+            return fn(task)
+        finally:
+            os.chdir(here)
+
+    return run
+
+
+def test_a_campaign_case_flies_from_a_worker_in_another_folder(relative_scenario, monkeypatch):
+    """Scenario, reference and --out all relative to the driver's folder; the case runs in
+    another folder: it finds the reference and writes its history into the driver's --out."""
+    from harness.run import campaign
+
+    folder, elsewhere = relative_scenario
+    monkeypatch.setattr(campaign, "run_case", _in(elsewhere, campaign.run_case))
+    run_campaign(load_scenario("relative.toml"), "out", options=SERIAL, save_histories=True)
+    table = pd.read_csv(folder / "out" / "results.csv")
+    assert (table.status == "ok").all(), table.reason.tolist()
+    written = sorted(p.name for p in (folder / "out" / "histories").iterdir())
+    assert written == ["case_000000_open_loop.csv", "case_000001_open_loop.csv"], written
+    assert not list(elsewhere.iterdir()), "expected nothing written in the worker's folder"
+
+
+def test_a_study_evaluation_flies_from_a_worker_in_another_folder(relative_scenario, monkeypatch):
+    from harness.studies import engine
+
+    folder, elsewhere = relative_scenario
+    monkeypatch.setattr(engine, "run_case", _in(elsewhere, engine.run_case))
+    ev = engine.Evaluator(load_scenario("relative.toml"), "study", {"kind": "t"}, options=SERIAL)
+    (outcome,) = ev.evaluate([engine.Evaluation.of({"deviations.drho": 0.01}, 1, "open_loop")])
+    assert outcome.row["status"] == "ok", outcome.row.get("reason")
