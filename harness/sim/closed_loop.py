@@ -351,7 +351,29 @@ class RunResult:
             results = evaluate_default(
                 reqs, sig, t_s=sig["t_s"], bounds=bounds, plant=self.plant_type
             )
-        return judge_results(results, status=self.status)
+        judgement = judge_results(results, status=self.status)
+        if self.t_s:
+            self._clip_causes(judgement, sig)
+        return judgement
+
+    def _clip_causes(self, judgement: Judgement, sig: dict) -> None:
+        """Say, for each EKF clip requirement, whether the truth was beyond the clip too.
+
+        At a step where the estimate sits at ``beta_limit`` the effective truth (the step's
+        ``<d>_eff``) is either beyond the clip as well (the law's limit: no estimate inside the
+        clip could be right) or inside it (the filter's fault). The counts go into the
+        requirement's entry as ``clip_truth_beyond_steps`` and ``clip_estimate_only_steps``.
+        """
+        for name in BETA_NAMES:
+            entry = judgement.requirements.get(f"ekf_{name}_clip")
+            at_clip, eff = sig.get(f"{name}_at_clip"), sig.get(f"{name}_eff")
+            if entry is None or at_clip is None or eff is None:
+                continue
+            flown = np.asarray(sig["step_flown"], dtype=bool)
+            clip = (np.asarray(at_clip) > 0) & flown
+            beyond = np.abs(np.asarray(eff, dtype=float)) >= self.beta_limit
+            entry["clip_truth_beyond_steps"] = int(np.count_nonzero(clip & beyond))
+            entry["clip_estimate_only_steps"] = int(np.count_nonzero(clip & ~beyond))
 
 
 def violation_counts(

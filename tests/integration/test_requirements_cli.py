@@ -85,3 +85,12 @@ def test_jsbsim_mismatch_reads_warn_for_proposed_naming_the_clip(tmp_path):
     clip = run["requirements"]["ekf_dcl_clip"]
     assert clip["satisfied"] is False and clip["severity"] == "warn", clip
     assert all(v["satisfied"] for v in run["requirements"].values() if v["severity"] == "fail")
+    # the clip steps split into "the truth beyond the clip too" and "the estimate only"
+    import pandas as pd
+
+    h = pd.read_csv(out / "proposed.csv")
+    at_clip = h.dcl_est.abs() >= run["beta_limit"] - 1e-12
+    beyond = h.dcl_eff.abs() >= run["beta_limit"]
+    assert clip["clip_truth_beyond_steps"] == int((at_clip & beyond).sum()), clip
+    assert clip["clip_estimate_only_steps"] == int((at_clip & ~beyond).sum()), clip
+    assert clip["clip_estimate_only_steps"] > 0, "on this scenario the filter lags the truth"
