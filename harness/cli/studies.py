@@ -45,6 +45,11 @@ def _add_study_args(parser: argparse.ArgumentParser, what: str) -> None:
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument(
+        "--clip",
+        action="store_true",
+        help="cut a box or axis reaching values the scenario refuses to the values it accepts",
+    )
+    parser.add_argument(
         "--executor",
         choices=("serial", "process", "dask"),
         default="process",
@@ -59,6 +64,7 @@ def _add_study_args(parser: argparse.ArgumentParser, what: str) -> None:
 
 def _run_study(args: argparse.Namespace, what: str, run: Callable) -> tuple[object, dict]:
     """Load the scenario, run the study with a progress bar; (out dir, its JSON document)."""
+    import sys
     from pathlib import Path
 
     from tqdm import tqdm
@@ -88,6 +94,8 @@ def _run_study(args: argparse.Namespace, what: str, run: Callable) -> tuple[obje
             scheduler=args.scheduler,
             resume=args.resume,
             progress=progress,
+            clip=args.clip,
+            announce=lambda line: bar.write(line, file=sys.stderr),
         )
     except KeyboardInterrupt:
         bar.close()
@@ -180,11 +188,13 @@ def cmd_falsify(args: argparse.Namespace) -> int:
         seed=args.seed,
         lhs_baseline=args.lhs_baseline,
     )
+    from harness.studies.engine import study_exit_code
+
     out, doc = _run_study(args, "falsify", run)
     print(format_falsify(doc))
     print(f"\nresults: {out}/falsify.json, {out}/worst.toml")
     _report_if_asked(args, out)
-    return 0
+    return study_exit_code(doc)
 
 
 def add_sensitivity_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:

@@ -38,7 +38,7 @@ from harness.config.schema import schema_of as _schema
 from harness.config.schema import schema_table as _schema_table
 from harness.config.schema import show as _show
 
-__all__ = ["BOX_SCALE", "CampaignConfig", "bind_scenario"]
+__all__ = ["BOX_SCALE", "CampaignConfig", "bind_scenario", "key_range"]
 
 #: The scenario's root schema class, bound by :mod:`harness.config.scenario` when it defines it
 #: (that module imports this one, so this one cannot import it back).
@@ -72,6 +72,29 @@ def _scalar_target(dotted: str) -> _Key:
             f"{dotted}: cannot be dispersed (only numbers outside [reference] and [campaign])"
         )
     return spec
+
+
+def key_range(dotted: str) -> tuple[float, float]:
+    """The closed range a numeric scenario key accepts on its own, in file units.
+
+    ``(low, high)`` from the key's schema (``gt`` as the next float above it; an open end is
+    -/+ inf). Cross-key checks can narrow it further; a study validates the whole scenario.
+
+    Raises
+    ------
+    harness.config.schema.Invalid
+        `dotted` is not a numeric scenario key.
+    """
+    import math
+
+    kind = _scalar_target(dotted).kind
+    low = -math.inf
+    if kind.ge is not None:
+        low = float(kind.ge)
+    elif kind.gt is not None:
+        low = math.nextafter(float(kind.gt), math.inf)
+    high = float(kind.le) if kind.le is not None else math.inf
+    return low, high
 
 
 def _numeric_paths() -> list[str]:
@@ -147,7 +170,7 @@ class _Dispersions(_Kind):
 
 
 #: Parameters of one ``[margin]`` axis (``harness margin``).
-_MARGIN_PARAMS = ("toward", "tolerance", "from")
+_MARGIN_PARAMS = ("toward", "tolerance", "from", "clip")
 #: The ``[margin]`` axis that scales the whole ``[campaign.dispersions]`` box about its centre.
 BOX_SCALE = "box_scale"
 
@@ -156,8 +179,11 @@ BOX_SCALE = "box_scale"
 class _MarginAxes(_Kind):
     """``[margin]``: dotted numeric scenario keys (or ``box_scale``) -> search axes.
 
-    Each axis is ``{ toward, tolerance, from }`` in file units (``tolerance`` and ``from``
-    optional). In SI: ``((key, ((param, value), ...)), ...)`` (hashable, like the rest of the
+    Each axis is ``{ toward, tolerance, from, clip }`` in file units (all but ``toward``
+    optional). ``clip = true`` lets ``toward`` pass the values the scenario accepts: the study
+    then searches to the end of those (``harness margin`` says so), where without it the axis is
+    refused; ``toward`` is then only checked to be a finite number.
+    In SI: ``((key, ((param, value), ...)), ...)`` (hashable, like the rest of the
     scenario).
     """
 
@@ -195,13 +221,19 @@ class _MarginAxes(_Kind):
                 spec_kind: _Kind = _Number(ge=0.0)
             else:
                 spec_kind = _scalar_target(path).kind
-            checked: dict[str, float] = {}
+            checked: dict[str, Any] = {}
+            clip = axis.get("clip", False)
+            if not isinstance(clip, bool):
+                raise _Invalid(f"{path}: clip: expected true or false, got {_show(clip)}")
             for name in ("toward", "from"):
                 if name in axis:
+                    kind = _Number() if (name == "toward" and clip) else spec_kind
                     try:
-                        checked[name] = spec_kind.check(axis[name])
+                        checked[name] = kind.check(axis[name])
                     except _Invalid as exc:
                         raise _Invalid(f"{path}: {name}: {exc.message}") from None
+            if clip:
+                checked["clip"] = True
             if "tolerance" in axis:
                 try:
                     checked["tolerance"] = _Number(gt=0.0).check(axis["tolerance"])

@@ -5,7 +5,14 @@ scenario with some dotted keys set (file units) and a given noise seed. Each eva
 case of the campaign engine (:func:`harness.run.campaign.run_case`), run by any executor, and
 recorded as one fsync'd line of ``DIR/manifest.jsonl`` as it ends, with its identity (``key``)
 beside the engine's record. A study directory also holds ``study.json``, the settings the study
-started with; ``--resume`` must match them.
+started with; ``--resume`` must match them (the scenario by its content and its resolved file,
+as a campaign compares it: the same file named by another path resumes).
+
+Every evaluation is checked by :class:`harness.studies.domain.Domain` before it is queued (the
+whole substituted scenario, as ``harness validate`` checks a file), and a run whose reason is an
+input error stops the study with that error (exit 2): an input error is never recorded as a
+failure of the law. Every study states its evaluation count before it starts, and refuses more
+than :data:`~harness.config.dispersions.MAX_CASES` (:func:`check_size`), as a campaign does.
 
 Searches are generators (:data:`Search`): they yield a list of :class:`Evaluation` and receive
 the list of :class:`Outcome`, in the same order, until they return their result.
@@ -29,6 +36,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from harness.config.dispersions import MAX_CASES, WARN_CASES
 from harness.config.scenario import Scenario
 from harness.errors import HarnessError
 from harness.results.contract import robustness
@@ -44,6 +52,8 @@ from harness.run.manifest import (
     read_record,
     scan,
 )
+from harness.studies.domain import Domain, input_error
+from harness.studies.numbers import near_bound
 
 __all__ = [
     "OUTPUTS",
@@ -53,9 +63,11 @@ __all__ = [
     "Search",
     "StudyError",
     "box_ends",
+    "check_size",
     "law_under_test",
     "output_values",
     "runnable_scenario",
+    "study_exit_code",
 ]
 
 log = logging.getLogger(__name__)
@@ -113,12 +125,15 @@ class Outcome:
         :func:`harness.results.contract.robustness` of the row against the case's bounds.
     binding : str
         The term that sets it (``"failed"`` for a failed run).
+    bounds : dict, optional
+        The bounds it was judged against (file units), for the reason's numbers.
     """
 
     evaluation: Evaluation
     row: dict[str, Any] = field(repr=False)
     robustness: float
     binding: str
+    bounds: dict[str, float] | None = field(default=None, repr=False)
 
     @property
     def passed(self) -> bool:
@@ -137,6 +152,10 @@ class Outcome:
             n = self.row["violations"]["commanded"][b.split(".", 1)[1]]
             return f"{n} commanded {b.split('.', 1)[1]} violation(s)"
         x = self.row["q_max_kpa"] if b == "q_max_kpa" else self.row["terminal"][b]
+        bound = (self.bounds or {}).get(b)
+        if isinstance(x, int | float) and isinstance(bound, int | float):
+            name, v = (b, float(x)) if b == "q_max_kpa" else (f"|{b}|", abs(float(x)))
+            return f"{name} = {near_bound(v, bound)} > {bound:g} (seed {self.evaluation.seed})"
         return f"{b} = {x:.6g} outside its bound (seed {self.evaluation.seed})"
 
 
@@ -163,6 +182,52 @@ def law_under_test(scenario: Scenario, method: str | None = None) -> str:
     `method` if given, else ``proposed`` if the scenario runs it, else its first method.
     """
     return method or ("proposed" if "proposed" in scenario.methods else scenario.methods[0])
+
+
+def check_size(scenario: Scenario, what: str, n: int, how: str) -> str:
+    """Refuse a study of more than ``MAX_CASES`` evaluations; warn above ``WARN_CASES``.
+
+    Called with the count computed from the arguments, before anything is drawn or allocated.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        For the file name in the message.
+    what : str
+        The study (``"margin"``).
+    n : int
+        Its evaluations (an upper bound where the search can stop early).
+    how : str
+        How `n` is made up, for the message (``"2 axes x 1 method x 3 seeds x <= 12 values"``).
+
+    Returns
+    -------
+    str
+        The one-line statement of the count, to show before the study starts.
+
+    Raises
+    ------
+    StudyError
+        More than ``MAX_CASES`` evaluations.
+    """
+    text = f"{what}: {how} = {n} evaluations"
+    if n > MAX_CASES:
+        raise StudyError(
+            f"{scenario.path}: {text}, more than the {MAX_CASES} a study accepts (as a campaign); "
+            "fewer seeds, samples, budget or axes, or a coarser tolerance"
+        )
+    if n > WARN_CASES:
+        log.warning("%s: %s (more than %d): this will take long", scenario.path, text, WARN_CASES)
+    return text
+
+
+def study_exit_code(doc: Mapping[str, Any]) -> int:
+    """The exit code of a finished study: 0 every expectation met, 1 not met.
+
+    A falsification fails (1) when it found a case outside Table 1 for a law expected
+    within it (``expectation_met`` false); margins and sensitivities measure, and exit 0.
+    """
+    return 0 if doc.get("expectation_met", True) else 1
 
 
 def box_ends(scenario: Scenario) -> dict[str, tuple[float, float]]:
@@ -214,8 +279,10 @@ class Evaluator:
         scheduler: str | None = None,
         resume: bool = False,
         progress: Callable[[int, int], None] | None = None,
+        domain: Domain | None = None,
     ) -> None:
         self.scenario = scenario
+        self.domain = domain
         self.out = Path(out)
         self.base = scenario.to_dict()
         self.bounds = self.base["bounds"]
@@ -224,9 +291,12 @@ class Evaluator:
         self.n_run = 0
         self.n_failed = 0
         self.n_cached = 0
+        # The file itself, however it was named (relative, absolute, from another folder): a
+        # resume compares content and file, as a campaign does, never the path string.
+        self.path = str(Path(scenario.path).resolve())
         self.settings = {
             "scenario": self.base,
-            "path": str(scenario.path),
+            "path": self.path,
             "timeout_s": scenario.campaign.timeout_s,
             **settings,
         }
@@ -295,14 +365,15 @@ class Evaluator:
         return data
 
     def _outcome(self, ev: Evaluation, row: dict[str, Any]) -> Outcome:
-        r, binding = robustness(row, _bounds_of(self.bounds, dict(ev.values)))
-        return Outcome(ev, row, r, binding)
+        bounds = _bounds_of(self.bounds, dict(ev.values))
+        r, binding = robustness(row, bounds)
+        return Outcome(ev, row, r, binding, bounds)
 
     def _task(self, ev: Evaluation, case_id: int) -> dict[str, Any]:
         return {
             "case_id": case_id,
             "seed": ev.seed,
-            "path": str(self.scenario.path),
+            "path": self.path,
             "scenario": case_scenario_dict(self.base, dict(ev.values), ev.seed),
             "methods": [ev.method],
             "timeout_s": self.scenario.campaign.timeout_s,
@@ -348,6 +419,8 @@ class Evaluator:
                 for ev in request:
                     k = self._key(ev)
                     if k not in self._cache and k not in queued:
+                        if self.domain is not None:
+                            self.domain.require(dict(ev.values))  # before it flies
                         queued.add(k)
                         queue.append(ev)
                 return
@@ -378,13 +451,20 @@ class Evaluator:
                 else:
                     return
 
+        stream = self.pool.run(run_case, tasks())
         with open(self.out / MANIFEST, "a") as fh:
-            for task, result in self.pool.run(run_case, tasks()):
+            for task, result in stream:
                 if isinstance(result, BaseException):
                     result = failed_record(task, result, task["methods"][:1])
+                row = result["rows"][0]
+                if row.get("status") != "ok" and input_error(row.get("reason")):
+                    stream.close()  # the pool stops; this evaluation is not recorded
+                    raise StudyError(
+                        f"{self.scenario.path}: evaluation {task['key']}: the run could not be "
+                        f"built: {row.get('reason')}; an input error, not a failure of the law"
+                    )
                 result["key"] = task["key"]
                 append(fh, result)
-                row = result["rows"][0]
                 self._cache[task["key"]] = json.loads(json.dumps(_jsonable(row)))
                 queued.discard(task["key"])
                 self.n_run += 1

@@ -12,8 +12,22 @@ With ``lhs_baseline`` the study also flies the Latin-hypercube campaign of as ma
 (:func:`harness.run.campaign.build_cases`: the same cases and seeds as ``harness campaign
 --samples BUDGET``) and records its worst robustness beside the falsifier's.
 
+Before anything flies, the box is checked (:func:`harness.studies.domain.study_box`): a key whose
+range reaches a value the scenario refuses (a ``normal`` whose mean +/- 3 std passes a physical
+limit) is refused with exit 2, or with ``--clip`` cut to the values accepted (``clipped`` in
+the document); every point is checked again before it flies. The evaluation count (the budget,
+twice with the baseline, plus the last-digit test) is held to the campaign's limits. A seed of
+any size works (the CMA-ES sampler takes it modulo 2^32 - 2), and a box of one key is searched
+by CMA-ES in two dimensions, the second ignored.
+
+``expectation_met`` is false when the law is expected within Table 1 (``[expect]``) and an
+evaluation is outside it: ``harness falsify`` then exits 1. The worst case gets the last-digit
+test (:mod:`harness.studies.last_digit`: its values moved one unit in the last place toward the
+box centre, and two more noise seeds): ``last_digit`` and a note.
+
 Writes ``DIR/falsify.json`` (``kind = "falsify"``, ``method``, ``optimizer``, ``budget``,
-``evaluations``, ``worst`` {``robustness``, ``binding``, ``within_bounds``, ``values``,
+``evaluations``, ``expectation``, ``expectation_met``, ``clipped``, ``last_digit``, ``notes``,
+``worst`` {``robustness``, ``binding``, ``within_bounds``, ``values``,
 ``seed``, ``evaluation``, ``reason``}, ``trace`` [{``evaluation``, ``robustness``,
 ``best``}], ``baseline``) and ``DIR/worst.toml``, a scenario of the worst case that
 ``harness run`` flies to the same robustness.
@@ -35,6 +49,7 @@ from harness.config.scenario import Scenario, bounds_dict
 from harness.config.toml_writer import write_toml
 from harness.errors import ScenarioError
 from harness.results.io import write_json
+from harness.studies.domain import Domain, study_box
 from harness.studies.engine import (
     Evaluation,
     Evaluator,
@@ -42,17 +57,29 @@ from harness.studies.engine import (
     Search,
     StudyError,
     box_ends,
+    check_size,
     law_under_test,
     runnable_scenario,
 )
+from harness.studies.last_digit import last_digit_search, note, nudge
+from harness.studies.numbers import near_bound, significant
 
-__all__ = ["OPTIMIZERS", "cma_search", "de_search", "run_falsify"]
+__all__ = ["OPTIMIZERS", "cma_search", "de_search", "format_falsify", "run_falsify"]
 
 log = logging.getLogger(__name__)
 
 #: The optimisers of ``--optimizer``.
 OPTIMIZERS = ("cma", "de")
 CMA_SIGMA0 = 0.3
+#: The CMA-ES sampler's seeds run over 1 .. 2^32 - 2 (numpy's legacy seeding; 0 is the clock).
+_CMA_SEEDS = 2**32 - 2
+#: Noise seeds of the last-digit test besides the worst case's own.
+LAST_DIGIT_SEEDS = 2
+
+
+def _cma_seed(seed: int, restarts: int = 0) -> int:
+    """The CMA-ES sampler's seed: ``seed + 1 + restarts`` for seeds below 2^32 - 2, any seed."""
+    return (int(seed) + restarts) % _CMA_SEEDS + 1
 
 
 def cma_search(d: int, budget: int, seed: int, evaluation: Callable[[np.ndarray, int], Any]):
@@ -73,24 +100,30 @@ def cma_search(d: int, budget: int, seed: int, evaluation: Callable[[np.ndarray,
     -------
     list of Outcome
         Every outcome, in evaluation order.
+
+    Notes
+    -----
+    CMA-ES needs two dimensions at least: a box of one key is searched in two, the second
+    coordinate ignored.
     """
     import cma
 
+    dim = max(d, 2)
     opts = {
         "bounds": [0.0, 1.0],
-        "seed": seed + 1,  # cma reads 0 as "seed from the clock"
+        "seed": _cma_seed(seed),  # cma reads 0 as "seed from the clock"
         "verbose": -9,
         "verb_log": 0,
         "verb_disp": 0,
         "tolx": 1e-6,
     }
-    es = cma.CMAEvolutionStrategy(np.full(d, 0.5), CMA_SIGMA0, opts)
+    es = cma.CMAEvolutionStrategy(np.full(dim, 0.5), CMA_SIGMA0, opts)
     done: list[Outcome] = []
     restarts = 0
     while len(done) < budget:
         xs = es.ask()
         take = xs[: budget - len(done)]
-        outcomes = yield [evaluation(np.asarray(x), len(done) + j) for j, x in enumerate(take)]
+        outcomes = yield [evaluation(np.asarray(x)[:d], len(done) + j) for j, x in enumerate(take)]
         done.extend(outcomes)
         if len(take) < len(xs):
             break
@@ -98,7 +131,9 @@ def cma_search(d: int, budget: int, seed: int, evaluation: Callable[[np.ndarray,
         if es.stop():  # converged before the budget: restart from the best, fresh step
             restarts += 1
             xbest = np.clip(es.result.xbest, 0.0, 1.0)
-            es = cma.CMAEvolutionStrategy(xbest, CMA_SIGMA0, {**opts, "seed": seed + 1 + restarts})
+            es = cma.CMAEvolutionStrategy(
+                xbest, CMA_SIGMA0, {**opts, "seed": _cma_seed(seed, restarts)}
+            )
     return done
 
 
@@ -208,13 +243,25 @@ def run_falsify(
     optimizer: str = "cma",
     seed: int | None = None,
     lhs_baseline: bool = False,
+    clip: bool = False,
+    last_digit: bool = True,
     executor: str = "process",
     workers: int | None = None,
     scheduler: str | None = None,
     resume: bool = False,
     progress: Callable[[int, int], None] | None = None,
+    announce: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Falsify one method over the scenario's dispersion box (see the module docstring).
+
+    Parameters
+    ----------
+    clip : bool
+        Cut a box key that reaches refused values to the values accepted (``--clip``).
+    last_digit : bool
+        Run the last-digit test of the worst case (1 + ``LAST_DIGIT_SEEDS`` runs).
+    announce : callable, optional
+        ``announce(line)`` for the lines to show before the study starts; default: the log.
 
     Returns
     -------
@@ -224,15 +271,17 @@ def run_falsify(
     Raises
     ------
     HarnessError
-        No ``[campaign.dispersions]``, ``budget < 2``, an unknown optimiser, or a study
-        directory that cannot be used.
+        No ``[campaign.dispersions]``, ``budget < 2``, an unknown optimiser, a box reaching
+        refused values, more evaluations than a study accepts, or a study directory that
+        cannot be used.
     """
+    say = announce or log.info
     if optimizer not in OPTIMIZERS:
         raise StudyError(f"--optimizer: expected one of {', '.join(OPTIMIZERS)}, got {optimizer!r}")
     if budget < 2:
         raise StudyError(f"--budget: expected an integer >= 2, got {budget}")
-    ends = box_ends(scenario)
-    if not ends:
+    raw = box_ends(scenario)
+    if not raw:
         raise ScenarioError(
             scenario.path,
             None,
@@ -243,6 +292,16 @@ def run_falsify(
     seed = scenario.campaign.seed if seed is None else int(seed)
     if seed < 0:
         raise StudyError(f"--seed: expected an integer >= 0, got {seed}")
+    probe_runs = (1 + LAST_DIGIT_SEEDS) if last_digit else 0
+    n = budget * (2 if lhs_baseline else 1) + probe_runs
+    how = f"budget {budget}" + (" x 2 (LHS baseline)" if lhs_baseline else "")
+    how += f" + {probe_runs} (last digit)" if probe_runs else ""
+    say(check_size(scenario, "falsify", n, how))
+    domain = Domain(scenario)
+    box = study_box(scenario, domain, raw, clip=clip)
+    for line in box.notices:
+        (announce or log.warning)(line)
+    ends = box.ends
     keys = list(ends)
     lo = np.array([ends[k][0] for k in keys])
     hi = np.array([ends[k][1] for k in keys])
@@ -259,6 +318,8 @@ def run_falsify(
         "seed": seed,
         "lhs_baseline": lhs_baseline,
         "box": {k: list(v) for k, v in ends.items()},
+        "clipped": box.clipped,
+        "last_digit": last_digit,
     }
     ev = Evaluator(
         scenario,
@@ -269,6 +330,7 @@ def run_falsify(
         scheduler=scheduler,
         resume=resume,
         progress=progress,
+        domain=domain,
     )
     search = (cma_search if optimizer == "cma" else de_search)(len(keys), budget, seed, evaluation)
     searches: list[Search] = [search]
@@ -282,6 +344,22 @@ def run_falsify(
         trace.append({"evaluation": i, "robustness": o.robustness, "best": best})
     i_worst = int(np.argmin([o.robustness for o in outcomes]))
     worst = _summary(outcomes[i_worst], i_worst, keys)
+    probe = None
+    if last_digit:
+        values = worst["values"]
+        nudged = {
+            k: nudge(values[k], ends[k][1] - ends[k][0], 0.5 * (ends[k][0] + ends[k][1]))
+            for k in keys
+        }
+        spread = [case_seed(seed, budget + j) for j in range(LAST_DIGIT_SEEDS)]
+        (probe,) = ev.drive([last_digit_search([(values, nudged)], worst["seed"], method, spread)])
+    expectation = scenario.expect.of(method)
+    n_outside = sum(not o.passed for o in outcomes)
+    met = {
+        "within": n_outside == 0,
+        "outside": not worst["within_bounds"],
+        "any": True,
+    }.get(expectation, n_outside == 0)
     doc: dict[str, Any] = {
         "kind": "falsify",
         "scenario": {"name": scenario.name, "path": str(scenario.path)},
@@ -292,11 +370,16 @@ def run_falsify(
         "budget": budget,
         "seed": seed,
         "box": settings["box"],
+        "clipped": box.clipped,
         "evaluations": len(outcomes),
-        "n_outside": sum(not o.passed for o in outcomes),
+        "n_outside": n_outside,
+        "expectation": expectation,
+        "expectation_met": met,
         "worst": worst,
         "trace": trace,
         "baseline": None,
+        "last_digit": probe,
+        "notes": [t for t in [note(f"the worst case of {method}", probe)] if t],
     }
     if lhs_baseline:
         base: list[Outcome] = found[1]
@@ -324,24 +407,52 @@ def run_falsify(
     return doc
 
 
+def _against_bounds(w: dict[str, Any], bounds: dict[str, float]) -> str:
+    """The worst case's judged numbers, each next to its bound with the digits that matter."""
+    if w.get("q_max_kpa") is None or not w.get("terminal"):
+        return "the run failed"
+    q_limit = bounds["q_max_kpa"]
+    parts = [f"q_max {near_bound(w['q_max_kpa'], q_limit, 'kPa')} (<= {q_limit:g})"]
+    terms = (("dh_m", "dh", "m"), ("dv_mps", "dv", "m/s"), ("dgamma_deg", "dgamma", "deg"))
+    for key, name, unit in terms:
+        x = w["terminal"].get(key)
+        if isinstance(x, int | float):
+            parts.append(f"|{name}| {near_bound(abs(x), bounds[key], unit)} (<= {bounds[key]:g})")
+    return ", ".join(parts)
+
+
 def format_falsify(doc: dict[str, Any]) -> str:
-    """A few lines: the worst case found, and the LHS baseline when there is one."""
+    """A few lines: the worst case found, and the LHS baseline when there is one.
+
+    Numbers next to their bound are printed with the digits that show which side they are on
+    (:func:`harness.studies.numbers.near_bound`).
+    """
     w = doc["worst"]
+    found = not doc.get("expectation_met", True)
     lines = [
         f"{doc['scenario']['name']}: {doc['optimizer']} over {len(w['values'])} keys, "
         f"{doc['evaluations']}/{doc['budget']} evaluations of {doc['method']}",
-        f"worst robustness {w['robustness']:.6g} ({w['binding']}), "
-        f"{'within' if w['within_bounds'] else 'OUTSIDE'} Table 1; q_max "
-        f"{w['q_max_kpa'] if w['q_max_kpa'] is not None else float('nan'):.4g} kPa; "
+        f"worst robustness {near_bound(w['robustness'], 0.0)} ({w['binding']}), "
+        f"{'within' if w['within_bounds'] else 'OUTSIDE'} Table 1; "
         f"{doc['n_outside']} evaluations outside",
+        f"  {_against_bounds(w, doc['bounds'])}",
     ]
     for k, v in w["values"].items():
-        lines.append(f"  {k:40s} {v: .6g}")
+        lines.append(f"  {k:40s} {v: .10g}")
     if doc.get("baseline"):
         b = doc["baseline"]["worst"]
         verdict = "no higher" if w["robustness"] <= b["robustness"] else "HIGHER"
         lines.append(
             f"LHS baseline of {doc['baseline']['cases']} cases: worst robustness "
-            f"{b['robustness']:.6g} ({b['binding']}); the falsifier's is {verdict}"
+            f"{significant(b['robustness'])} ({b['binding']}); the falsifier's is {verdict}"
+        )
+    for key, c in (doc.get("clipped") or {}).items():
+        lines.append(f"note: {key}: searched over [{c['to'][0]:.10g}, {c['to'][1]:.10g}] (--clip)")
+    for text in doc.get("notes") or ():
+        lines.append(f"note: {text}")
+    if found:
+        lines.append(
+            f"FALSIFIED: {doc['method']} is expected {doc.get('expectation', 'within')} Table 1; "
+            f"{doc['n_outside']} of {doc['evaluations']} evaluations are outside it (exit 1)"
         )
     return "\n".join(lines)

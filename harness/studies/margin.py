@@ -17,32 +17,64 @@ scales the whole ``[campaign.dispersions]`` box about its centre (its range ends
 mean -/+ 3 std): k fails when any of the 2^d corners of the scaled box fails; its ``from``
 defaults to 0 (the centre point) and its tolerance to 0.05.
 
+Before anything flies, every axis is checked over its whole range
+(:func:`harness.studies.domain.axis_end`: the whole substituted scenario on a grid from
+``from`` to ``toward``, cross-key checks included). An axis that reaches a value the scenario
+refuses is refused (exit 2, naming the key, the values accepted and the value refused), unless
+the axis has ``clip = true`` (or the study ``--clip``): then its search ends at the end of the
+values accepted (``end``; ``clipped`` true), and an axis that holds there *holds to the end of
+the valid range*, never fails for it. A ``tolerance`` below what a float resolves between
+``from`` and ``toward`` (4 units in the last place of the larger) is refused, and the
+bisection is capped at the steps that tolerance needs. The study's evaluations are counted
+before it starts (:func:`planned_evaluations`) and held to the campaign's limits.
+
+Each row then gets the last-digit test (:mod:`harness.studies.last_digit`): ``last_pass``
+and ``first_fail`` flown again, each moved one unit in the last place toward the other, on
+the first seed, against the spread of the seeds at ``last_pass``; ``last_digit`` in the row,
+and a note under the table when it is sensitive.
+
 ``DIR/margin.json``: ``kind = "margin"``, the scenario, bounds, methods, seeds and per
-(axis, method) ``key, method, from, toward, tolerance, last_pass, first_fail, binding, reason,
-robustness, evaluations, within_tolerance``; ``binding``, ``reason`` and ``robustness`` are
-those of the worst failing evaluation at ``first_fail``. ``DIR/margin.txt`` is the table.
+(axis, method) ``key, method, from, toward, end, clipped, tolerance, last_pass, first_fail,
+binding, reason, robustness, evaluations, within_tolerance, last_digit``; ``binding``,
+``reason`` and ``robustness`` are those of the worst failing evaluation at ``first_fail``.
+``DIR/margin.txt`` is the table.
 """
 
 from __future__ import annotations
 
 import itertools
 import logging
+import math
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from harness.config.campaign_tables import key_range
 from harness.config.dispersions import case_seed
-from harness.config.scenario import BOX_SCALE, Scenario, bounds_dict, scenario_from_dict
+from harness.config.scenario import BOX_SCALE, Scenario, bounds_dict
 from harness.errors import ScenarioError
 from harness.results.io import atomic_write_text, write_json
-from harness.run.campaign import case_scenario_dict
-from harness.studies.engine import Evaluation, Evaluator, Search, StudyError, box_ends
+from harness.studies.domain import Domain, axis_end
+from harness.studies.engine import (
+    Evaluation,
+    Evaluator,
+    Search,
+    StudyError,
+    box_ends,
+    check_size,
+)
+from harness.studies.last_digit import last_digit_search, note, nudge
+from harness.studies.numbers import pair, significant
 
 __all__ = [
     "BRACKET_FRACTIONS",
     "MAX_BOX_CORNERS",
+    "MIN_TOLERANCE_ULPS",
+    "bisection_steps",
     "format_margin",
+    "margin_axes",
     "margin_search",
+    "planned_evaluations",
     "run_margin",
     "study_seeds",
 ]
@@ -55,6 +87,15 @@ BRACKET_FRACTIONS = (0.25, 0.5, 1.0)
 MAX_BOX_CORNERS = 256
 DEFAULT_BOX_TOLERANCE = 0.05
 DEFAULT_RANGE_FRACTION = 0.01
+#: Least tolerance, in units in the last place of the larger of ``from`` and ``toward``.
+MIN_TOLERANCE_ULPS = 4
+
+
+def bisection_steps(width: float, tolerance: float) -> int:
+    """Bisection steps that take a bracket of `width` to `tolerance`: ceil(log2(w / tol))."""
+    if not width > tolerance:
+        return 0
+    return int(math.ceil(math.log2(width / tolerance)))
 
 
 def study_seeds(seed: int, n: int) -> list[int]:
@@ -128,8 +169,15 @@ def margin_search(
             else:
                 hi, hi_fail = x, fail
                 break
-        while hi is not None and abs(hi - lo) > tolerance:
+        # The cap: the steps the tolerance needs from the widest bracket (half the range), plus
+        # two; a midpoint equal to an end (adjacent floats) stops the loop as well.
+        cap = bisection_steps(0.5 * abs(toward - start), tolerance) + 2
+        steps = 0
+        while hi is not None and abs(hi - lo) > tolerance and steps < cap:
             mid = 0.5 * (lo + hi)
+            if mid in (lo, hi):
+                break
+            steps += 1
             fail = yield from test(mid)
             if fail is None:
                 lo = mid
@@ -144,6 +192,7 @@ def margin_search(
         robustness=fail.robustness if fail is not None else None,
         evaluations=len(flown),
         within_tolerance=ff is None or lp is None or abs(ff - lp) <= tolerance * (1 + 1e-9),
+        corner=first[0],
     )
     return result
 
@@ -154,8 +203,47 @@ def _get(data: Mapping[str, Any], dotted: str) -> Any:
     return data
 
 
-def _axes(scenario: Scenario) -> list[dict[str, Any]]:
-    """The ``[margin]`` axes with ``from`` and ``tolerance`` filled in, checked."""
+def _check_tolerance(scenario: Scenario, key: str, start: float, toward: float, tol: float):
+    scale = max(abs(start), abs(toward))
+    least = MIN_TOLERANCE_ULPS * math.ulp(scale)
+    if not tol >= least:
+        raise ScenarioError(
+            scenario.path,
+            key,
+            f"tolerance = {tol:g} is below what a float resolves between from = {start:g} and "
+            f"toward = {toward:g} ({math.ulp(scale):.3g} near {scale:g}); use at least "
+            f"{least:.3g}",
+            table="margin",
+        )
+
+
+def margin_axes(
+    scenario: Scenario, domain: Domain | None = None, *, clip: bool = False
+) -> list[dict[str, Any]]:
+    """The ``[margin]`` axes with ``from``, ``tolerance`` and ``end`` filled in, checked.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        With a ``[margin]`` table.
+    domain : Domain, optional
+        The check of the values flown (default: built from `scenario`, reading its reference).
+    clip : bool
+        Cut every axis to the values accepted (as ``clip = true`` on each axis).
+
+    Returns
+    -------
+    list of dict
+        Per axis ``key, from, toward, tolerance, end, clipped`` and ``notice`` (the one-line
+        notice of a cut axis, or None).
+
+    Raises
+    ------
+    ScenarioError
+        No ``[margin]`` table, ``toward`` equal to ``from``, a tolerance below the float
+        resolution, a box of too many corners, or an axis that reaches refused values (see
+        :func:`harness.studies.domain.axis_end`).
+    """
     if not scenario.margin:
         raise ScenarioError(
             scenario.path,
@@ -164,10 +252,13 @@ def _axes(scenario: Scenario) -> list[dict[str, Any]]:
             "tolerance = 0.005 }",
             table="margin",
         )
+    domain = domain if domain is not None else Domain(scenario)
     base = scenario.to_dict()
     axes = []
     for key, params in scenario.margin:
         p = dict(params)
+        cut = bool(p.get("clip", False)) or clip
+        limit = None
         if key == BOX_SCALE:
             if not scenario.campaign.dispersions:
                 raise ScenarioError(
@@ -184,9 +275,18 @@ def _axes(scenario: Scenario) -> list[dict[str, Any]]:
                 )
             start = p.get("from", 0.0)
             tol = p.get("tolerance", DEFAULT_BOX_TOLERANCE)
+            check = _box_check(domain, _box_points(scenario))
+            grid = 9
         else:
             start = p.get("from", float(_get(base, key)))
             tol = p.get("tolerance", DEFAULT_RANGE_FRACTION * abs(p["toward"] - start))
+            low, high = key_range(key)
+            limit = high if p["toward"] > start else low
+
+            def check(x: float, key: str = key) -> str | None:
+                return domain.check({key: x})
+
+            grid = 33
         if p["toward"] == start:
             raise ScenarioError(
                 scenario.path,
@@ -194,7 +294,29 @@ def _axes(scenario: Scenario) -> list[dict[str, Any]]:
                 f"toward = {p['toward']:g} is the value the search starts from",
                 table="margin",
             )
-        axes.append({"key": key, "from": float(start), "toward": p["toward"], "tolerance": tol})
+        _check_tolerance(scenario, key, float(start), float(p["toward"]), float(tol))
+        end, notice = axis_end(
+            scenario,
+            key,
+            check,
+            float(start),
+            float(p["toward"]),
+            clip=cut,
+            tolerance=float(tol),
+            limit=limit,
+            grid_points=grid,
+        )
+        axes.append(
+            {
+                "key": key,
+                "from": float(start),
+                "toward": p["toward"],
+                "tolerance": tol,
+                "end": end,
+                "clipped": notice is not None,
+                "notice": notice,
+            }
+        )
     return axes
 
 
@@ -217,22 +339,50 @@ def _box_points(scenario: Scenario) -> Callable[[float], list[dict[str, float]]]
     return points
 
 
-def _check_box(scenario: Scenario, points: Callable, k: float) -> None:
-    """The scaled box at `k` must stay inside every key's accepted range (2 checks per key)."""
-    base = scenario.to_dict()
-    corners = points(k)
-    for key in corners[0]:
-        for value in (min(c[key] for c in corners), max(c[key] for c in corners)):
-            try:
-                scenario_from_dict(case_scenario_dict(base, {key: value}, 0), scenario.path)
-            except ScenarioError as exc:
-                raise ScenarioError(
-                    scenario.path,
-                    BOX_SCALE,
-                    f"toward = {k:g} takes {key} to {value:g}, outside its range "
-                    f"({exc.message}); lower toward",
-                    table="margin",
-                ) from None
+def _box_check(domain: Domain, points: Callable[[float], list[dict[str, float]]]):
+    """``check(k)``: why the box scaled by k is refused, or None.
+
+    Each key at its two extreme values over the corners (the other keys at the scenario's
+    values), then every corner (at most :data:`MAX_BOX_CORNERS`) together.
+    """
+
+    def check(k: float) -> str | None:
+        corners = points(k)
+        for key in corners[0]:
+            for value in (min(c[key] for c in corners), max(c[key] for c in corners)):
+                why = domain.check({key: value})
+                if why is not None:
+                    return f"{key} = {value:g}: {why}"
+        for corner in corners:
+            why = domain.check(corner)
+            if why is not None:
+                return f"the corner {corner}: {why}"
+        return None
+
+    return check
+
+
+def planned_evaluations(
+    axes: Sequence[Mapping[str, Any]], n_methods: int, seeds: int, corners: int
+) -> tuple[int, str]:
+    """The most evaluations a margin study can fly, and how that count is made up.
+
+    Per (axis, method): ``1 + len(BRACKET_FRACTIONS) + bisection_steps(range / 2, tolerance)``
+    values, each on every point (``corners`` for ``box_scale``, else 1) and every seed, plus
+    the 2 runs of the last-digit test.
+    """
+    total = 0
+    most = 0
+    for axis in axes:
+        values = 1 + len(BRACKET_FRACTIONS) + 2
+        values += bisection_steps(0.5 * abs(axis["end"] - axis["from"]), axis["tolerance"])
+        points = corners if axis["key"] == BOX_SCALE else 1
+        total += n_methods * (values * points * seeds + 2)
+        most = max(most, values)
+    how = f"{len(axes)} axes x {n_methods} methods x {seeds} seeds x at most {most} values" + (
+        f" x {corners} corners" if any(a["key"] == BOX_SCALE for a in axes) else ""
+    )
+    return total, how
 
 
 def run_margin(
@@ -241,11 +391,14 @@ def run_margin(
     *,
     methods: Sequence[str] | None = None,
     seeds: int = 3,
+    clip: bool = False,
+    last_digit: bool = True,
     executor: str = "process",
     workers: int | None = None,
     scheduler: str | None = None,
     resume: bool = False,
     progress: Callable[[int, int], None] | None = None,
+    announce: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Run the margin study of a scenario's ``[margin]`` axes and write ``DIR/margin.json``.
 
@@ -259,8 +412,16 @@ def run_margin(
         Default: the scenario's ``methods``.
     seeds : int
         Noise seeds per value (a value fails when any fails).
+    clip : bool
+        Cut every axis to the values the scenario accepts (``--clip``), as ``clip = true`` on
+        an axis does for that axis.
+    last_digit : bool
+        Run the last-digit test of each row (2 runs per row).
     executor, workers, scheduler, resume, progress
         As for :class:`harness.studies.engine.Evaluator`.
+    announce : callable, optional
+        ``announce(line)`` for the lines to show before the study starts (its evaluation
+        count, each axis cut); default: the log.
 
     Returns
     -------
@@ -270,20 +431,32 @@ def run_margin(
     Raises
     ------
     HarnessError
-        No ``[margin]`` table, a bad axis, ``seeds < 1``, or a study directory that cannot
-        be used.
+        No ``[margin]`` table, a bad axis (refused values, a tolerance below the float
+        resolution), ``seeds < 1``, more evaluations than a study accepts, a value refused
+        as it flies, or a study directory that cannot be used.
     """
+    say = announce or log.info
     if seeds < 1:
         raise StudyError(f"--seeds: expected an integer >= 1, got {seeds}")
     methods = tuple(methods or scenario.methods)
-    axes = _axes(scenario)
-    seed_list = study_seeds(scenario.seed, seeds)
-    box = None
+    domain = Domain(scenario)
+    axes = margin_axes(scenario, domain, clip=clip)
+    corners = 2 ** len(scenario.campaign.dispersions)
+    n, how = planned_evaluations(axes, len(methods), seeds, corners)
+    say(check_size(scenario, "margin", n, how))  # before the seeds are drawn
     for axis in axes:
-        if axis["key"] == BOX_SCALE:
-            box = _box_points(scenario)
-            _check_box(scenario, box, axis["toward"])
-    settings = {"kind": "margin", "methods": list(methods), "seeds": seed_list, "axes": axes}
+        if axis["notice"]:
+            (announce or log.warning)(axis["notice"])
+    seed_list = study_seeds(scenario.seed, seeds)
+    box = _box_points(scenario) if any(a["key"] == BOX_SCALE for a in axes) else None
+    stored = [{k: v for k, v in a.items() if k != "notice"} for a in axes]
+    settings = {
+        "kind": "margin",
+        "methods": list(methods),
+        "seeds": seed_list,
+        "axes": stored,
+        "last_digit": last_digit,
+    }
     ev = Evaluator(
         scenario,
         out_dir,
@@ -293,9 +466,10 @@ def run_margin(
         scheduler=scheduler,
         resume=resume,
         progress=progress,
+        domain=domain,
     )
-    searches, labels = [], []
-    for axis in axes:
+    searches, labels, pointers = [], [], []
+    for axis in stored:
         if axis["key"] == BOX_SCALE:
             points = box
         else:
@@ -303,21 +477,38 @@ def run_margin(
         for method in methods:
             searches.append(
                 margin_search(
-                    points, seed_list, method, axis["from"], axis["toward"], axis["tolerance"]
+                    points, seed_list, method, axis["from"], axis["end"], axis["tolerance"]
                 )
             )
             labels.append((axis, method))
+            pointers.append(points)
     found = ev.drive(searches)
+    probes: list[dict[str, Any] | None] = [None] * len(found)
+    if last_digit:
+        jobs, where = [], []
+        for i, ((axis, method), res) in enumerate(zip(labels, found, strict=True)):
+            anchors = _anchors(axis, res, pointers[i])
+            if anchors:
+                spread = seed_list[1:] if res["last_pass"] is not None else []
+                jobs.append(last_digit_search(anchors, seed_list[0], method, spread))
+                where.append(i)
+        for i, probe in zip(where, ev.drive(jobs), strict=True):
+            probes[i] = probe
     rows = []
-    for (axis, method), res in zip(labels, found, strict=True):
+    for (axis, method), res, probe in zip(labels, found, probes, strict=True):
+        res = dict(res)
+        res.pop("corner", None)
         rows.append(
             {
                 "key": axis["key"],
                 "method": method,
                 "from": axis["from"],
                 "toward": axis["toward"],
+                "end": axis["end"],
+                "clipped": axis["clipped"],
                 "tolerance": axis["tolerance"],
                 **res,
+                "last_digit": probe,
             }
         )
     out = Path(out_dir)
@@ -330,18 +521,44 @@ def run_margin(
         "seeds": seed_list,
         "axes": rows,
         "evaluations": ev.n_evaluations,
+        "notes": [
+            t
+            for r in rows
+            if (t := note(f"{r['key']} / {r['method']}", r["last_digit"])) is not None
+        ],
     }
     write_json(out / "margin.json", doc)
     atomic_write_text(out / "margin.txt", format_margin(doc) + "\n")
     return doc
 
 
-def _f(x: Any) -> str:
-    return "-" if x is None else f"{x:.6g}"
+def _anchors(axis: Mapping[str, Any], res: Mapping[str, Any], points: Callable) -> list:
+    """The last-digit test's anchors of one row: last_pass and first_fail, each nudged inward."""
+    lp, ff = res["last_pass"], res["first_fail"]
+    scale = abs(axis["end"] - axis["from"])
+    corner = res.get("corner", 0)
+    pairs = []
+    for x, other in ((lp, ff), (ff, lp)):
+        if x is None:
+            continue
+        if other is None:  # holds (toward the start) or fails at the start (toward the end)
+            other = axis["from"] if x == lp else axis["end"]
+        y = nudge(x, scale, other)
+        if y == x:
+            continue
+        pts_x, pts_y = points(x), points(y)
+        c = min(corner, len(pts_x) - 1)
+        pairs.append((pts_x[c], pts_y[c]))
+    return pairs
 
 
 def format_margin(doc: Mapping[str, Any]) -> str:
-    """The margin table: per (axis, method) the last passing and first failing value."""
+    """The margin table: per (axis, method) the last passing and first failing value.
+
+    The two values are printed with the digits that tell them apart
+    (:func:`harness.studies.numbers.pair`); a row whose axis was cut to the values accepted
+    and held there says so; the last-digit notes follow the table.
+    """
     head = (
         f"{'axis':36s} {'method':16s} {'from':>9s} {'toward':>9s} {'last_pass':>10s} "
         f"{'first_fail':>10s} {'evals':>5s}  binding / reason"
@@ -352,9 +569,20 @@ def format_margin(doc: Mapping[str, Any]) -> str:
         "-" * len(head),
     ]
     for r in doc["axes"]:
-        why = "holds to toward" if r["first_fail"] is None else f"{r['binding']}: {r['reason']}"
+        if r["first_fail"] is not None:
+            why = f"{r['binding']}: {r['reason']}"
+        elif r.get("clipped"):
+            why = (
+                f"holds to the end of the valid range ({significant(r['end'], 10)}; toward "
+                f"{significant(r['toward'])} is refused by the scenario)"
+            )
+        else:
+            why = "holds to toward"
+        lp, ff = pair(r["last_pass"], r["first_fail"])
         lines.append(
-            f"{r['key']:36s} {r['method']:16s} {_f(r['from']):>9s} {_f(r['toward']):>9s} "
-            f"{_f(r['last_pass']):>10s} {_f(r['first_fail']):>10s} {r['evaluations']:5d}  {why}"
+            f"{r['key']:36s} {r['method']:16s} {significant(r['from']):>9s} "
+            f"{significant(r['toward']):>9s} {lp:>10s} {ff:>10s} {r['evaluations']:5d}  {why}"
         )
+    for text in doc.get("notes") or ():
+        lines.append(f"note: {text}")
     return "\n".join(lines)

@@ -16,6 +16,13 @@ seed, default the scenario's ``seed``), so the indices measure the dispersed key
 sensor noise. A failed run has robustness ``FAILED_ROBUSTNESS`` and no other outputs: an
 output with a failed run gets NaN indices (``n_failed`` says how many).
 
+Before anything flies, the evaluation count (``samples (d + 1)`` for Morris, ``samples
+(d + 2)`` for Sobol', plus the last-digit test) is held to the campaign's limits, and the box is
+checked (:func:`harness.studies.domain.study_box`; ``--clip`` cuts a key to the values
+accepted). The box centre gets the last-digit test (:mod:`harness.studies.last_digit`): a
+one-ulp change there against two more noise seeds; ``last_digit`` and ``notes`` say when the
+indices measure last-digit chaos as much as the keys.
+
 Writes ``DIR/sensitivity.json``: ``kind = "sensitivity"``, ``method`` (morris/sobol),
 ``guidance_method``, ``samples``, ``evaluations``, ``keys`` and ``outputs``
 {output: {key: {index: value}}}.
@@ -32,18 +39,22 @@ from typing import Any
 
 import numpy as np
 
+from harness.config.dispersions import case_seed
 from harness.config.scenario import Scenario, bounds_dict
 from harness.errors import ScenarioError
 from harness.results.io import write_json
+from harness.studies.domain import Domain, study_box
 from harness.studies.engine import (
     OUTPUTS,
     Evaluation,
     Evaluator,
     StudyError,
     box_ends,
+    check_size,
     law_under_test,
     output_values,
 )
+from harness.studies.last_digit import last_digit_search, note, nudge
 
 __all__ = ["SA_METHODS", "run_sensitivity", "sample_points", "indices", "format_sensitivity"]
 
@@ -112,11 +123,14 @@ def run_sensitivity(
     samples: int | None = None,
     guidance_method: str | None = None,
     seed: int | None = None,
+    clip: bool = False,
+    last_digit: bool = True,
     executor: str = "process",
     workers: int | None = None,
     scheduler: str | None = None,
     resume: bool = False,
     progress: Callable[[int, int], None] | None = None,
+    announce: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Global sensitivity of one method over the dispersion box; writes ``sensitivity.json``.
 
@@ -130,6 +144,12 @@ def run_sensitivity(
         The law flown (default ``proposed`` if the scenario runs it, else its first method).
     seed : int, optional
         Sampler seed and the noise seed of every run (default: the scenario's ``seed``).
+    clip : bool
+        Cut a box key that reaches refused values to the values accepted (``--clip``).
+    last_digit : bool
+        Run the last-digit test at the box centre (4 runs).
+    announce : callable, optional
+        ``announce(line)`` for the lines to show before the study starts; default: the log.
 
     Returns
     -------
@@ -141,17 +161,31 @@ def run_sensitivity(
     samples = samples if samples is not None else (10 if method == "morris" else 64)
     if samples < 2:
         raise StudyError(f"--samples: expected an integer >= 2, got {samples}")
-    ends = box_ends(scenario)
-    if len(ends) < 2:
+    say = announce or log.info
+    raw = box_ends(scenario)
+    if len(raw) < 2:
         raise ScenarioError(
             scenario.path,
             None,
-            f"sensitivity needs at least 2 dispersed keys, got {len(ends)}",
+            f"sensitivity needs at least 2 dispersed keys, got {len(raw)}",
             table="campaign.dispersions",
         )
+    d = len(raw)
+    per = d + 1 if method == "morris" else d + 2
+    probe_runs = 4 if last_digit else 0
+    how = f"{samples} samples x {per} ({method}, {d} keys)"
+    how += f" + {probe_runs} (last digit)" if probe_runs else ""
+    say(check_size(scenario, "sensitivity", samples * per + probe_runs, how))  # before sampling
     law = law_under_test(scenario, guidance_method)
     seed = scenario.seed if seed is None else int(seed)
-    x = sample_points(method, ends, samples, seed)
+    if seed < 0:
+        raise StudyError(f"--seed: expected an integer >= 0, got {seed}")
+    domain = Domain(scenario)
+    box = study_box(scenario, domain, raw, clip=clip)
+    for line in box.notices:
+        (announce or log.warning)(line)
+    ends = box.ends
+    x = sample_points(method, ends, samples, seed % 2**32)  # SALib seeds numpy's legacy way
     keys = list(ends)
     settings = {
         "kind": "sensitivity",
@@ -160,6 +194,8 @@ def run_sensitivity(
         "samples": samples,
         "seed": seed,
         "box": {k: list(v) for k, v in ends.items()},
+        "clipped": box.clipped,
+        "last_digit": last_digit,
     }
     ev = Evaluator(
         scenario,
@@ -170,16 +206,23 @@ def run_sensitivity(
         scheduler=scheduler,
         resume=resume,
         progress=progress,
+        domain=domain,
     )
     outcomes = ev.evaluate(
         [Evaluation.of(dict(zip(keys, row.tolist(), strict=True)), seed, law) for row in x]
     )
+    probe = None
+    if last_digit:
+        centre = {k: 0.5 * (lo + hi) for k, (lo, hi) in ends.items()}
+        nudged = {k: nudge(v, ends[k][1] - ends[k][0], ends[k][1]) for k, v in centre.items()}
+        spread = [case_seed(seed, j) for j in (1, 2)]
+        (probe,) = ev.drive([last_digit_search([(centre, nudged)], seed, law, spread)])
     table = [output_values(o) for o in outcomes]
     outputs = {}
     n_failed = sum(o.row.get("status") != "ok" for o in outcomes)
     for name in OUTPUTS:
         y = np.array([t[name] for t in table], dtype=float)
-        outputs[name] = indices(method, ends, x, y, seed)
+        outputs[name] = indices(method, ends, x, y, seed % 2**32)
     doc = {
         "kind": "sensitivity",
         "scenario": {"name": scenario.name, "path": str(scenario.path)},
@@ -193,8 +236,11 @@ def run_sensitivity(
         "n_failed": n_failed,
         "keys": keys,
         "box": settings["box"],
+        "clipped": box.clipped,
         "rank_index": RANK_INDEX[method],
         "outputs": outputs,
+        "last_digit": probe,
+        "notes": [t for t in [note(f"{law} at the box centre", probe)] if t],
     }
     write_json(Path(out_dir) / "sensitivity.json", doc)
     return doc
@@ -214,4 +260,8 @@ def format_sensitivity(doc: dict[str, Any], top: int = 5) -> str:
         )
         shown = ", ".join(f"{k} {v[idx]:.3g}" for k, v in ranked[:top])
         lines.append(f"  {name:12s} {shown}")
+    for key, c in (doc.get("clipped") or {}).items():
+        lines.append(f"note: {key}: sampled over [{c['to'][0]:.10g}, {c['to'][1]:.10g}] (--clip)")
+    for text in doc.get("notes") or ():
+        lines.append(f"note: {text}")
     return "\n".join(lines)

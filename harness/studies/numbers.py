@@ -1,0 +1,72 @@
+"""Numbers in a study's text output, printed with the digits that show which side they are on.
+
+A value next to its bound (``q_max`` 150.05 kPa against 150 kPa) printed with the usual
+four significant digits reads "150 kPa", on the wrong side of nothing. :func:`near_bound`
+prints a value with the fewest significant digits (at least `digits`) at which it reads
+differently from the bound and on the same side as it is; :func:`pair` does the same for two
+values that must read apart (a margin's last passing and first failing value).
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["MAX_DIGITS", "near_bound", "pair", "significant"]
+
+#: Significant digits that print any double exactly (``repr`` round-trips with at most 17).
+MAX_DIGITS = 17
+
+
+def significant(x: float | None, digits: int = 6) -> str:
+    """`x` to `digits` significant digits (``-`` for None, ``nan``/``inf`` as such)."""
+    if x is None:
+        return "-"
+    return f"{float(x):.{digits}g}"
+
+
+def _digits_apart(a: float, b: float, digits: int) -> int:
+    """The fewest significant digits (>= `digits`) at which `a` and `b` print in their order."""
+    if not (math.isfinite(a) and math.isfinite(b)) or a == b:
+        return digits
+    for n in range(digits, MAX_DIGITS + 1):
+        ra, rb = float(f"{a:.{n}g}"), float(f"{b:.{n}g}")
+        if (ra > rb) == (a > b) and ra != rb:
+            return n
+    return MAX_DIGITS
+
+
+def near_bound(value: float | None, bound: float, unit: str = "", digits: int = 4) -> str:
+    """A value printed so that it reads on its own side of `bound`.
+
+    Parameters
+    ----------
+    value : float or None
+        The value (None prints ``-``; NaN prints ``nan``).
+    bound : float
+        The bound it is compared with.
+    unit : str
+        Appended after a space when given (``"kPa"``).
+    digits : int
+        Least significant digits.
+
+    Returns
+    -------
+    str
+        E.g. ``near_bound(150.05, 150, "kPa")`` is ``"150.05 kPa"`` and
+        ``near_bound(149.9999, 150)`` is ``"149.9999"``; a value equal to the bound prints
+        as the bound does.
+    """
+    if value is None:
+        text = "-"
+    else:
+        v = float(value)
+        text = f"{v:.{_digits_apart(v, float(bound), digits)}g}"
+    return f"{text} {unit}" if unit else text
+
+
+def pair(a: float | None, b: float | None, digits: int = 6) -> tuple[str, str]:
+    """Two values printed with the same digits, enough that they read apart and in order."""
+    if a is None or b is None:
+        return significant(a, digits), significant(b, digits)
+    n = _digits_apart(float(a), float(b), digits)
+    return f"{float(a):.{n}g}", f"{float(b):.{n}g}"
