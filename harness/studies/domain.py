@@ -374,6 +374,25 @@ def axis_end(
         return float(toward), None
     end = _extend(check, grid[bad - 1], grid[bad], limit)
     why = whys[bad]
+    later = [i for i in range(bad, len(grid)) if whys[i] is None]
+    if later:
+        raise ScenarioError(
+            scenario.path,
+            key,
+            f"the axis passes {grid[bad]:.10g}, which the scenario refuses ({why}), and then "
+            f"{grid[later[0]]:.10g}, which it accepts: the values accepted are not one interval, "
+            "so the axis can be neither searched nor cut to them; move toward inside",
+            table="margin",
+        )
+    if abs(end - start) <= tolerance:
+        raise ScenarioError(
+            scenario.path,
+            key,
+            f"toward = {toward:g} takes the search to {grid[bad]:.10g}, which the scenario "
+            f"refuses ({why}); the axis is accepted only within its tolerance of from = "
+            f"{start:g}: nothing to search",
+            table="margin",
+        )
     if not clip:
         raise ScenarioError(
             scenario.path,
@@ -381,24 +400,6 @@ def axis_end(
             f"toward = {toward:g} takes the search to {grid[bad]:.10g}, which the scenario "
             f"refuses ({why}); the axis is accepted from {start:g} to {end:.10g}; move toward "
             "inside, or set clip = true on the axis (or pass --clip) to search to that end",
-            table="margin",
-        )
-    if abs(end - start) <= tolerance:
-        raise ScenarioError(
-            scenario.path,
-            key,
-            f"the values accepted end at {end:.10g}, within the tolerance of from = "
-            f"{start:g} ({why}); nothing to search",
-            table="margin",
-        )
-    later = [i for i in range(bad, len(grid)) if whys[i] is None]
-    if later:
-        raise ScenarioError(
-            scenario.path,
-            key,
-            f"the axis passes {grid[bad]:.10g}, which the scenario refuses ({why}), and "
-            f"{grid[later[0]]:.10g}, which it accepts: the accepted values are not one "
-            "interval, so the axis cannot be cut to them; move toward inside",
             table="margin",
         )
     notice = (

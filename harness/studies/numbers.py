@@ -2,8 +2,8 @@
 
 A value next to its bound (``q_max`` 150.05 kPa against 150 kPa) printed with the usual
 four significant digits reads "150 kPa", on the wrong side of nothing. :func:`near_bound`
-prints a value with the fewest significant digits (at least `digits`) at which it reads
-differently from the bound and on the same side as it is; :func:`pair` does the same for two
+prints a value with the digits that show its distance from the bound (its last digit at most a
+tenth of that distance, at least `digits`), so it reads on its own side; :func:`pair` does the same for two
 values that must read apart (a margin's last passing and first failing value).
 """
 
@@ -25,10 +25,18 @@ def significant(x: float | None, digits: int = 6) -> str:
 
 
 def _digits_apart(a: float, b: float, digits: int) -> int:
-    """The fewest significant digits (>= `digits`) at which `a` and `b` print in their order."""
+    """Significant digits for `a` next to `b`: their difference shows to two digits, in order.
+
+    At least `digits`; enough that the last digit printed is at most a tenth of ``|a - b|``
+    (150.05 against 150 prints 150.05, not 150.1), and that the two read in their order.
+    """
     if not (math.isfinite(a) and math.isfinite(b)) or a == b:
         return digits
-    for n in range(digits, MAX_DIGITS + 1):
+    start = digits
+    if a != 0.0:
+        last_place = math.floor(math.log10(abs(a - b))) - 1
+        start = max(digits, math.floor(math.log10(abs(a))) - last_place + 1)
+    for n in range(min(start, MAX_DIGITS), MAX_DIGITS + 1):
         ra, rb = float(f"{a:.{n}g}"), float(f"{b:.{n}g}")
         if (ra > rb) == (a > b) and ra != rb:
             return n
