@@ -1,9 +1,9 @@
 """Numbers in a study's text output, printed with the digits that show which side they are on.
 
 A value next to its bound (``q_max`` 150.05 kPa against 150 kPa) printed with the usual
-four significant digits reads "150 kPa", on the wrong side of nothing. :func:`near_bound`
-prints a value with the digits that show its distance from the bound (its last digit at most a
-tenth of that distance, at least `digits`), so it reads on its own side; :func:`pair` does the same for two
+four significant digits reads "150 kPa", on neither side. :func:`near_bound` prints a value
+with the digits that show its distance from the bound (its last digit at most a tenth of that
+distance, at least `digits`), so it reads on its own side; :func:`pair` does the same for two
 values that must read apart (a margin's last passing and first failing value).
 """
 
