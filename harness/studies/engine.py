@@ -480,11 +480,13 @@ class Evaluator:
 def runnable_scenario(scenario: Scenario, values: Mapping[str, float], seed: int, methods) -> dict:
     """A scenario dict (file units) of one evaluation that ``harness run`` can fly anywhere.
 
-    The base scenario with `values` set, the top-level `seed`, `methods`, and every file path
-    made absolute (the scenario is written away from the base scenario's directory).
+    The base scenario with `values` set, the top-level `seed`, `methods`, no ``[margin]`` or
+    ``[campaign]`` table (as ``harness case`` writes a case), and every file path made absolute
+    (the scenario is written away from the base scenario's directory).
     """
     data = case_scenario_dict(scenario.to_dict(), dict(values), seed)
     data["methods"] = list(methods)
     data["name"] = f"{scenario.name}_worst"
     data.pop("margin", None)
+    data.pop("campaign", None)  # one case: no box to draw (``harness validate`` would draw it)
     return absolute_paths(data, scenario.directory)

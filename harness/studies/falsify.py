@@ -296,11 +296,9 @@ def run_falsify(
     n = budget * (2 if lhs_baseline else 1) + probe_runs
     how = f"budget {budget}" + (" x 2 (LHS baseline)" if lhs_baseline else "")
     how += f" + {probe_runs} (last digit)" if probe_runs else ""
-    say(check_size(scenario, "falsify", n, how))
+    count = check_size(scenario, "falsify", n, how)  # before anything is drawn
     domain = Domain(scenario)
     box = study_box(scenario, domain, raw, clip=clip)
-    for line in box.notices:
-        (announce or log.warning)(line)
     ends = box.ends
     keys = list(ends)
     lo = np.array([ends[k][0] for k in keys])
@@ -332,6 +330,9 @@ def run_falsify(
         progress=progress,
         domain=domain,
     )
+    say(count)  # after the preflight and the directory: an error stays the only line
+    for line in box.notices:
+        (announce or log.warning)(line)
     search = (cma_search if optimizer == "cma" else de_search)(len(keys), budget, seed, evaluation)
     searches: list[Search] = [search]
     if lhs_baseline:

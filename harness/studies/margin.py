@@ -443,10 +443,7 @@ def run_margin(
     axes = margin_axes(scenario, domain, clip=clip)
     corners = 2 ** len(scenario.campaign.dispersions)
     n, how = planned_evaluations(axes, len(methods), seeds, corners)
-    say(check_size(scenario, "margin", n, how))  # before the seeds are drawn
-    for axis in axes:
-        if axis["notice"]:
-            (announce or log.warning)(axis["notice"])
+    count = check_size(scenario, "margin", n, how)  # before the seeds are drawn
     seed_list = study_seeds(scenario.seed, seeds)
     box = _box_points(scenario) if any(a["key"] == BOX_SCALE for a in axes) else None
     stored = [{k: v for k, v in a.items() if k != "notice"} for a in axes]
@@ -468,6 +465,10 @@ def run_margin(
         progress=progress,
         domain=domain,
     )
+    say(count)  # after the preflight and the directory: an error stays the only line
+    for axis in axes:
+        if axis["notice"]:
+            (announce or log.warning)(axis["notice"])
     searches, labels, pointers = [], [], []
     for axis in stored:
         if axis["key"] == BOX_SCALE:

@@ -175,15 +175,13 @@ def run_sensitivity(
     probe_runs = 4 if last_digit else 0
     how = f"{samples} samples x {per} ({method}, {d} keys)"
     how += f" + {probe_runs} (last digit)" if probe_runs else ""
-    say(check_size(scenario, "sensitivity", samples * per + probe_runs, how))  # before sampling
+    count = check_size(scenario, "sensitivity", samples * per + probe_runs, how)  # before sampling
     law = law_under_test(scenario, guidance_method)
     seed = scenario.seed if seed is None else int(seed)
     if seed < 0:
         raise StudyError(f"--seed: expected an integer >= 0, got {seed}")
     domain = Domain(scenario)
     box = study_box(scenario, domain, raw, clip=clip)
-    for line in box.notices:
-        (announce or log.warning)(line)
     ends = box.ends
     x = sample_points(method, ends, samples, seed % 2**32)  # SALib seeds numpy's legacy way
     keys = list(ends)
@@ -208,6 +206,9 @@ def run_sensitivity(
         progress=progress,
         domain=domain,
     )
+    say(count)  # after the preflight and the directory: an error stays the only line
+    for line in box.notices:
+        (announce or log.warning)(line)
     outcomes = ev.evaluate(
         [Evaluation.of(dict(zip(keys, row.tolist(), strict=True)), seed, law) for row in x]
     )

@@ -21,6 +21,7 @@ import pytest
 
 from harness.cli.app import main
 from harness.results.contract import robustness
+from harness.studies.engine import study_exit_code
 
 ROOT = Path(__file__).resolve().parents[2]
 REFERENCE = ROOT / "scenarios" / "paper_reference.csv"
@@ -126,13 +127,14 @@ def test_resume_after_kill_9_gives_identical_results(tmp_path, command, document
     _kill_after([*args, "--out", str(killed)], killed / "manifest.jsonl", 3)
     assert not (killed / document).exists(), "the study finished before the kill"
     proc = _cli(*args, "--out", str(killed), "--resume")
-    assert proc.returncode == 0, proc.stderr
-    assert (
-        main([command, str(scen), *extra, "--quiet", "--executor", "serial", "--out", str(clean)])
-        == 0
+    code = main(
+        [command, str(scen), *extra, "--quiet", "--executor", "serial", "--out", str(clean)]
     )
     a, b = (json.loads((d / document).read_text()) for d in (killed, clean))
     assert a == b, f"{command}: resumed (process pool) and clean (serial) results differ"
+    # falsify exits 1 when it finds the law outside Table 1 (open_loop on the (52) box).
+    expected = study_exit_code(b)
+    assert proc.returncode == code == expected, (proc.returncode, code, expected, proc.stderr)
 
 
 def test_worst_toml_reproduces_the_robustness(tmp_path):
@@ -151,8 +153,10 @@ def test_worst_toml_reproduces_the_robustness(tmp_path):
         str(out),
         "--quiet",
     ]
-    assert main(argv) == 0
-    worst = json.loads((out / "falsify.json").read_text())["worst"]
+    code = main(argv)
+    doc = json.loads((out / "falsify.json").read_text())
+    assert code == study_exit_code(doc) == (0 if doc["n_outside"] == 0 else 1)
+    worst = doc["worst"]
     r = _run_robustness(out / "worst.toml", tmp_path / "rerun", "open_loop")
     assert r == worst["robustness"], f"harness run worst.toml: {r}, falsify: {worst['robustness']}"
 
@@ -227,7 +231,7 @@ def test_existing_study_needs_resume_and_same_settings(tmp_path, capsys):
         "--out",
         str(out),
     ]
-    assert main([*base, "--budget", "2"]) == 0
+    assert main([*base, "--budget", "2"]) in (0, 1)  # 1: falsified (open_loop on the box)
     proc = _cli(*base, "--budget", "2")  # one subprocess: the installed entry point
     assert proc.returncode == 2 and "pass --resume" in proc.stderr, proc.stderr
     assert main([*base, "--budget", "3", "--resume"]) == 2

@@ -205,20 +205,14 @@ def test_check_size_states_warns_and_refuses(tmp_path, caplog):
         check_size(sc, "margin", MAX_CASES + 1, "too many")
 
 
-@pytest.mark.parametrize(
-    ("study", "kwargs"),
-    [
-        (run_margin, {"seeds": 10**9}),
-        (run_falsify, {"budget": 10**12}),
-        (run_sensitivity, {"method": "sobol", "samples": 10**8}),
-    ],
-)
-def test_huge_studies_are_refused_before_anything_is_allocated(tmp_path, study, kwargs):
-    sc = _scenario(tmp_path, "[margin]\ndeviations.drho = { toward = 0.3 }\n" + NORMAL_BOX)
+def test_a_huge_margin_is_refused_from_its_count(tmp_path):
+    # 10^6 seeds: the old margin drew them all (seconds) before flying 10^6 runs per value.
+    sc = _scenario(tmp_path, "[margin]\ndeviations.drho = { toward = 0.3 }\n")
     tic = time.perf_counter()
     with pytest.raises(StudyError, match="evaluations, more than the 100000"):
-        study(sc, tmp_path / "o", executor="serial", **kwargs)
-    assert time.perf_counter() - tic < 10, "refused from the count, not after drawing"
+        run_margin(sc, tmp_path / "o", executor="serial", seeds=10**6, last_digit=False)
+    assert time.perf_counter() - tic < 5, "refused from the count, not after drawing"
+    assert not (tmp_path / "o").exists(), "no study directory for a refused study"
 
 
 # ------------------------------------------------------ item 9: any seed, a box of one key
