@@ -389,6 +389,24 @@ class Evaluator:
 
         return self.drive([one()])[0]
 
+    def _record(self, fh: Any, task: dict[str, Any], result: Any) -> None:
+        """Record one finished evaluation; an input error raises instead (never recorded)."""
+        if isinstance(result, BaseException):
+            result = failed_record(task, result, task["methods"][:1])
+        row = result["rows"][0]
+        if row.get("status") != "ok" and input_error(row.get("reason")):
+            raise StudyError(
+                f"{self.scenario.path}: evaluation {task['key']}: the run could not be "
+                f"built: {row.get('reason')}; an input error, not a failure of the law"
+            )
+        result["key"] = task["key"]
+        append(fh, result)
+        self._cache[task["key"]] = json.loads(json.dumps(_jsonable(row)))
+        self.n_run += 1
+        self.n_failed += row.get("status") != "ok"
+        if self.progress is not None:
+            self.progress(self.n_run, self.n_failed)
+
     def drive(self, searches: Sequence[Search]) -> list[Any]:
         """Run searches side by side until each returns; their results, in order.
 
@@ -452,26 +470,14 @@ class Evaluator:
                     return
 
         stream = self.pool.run(run_case, tasks())
-        with open(self.out / MANIFEST, "a") as fh:
-            for task, result in stream:
-                if isinstance(result, BaseException):
-                    result = failed_record(task, result, task["methods"][:1])
-                row = result["rows"][0]
-                if row.get("status") != "ok" and input_error(row.get("reason")):
-                    stream.close()  # the pool stops; this evaluation is not recorded
-                    raise StudyError(
-                        f"{self.scenario.path}: evaluation {task['key']}: the run could not be "
-                        f"built: {row.get('reason')}; an input error, not a failure of the law"
-                    )
-                result["key"] = task["key"]
-                append(fh, result)
-                self._cache[task["key"]] = json.loads(json.dumps(_jsonable(row)))
-                queued.discard(task["key"])
-                self.n_run += 1
-                self.n_failed += row.get("status") != "ok"
-                if self.progress is not None:
-                    self.progress(self.n_run, self.n_failed)
-                wake()
+        try:
+            with open(self.out / MANIFEST, "a") as fh:
+                for task, result in stream:
+                    self._record(fh, task, result)
+                    queued.discard(task["key"])
+                    wake()  # may raise: a value refused before it flies
+        finally:
+            stream.close()  # the pool stops (an error above), or has stopped already
         if waiting:  # cannot happen unless an executor dropped a task
             raise StudyError(f"{self.out}: {len(waiting)} searches left waiting; run --resume")
         return results
