@@ -22,8 +22,8 @@ by CMA-ES in two dimensions, the second ignored.
 
 ``expectation_met`` is false when the law is expected within Table 1 (``[expect]``) and an
 evaluation is outside it: ``harness falsify`` then exits 1. The worst case gets the last-digit
-test (:mod:`harness.studies.last_digit`: its values moved one unit in the last place toward the
-box centre, and two more noise seeds): ``last_digit`` and a note.
+test (:mod:`harness.studies.last_digit`: its values moved toward the box centre by one unit in
+the last place and by 1e-10 of the box, and two more noise seeds): ``last_digit`` and a note.
 
 Writes ``DIR/falsify.json`` (``kind = "falsify"``, ``method``, ``optimizer``, ``budget``,
 ``evaluations``, ``expectation``, ``expectation_met``, ``clipped``, ``last_digit``, ``notes``,
@@ -61,7 +61,7 @@ from harness.studies.engine import (
     law_under_test,
     runnable_scenario,
 )
-from harness.studies.last_digit import last_digit_search, note, nudge
+from harness.studies.last_digit import last_digit_search, note, nudges
 from harness.studies.numbers import near_bound, significant
 
 __all__ = ["OPTIMIZERS", "cma_search", "de_search", "format_falsify", "run_falsify"]
@@ -259,7 +259,7 @@ def run_falsify(
     clip : bool
         Cut a box key that reaches refused values to the values accepted (``--clip``).
     last_digit : bool
-        Run the last-digit test of the worst case (1 + ``LAST_DIGIT_SEEDS`` runs).
+        Run the last-digit test of the worst case (2 + ``LAST_DIGIT_SEEDS`` runs).
     announce : callable, optional
         ``announce(line)`` for the lines to show before the study starts; default: the log.
 
@@ -292,7 +292,7 @@ def run_falsify(
     seed = scenario.campaign.seed if seed is None else int(seed)
     if seed < 0:
         raise StudyError(f"--seed: expected an integer >= 0, got {seed}")
-    probe_runs = (1 + LAST_DIGIT_SEEDS) if last_digit else 0
+    probe_runs = (2 + LAST_DIGIT_SEEDS) if last_digit else 0
     n = budget * (2 if lhs_baseline else 1) + probe_runs
     how = f"budget {budget}" + (" x 2 (LHS baseline)" if lhs_baseline else "")
     how += f" + {probe_runs} (last digit)" if probe_runs else ""
@@ -348,12 +348,16 @@ def run_falsify(
     probe = None
     if last_digit:
         values = worst["values"]
-        nudged = {
-            k: nudge(values[k], ends[k][1] - ends[k][0], 0.5 * (ends[k][0] + ends[k][1]))
+        moved = {
+            k: nudges(values[k], ends[k][1] - ends[k][0], 0.5 * (ends[k][0] + ends[k][1]))
             for k in keys
         }
+        pairs = [
+            (values, {k: (moved[k][j] if j < len(moved[k]) else values[k]) for k in keys})
+            for j in range(max(len(m) for m in moved.values()))
+        ]
         spread = [case_seed(seed, budget + j) for j in range(LAST_DIGIT_SEEDS)]
-        (probe,) = ev.drive([last_digit_search([(values, nudged)], worst["seed"], method, spread)])
+        (probe,) = ev.drive([last_digit_search(pairs, worst["seed"], method, spread)])
     expectation = scenario.expect.of(method)
     n_outside = sum(not o.passed for o in outcomes)
     met = {

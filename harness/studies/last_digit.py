@@ -7,11 +7,18 @@ tolerance of 1e-3 then reports digits the flight does not have.
 
 The test (:func:`last_digit_search`): at each *anchor* of the study (a margin's last passing
 and first failing values, a falsifier's worst case, the centre of a sensitivity box), fly the
-anchor with its values moved by one unit in the last place (:func:`nudge`; the unit of the
-larger of the value and the study's scale for that key, so a value of 0 moves by the last
-digit of the search, not by 5e-324), on the same noise seed. Compare:
+anchor with its values moved (:func:`nudges`), on the same noise seed:
 
-- ``ulp_change``: the largest change of robustness that one unit in the last place makes;
+- by one unit in the last place (:func:`nudge`; the unit of the larger of the value and the
+  study's scale for that key, so a value of 0 moves by the last digit of the search, not by
+  5e-324);
+- by :data:`DIGIT` of that scale (the tenth digit, the last a study prints), because a key
+  that enters the plant as ``1 + x`` (``deviations.drho``) loses its last unit in the sum, and
+  the first nudge then flies the very same flight.
+
+Compare:
+
+- ``ulp_change``: the largest change of robustness that either nudge makes;
 - ``seed_spread``: the range (max - min) of robustness over the study's noise seeds at the
   first anchor (what the noise alone does to the same values).
 
@@ -31,13 +38,24 @@ from typing import Any
 from harness.studies.engine import Evaluation, Search
 from harness.studies.numbers import significant
 
-__all__ = ["FLOOR", "SEED_FRACTION", "last_digit_search", "note", "nudge", "verdict"]
+__all__ = [
+    "DIGIT",
+    "FLOOR",
+    "SEED_FRACTION",
+    "last_digit_search",
+    "note",
+    "nudge",
+    "nudges",
+    "verdict",
+]
 
 #: A change of robustness below this is round-off, whatever the seeds do (robustness is a
 #: fraction of a bound: 1e-6 of a 500 m bound is 0.5 mm).
 FLOOR = 1e-6
 #: The fraction of the seeds' spread of robustness that one unit in the last place may move it.
 SEED_FRACTION = 0.1
+#: The second nudge, as a fraction of the key's scale: the tenth significant digit.
+DIGIT = 1e-10
 
 
 def nudge(x: float, scale: float, toward: float) -> float:
@@ -47,6 +65,20 @@ def nudge(x: float, scale: float, toward: float) -> float:
         return float(x)
     y = float(x) + math.copysign(step, float(toward) - float(x))
     return y if y != x else math.nextafter(float(x), float(toward))
+
+
+def nudges(x: float, scale: float, toward: float) -> list[float]:
+    """`x` moved toward `toward` by one unit in the last place and by ``DIGIT * scale``.
+
+    The second is left out where it would pass `toward` or equals the first.
+    """
+    out = [nudge(x, scale, toward)]
+    step = DIGIT * max(abs(float(scale)), abs(float(x)))
+    if toward != x and step < abs(float(toward) - float(x)):
+        y = float(x) + math.copysign(step, float(toward) - float(x))
+        if y not in (x, out[0]):
+            out.append(y)
+    return [y for y in out if y != x]
 
 
 def verdict(ulp_change: float, seed_spread: float) -> bool:

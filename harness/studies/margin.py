@@ -29,9 +29,9 @@ bisection is capped at the steps that tolerance needs. The study's evaluations a
 before it starts (:func:`planned_evaluations`) and held to the campaign's limits.
 
 Each row then gets the last-digit test (:mod:`harness.studies.last_digit`): ``last_pass``
-and ``first_fail`` flown again, each moved one unit in the last place toward the other, on
-the first seed, against the spread of the seeds at ``last_pass``; ``last_digit`` in the row,
-and a note under the table when it is sensitive.
+and ``first_fail`` flown again, each moved toward the other by one unit in the last place and
+by 1e-10 of the range, on the first seed, against the spread of the seeds at ``last_pass``;
+``last_digit`` in the row, and a note under the table when it is sensitive.
 
 ``DIR/margin.json``: ``kind = "margin"``, the scenario, bounds, methods, seeds and per
 (axis, method) ``key, method, from, toward, end, clipped, tolerance, last_pass, first_fail,
@@ -63,7 +63,7 @@ from harness.studies.engine import (
     box_ends,
     check_size,
 )
-from harness.studies.last_digit import last_digit_search, note, nudge
+from harness.studies.last_digit import last_digit_search, note, nudges
 from harness.studies.numbers import pair, significant
 
 __all__ = [
@@ -369,7 +369,7 @@ def planned_evaluations(
 
     Per (axis, method): ``1 + len(BRACKET_FRACTIONS) + bisection_steps(range / 2, tolerance)``
     values, each on every point (``corners`` for ``box_scale``, else 1) and every seed, plus
-    the 2 runs of the last-digit test.
+    the 4 runs of the last-digit test.
     """
     total = 0
     most = 0
@@ -377,7 +377,7 @@ def planned_evaluations(
         values = 1 + len(BRACKET_FRACTIONS) + 2
         values += bisection_steps(0.5 * abs(axis["end"] - axis["from"]), axis["tolerance"])
         points = corners if axis["key"] == BOX_SCALE else 1
-        total += n_methods * (values * points * seeds + 2)
+        total += n_methods * (values * points * seeds + 4)
         most = max(most, values)
     how = f"{len(axes)} axes x {n_methods} methods x {seeds} seeds x at most {most} values" + (
         f" x {corners} corners" if any(a["key"] == BOX_SCALE for a in axes) else ""
@@ -416,7 +416,7 @@ def run_margin(
         Cut every axis to the values the scenario accepts (``--clip``), as ``clip = true`` on
         an axis does for that axis.
     last_digit : bool
-        Run the last-digit test of each row (2 runs per row).
+        Run the last-digit test of each row (4 runs per row).
     executor, workers, scheduler, resume, progress
         As for :class:`harness.studies.engine.Evaluator`.
     announce : callable, optional
@@ -534,7 +534,11 @@ def run_margin(
 
 
 def _anchors(axis: Mapping[str, Any], res: Mapping[str, Any], points: Callable) -> list:
-    """The last-digit test's anchors of one row: last_pass and first_fail, each nudged inward."""
+    """The last-digit test's anchors of one row: last_pass and first_fail, each nudged inward.
+
+    Each by one unit in the last place and by ``DIGIT`` of the searched range, on the corner
+    that failed last (``box_scale``).
+    """
     lp, ff = res["last_pass"], res["first_fail"]
     scale = abs(axis["end"] - axis["from"])
     corner = res.get("corner", 0)
@@ -544,12 +548,10 @@ def _anchors(axis: Mapping[str, Any], res: Mapping[str, Any], points: Callable) 
             continue
         if other is None:  # holds (toward the start) or fails at the start (toward the end)
             other = axis["from"] if x == lp else axis["end"]
-        y = nudge(x, scale, other)
-        if y == x:
-            continue
-        pts_x, pts_y = points(x), points(y)
+        pts_x = points(x)
         c = min(corner, len(pts_x) - 1)
-        pairs.append((pts_x[c], pts_y[c]))
+        for y in nudges(x, scale, other):
+            pairs.append((pts_x[c], points(y)[c]))
     return pairs
 
 

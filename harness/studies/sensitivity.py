@@ -20,8 +20,8 @@ Before anything flies, the evaluation count (``samples (d + 1)`` for Morris, ``s
 (d + 2)`` for Sobol', plus the last-digit test) is held to the campaign's limits, and the box is
 checked (:func:`harness.studies.domain.study_box`; ``--clip`` cuts a key to the values
 accepted). The box centre gets the last-digit test (:mod:`harness.studies.last_digit`): a
-one-ulp change there against two more noise seeds; ``last_digit`` and ``notes`` say when the
-indices measure last-digit chaos as much as the keys.
+one-ulp and a 1e-10 change there against two more noise seeds; ``last_digit`` and ``notes``
+say when the indices measure last-digit chaos as much as the keys.
 
 Writes ``DIR/sensitivity.json``: ``kind = "sensitivity"``, ``method`` (morris/sobol),
 ``guidance_method``, ``samples``, ``evaluations``, ``keys`` and ``outputs``
@@ -54,7 +54,7 @@ from harness.studies.engine import (
     law_under_test,
     output_values,
 )
-from harness.studies.last_digit import last_digit_search, note, nudge
+from harness.studies.last_digit import last_digit_search, note, nudges
 
 __all__ = ["SA_METHODS", "run_sensitivity", "sample_points", "indices", "format_sensitivity"]
 
@@ -147,7 +147,7 @@ def run_sensitivity(
     clip : bool
         Cut a box key that reaches refused values to the values accepted (``--clip``).
     last_digit : bool
-        Run the last-digit test at the box centre (4 runs).
+        Run the last-digit test at the box centre (5 runs).
     announce : callable, optional
         ``announce(line)`` for the lines to show before the study starts; default: the log.
 
@@ -172,7 +172,7 @@ def run_sensitivity(
         )
     d = len(raw)
     per = d + 1 if method == "morris" else d + 2
-    probe_runs = 4 if last_digit else 0
+    probe_runs = 5 if last_digit else 0
     how = f"{samples} samples x {per} ({method}, {d} keys)"
     how += f" + {probe_runs} (last digit)" if probe_runs else ""
     count = check_size(scenario, "sensitivity", samples * per + probe_runs, how)  # before sampling
@@ -215,9 +215,13 @@ def run_sensitivity(
     probe = None
     if last_digit:
         centre = {k: 0.5 * (lo + hi) for k, (lo, hi) in ends.items()}
-        nudged = {k: nudge(v, ends[k][1] - ends[k][0], ends[k][1]) for k, v in centre.items()}
+        moved = {k: nudges(v, ends[k][1] - ends[k][0], ends[k][1]) for k, v in centre.items()}
+        pairs = [
+            (centre, {k: (moved[k][j] if j < len(moved[k]) else centre[k]) for k in keys})
+            for j in range(max(len(m) for m in moved.values()))
+        ]
         spread = [case_seed(seed, j) for j in (1, 2)]
-        (probe,) = ev.drive([last_digit_search([(centre, nudged)], seed, law, spread)])
+        (probe,) = ev.drive([last_digit_search(pairs, seed, law, spread)])
     table = [output_values(o) for o in outcomes]
     outputs = {}
     n_failed = sum(o.row.get("status") != "ok" for o in outcomes)

@@ -13,7 +13,7 @@ import pytest
 
 from harness.studies.engine import Evaluation, Outcome, study_exit_code
 from harness.studies.falsify import format_falsify
-from harness.studies.last_digit import FLOOR, last_digit_search, note, nudge, verdict
+from harness.studies.last_digit import FLOOR, last_digit_search, note, nudge, nudges, verdict
 from harness.studies.margin import format_margin
 from harness.studies.numbers import near_bound, pair
 
@@ -174,3 +174,20 @@ def test_margin_text_says_holds_to_the_valid_end_and_prints_notes():
     doc = {"scenario": {"name": "s"}, "seeds": [1], "axes": [row], "notes": ["a note"]}
     text = format_margin(doc)
     assert "holds to the end of the valid range" in text and "note: a note" in text, text
+
+
+def test_a_key_entering_as_one_plus_x_is_still_probed():
+    # drho enters the plant as 1 + drho: one ulp of 0.1875 at the scale 0.5 is lost in the sum,
+    # the DIGIT nudge is not; chaos in the bits of 1 + x is found through the second.
+    x = 0.1875
+    ys = nudges(x, 0.5, 1.0)
+    assert len(ys) == 2 and 1.0 + ys[0] == 1.0 + x and 1.0 + ys[1] != 1.0 + x, ys
+
+    def robust(ev: Evaluation) -> float:
+        y = 1.0 + dict(ev.values)["x"]
+        return 0.5 + 0.3 * ((_bits(y) * 2654435761) % 1000) / 1000.0
+
+    anchors = [({"x": x}, {"x": y}) for y in ys]
+    res = _drive(last_digit_search(anchors, 0, "m"), robust)
+    changes = [abs(p["robustness"] - p["nudged_robustness"]) for p in res["probes"]]
+    assert changes[0] == 0.0 and changes[1] > 0.0 and res["sensitive"], res
