@@ -261,11 +261,16 @@ class Evaluator:
         Continue the study in `out` (its finished evaluations are not run again).
     progress : callable, optional
         ``progress(evaluations_run, evaluations_failed)`` after each evaluation that ran.
+    domain : harness.studies.domain.Domain, optional
+        The check every evaluation passes before it is queued (default: built from
+        `scenario`).
 
     Raises
     ------
     StudyError
         A study already in `out` without `resume`, or other settings on resume.
+    ScenarioError
+        The base scenario fails a run's preflight (its reference, its aircraft).
     """
 
     def __init__(
@@ -282,7 +287,7 @@ class Evaluator:
         domain: Domain | None = None,
     ) -> None:
         self.scenario = scenario
-        self.domain = domain
+        self.domain = domain if domain is not None else Domain(scenario)
         self.out = Path(out)
         self.base = scenario.to_dict()
         self.bounds = self.base["bounds"]
@@ -437,8 +442,7 @@ class Evaluator:
                 for ev in request:
                     k = self._key(ev)
                     if k not in self._cache and k not in queued:
-                        if self.domain is not None:
-                            self.domain.require(dict(ev.values))  # before it flies
+                        self.domain.require(dict(ev.values))  # before it flies
                         queued.add(k)
                         queue.append(ev)
                 return
