@@ -44,9 +44,14 @@ from guidance.settings import BETA_LIMIT, ControlBounds, ReferenceSettings, Tmps
 from harness.config.campaign_tables import (
     BOX_SCALE,
     CampaignConfig,
-    _MarginAxes,
-    _no_margin,
+    MarginAxes,
     bind_scenario,
+    no_margin,
+)
+from harness.config.requirements_table import (
+    RequirementsTable,
+    check_requirement_signals,
+    no_requirements,
 )
 
 # The engine under the private names this module has always used, so that tables written
@@ -65,7 +70,7 @@ from harness.config.schema import Key as _Key
 from harness.config.schema import Number as _Number
 from harness.config.schema import NumberList as _NumberList
 from harness.config.schema import String as _String
-from harness.config.schema import fmt_num as _num
+from harness.config.schema import fmt_num as num
 from harness.config.schema import inherited_keys
 from harness.config.schema import key as _key
 from harness.config.schema import parse_table as _parse_table
@@ -76,6 +81,7 @@ from harness.config.schema import table as _table
 from harness.config.schema import to_file as _to_file
 from harness.errors import ScenarioError
 from harness.results.contract import EXPECTATIONS
+from harness.results.verdict import RequirementSpec
 
 _REF = ReferenceSettings()
 
@@ -123,7 +129,7 @@ def _check_min_below_max(low: str, high: str) -> Callable[[Mapping[str, Any]], N
     def check(values: Mapping[str, Any]) -> None:
         if not values[low] < values[high]:
             raise _Invalid(
-                f"must be < {high} = {_num(values[high])}, got {_num(values[low])}", key=low
+                f"must be < {high} = {num(values[high])}, got {num(values[low])}", key=low
             )
 
     return check
@@ -136,8 +142,8 @@ def _check_rk4_divides_period(values: Mapping[str, Any]) -> None:
     n = round(ratio)
     if n < 1 or abs(ratio - n) > 1e-9 * max(1.0, ratio):
         raise _Invalid(
-            f"must divide [guidance] period_s = {_num(period)} into an integer number of "
-            f"steps, got {_num(step)} ({ratio:.6g} steps)",
+            f"must divide [guidance] period_s = {num(period)} into an integer number of "
+            f"steps, got {num(step)} ({ratio:.6g} steps)",
             key="plant.rk4_step_s",
         )
 
@@ -149,8 +155,8 @@ def _check_jsbsim_step_divides_period(values: Mapping[str, Any]) -> None:
     ratio = period / step
     if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio):
         raise _Invalid(
-            f"must divide [guidance] period_s = {_num(period)} into an integer number of "
-            f"steps, got {_num(step)} ({ratio:.6g} steps)",
+            f"must divide [guidance] period_s = {num(period)} into an integer number of "
+            f"steps, got {num(step)} ({ratio:.6g} steps)",
             key="plant.dt_s",
         )
 
@@ -164,7 +170,7 @@ def _check_mismatch_needs_jsbsim(values: Mapping[str, Any]) -> None:
         return
     for key, (_, spec) in _schema(MismatchConfig).items():
         if key.startswith(SENSOR_MISMATCH_PREFIX):
-            continue  # the sensor models (harness/sensors.py) fly on every plant
+            continue  # the sensor models (harness/sim/sensors.py) fly on every plant
         if values["mismatch"][key] != spec.default:
             raise _Invalid(
                 f"is only flown by the JSBSim plant; [plant] type is "
@@ -232,6 +238,14 @@ class ReferenceGeneratorConfig:
     )
     max_optimiser_iterations: int = _key(
         _REF.max_optimiser_iterations, _Integer(ge=1), doc="SLSQP iteration limit."
+    )
+    mach_overshoot_max: float = _key(
+        _REF.mach_overshoot_max,
+        _Number(ge=0.0),
+        doc="Mach above the larger of start and target the reference may reach without a warning.",
+    )
+    monotonic_altitude: bool = _key(
+        _REF.monotonic_altitude, _Bool(), doc="Warn when the reference's altitude falls."
     )
 
 
@@ -429,7 +443,7 @@ class MismatchConfig:
 
     Every item is off at its default (0, or 1 for a scale) and is a number, so campaigns can
     disperse it. The sensor items (``sensor_*``, :mod:`harness.sim.sensors`) fly on both plants;
-    the others only on the JSBSim plant, and ``harness/plants/jsbsim_plant.py`` says how.
+    the others only on the JSBSim plant, and ``harness/sim/plants/jsbsim_plant.py`` says how.
     """
 
     # +-300 m/s: above the strongest stratospheric jets (~100-150 m/s) with margin; a wind of
@@ -549,12 +563,13 @@ def _check_period_within_flight(values: Mapping[str, Any]) -> None:
     if period >= duration:
         raise _Invalid(
             f"must be shorter than the flight ([reference.generator] duration_s = "
-            f"{_num(duration)}), got {_num(period)}",
+            f"{num(duration)}), got {num(period)}",
             key="guidance.period_s",
         )
 
 
 def _stem(ctx: _Context) -> str:
+    """The file's name without its suffix (``x.toml``: ``x``)."""
     return Path(ctx.path).stem
 
 
@@ -588,15 +603,23 @@ class Scenario:
     campaign: CampaignConfig = _table(CampaignConfig, doc="Monte Carlo campaign.")
     expect: ExpectConfig = _table(ExpectConfig, doc="Per-method expectations of the gate.")
     margin: tuple = _key(
-        _no_margin,
-        _MarginAxes(),
+        no_margin,
+        MarginAxes(),
         doc="Axes of ``harness margin``: ``deviations.drho = { toward = 0.4, tolerance = "
         "0.005 }``, or ``box_scale = { toward = 3 }`` for the dispersion box.",
+    )
+    requirements: RequirementSpec = _key(
+        no_requirements,
+        RequirementsTable(),
+        doc='STL requirements: ``[requirements.<id>] formula = "always[30:250] (alpha_deg <= '
+        '12)"``, ``scale``, ``severity``, ``final``, ``doc``; ``disable = [ids]`` switches '
+        "defaults off (docs/guide/requirements.md).",
     )
     path: Path
     directory: Path
 
     _checks: ClassVar[tuple[Callable[[Mapping[str, Any]], None], ...]] = (
+        check_requirement_signals,
         _check_rk4_divides_period,
         _check_jsbsim_step_divides_period,
         _check_mismatch_needs_jsbsim,

@@ -34,7 +34,10 @@ from guidance.tmpsp import ControlBounds
 from guidance.vehicle import GhameModel
 from harness.config.scenario import Bounds, Scenario, bounds_dict
 from harness.errors import HarnessError, MissingExtraError, PlantFailure
-from harness.results.contract import run_row
+from harness.results.contract import VIOLATION_KINDS, judged_by_requirements, run_row
+from harness.results.requirements import evaluate_default, requirement_signals
+from harness.results.verdict import Judgement, judge_results, requirement_set
+from harness.sim.effective_truth import EFFECTIVE_COLUMNS
 from harness.sim.plants import make_plant
 from harness.sim.sensors import SensorMismatch, Sensors, sensor_std
 
@@ -47,7 +50,6 @@ NEES_BAND_95 = (0.4844, 11.1433)
 # Tolerance on counting a constraint violation: well below any physical significance
 # (1e-6 rad = 6e-5 deg), above the round-off of the QP and active-set solutions.
 VIOLATION_TOL = 1e-6
-VIOLATION_KINDS = ("alpha", "throttle", "alpha_rate")  # the keys of a violation count
 
 
 def build_law(method: str, scenario: Scenario, model: GhameModel, ref: Reference) -> GuidanceLaw:
@@ -150,6 +152,7 @@ class RunResult:
     u_cmd: list = field(default_factory=list)
     u_applied: list = field(default_factory=list)
     q_pa: list = field(default_factory=list)
+    q_step_max_pa: list = field(default_factory=list)
     step_ms: list = field(default_factory=list)
     x_ref: list = field(default_factory=list)
     terminal: dict = field(default_factory=dict)
@@ -162,12 +165,26 @@ class RunResult:
     plant_summary: dict = field(default_factory=dict)
     law_summary: dict = field(default_factory=dict)
     plant_history: list = field(default_factory=list)
+    #: What the run is judged against (harness.results.verdict.requirement_set), the plant it
+    #: flew and the EKF's clip (for the ``<d>_at_clip`` signals).
+    requirement_set: tuple = ()
+    plant_type: str = "point_mass"
+    beta_limit: float = float("nan")
+    beta_eff: list = field(default_factory=list)
+    step_history: list = field(default_factory=list)
+    alpha_start_rad: float = float("nan")
+    x_ref_final: np.ndarray | None = None
+    plant_final: dict = field(default_factory=dict)
 
     def to_pandas(self) -> pd.DataFrame:
         """Time history, one row per guidance step, SI columns with angles in degrees."""
+        return pd.DataFrame(self._columns())
+
+    def _columns(self) -> dict:
+        """The :meth:`to_pandas` columns, by name (empty before the first step)."""
         n = len(self.t_s)
         if n == 0:
-            return pd.DataFrame()
+            return {}
         x = np.array(self.x[:n])
         xr = np.array(self.x_ref[:n])
         uc = np.array(self.u_cmd)
@@ -186,6 +203,11 @@ class RunResult:
             "alpha_deg": np.degrees(ua[:, 0]),
             "throttle": ua[:, 1],
             "q_kpa": np.array(self.q_pa) / 1000.0,
+            # NaN for a step whose integration failed (the run ends in it)
+            "q_step_max_kpa": np.r_[
+                self.q_step_max_pa[:n], [np.nan] * (n - len(self.q_step_max_pa))
+            ]
+            / 1000.0,
             "guidance_step_ms": self.step_ms,
         }
         if self.x_hat:
@@ -209,11 +231,65 @@ class RunResult:
                 }
             )
         if self.beta_nees:
-            data["beta_nees"] = self.beta_nees[:n]
+            nees = self.beta_nees[:n]
+            data["beta_nees"] = nees + [math.nan] * (n - len(nees))  # a step not flown (JSBSim)
         if self.plant_history:
             for key in self.plant_history[0]:
                 data[key] = [row[key] for row in self.plant_history[:n]]
-        return pd.DataFrame(data)
+        # the effective deviations of each step flown (NaN for a step not flown to its end)
+        if self.beta_eff:
+            eff = np.full((n, 4), np.nan)
+            eff[: len(self.beta_eff)] = np.array(self.beta_eff[:n])
+            data.update(zip(EFFECTIVE_COLUMNS, eff.T, strict=True))
+        if self.step_history:
+            for key in self.step_history[0]:
+                col = [row[key] for row in self.step_history[:n]]
+                data[key] = col + [np.nan] * (n - len(col))
+        return data
+
+    def signal_history(self) -> dict[str, np.ndarray]:
+        """The histories requirements judge (:mod:`harness.results.requirements`), by column.
+
+        The :meth:`to_pandas` columns at the N guidance steps, then (a finished run) one more
+        sample at the final instant ``t_N = N period``: the final state, the reference's final
+        state and the plant's own columns there, every other per-step column (commands,
+        controls, q, EKF) holding its last value. Two columns more: ``alpha_prev_deg``, the
+        applied alpha in effect before each step (the plant's at the start for step 0; the
+        commanded rate is judged from it), and ``step_flown``, 1 at the guidance steps and 0
+        at the final instant.
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            Each of shape (N + 1,), or (N,) for a run that did not finish.
+        """
+        out = {k: np.asarray(v, dtype=float) for k, v in self._columns().items()}
+        n = len(self.t_s)
+        if n == 0:
+            return out
+        alpha = out["alpha_deg"]
+        out["alpha_prev_deg"] = np.concatenate(([math.degrees(self.alpha_start_rad)], alpha[:-1]))
+        out["step_flown"] = np.ones(n)
+        if self.status != "ok" or len(self.x) <= n or self.x_ref_final is None:
+            return out
+        out = {k: np.append(v, v[-1]) for k, v in out.items()}
+        x_f, r_f = np.asarray(self.x[n], dtype=float), np.asarray(self.x_ref_final, dtype=float)
+        out["t_s"][-1] = self.t_s[-1] + (self.t_s[-1] - self.t_s[-2] if n > 1 else 0.0)
+        for key, value in (
+            ("h_m", x_f[0]),
+            ("v_mps", x_f[1]),
+            ("gamma_deg", math.degrees(x_f[2])),
+            ("m_kg", x_f[3]),
+            ("h_ref_m", r_f[0]),
+            ("v_ref_mps", r_f[1]),
+            ("gamma_ref_deg", math.degrees(r_f[2])),
+        ):
+            out[key][-1] = value
+        for key, value in self.plant_final.items():
+            out[key][-1] = value
+        out["alpha_prev_deg"][-1] = alpha[-1]
+        out["step_flown"][-1] = 0.0
+        return out
 
     def summary(self, bounds: Bounds) -> dict:
         """The per-method entry of ``summary.json`` (file units: degrees, kPa)."""
@@ -224,8 +300,9 @@ class RunResult:
             extra["beta_estimate"] = dict(
                 zip(("drho", "dct", "dcl", "dcd"), final.tolist(), strict=True)
             )
-            # Against the deviations the plant flies at the final time (drifts, local density),
-            # or null where no four numbers describe the plant (beta_truth "none").
+            # Against the effective deviations of the last step (harness.sim.effective_truth:
+            # on the point mass its own), or null where no four numbers describe the plant
+            # (beta_truth "none").
             extra["beta_truth"] = self.beta_truth
             extra["beta_error"] = (
                 None
@@ -240,9 +317,14 @@ class RunResult:
                 )
             )
         if self.beta_nees:
-            extra["beta_nees_mean"] = float(np.mean(self.beta_nees))
+            nees = np.array(self.beta_nees)
+            # NaN at a step whose effective truth is undefined (JSBSim): the mean of the rest
+            extra["beta_nees_mean"] = float(
+                np.mean(nees) if np.all(np.isfinite(nees)) else np.nanmean(nees)
+            )
             extra["beta_nees_band_95"] = list(NEES_BAND_95)
-        return run_row(
+        b = bounds_dict(bounds)
+        row = run_row(
             self.method,
             self.status,
             self.reason,
@@ -251,9 +333,24 @@ class RunResult:
             self.violations,
             self.wall_s,
             self.step_ms,
-            bounds_dict(bounds),
+            b,
             extra,
         )
+        # A result without a history (built by hand) is judged on its row by Table 1 alone.
+        return judged_by_requirements(row, self.judge(b) if self.t_s else None)
+
+    def judge(self, bounds: dict) -> Judgement:
+        """The run against its requirement set (:mod:`harness.results.verdict`)."""
+        reqs = self.requirement_set or requirement_set(bounds, self.plant_type)
+        results = []
+        if self.t_s:
+            sig = requirement_signals(
+                self.signal_history(), beta_limit=self.beta_limit, bounds=bounds
+            )
+            results = evaluate_default(
+                reqs, sig, t_s=sig["t_s"], bounds=bounds, plant=self.plant_type
+            )
+        return judge_results(results, status=self.status)
 
 
 def violation_counts(
@@ -360,6 +457,11 @@ def _run_method(
     beta_true = scenario.deviations.as_array()
     u0 = ref.control_at(0.5 * period)
     res = RunResult(method=method, beta_true=beta_true)
+    res.plant_type = scenario.plant.type
+    res.beta_limit = scenario.ekf.beta_limit
+    res.requirement_set = requirement_set(
+        bounds_dict(scenario.bounds), scenario.plant.type, scenario.requirements
+    )
     no_steps = dict.fromkeys(VIOLATION_KINDS, 0)
     counts = {"commanded": no_steps, "applied": dict(no_steps)}
     plant_rng = rng.spawn(1)[0]  # the plant's and the sensor mismatch's stream
@@ -385,7 +487,15 @@ def _run_method(
     # the point-mass plant flies constant deviations
     beta_flown = np.ascontiguousarray(plant.effective_beta(), dtype=float) if nees else None
     history_row = getattr(plant, "history_row", None)
+    # The effective deviations of each step (harness.sim.effective_truth), known once it is
+    # flown: the truth of the estimate made at its start (the beta the law predicts the step
+    # with). The 6-DoF plant's NEES is judged against them, the point mass's as before.
+    effective = getattr(plant, "effective_beta", None)
+    step_row = getattr(plant, "step_row", None)
+    nees_flown = ekf_est is not None and not nees and effective is not None
     alpha_start = float(plant.u[0])  # the alpha rate of the first step is judged from it
+    res.alpha_start_rad = alpha_start
+    res.x_ref_final = ref.final_state
     perf = time.perf_counter
     # The per-step lists, bound once (the loop is the run's own cost beside the law's)
     t_hist, x_hist, u_cmd_hist, u_app_hist = res.t_s, res.x, res.u_cmd, res.u_applied
@@ -420,10 +530,22 @@ def _run_method(
                 res.beta_std.append(ekf_est.beta_std)
                 if nees:
                     res.beta_nees.append(_beta_nees(ekf_est, beta_flown))
-            q_max = max(q_max, plant.advance(period))
+            q_step = plant.advance(period)
+            res.q_step_max_pa.append(q_step)
+            q_max = max(q_max, q_step)
+            if effective is not None:
+                eff = np.ascontiguousarray(effective(), dtype=float)
+                res.beta_eff.append(eff)
+                if nees_flown:
+                    ok = bool(np.all(np.isfinite(eff)))
+                    res.beta_nees.append(_beta_nees(ekf_est, eff) if ok else math.nan)
+            if step_row is not None:
+                res.step_history.append(step_row())
             u_law_prev = law.u_expected
         x_f = plant.state
         res.x.append(x_f)
+        if history_row is not None:  # the plant's columns at the final instant
+            res.plant_final = history_row()
         dx = x_f - ref.final_state
         res.terminal = {
             "dh_m": float(dx[0]),
@@ -461,9 +583,16 @@ def _run_method(
             ", ".join(f"{k} {n}" for k, n in clipped.items() if n),
             len(res.t_s),
         )
-    effective = getattr(plant, "effective_beta", None)
+    # The truth of the final estimate: the effective deviations of the last step. "none" where
+    # no four numbers reproduce it (a component undefined: a zero nominal force, the model
+    # outside its envelope) and on a failed 6-DoF run (its last step was not flown to its end).
     if effective is not None and res.status == "ok":
         res.beta_true = effective()
-        res.beta_truth = "effective" if res.beta_true is not None else "none"
+        defined = res.beta_true is not None and bool(np.all(np.isfinite(res.beta_true)))
+        res.beta_truth = "effective" if defined else "none"
+        if not defined:
+            res.beta_true = None
+    elif plant.name != "point_mass":
+        res.beta_true, res.beta_truth = None, "none"
     res.wall_s = time.perf_counter() - start
     return res

@@ -1,1 +1,1 @@
-"""Verification studies on the campaign engine: margin, falsification, sensitivity."""
+"""Verification studies on the campaign engine: margin, falsification, sensitivity, rare events."""
