@@ -227,7 +227,8 @@ class MarginAxes(_Kind):
                 raise _Invalid(f"{path}: clip: expected true or false, got {_show(clip)}")
             for name in ("toward", "from"):
                 if name in axis:
-                    kind = _Number() if (name == "toward" and clip) else spec_kind
+                    free = name == "toward" and clip and path != BOX_SCALE
+                    kind = _Number() if free else spec_kind
                     try:
                         checked[name] = kind.check(axis[name])
                     except _Invalid as exc:

@@ -264,3 +264,15 @@ def test_resume_accepts_the_same_scenario_by_another_path(tmp_path, monkeypatch)
     other.write_text((sc_dir / "s.toml").read_text())
     with pytest.raises(StudyError, match="path"):
         Evaluator(load_scenario(other), out, {"kind": "t"}, executor="serial", resume=True)
+
+
+@pytest.mark.parametrize(
+    ("axis", "message"),
+    [
+        ("mismatch.inertia_scale = { toward = 9.0, clip = 1 }", "clip: expected true or false"),
+        ("box_scale = { toward = -1.0, clip = true }", "expected a number >= 0"),
+    ],
+)
+def test_the_margin_clip_parameter_is_checked(tmp_path, axis, message):
+    with pytest.raises(ScenarioError, match=message):
+        _scenario(tmp_path, f"[margin]\n{axis}\n" + NORMAL_BOX)
