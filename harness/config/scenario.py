@@ -179,6 +179,23 @@ def _check_mismatch_needs_jsbsim(values: Mapping[str, Any]) -> None:
             )
 
 
+#: The [mismatch] keys of the gust's peak velocity; all 0 = no gust.
+GUST_VELOCITY_KEYS = ("gust_north_mps", "gust_east_mps", "gust_down_mps")
+
+
+def _check_gust_within_flight(values: Mapping[str, Any]) -> None:
+    mis = values["mismatch"]
+    if not any(mis[k] for k in GUST_VELOCITY_KEYS):
+        return
+    start, duration = mis["gust_start_s"], values["reference"]["generator"]["duration_s"]
+    if start >= duration:
+        raise _Invalid(
+            f"the gust must start inside the flight ([reference.generator] duration_s = "
+            f"{num(duration)}), got {num(start)}",
+            key="mismatch.gust_start_s",
+        )
+
+
 def _default_aircraft(ctx: _Context) -> str:
     """The shipped GHAME aircraft (``aircraft/ghame/ghame.xml``, package data), absolute."""
     return str(resources.files("aircraft").joinpath("ghame", "ghame.xml"))
@@ -455,6 +472,30 @@ class MismatchConfig:
         0.0, _Number(ge=-300.0, le=300.0), doc="Constant wind towards east."
     )
     wind_down_mps: float = _key(0.0, _Number(ge=-100.0, le=100.0), doc="Constant wind downwards.")
+    # The discrete gust: JSBSim's 1 - cos gust (FGWinds, atmosphere/cosine-gust/*), fixed in
+    # NED. Its peak is the vector (gust_north_mps, gust_east_mps, gust_down_mps), reached after
+    # gust_rise_s, held gust_hold_s, gone after gust_fall_s more; all three 0 = no gust. +-100
+    # m/s per axis: a design gust at 20-30 km is ~30-70 m/s true airspeed (FAR 25.341's 26 ft/s
+    # EAS at 60 000 ft over the density ratio's root), so 100 m/s leaves room for margin studies.
+    gust_north_mps: float = _key(
+        0.0, _Number(ge=-100.0, le=100.0), doc="Peak 1-cos gust velocity towards north."
+    )
+    gust_east_mps: float = _key(
+        0.0, _Number(ge=-100.0, le=100.0), doc="Peak 1-cos gust velocity towards east."
+    )
+    gust_down_mps: float = _key(
+        0.0, _Number(ge=-100.0, le=100.0), doc="Peak 1-cos gust velocity downwards."
+    )
+    gust_start_s: float = _key(
+        0.0, _Number(ge=0.0, le=2000.0), doc="Time the gust begins to rise (inside the flight)."
+    )
+    gust_rise_s: float = _key(
+        1.0, _Number(gt=0.0, le=2000.0), doc="Gust rise time, 0 to peak as (1 - cos)/2."
+    )
+    gust_hold_s: float = _key(0.0, _Number(ge=0.0, le=2000.0), doc="Time the gust holds its peak.")
+    gust_fall_s: float = _key(
+        1.0, _Number(gt=0.0, le=2000.0), doc="Gust fall time, peak to 0 as (1 + cos)/2."
+    )
     turbulence_severity: float = _key(
         0.0,
         _Number(ge=0.0, le=7.0),
@@ -624,6 +665,7 @@ class Scenario:
         _check_jsbsim_step_divides_period,
         _check_mismatch_needs_jsbsim,
         _check_period_within_flight,
+        _check_gust_within_flight,
     )
 
     def to_dict(self) -> dict[str, Any]:

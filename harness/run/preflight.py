@@ -12,7 +12,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from guidance.reference import Reference
-from harness.config.scenario import Scenario
+from harness.config.scenario import GUST_VELOCITY_KEYS, Scenario
 from harness.errors import ScenarioError
 
 __all__ = ["check_aircraft", "preflight"]
@@ -45,6 +45,20 @@ def check_aircraft(scenario: Scenario) -> None:
         raise bad(f"not a JSBSim aircraft (root element <{root.tag}>, expected <fdm_config>)")
 
 
+def _check_gust_starts_in_flight(scenario: Scenario, t_final_s: float) -> None:
+    """A ``[mismatch]`` gust must start before the reference flight ends."""
+    mis = scenario.mismatch
+    if not any(getattr(mis, k) for k in GUST_VELOCITY_KEYS):
+        return
+    if mis.gust_start_s >= t_final_s:
+        raise ScenarioError(
+            scenario.path,
+            "mismatch.gust_start_s",
+            f"the gust must start inside the reference flight ({t_final_s:g} s), "
+            f"got {mis.gust_start_s:g}",
+        )
+
+
 def preflight(
     scenario: Scenario, *, reference: bool = True, cases: bool = False
 ) -> Reference | None:
@@ -70,7 +84,8 @@ def preflight(
     ------
     ScenarioError
         On a bad reference file or sidecar, a guidance period not shorter than the reference
-        flight, a bad aircraft file, a case table too large, or a drawn value out of range.
+        flight, a ``[mismatch]`` gust starting after it, a bad aircraft file, a case table too
+        large, or a drawn value out of range.
     """
     from harness.config.reference_io import read_reference
 
@@ -84,6 +99,7 @@ def preflight(
                 f"must be shorter than the reference flight ({ref.t_final_s:g} s), "
                 f"got {scenario.guidance.period_s:g}",
             )
+        _check_gust_starts_in_flight(scenario, ref.t_final_s)
     if scenario.plant.type == "jsbsim":
         check_aircraft(scenario)
     if cases and scenario.campaign.dispersions:

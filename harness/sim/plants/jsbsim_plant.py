@@ -69,6 +69,16 @@ Mismatch catalogue (``[mismatch]``, each off at its default):
   1-4 (FGWinds' POE table): at the reference's 20-23 km only 5-7 give gusts (5: 1.5 m/s,
   6: 2.4 m/s, 7: 3.3 m/s 1-sigma at 65 000 ft). The filter states are C++ statics shared by every
   JSBSim instance of a process (they decay within ~1 s);
+- discrete gust: JSBSim's one-minus-cosine gust (FGWinds, ``atmosphere/cosine-gust/*``) in its
+  local (NED) frame (``frame`` = 3), the direction and magnitude those of the peak vector
+  ``gust_ned_mps``. The wind it adds, ``w(t) = f(t - t0) g`` with ``f`` rising as
+  ``(1 - cos(pi s / rise)) / 2`` to 1, held ``hold``, falling as ``(1 + cos(pi s' / fall)) / 2``
+  to 0, and 0 before and after (FGWinds::CosineGustProfile), shows in
+  ``atmosphere/total-wind-*-fps``. JSBSim has no start time: ``atmosphere/cosine-gust/start``
+  is set once, before the frame that ends at ``t0``, ``gust_start_s`` rounded to the JSBSim
+  step (``dt_s`` at the earliest), so the wind of the state at a JSBSim step t (a frame
+  computes its wind after its propagation) is ``f(t - t0)``. ``run_ic`` stops a running gust
+  and the plant's last ``run_ic`` comes before the gust is set;
 - density: ``drho + gradient (h - h0) + amplitude sin(2 pi (h - h0) / wavelength)``;
 - deviations drifting in time: ``d(t) = d + drift t / 100 s`` for drho, dct, dcl, dcd, with t
   the frame's ``simulation/sim-time-sec`` (``ghame/deviation/<d>-drift-per-s``);
@@ -177,6 +187,7 @@ _STOP_TOL_DEG = 1e-6
 PLANET_FILE = Path("planets") / "spherical_fixed.xml"
 _ISCALE_POINTS = range(4, 11)  # xp, xm, yp, ym, zp, zm, cg
 _TURBULENCE_MILSPEC = 3
+_GUST_FRAME_LOCAL = 3  # FGWinds::eGustFrame gfLocal: the gust direction in NED
 _NOMINAL_TABLES: NominalTables | None = None
 
 
@@ -212,6 +223,12 @@ class JsbsimPlantConfig:
     drift_per_100s: tuple[float, float, float, float]
     """Time drift of each deviation per 100 s."""
     wind_ned_mps: tuple[float, float, float]
+    gust_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Peak velocity of the 1 - cos gust, NED [m/s]; all 0 = no gust."""
+    gust_start_s: float = 0.0
+    gust_rise_s: float = 1.0
+    gust_hold_s: float = 0.0
+    gust_fall_s: float = 1.0
     turbulence_severity: float
     density_gradient_per_km: float
     density_wave_amplitude: float
@@ -267,6 +284,7 @@ class JsbsimPlant:
         self.u = np.clip(np.array(u0, dtype=float), limits.u_min, limits.u_max)
         self._iscale_w = np.zeros(3)  # inertia-scale point-mass weights w_x, w_y, w_z [kg]
         self._wind_ned = np.array(cfg.wind_ned_mps, dtype=float)
+        self._gust_frame = -1  # the frame (from t = 0) before which the gust starts; -1: none
         self._model = model
         self._effective = np.full(4, math.nan)  # effective deviations of the last step flown
         self._flown = (math.nan,) * 5  # its q-weighted alpha, Mach, elevator, throttle, spread
@@ -472,6 +490,7 @@ class JsbsimPlant:
         self._set_ic(alpha, q0, de_trim)  # run_ic also updates the mass properties
         for axis, value in zip(("north", "east", "down"), self._wind_ned, strict=True):
             self.fdm[f"atmosphere/wind-{axis}-fps"] = value / FTPS_TO_MPS
+        self._arm_gust()
         self._schedule()
         self._engage_autopilot(de_trim, q0)
         self.de_trim_deg = de_trim
@@ -492,6 +511,43 @@ class JsbsimPlant:
                     f"JSBSim initial condition: expected {name} = {want:.6g} {unit}, "
                     f"got {value:.6g} {unit}"
                 )
+
+    def _arm_gust(self) -> None:
+        """Set JSBSim's 1 - cos gust (module docstring) and the frame that starts it."""
+        cfg = self.cfg
+        gust = np.array(cfg.gust_ned_mps, dtype=float)
+        magnitude = float(np.linalg.norm(gust))
+        if magnitude == 0.0:
+            return
+        fdm = self.fdm
+        for name, value in (
+            ("startup-duration-sec", cfg.gust_rise_s),
+            ("steady-duration-sec", cfg.gust_hold_s),
+            ("end-duration-sec", cfg.gust_fall_s),
+            ("magnitude-ft_sec", magnitude / FTPS_TO_MPS),
+            ("frame", _GUST_FRAME_LOCAL),
+        ):
+            fdm[f"atmosphere/cosine-gust/{name}"] = value
+        for axis, value in zip("XYZ", gust / magnitude, strict=True):
+            fdm[f"atmosphere/cosine-gust/{axis}-velocity-ft_sec"] = float(value)
+        self._gust_start = self._node("atmosphere/cosine-gust/start")
+        self._gust_frame = max(round(cfg.gust_start_s / self.dt_s) - 1, 0)
+
+    def _run_frames(self, k: int, j: int, gust: int) -> int:
+        """Run the step's JSBSim frames k .. j - 1, starting the gust before frame ``gust``.
+
+        Returns the index of the next frame (less than ``j`` when ``run()`` failed).
+        """
+        run = self.fdm.run
+        if k <= gust < j:
+            while k < gust and run():
+                k += 1
+            if k < gust:
+                return k
+            self._gust_start.set_double_value(1.0)
+        while k < j and run():
+            k += 1
+        return k
 
     def _trim_keys(self) -> str:
         """The scenario keys off their neutral value that move the pitch trim, for the reason."""
@@ -644,17 +700,16 @@ class JsbsimPlant:
             ap[name].set_double_value(0.0)
         ap["qbar-max-psf"].set_double_value(q0)
         ap["elevator-max-deg"].set_double_value(self._de_max_deg)
-        run, dt, t0 = self.fdm.run, self.dt_s, self.t_s
+        dt, t0 = self.dt_s, self.t_s
+        gust = self._gust_frame - self._n_steps  # this step's frame that starts the gust
         k = 0
         samples = []  # the forces flown at a few frames, for the effective deviations
         for j in sample_frames(n):
-            while k < j and run():
-                k += 1
+            k = self._run_frames(k, j, gust)
             if k < j:
                 break
             samples.append(self._force_sample())
-        while k < n and run():
-            k += 1
+        k = self._run_frames(k, n, gust)
         self._step_effective(samples)
         self._ground_check(t0 + k * dt, k)  # before anything an impact may have caused
         if k < n:
