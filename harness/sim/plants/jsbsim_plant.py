@@ -77,8 +77,10 @@ Mismatch catalogue (``[mismatch]``, each off at its default):
   ``atmosphere/total-wind-*-fps``. JSBSim has no start time: ``atmosphere/cosine-gust/start``
   is set once, before the frame that ends at ``t0``, ``gust_start_s`` rounded to the JSBSim
   step (``dt_s`` at the earliest), so the wind of the state at a JSBSim step t (a frame
-  computes its wind after its propagation) is ``f(t - t0)``. ``run_ic`` stops a running gust
-  and the plant's last ``run_ic`` comes before the gust is set;
+  computes its wind after its propagation) is ``f(t - t0)`` (JSBSim sums its elapsed time
+  frame by frame, and may end the gust one frame early, at ``f = (1 - cos(pi dt / fall)) / 2``
+  of the peak). ``run_ic`` stops a running gust; the plant's last ``run_ic`` comes before the
+  gust is set;
 - density: ``drho + gradient (h - h0) + amplitude sin(2 pi (h - h0) / wavelength)``;
 - deviations drifting in time: ``d(t) = d + drift t / 100 s`` for drho, dct, dcl, dcd, with t
   the frame's ``simulation/sim-time-sec`` (``ghame/deviation/<d>-drift-per-s``);
