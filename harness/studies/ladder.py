@@ -12,7 +12,7 @@ step  group       adds
                   the autopilot and the actuators, JSBSim's atmosphere
 2     aero_deck   the scenario's aero deck (GHAME6: the 6-DoF tables)
 3     earth       the scenario's Earth (rotating WGS84, J2 gravity), position, heading
-4     atmosphere  winds, turbulence, density gradient, wave and drift
+4     atmosphere  winds, the gust, turbulence, density gradient, wave and drift
 5     sensors     sensor biases, noise scale, lag
 6     vehicle     CG, inertia, elevator effectiveness, thrust misalignment, Isp,
                   coefficient drifts
@@ -184,11 +184,18 @@ STEPS: tuple[Step, ...] = (
         4,
         "atmosphere",
         "JSBSim, + atmosphere and wind items",
-        "winds, turbulence, density gradient, wave and drift",
+        "winds, the gust, turbulence, density gradient, wave and drift",
         (
             "mismatch.wind_north_mps",
             "mismatch.wind_east_mps",
             "mismatch.wind_down_mps",
+            "mismatch.gust_north_mps",
+            "mismatch.gust_east_mps",
+            "mismatch.gust_down_mps",
+            "mismatch.gust_start_s",
+            "mismatch.gust_rise_s",
+            "mismatch.gust_hold_s",
+            "mismatch.gust_fall_s",
             "mismatch.turbulence_severity",
             "mismatch.density_gradient_per_km",
             "mismatch.density_wave_amplitude",
