@@ -189,11 +189,13 @@ def nominal_runs() -> dict[str, dict]:
 
 @pytest.mark.jsbsim
 def test_default_keys_leave_jsbsim_nominal_bit_identical():
-    """Every field of every method's summary equals the one flown before the gust existed."""
+    """Every field of every method's summary equals the one flown before the gust existed
+    (fields the summary gained since are left out)."""
     want = json.loads(BASELINE.read_text())["runs"]
     got = nominal_runs()
     assert set(got) == set(want), f"methods {sorted(want)} expected, got {sorted(got)}"
-    diff = golden.differences(got, want)
+    # a field added to the summary since (the contract adds fields freely) is not compared
+    diff = [d for d in golden.differences(got, want) if not d.endswith(": new")]
     assert not diff, f"{len(diff)} fields differ from {BASELINE.name}:\n" + "\n".join(diff[:20])
     assert not math.isnan(want["proposed"]["terminal.dh_m"]), "a baseline worth comparing"
 
