@@ -37,6 +37,7 @@ from harness.cli import (
     check,
     compare,
     falsify,
+    ladder,
     margin,
     reference,
     report,
@@ -68,6 +69,7 @@ SUBCOMMANDS: tuple[Callable[[argparse._SubParsersAction], argparse.ArgumentParse
     margin.add_parser,
     falsify.add_parser,
     sensitivity.add_parser,
+    ladder.add_parser,
     warmup.add_parser,
 )
 

@@ -17,6 +17,7 @@ from harness.cli.options import (
     RESUME,
     SCENARIO,
     add_out,
+    int_at_least,
     methods_arg,
     print_error,
     samples_arg,
@@ -83,6 +84,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         type=samples_arg,
         help=f"number of cases (overrides [campaign]; at most {MAX_CASES_TEXT})",
     )
+    parser.add_argument(
+        "--batch",
+        type=int_at_least(1),
+        metavar="N",
+        help="cases per executor task (default: sized to about 1 s of flying per task)",
+    )
     add_out(parser, "results/<scenario name>", "campaign directory")
     parser.add_argument(
         "--save-histories", action="store_true", help="write DIR/histories/case_*_<method>.csv"
@@ -101,6 +108,7 @@ def run(args: argparse.Namespace) -> int:
     from harness.config.vehicle_data import load_ghame3
     from harness.run.campaign import discard_empty, format_campaign, run_campaign
     from harness.run.executors import ExecutorError
+    from harness.run.options import ExecutionOptions
     from harness.run.preflight import preflight
 
     if args.samples is not None and not 1 <= args.samples <= MAX_CASES:
@@ -140,13 +148,16 @@ def run(args: argparse.Namespace) -> int:
                 out,
                 samples=args.samples,
                 methods=methods,
-                executor=args.executor,
-                workers=args.workers,
-                scheduler=args.scheduler,
-                resume=args.resume,
+                options=ExecutionOptions(
+                    executor=args.executor,
+                    workers=args.workers,
+                    scheduler=args.scheduler,
+                    resume=args.resume,
+                    progress=progress,
+                    batch=args.batch,
+                ),
                 overwrite=args.overwrite,
                 save_histories=args.save_histories,
-                progress=progress,
             )
         except KeyboardInterrupt:
             return interrupted(out)

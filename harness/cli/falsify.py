@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from functools import partial
 
-from harness.cli.options import EXIT_OK, int_at_least, methods_arg
+from harness.cli.options import int_at_least, methods_arg
 from harness.cli.report import report_if_asked
 from harness.cli.studies import add_study_parser, run_study
 from harness.errors import HarnessError
@@ -41,6 +41,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 
 def run(args: argparse.Namespace) -> int:
     """Run a falsification; print the worst case found."""
+    from harness.studies.engine import study_exit_code
     from harness.studies.falsify import format_falsify, run_falsify
 
     methods = methods_arg(args.methods)
@@ -61,4 +62,4 @@ def run(args: argparse.Namespace) -> int:
     print(format_falsify(doc))
     print(f"\nresults: {out}/falsify.json, {out}/worst.toml")
     report_if_asked(args, out)
-    return EXIT_OK
+    return study_exit_code(doc)  # 1 when the search found a violation

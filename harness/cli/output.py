@@ -1,8 +1,8 @@
 """The one command path: where a command writes, the lock on it, and how it stops.
 
 Every command that writes resolves its output here, through :func:`output_dir` (a results
-folder: run, campaign, margin, falsify, sensitivity) or :func:`output_file` (case, report,
-compare, reference):
+folder: run, campaign, margin, falsify, sensitivity, ladder) or :func:`output_file` (case,
+report, compare, reference); both resolve the path with :func:`resolve_out`:
 
 - the default folder is ``results/<safe name>`` (:func:`safe_folder_name`: a scenario named
   ``../../x`` writes ``results/x``, never above the working folder);
@@ -55,7 +55,7 @@ __all__ = [
 _LOG = logging.getLogger("harness.cli.app")
 
 #: The kinds of result a folder can hold (one at a time).
-KINDS = ("run", "campaign", "margin", "falsify", "sensitivity")
+KINDS = ("run", "campaign", "margin", "falsify", "sensitivity", "ladder")
 #: The lock file of a results folder (removed when its writer ends).
 LOCK_NAME = ".harness.lock"
 #: Pseudo file systems no result is ever written to.
@@ -67,6 +67,7 @@ _STUDY_FILES = {
     "margin": ("manifest.jsonl", "study.json", "margin.json", "margin.txt"),
     "falsify": ("manifest.jsonl", "study.json", "falsify.json", "worst.toml"),
     "sensitivity": ("manifest.jsonl", "study.json", "sensitivity.json"),
+    "ladder": ("manifest.jsonl", "study.json", "ladder.json"),
 }
 
 

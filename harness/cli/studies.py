@@ -12,6 +12,7 @@ kept and ``--resume`` named.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -42,6 +43,11 @@ def add_study_parser(
         parents=[SCENARIO, EXECUTION, METHODS, RESUME, OVERWRITE, QUIET, REPORT],
         **kwargs,
     )
+    parser.add_argument(
+        "--clip",
+        action="store_true",
+        help="cut a box or axis reaching values the scenario refuses to the values it accepts",
+    )
     add_out(parser, f"results/<scenario name>_{kind}", "study directory")
     return parser
 
@@ -58,8 +64,8 @@ def run_study(
     kind : str
         ``"margin"``, ``"falsify"`` or ``"sensitivity"``.
     study : callable
-        ``study(scenario, out, executor=, workers=, scheduler=, resume=, progress=)``, the
-        study's own options bound.
+        ``study(scenario, out, options=, clip=, announce=)``, the study's own options bound
+        (``options`` an :class:`~harness.run.options.ExecutionOptions`).
     methods : tuple of str
         The methods it flies (for the first compile).
 
@@ -74,6 +80,7 @@ def run_study(
     from harness.cli.warmup import compile_first
     from harness.config.scenario import load_scenario
     from harness.config.vehicle_data import load_ghame3
+    from harness.run.options import ExecutionOptions
     from harness.run.preflight import preflight
 
     if args.resume and args.overwrite:
@@ -100,11 +107,15 @@ def run_study(
             doc = study(
                 scenario,
                 out,
-                executor=args.executor,
-                workers=args.workers,
-                scheduler=args.scheduler,
-                resume=args.resume,
-                progress=progress,
+                options=ExecutionOptions(
+                    executor=args.executor,
+                    workers=args.workers,
+                    scheduler=args.scheduler,
+                    resume=args.resume,
+                    progress=progress,
+                ),
+                clip=args.clip,
+                announce=lambda line: bar.write(line, file=sys.stderr),
             )
         except KeyboardInterrupt:
             return interrupted(out, "run", "study")

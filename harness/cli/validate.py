@@ -5,7 +5,7 @@ the schema (:func:`harness.config.scenario.load_scenario`), the reference file a
 sidecar, the aircraft file and the JSBSim plant built from it at the initial state, the
 campaign's case table (its size and every drawn value in its key's range), and the
 ``[margin]`` axes as ``harness margin`` checks them (:func:`harness.run.preflight.preflight`,
-:func:`harness.studies.margin.check_margin_table`).
+:func:`harness.studies.margin.margin_axes`).
 """
 
 from __future__ import annotations
@@ -50,12 +50,12 @@ def check_scenario(path: str, *, require_reference: bool = True):
     """
     from harness.config.scenario import load_scenario
     from harness.run.preflight import preflight
-    from harness.studies.margin import check_margin_table
+    from harness.studies.margin import margin_axes
 
     scenario = load_scenario(path, require_reference=require_reference)
     preflight(scenario, reference=require_reference, cases=True, plant=True)
     if scenario.margin:
-        check_margin_table(scenario)
+        margin_axes(scenario)
     return scenario
 
 
