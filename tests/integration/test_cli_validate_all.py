@@ -34,7 +34,7 @@ def _one_line(capsys) -> str:
             "[campaign.dispersions]\n"
             'deviations.drho = { dist = "uniform", low = -0.1, high = 0.1 }\n'
             "[margin]\nbox_scale = { toward = 1000.0 }\n",
-            "outside its range",
+            "which the scenario refuses",
         ),
     ],
 )
