@@ -12,9 +12,11 @@ The hostile set (issue 22 point 3, issue 17 items 10-11):
 Each hostile invocation must exit 2 with exactly one stderr line, no traceback, and leave the
 sandbox byte for byte as it was. Cells that do not apply are left out of the table and named
 here: ``validate``, ``bench``, ``check`` and ``warmup`` write nothing (their path argument is
-tested instead); a report or comparison ``--out`` that is a folder is a valid place for it
-(the report goes inside), so "a folder holding another kind" does not apply to ``report``,
-``compare`` and ``case`` (whose ``--out`` is a file: a folder there is tested as "a folder").
+tested instead); ``ladder`` gets the ``--out`` cells only (a whole ladder of flights is too
+long for the name cell; its default folder comes from the same function); a report or
+comparison ``--out`` that is a folder is a valid place for it (the report goes inside), so "a
+folder holding another kind" does not apply to ``report``, ``compare`` and ``case`` (whose
+``--out`` is a file: a folder there is tested as "a folder").
 """
 
 from __future__ import annotations
@@ -129,6 +131,11 @@ FOLDER_COMMANDS: dict[str, Callable[[dict], list[str]]] = {
         "serial",
     ],
 }
+# The ladder flies a whole ladder of plants: its hostile --out cells only (refused before any
+# run); its default folder is the studies' (results/<safe name>_ladder, same function).
+OUT_ONLY: dict[str, Callable[[dict], list[str]]] = {
+    "ladder": lambda s: ["ladder", str(s["scenario"]), "--executor", "serial"],
+}
 FILE_COMMANDS: dict[str, Callable[[dict], list[str]]] = {
     "report": lambda s: ["report", str(s["work"] / "run1")],
     "compare": lambda s: ["compare", str(s["work"] / "run1"), str(s["work"] / "camp")],
@@ -175,11 +182,12 @@ def _need_ro(s: dict, what: str) -> None:
 
 
 @pytest.mark.parametrize("what", list(HOSTILE_OUT))
-@pytest.mark.parametrize("command", list(FOLDER_COMMANDS))
+@pytest.mark.parametrize("command", [*FOLDER_COMMANDS, *OUT_ONLY])
 def test_folder_commands_refuse_a_hostile_out(sandbox, capsys, command, what):
     _need_ro(sandbox, what)
     out = HOSTILE_OUT[what](sandbox) or _other_kind(sandbox, command)
-    line = _one_line_exit_2([*FOLDER_COMMANDS[command](sandbox), "--out", out], sandbox, capsys)
+    argv = {**FOLDER_COMMANDS, **OUT_ONLY}[command](sandbox)
+    line = _one_line_exit_2([*argv, "--out", out], sandbox, capsys)
     assert out in line or "--out" in line, line
 
 
