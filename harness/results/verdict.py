@@ -28,6 +28,8 @@ __all__ = [
     "VERDICTS",
     "Judgement",
     "RequirementSpec",
+    "check_requirement_ids",
+    "requirement_robustness",
     "judge_results",
     "meets",
     "miss_message",
@@ -135,6 +137,38 @@ def judge_results(results: Sequence[R.RequirementResult], *, status: str = "ok")
     else:
         verdict = "PASS"
     return Judgement(verdict, robustness, binding, table, fails + warns)
+
+
+def requirement_robustness(row: Mapping[str, Any], ids: Sequence[str]) -> tuple[float, str]:
+    """The least robustness over the requirements `ids` of a stored (nested) run row.
+
+    A failed run, or a requirement the row does not hold, gives
+    (:data:`R.FAILED_ROBUSTNESS`, ``"failed"``): a missing answer is never a pass.
+    """
+    if row.get("status") != "ok":
+        return R.FAILED_ROBUSTNESS, "failed"
+    table = row.get("requirements") or {}
+    worst, binding = math.inf, ""
+    for rid in ids:
+        entry = table.get(rid)
+        r = entry.get("robustness") if isinstance(entry, Mapping) else None
+        if not isinstance(r, int | float) or not math.isfinite(r):
+            return R.FAILED_ROBUSTNESS, "failed"
+        if r < worst:
+            worst, binding = float(r), rid
+    return max(worst, R.ROBUSTNESS_FLOOR), binding
+
+
+def check_requirement_ids(ids: Iterable[str], reqs: Sequence[R.Requirement]) -> tuple[str, ...]:
+    """`ids` checked against a requirement set (``--requirement``); ValueError names the rest."""
+    known = [r.id for r in reqs if r.enabled]
+    out = tuple(ids)
+    unknown = [i for i in out if i not in known]
+    if unknown:
+        raise ValueError(
+            f"no requirement {', '.join(unknown)} in the scenario's set (it has {', '.join(known)})"
+        )
+    return out
 
 
 def row_verdict(row: Mapping[str, Any]) -> str:

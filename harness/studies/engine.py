@@ -39,8 +39,13 @@ from typing import Any
 from harness.config.dispersions import MAX_CASES, WARN_CASES
 from harness.config.scenario import Scenario
 from harness.errors import HarnessError
-from harness.results.contract import robustness
+from harness.results.contract import TERMINAL, robustness
 from harness.results.io import _jsonable, write_json
+from harness.results.verdict import (
+    check_requirement_ids,
+    requirement_robustness,
+    requirement_set,
+)
 from harness.run.campaign import case_scenario_dict, run_case
 from harness.run.case import absolute_paths
 from harness.run.executors import SerialExecutor
@@ -150,6 +155,10 @@ class Outcome:
         if self.passed:
             return ""
         b = self.binding
+        if b not in TERMINAL and b != "q_max_kpa" and not b.startswith("commanded."):
+            entry = (self.row.get("requirements") or {}).get(b, {})
+            r = entry.get("robustness", self.robustness)
+            return f"requirement {b}: robustness {r:.4g} < 0 (seed {self.evaluation.seed})"
         if b.startswith("commanded."):
             n = self.row["violations"]["commanded"][b.split(".", 1)[1]]
             return f"{n} commanded {b.split('.', 1)[1]} violation(s)"
@@ -299,7 +308,21 @@ class Evaluator:
         # The file itself, however it was named (relative, absolute, from another folder): a
         # resume compares content and file, as a campaign does, never the path string.
         self.path = str(Path(scenario.path).resolve())
+        self.requirement_set = requirement_set(
+            self.bounds, scenario.plant.type, scenario.requirements
+        )
+        try:
+            self.requirement_ids = check_requirement_ids(
+                settings.get("requirements") or (), self.requirement_set
+            )
+        except ValueError as exc:
+            raise StudyError(f"--requirement: {exc}") from None
+        # what a value must hold, named in the study's JSON
+        used = self.requirement_ids or tuple(
+            r.id for r in self.requirement_set if r.enabled and r.severity == "fail"
+        )
         self.settings = {
+            "requirement_set": list(used),
             "scenario": self.base,
             "path": self.path,
             "timeout_s": self.timeout_s,
@@ -374,7 +397,14 @@ class Evaluator:
 
     def _outcome(self, ev: Evaluation, row: dict[str, Any]) -> Outcome:
         bounds = _bounds_of(self.bounds, dict(ev.values))
-        r, binding = robustness(row, bounds)
+        if self.requirement_ids:  # --requirement: the limit state of those requirements alone
+            r, binding = requirement_robustness(row, self.requirement_ids)
+        elif "requirements" in row and row.get("status") == "ok":
+            # the run's own judgement: every fail-severity requirement of its set (on the
+            # default set, robustness(row, bounds) to the bit)
+            r, binding = float(row["robustness"]), str(row["binding"])
+        else:
+            r, binding = robustness(row, bounds)
         return Outcome(ev, row, r, binding, bounds)
 
     def _task(self, ev: Evaluation, case_id: int) -> dict[str, Any]:

@@ -248,6 +248,7 @@ def run_falsify(
     last_digit: bool = True,
     options: ExecutionOptions | None = None,
     announce: Callable[[str], None] | None = None,
+    requirements: Sequence[str] | None = None,
 ) -> dict[str, Any]:
     """Falsify one method over the scenario's dispersion box (see the module docstring).
 
@@ -259,6 +260,9 @@ def run_falsify(
         Run the last-digit test of the worst case (2 + ``LAST_DIGIT_SEEDS`` runs).
     announce : callable, optional
         ``announce(line)`` for the lines to show before the study starts; default: the log.
+    requirements : sequence of str, optional
+        The requirement ids a value must hold (``--requirement``); default every
+        fail-severity requirement of the scenario's set.
 
     Returns
     -------
@@ -315,6 +319,7 @@ def run_falsify(
         "box": {k: list(v) for k, v in ends.items()},
         "clipped": box.clipped,
         "last_digit": last_digit,
+        "requirements": list(requirements) if requirements else None,
     }
     ev = Evaluator(
         scenario,

@@ -396,6 +396,7 @@ def run_margin(
     last_digit: bool = True,
     options: ExecutionOptions | None = None,
     announce: Callable[[str], None] | None = None,
+    requirements: Sequence[str] | None = None,
 ) -> dict[str, Any]:
     """Run the margin study of a scenario's ``[margin]`` axes and write ``DIR/margin.json``.
 
@@ -419,6 +420,9 @@ def run_margin(
     announce : callable, optional
         ``announce(line)`` for the lines to show before the study starts (its evaluation
         count, each axis cut); default: the log.
+    requirements : sequence of str, optional
+        The requirement ids a value must hold (``--requirement``); default every
+        fail-severity requirement of the scenario's set.
 
     Returns
     -------
@@ -450,6 +454,7 @@ def run_margin(
         "seeds": seed_list,
         "axes": stored,
         "last_digit": last_digit,
+        "requirements": list(requirements) if requirements else None,
     }
     ev = Evaluator(
         scenario,

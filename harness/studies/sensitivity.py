@@ -33,7 +33,7 @@ from __future__ import annotations
 import logging
 import math
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -128,6 +128,7 @@ def run_sensitivity(
     last_digit: bool = True,
     options: ExecutionOptions | None = None,
     announce: Callable[[str], None] | None = None,
+    requirements: Sequence[str] | None = None,
 ) -> dict[str, Any]:
     """Global sensitivity of one method over the dispersion box; writes ``sensitivity.json``.
 
@@ -147,6 +148,9 @@ def run_sensitivity(
         Run the last-digit test at the box centre (5 runs).
     announce : callable, optional
         ``announce(line)`` for the lines to show before the study starts; default: the log.
+    requirements : sequence of str, optional
+        The requirement ids a value must hold (``--requirement``); default every
+        fail-severity requirement of the scenario's set.
 
     Returns
     -------
@@ -191,6 +195,7 @@ def run_sensitivity(
         "box": {k: list(v) for k, v in ends.items()},
         "clipped": box.clipped,
         "last_digit": last_digit,
+        "requirements": list(requirements) if requirements else None,
     }
     ev = Evaluator(
         scenario,
