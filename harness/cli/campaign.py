@@ -8,15 +8,15 @@ from pathlib import Path
 from harness.cli.options import (
     EXECUTION,
     EXIT_INTERRUPTED,
-    EXIT_NOT_MET,
-    EXIT_OK,
     METHODS,
     OVERWRITE,
     QUIET,
     REPORT,
     RESUME,
     SCENARIO,
+    STRICT,
     add_out,
+    gate_exit,
     int_at_least,
     methods_arg,
     print_error,
@@ -71,7 +71,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     """Register ``harness campaign SCENARIO [--samples N] [--workers N] [--executor E] ...``."""
     parser = subparsers.add_parser(
         "campaign",
-        parents=[SCENARIO, EXECUTION, METHODS, RESUME, OVERWRITE, QUIET, REPORT],
+        parents=[SCENARIO, EXECUTION, METHODS, STRICT, RESUME, OVERWRITE, QUIET, REPORT],
         help="run a Monte Carlo campaign of a scenario's [campaign] dispersions",
         description="Draw the case table of the scenario's [campaign] table, fly every method "
         "on every case and write DIR/cases.csv, manifest.jsonl (as each case ends), "
@@ -172,12 +172,5 @@ def run(args: argparse.Namespace) -> int:
     print(format_campaign(summary))
     print(f"\nresults: {out}/summary.json, {out}/results.csv")
     report_if_asked(args, out)
-    # A failed case of an `any` method (flown for comparison) does not fail the campaign.
-    failed = {
-        name: m["n_failed"]
-        for name, m in summary["methods"].items()
-        if m["n_failed"] and scenario.expect.of(name) != "any"
-    }
-    for name, n in failed.items():
-        print_error(f"{name}: {n} failed case{'s' if n != 1 else ''} (see results.csv, reason)")
-    return EXIT_NOT_MET if failed else EXIT_OK
+    # The campaign's gate is check's: every case of a `within` law meets it, or exit 1.
+    return gate_exit(out, strict=args.strict)

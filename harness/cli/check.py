@@ -14,7 +14,7 @@ import argparse
 import json
 import logging
 
-from harness.cli.options import EXIT_NOT_MET, EXIT_OK, METHODS, print_error
+from harness.cli.options import EXIT_NOT_MET, EXIT_OK, METHODS, STRICT, print_error
 from harness.cli.report import results_dirs
 from harness.errors import HarnessError
 
@@ -41,7 +41,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     """Register ``harness check RESULTS_DIR [--bounds FILE] [--methods A,B] [--json] ...``."""
     parser = subparsers.add_parser(
         "check",
-        parents=[METHODS],
+        parents=[METHODS, STRICT],
         help="pass/fail of a run or campaign against its bounds (for CI)",
         description="Check every method (every case of a campaign) against the terminal "
         "tolerances, the q limit and the control bounds: the scenario's [bounds] stored in "
@@ -57,11 +57,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     )
     parser.add_argument(
         "--json", action="store_true", help="print the verdict as JSON on stdout (no table)"
-    )
-    parser.add_argument(
-        "--strict",
-        action="store_true",
-        help="a WARN verdict misses `within` too (default: within is met by PASS or WARN)",
     )
     parser.add_argument(
         "--max-p-fail",

@@ -19,6 +19,7 @@ import argparse
 import difflib
 import sys
 from collections.abc import Callable
+from pathlib import Path
 from typing import NoReturn
 
 from harness.errors import HarnessError
@@ -181,6 +182,34 @@ REPORT.add_argument(
     action="store_true",
     help="build DIR/report.html and DIR/report.pdf at the end (see `harness report`)",
 )
+
+#: ``--strict``: a WARN verdict misses ``within`` too (run, campaign, check alike).
+STRICT = _parent()
+STRICT.add_argument(
+    "--strict",
+    action="store_true",
+    help="a WARN verdict misses `within` too (default: within is met by PASS or WARN)",
+)
+
+
+def gate_exit(results: Path, *, strict: bool = False) -> int:
+    """The gate of ``run``, ``campaign`` and ``check``: one judge, one wording, one exit code.
+
+    Every method of the results folder is judged by :func:`harness.results.gate.check_results`
+    (its verdicts against its ``[expect]``); each miss is one stderr line ``gate: ...``.
+
+    Returns
+    -------
+    int
+        :data:`EXIT_OK` when every method meets its expectation, else :data:`EXIT_NOT_MET`.
+    """
+    from harness.results.gate import check_results, gate_messages
+
+    _, checks, summary = check_results(results, strict=strict)
+    for line in gate_messages(checks, summary.get("kind") == "campaign"):
+        print_error(f"gate: {line}")
+    return EXIT_OK if all(c.meets for c in checks) else EXIT_NOT_MET
+
 
 #: ``--methods A,B``: a subset of the scenario's methods.
 METHODS = _parent()

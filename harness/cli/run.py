@@ -4,26 +4,24 @@ from __future__ import annotations
 
 import argparse
 import logging
-from collections.abc import Sequence
 
 from harness.cli.options import (
-    EXIT_NOT_MET,
-    EXIT_OK,
     METHODS,
     OVERWRITE,
     QUIET,
     REPORT,
     SCENARIO,
+    STRICT,
     add_out,
+    gate_exit,
     methods_arg,
-    print_error,
 )
 from harness.cli.output import locked, output_dir
 from harness.cli.report import report_if_asked
 from harness.cli.warmup import compile_first
 from harness.errors import HarnessError
 
-__all__ = ["add_parser", "gate_exit", "run"]
+__all__ = ["add_parser", "run"]
 
 _LOG = logging.getLogger("harness.cli.app")
 
@@ -32,7 +30,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     """Register ``harness run SCENARIO [--out DIR] [--methods a,b]``."""
     parser = subparsers.add_parser(
         "run",
-        parents=[SCENARIO, METHODS, OVERWRITE, QUIET, REPORT],
+        parents=[SCENARIO, METHODS, STRICT, OVERWRITE, QUIET, REPORT],
         help="fly every method of a scenario and compare them",
         description="Fly each method closed-loop, print the comparison table (the paper's "
         "Table 2 analogue) and write DIR/summary.json plus one time-history CSV per method. "
@@ -77,16 +75,4 @@ def run(args: argparse.Namespace) -> int:
     print(format_table(summary))
     print(f"\nresults: {out}/summary.json")
     report_if_asked(args, out)
-    return gate_exit(summary["runs"])
-
-
-def gate_exit(runs: Sequence[dict]) -> int:
-    """0 when every run meets its expectation; else 1, with one stderr line per miss."""
-    missed = [r for r in runs if not r.get("meets_expectation", r.get("within_bounds"))]
-    for r in missed:
-        verdict = "PASS" if r.get("within_bounds") else "FAIL"
-        why = f" ({r['status']}: {r['reason']})" if r.get("status") != "ok" else ""
-        print_error(
-            f"gate: {r['method']}: expected {r.get('expect', 'within')}, got {verdict}{why}"
-        )
-    return EXIT_NOT_MET if missed else EXIT_OK
+    return gate_exit(out, strict=args.strict)

@@ -41,7 +41,7 @@ from harness.results.contract import (
     read_summary,
     value,
 )
-from harness.results.verdict import VERDICTS, meets, row_verdict
+from harness.results.verdict import VERDICTS, meets, miss_message, row_verdict
 
 __all__ = [
     "TABLE1_IDS",
@@ -89,6 +89,9 @@ class MethodCheck:
     max_p_fail: float | None = None
     confidence: float | None = None
     strict: bool = False
+    #: ``(case, verdict, why)`` of the first case not within (why: the reason of a failed run,
+    #: else the binding requirement).
+    first_miss: tuple[Any, str, str] | None = None
     verdicts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(VERDICTS, 0))
 
     @property
@@ -181,6 +184,16 @@ class MethodCheck:
         verdict = row_judgement(row, bounds, replaced)
         self.verdicts[verdict] += 1
         within = meets(verdict, "within", strict=self.strict)
+        if not within and self.first_miss is None:
+            why = row.get("reason") if not ok else row.get("binding")
+            if verdict == "WARN":  # name the warn-severity requirement it missed
+                missed = [
+                    rid
+                    for rid, (sev, sat) in _recorded_requirements(row).items()
+                    if sev == "warn" and _true(sat) is not True
+                ]
+                why = ", ".join(missed) or why
+            self.first_miss = (case, verdict, str(why or verdict))
         self.within += within
         if not within and len(self.failing_cases) < _KEEP:
             self.failing_cases.append(case)
@@ -431,7 +444,12 @@ def _case(case: Any, campaign: bool) -> str:
 
 
 def gate_messages(checks: Iterable[MethodCheck], campaign: bool) -> list[str]:
-    """One line per method that does not meet its expectation, naming why."""
+    """One line per method that does not meet its expectation, in the verdict module's words.
+
+    ``<method>: expected <expect>, got [<n> cases: ]<verdict counts>: <why>``
+    (:func:`harness.results.verdict.miss_message`), the same for ``run``, ``campaign`` and
+    ``check``; unreadable numbers get a line each (at most ten).
+    """
     lines = []
     for c in checks:
         for case, column, x in c.bad_numbers[:10]:
@@ -443,17 +461,17 @@ def gate_messages(checks: Iterable[MethodCheck], campaign: bool) -> list[str]:
             lines.append(f"{c.method}: and {c.n_bad_numbers - 10} more unreadable numbers")
         if c.meets or c.n_bad_numbers:
             continue
-        got = (
-            f"{c.within} of {c.n} cases within the bounds"
-            if campaign
-            else ("within the bounds" if c.within else "outside the bounds")
-        )
         if c.max_p_fail is not None:
-            got = c.requirement_text()
-        if c.failed:
-            case, reason = c.reasons[0]
-            got += f"; {c.failed} failed ({_case(case, campaign)}: {reason})"
-        lines.append(f"{c.method}: expected {c.expect}, got {c.result()}: {got}")
+            why = c.requirement_text()
+        elif c.first_miss is not None:
+            case, verdict, reason = c.first_miss
+            why = f"{_case(case, campaign)} {verdict}: {reason}"
+        else:
+            why = ""
+        verdicts = [v for v, n in c.verdicts.items() for _ in range(n)]
+        lines.append(
+            miss_message(c.method, c.expect, verdicts, cases=c.n if campaign else None, why=why)
+        )
     return lines
 
 

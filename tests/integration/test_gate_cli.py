@@ -97,10 +97,14 @@ def test_run_exit_follows_the_expectation(folder, tmp_path, capsys):
     within = _scenario(folder, deviations, "in.toml")
     code, out, err = _main(capsys, "run", within, "--out", tmp_path / "b", "--quiet")
     assert code == 1, f"expected exit 1 (open_loop expected within), got {code}"
-    assert _one_line(err) == "error: gate: open_loop: expected within, got FAIL", err
+    line = _one_line(err)
+    assert line.startswith("error: gate: open_loop: expected within, got 1 FAIL: run FAIL: "), err
+    binding = json.loads((tmp_path / "b" / "summary.json").read_text())["runs"][0]["binding"]
+    assert line.endswith(f": {binding}"), f"expected the binding requirement named: {line}"
 
+    # check says it in the same words: one judge, one wording
     code, out, err = _main(capsys, "check", tmp_path / "b")
-    assert code == 1 and "open_loop: expected within, got FAIL" in err, err
+    assert code == 1 and _one_line(err) == line, err
 
 
 def test_check_methods_and_json(folder, tmp_path, capsys):
@@ -326,7 +330,10 @@ def test_a_failed_case_of_an_any_method_does_not_fail_the_campaign(
     )
     assert got == code, f"expect = {expect}: expected exit {code}, got {got}: {err}"
     if code:
-        assert "error: open_loop: 2 failed cases" in err, err
+        assert (
+            "error: gate: open_loop: expected within, got 2 cases: 2 FAIL: case 0 FAIL: "
+            "RuntimeError: plant: ground impact at t = 12 s" in err
+        ), err
     verdict = _main(capsys, "check", tmp_path / "c", "--json")
     assert verdict[0] == code and json.loads(verdict[1])["methods"][0]["failed"] == 2, verdict
 

@@ -94,3 +94,42 @@ def test_jsbsim_mismatch_reads_warn_for_proposed_naming_the_clip(tmp_path):
     assert clip["clip_truth_beyond_steps"] == int((at_clip & beyond).sum()), clip
     assert clip["clip_estimate_only_steps"] == int((at_clip & ~beyond).sum()), clip
     assert clip["clip_estimate_only_steps"] > 0, "on this scenario the filter lags the truth"
+
+
+def test_campaign_exits_1_when_a_within_law_has_finished_cases_outside(tmp_path):
+    """Every case finished, but Table 1 (here a 0.5 m dh bound) is missed: campaign, like run
+    and check, exits 1 with the same gate line."""
+    path = tmp_path / "tight.toml"
+    path.write_text(
+        f'name = "tight"\nmethods = ["proposed"]\n[reference]\nfile = "{REFERENCE}"\n'
+        "[bounds]\ndh_m = 0.5\n[campaign]\nsamples = 2\n[campaign.dispersions]\n"
+        'deviations.drho = { dist = "uniform", low = -0.1, high = 0.1 }\n'
+    )
+    out = tmp_path / "c"
+    camp = _harness("campaign", str(path), "--out", str(out), "--quiet", "--workers", "1")
+    assert camp.returncode == 1, camp.stderr
+    line = camp.stderr.strip().splitlines()[-1]
+    assert line.startswith("error: gate: proposed: expected within, got 2 cases: "), line
+    check = _harness("check", str(out))
+    assert check.returncode == 1 and check.stderr.strip().splitlines()[-1] == line, check.stderr
+
+
+def test_strict_makes_warn_miss_within(tmp_path):
+    body = (
+        '[requirements.low_alpha]\nformula = "always (alpha_deg <= 1)"\nscale = 1\n'
+        'severity = "warn"\n'
+    )
+    path = _scenario(tmp_path, body)
+    out = tmp_path / "o"
+    lax = _harness("run", str(path), "--methods", "proposed", "--out", str(out), "--quiet")
+    assert lax.returncode == 0, lax.stderr
+    run = json.loads((out / "summary.json").read_text())["runs"][0]
+    assert run["verdict"] == "WARN" and run["requirements"]["low_alpha"]["satisfied"] is False
+    strict = _harness(
+        "run", str(path), "--methods", "proposed", "--out", str(out), "--quiet", "--strict",
+        "--overwrite",
+    )  # fmt: skip
+    assert strict.returncode == 1, strict.stderr
+    assert "expected within, got 1 WARN: run WARN: low_alpha" in strict.stderr, strict.stderr
+    assert _harness("check", str(out)).returncode == 0
+    assert _harness("check", str(out), "--strict").returncode == 1
