@@ -31,7 +31,7 @@ from harness.cli.options import (
 from harness.cli.output import locked, output_dir
 from harness.errors import HarnessError
 
-__all__ = ["add_study_parser", "run_study"]
+__all__ = ["add_study_parser", "requirement_ids", "run_study"]
 
 
 def add_study_parser(
@@ -48,8 +48,24 @@ def add_study_parser(
         action="store_true",
         help="cut a box or axis reaching values the scenario refuses to the values it accepts",
     )
+    parser.add_argument(
+        "--requirement",
+        metavar="ID[,ID]",
+        help="search against these requirements only (default: every fail-severity "
+        "requirement of the scenario's set; see docs/guide/requirements.md)",
+    )
     add_out(parser, f"results/<scenario name>_{kind}", "study directory")
     return parser
+
+
+def requirement_ids(value: str | None) -> tuple[str, ...] | None:
+    """``--requirement A,B`` as ids (None: every fail-severity requirement)."""
+    if value is None:
+        return None
+    ids = tuple(x.strip() for x in value.split(",") if x.strip())
+    if not ids:
+        raise HarnessError("--requirement: expected one or more requirement ids, got none")
+    return ids
 
 
 def run_study(
@@ -64,7 +80,8 @@ def run_study(
     kind : str
         ``"margin"``, ``"falsify"`` or ``"sensitivity"``.
     study : callable
-        ``study(scenario, out, options=, clip=, announce=)``, the study's own options bound
+        ``study(scenario, out, options=, clip=, announce=, requirements=)``, the study's own
+        options bound
         (``options`` an :class:`~harness.run.options.ExecutionOptions`).
     methods : tuple of str
         The methods it flies (for the first compile).
@@ -116,6 +133,7 @@ def run_study(
                 ),
                 clip=args.clip,
                 announce=lambda line: bar.write(line, file=sys.stderr),
+                requirements=requirement_ids(args.requirement),
             )
         except KeyboardInterrupt:
             return interrupted(out, "run", "study")

@@ -368,6 +368,7 @@ def run_falsify(
         "scenario": {"name": scenario.name, "path": str(scenario.path)},
         "plant": scenario.plant.type,
         "bounds": bounds_dict(scenario.bounds),
+        "requirement_set": ev.settings["requirement_set"],
         "method": method,
         "optimizer": optimizer,
         "budget": budget,

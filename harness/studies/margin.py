@@ -516,6 +516,7 @@ def run_margin(
         "scenario": {"name": scenario.name, "path": str(scenario.path)},
         "plant": scenario.plant.type,
         "bounds": bounds_dict(scenario.bounds),
+        "requirement_set": ev.settings["requirement_set"],
         "methods": list(methods),
         "seeds": seed_list,
         "axes": rows,

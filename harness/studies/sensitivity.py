@@ -231,6 +231,7 @@ def run_sensitivity(
         "scenario": {"name": scenario.name, "path": str(scenario.path)},
         "plant": scenario.plant.type,
         "bounds": bounds_dict(scenario.bounds),
+        "requirement_set": ev.settings["requirement_set"],
         "method": method,
         "guidance_method": law,
         "samples": samples,

@@ -133,3 +133,29 @@ def test_strict_makes_warn_miss_within(tmp_path):
     assert "expected within, got 1 WARN: run WARN: low_alpha" in strict.stderr, strict.stderr
     assert _harness("check", str(out)).returncode == 0
     assert _harness("check", str(out), "--strict").returncode == 1
+
+
+def test_margin_searches_against_the_requirement_asked_for(tmp_path):
+    """On drho toward 0.4, proposed breaks q_max (Table 1) but never alpha <= 30 deg: the
+    margin to `late_alpha` alone holds to the end; an unknown id is exit 2, one line."""
+    body = (
+        '[requirements.late_alpha]\nformula = "always[30:240] (alpha_deg <= 30)"\nscale = 30\n'
+        "[margin]\ndeviations.drho = { toward = 0.4, tolerance = 0.1 }\n"
+    )
+    path = _scenario(tmp_path, body)
+    args = ("margin", str(path), "--methods", "proposed", "--seeds", "1", "--quiet")
+    bad = _harness(*args, "--requirement", "late_alpha,nope", "--out", str(tmp_path / "x"))
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1, bad.stderr
+    assert "no requirement nope" in bad.stderr and "late_alpha" in bad.stderr
+    ok = _harness(*args, "--requirement", "late_alpha", "--out", str(tmp_path / "a"))
+    assert ok.returncode == 0, ok.stderr
+    doc = json.loads((tmp_path / "a" / "margin.json").read_text())
+    assert doc["requirement_set"] == ["late_alpha"]
+    axis = doc["axes"][0]
+    assert axis["first_fail"] is None and axis["last_pass"] == 0.4, axis
+    full = _harness(*args, "--out", str(tmp_path / "b"))
+    assert full.returncode == 0, full.stderr
+    doc = json.loads((tmp_path / "b" / "margin.json").read_text())
+    assert "q_max_kpa" in doc["requirement_set"] and "late_alpha" in doc["requirement_set"]
+    axis = doc["axes"][0]
+    assert axis["binding"] == "q_max_kpa" and axis["first_fail"] <= 0.4, axis
