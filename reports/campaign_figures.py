@@ -171,7 +171,11 @@ def campaign_scatter(
             label=f"{method}: {n} of {total} cases finished",
         ),
     )
-    fig.legend(handles=handles, loc="outside lower center", ncols=legend_columns(fig, len(handles)))
+    fig.legend(
+        handles=handles,
+        loc="outside lower center",
+        ncols=legend_columns(fig, len(handles), [h.get_label() for h in handles]),
+    )
     return fig
 
 
@@ -347,5 +351,9 @@ def case_histories(
         axes[4].axhline(lim, color=BOUND_STYLE["color"], lw=1.0)
     axes[4].set_ylabel(r"$\alpha$ (deg)")
     axes[-1].set_xlabel("time t (s)")
-    fig.legend(handles=labels, loc="outside lower center", ncols=legend_columns(fig, len(labels)))
+    fig.legend(
+        handles=labels,
+        loc="outside lower center",
+        ncols=legend_columns(fig, len(labels), [h.get_label() for h in labels]),
+    )
     return fig

@@ -7,27 +7,32 @@ string here is plain text (from a scenario, a result or the harness); the render
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal
 
 from matplotlib.figure import Figure as MplFigure
 
-__all__ = ["Cell", "Facts", "Figure", "Paragraph", "Report", "Section", "Table"]
+__all__ = ["Cell", "Facts", "Figure", "Paragraph", "Report", "Section", "Table", "figure_key"]
 
-Status = Literal["pass", "fail", "differs"] | None
+Status = Literal["pass", "warn", "fail", "differs"] | None
 
 
 @dataclass(frozen=True)
 class Cell:
-    """One table cell: its text and, when it is judged against a bound, ``pass``/``fail``.
+    """One table cell: its text and, when it is judged, ``pass``/``warn``/``fail``.
 
-    ``differs`` marks a value that is not the same in every compared result.
+    ``warn`` is amber: within the bounds but a health requirement (or a margin within 1.5x of
+    its range) asks for a look. ``differs`` marks a value that is not the same in every
+    compared result. ``link`` is the key of a figure that shows what the cell says (the HTML
+    links to it, the PDF names it).
     """
 
     text: str
     status: Status = None
     numeric: bool = False
+    link: str | None = None
 
 
 @dataclass
@@ -57,9 +62,15 @@ class Facts:
 
 @dataclass
 class Paragraph:
-    """A paragraph of plain text."""
+    """A paragraph of plain text.
+
+    ``kind`` styles it: ``"verdict"`` (the sentence a report opens with), ``"warning"`` (what
+    looks wrong and why), or plain (``""``); ``link`` names a figure it refers to.
+    """
 
     text: str
+    kind: str = ""
+    link: str | None = None
 
 
 @dataclass
@@ -77,12 +88,22 @@ class Figure:
     narrow: MplFigure | None = None
     make_narrow: Callable[[], MplFigure | None] | None = None
 
+    @property
+    def key(self) -> str:
+        """A stable anchor for the figure (``fig-`` and its title, lower case, dashed)."""
+        return figure_key(self.title)
+
     def phone(self) -> MplFigure | None:
         """The phone version, drawn now if it was not yet (None if the figure has none)."""
         if self.narrow is None and self.make_narrow is not None:
             self.narrow = self.make_narrow()
             self.make_narrow = None
         return self.narrow
+
+
+def figure_key(title: str) -> str:
+    """The anchor of the figure titled `title` (what a :class:`Cell`'s ``link`` names)."""
+    return "fig-" + ("-".join(re.findall(r"[a-z0-9]+", title.lower())) or "figure")
 
 
 Block = Table | Facts | Paragraph | Figure

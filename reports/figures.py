@@ -17,6 +17,8 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from reports.load import CampaignResults, RunResults
+from reports.scales import Series, focus_limits, mark_clipped, under_test
+from reports.stats import nees_band
 from reports.style import (
     BOUND_STYLE,
     FIG_WIDTH_IN,
@@ -94,24 +96,43 @@ def panel_grid(
     return fig, list(axes[:n])
 
 
-def legend_columns(fig: Figure, n: int) -> int:
-    return min(2 if fig.get_figwidth() < 6 else 4, n)
+def legend_columns(fig: Figure, n: int, labels: Sequence[str] = ()) -> int:
+    """Columns of a figure legend of `n` entries that fit the figure's width.
+
+    Each column is as wide as the longest label (9 pt DejaVu Sans, about 0.55 em a
+    character) plus its handle; at most 4 columns on a page and 2 on a phone.
+    """
+    longest = max((len(str(t)) for t in labels), default=14)
+    col_in = 0.62 + longest * 0.55 * 9 / 72
+    fit = max(1, int((fig.get_figwidth() - 0.3) // col_in))
+    return max(1, min(2 if fig.get_figwidth() < 6 else 4, n, fit))
 
 
-def figure_legend(fig: Figure, methods: Sequence[str], labels: Sequence[str], extra=()) -> None:
+def figure_legend(
+    fig: Figure,
+    methods: Sequence[str],
+    labels: Sequence[str],
+    extra=(),
+    names: dict[str, str] | None = None,
+    marker: str | None = None,
+) -> None:
     """Figure legend: one entry per method, per compared result, then `extra`.
 
-    A method gets a colour (and, in one result, a line style), a compared result a line style.
+    A method gets a colour (and, in one result, a line style), a compared result a line style;
+    `names` relabels methods (e.g. with their peak value); with `marker` the method entries are
+    that marker (scatter plots), not lines.
     """
+    names = names or {}
     single = len(labels) <= 1
     handles = [
         Line2D(
             [],
             [],
             color=method_colour(m),
-            lw=2.0,
-            ls=method_linestyle(m) if single else "-",
-            label=m,
+            lw=0 if marker else 2.0,
+            ls="" if marker else (method_linestyle(m) if single else "-"),
+            marker=marker,
+            label=mpl_text(names.get(m, m)),
         )
         for m in methods
     ]
@@ -121,7 +142,11 @@ def figure_legend(fig: Figure, methods: Sequence[str], labels: Sequence[str], ex
             for i, lab in enumerate(labels)
         ]
     handles += list(extra)
-    fig.legend(handles=handles, loc="outside lower center", ncols=legend_columns(fig, len(handles)))
+    fig.legend(
+        handles=handles,
+        loc="outside lower center",
+        ncols=legend_columns(fig, len(handles), [h.get_label() for h in handles]),
+    )
 
 
 def _ref_handle() -> Line2D:
@@ -189,10 +214,25 @@ def trajectory(results: Sequence[RunResults], narrow: bool = False) -> Figure | 
         ("v_mps", "v_ref_mps", 1.0, "velocity V (m/s)"),
         ("gamma_deg", "gamma_ref_deg", 1.0, r"$\gamma$ (deg)"),
     )
+    focus = set(laws_under_test(results))
     for ax, (col, ref, scale, ylabel) in zip(axes, spec, strict=True):
         _draw_reference(ax, results, ref, scale)
+        series = []
         for i, _, method, _, hist in _styled(results):
-            _line(ax, i, method, hist["t_s"], hist[col] * scale)
+            y = hist[col].to_numpy(float) * scale
+            _line(ax, i, method, hist["t_s"], y)
+            series.append(Series(method, hist["t_s"].to_numpy(float), y, method in focus))
+            if ref in hist:
+                series.append(
+                    Series(
+                        "reference",
+                        hist["t_s"].to_numpy(float),
+                        hist[ref].to_numpy(float) * scale,
+                        True,
+                    )
+                )
+        view = focus_limits(series)
+        mark_clipped(ax, [s for s in series if s.method != "reference"], view, method_colour, "", 4)
         ax.set_ylabel(ylabel)
     axes[-1].set_xlabel("time t (s)")
     figure_legend(fig, methods_of(results), [r.label for r in results], [_ref_handle()])
@@ -226,10 +266,59 @@ def near_methods(results: Sequence[RunResults]) -> list[str]:
     return list(dict.fromkeys(near))
 
 
+def laws_under_test(results: Sequence[RunResults]) -> list[str]:
+    """The laws under test of runs: ``[expect]`` within, else those ending within tolerance."""
+    return under_test(results, near_methods(results))
+
+
+def requirement_marks(results: Sequence[RunResults], ids: Sequence[str]) -> list[tuple]:
+    """(method, requirement id, worst time (s)) of the laws under test for `ids`.
+
+    Read from each run's ``requirements`` (absent in older results: no marks).
+    """
+    focus = set(laws_under_test(results))
+    out = []
+    for res in results:
+        for run in res.runs:
+            reqs = run.get("requirements")
+            if run["method"] not in focus or not isinstance(reqs, dict):
+                continue
+            for rid in ids:
+                r = reqs.get(rid)
+                t = r.get("worst_t_s") if isinstance(r, dict) else None
+                if isinstance(t, int | float) and np.isfinite(t):
+                    out.append((run["method"], rid, float(t)))
+    return out
+
+
+def draw_requirement_marks(ax: Axes, marks: Sequence[tuple]) -> bool:
+    """A dotted vertical line at each worst time, in the method's colour; True if any."""
+    for method, _, t in marks:
+        ax.axvline(t, color=method_colour(method), ls=":", lw=1.3, zorder=4)
+        ax.plot(
+            [t],
+            [1.0],
+            marker="v",
+            ms=6,
+            color=method_colour(method),
+            transform=ax.get_xaxis_transform(),
+            clip_on=False,
+            ls="",
+        )
+    return bool(marks)
+
+
+def worst_handle() -> Line2D:
+    return Line2D(
+        [], [], color="0.3", ls=":", lw=1.3, marker="v", ms=5, label="worst time of a requirement"
+    )
+
+
 def tracking_errors(results: Sequence[RunResults], narrow: bool = False) -> Figure | None:
     """Truth minus reference of h, V and gamma, with the terminal tolerance at the final time.
 
-    The laws under test are on linear axes of their own, the far-off laws in separate panels.
+    The laws under test (``[expect]`` within) are on linear axes of their own, the comparison
+    laws in separate panels.
     Returns None without histories. Each panel is linear, so a few metres are not flattened
     onto zero by a law that misses by kilometres.
     """
@@ -237,10 +326,10 @@ def tracking_errors(results: Sequence[RunResults], narrow: bool = False) -> Figu
     if not drawn:
         return None
     b = results[0].summary["bounds"]
-    near = set(near_methods(results))
+    near = set(laws_under_test(results))
     groups = [
         ("laws under test", [d for d in drawn if d[2] in near]),
-        ("far-off laws", [d for d in drawn if d[2] not in near]),
+        ("comparison laws", [d for d in drawn if d[2] not in near]),
     ]
     groups = [(name, g) for name, g in groups if g]
     n = len(TRACKED) * len(groups)
@@ -252,6 +341,7 @@ def tracking_errors(results: Sequence[RunResults], narrow: bool = False) -> Figu
         ncols=len(groups),
     )
     t_end = max(float(h["t_s"].iloc[-1]) for *_, h in drawn)
+    marked = False
     for q, (col, ref, key, ylabel) in enumerate(TRACKED):
         bound = b[key]
         for g, (name, group) in enumerate(groups):
@@ -285,6 +375,8 @@ def tracking_errors(results: Sequence[RunResults], narrow: bool = False) -> Figu
                 )
             ax.set_ylim(-limit, limit)
             ax.set_ylabel(ylabel)
+            if g == 0:
+                marked |= draw_requirement_marks(ax, requirement_marks(results, (key,)))
             if q == 0 or narrow:
                 ax.set_title(name, fontsize=10)
             if q == len(TRACKED) - 1 or narrow:
@@ -293,7 +385,8 @@ def tracking_errors(results: Sequence[RunResults], narrow: bool = False) -> Figu
         fig,
         methods_of(results),
         [r.label for r in results],
-        [_ref_handle(), bound_handle("outside tolerance (final time)")],
+        [_ref_handle(), bound_handle("outside tolerance (final time)")]
+        + ([worst_handle()] if marked else []),
     )
     return fig
 
@@ -341,17 +434,47 @@ def controls(results: Sequence[RunResults], narrow: bool = False) -> Figure | No
     return fig
 
 
+#: A law under test whose q comes within this fraction of q_max gets the "q near its limit"
+#: panel, where the peaks a few kPa apart are distinct lines.
+Q_ZOOM_WITHIN = 0.15
+
+
+def _q_zoom_limits(peaks: dict[str, float], focus: set[str], limit: float) -> tuple[float, float]:
+    """The view of the "q near its limit" panel: the focus peaks, the limit, the near peaks."""
+    core = [v for m, v in peaks.items() if m in focus and np.isfinite(v)] + [limit]
+    lo, hi = min(core), max(core)
+    for m, v in peaks.items():
+        if m not in focus and np.isfinite(v) and abs(v - limit) <= 0.1 * limit:
+            lo, hi = min(lo, v), max(hi, v)
+    span = max(hi - lo, 0.02 * limit)
+    return lo - 0.25 * span, hi + 0.25 * span
+
+
 def rate_and_q(results: Sequence[RunResults], narrow: bool = False) -> Figure | None:
     """Angle-of-attack rate with its bound, and dynamic pressure with the q_max line.
 
     The commanded rate is the command against the angle applied at the previous step (what the
-    runner counts as a violation); the applied rate is that of the applied angle.
+    runner counts as a violation); the applied rate is that of the applied angle. The laws under
+    test set the views (:mod:`reports.scales`); a law far beyond them is clipped at the frame
+    with an arrow and its extreme. Where a law under test comes within
+    :data:`Q_ZOOM_WITHIN` of q_max, a third panel zooms on the peaks and the limit.
     """
     if not any(True for _ in _histories(results)):
         return None
     b = results[0].summary["bounds"]
-    fig, axes = stacked_panels(2, r"$\alpha$ rate and dynamic pressure q", narrow=narrow)
-    ax_rate, ax_q = axes
+    focus = set(laws_under_test(results))
+    q_lim = float(b["q_max_kpa"])
+    peaks: dict[str, float] = {}
+    for _, _, method, run, hist in _histories(results):
+        v = run.get("q_max_kpa")
+        v = float(v) if isinstance(v, int | float) else float(np.nanmax(hist["q_kpa"]))
+        peaks[method] = max(peaks.get(method, -np.inf), v)
+    zoom = any(peaks.get(m, -np.inf) >= (1 - Q_ZOOM_WITHIN) * q_lim for m in focus)
+    fig, axes = stacked_panels(
+        3 if zoom else 2, r"$\alpha$ rate and dynamic pressure q", narrow=narrow
+    )
+    ax_rate, ax_q = axes[0], axes[1]
+    rate_series, q_series = [], []
     for i, _, method, _, hist in _styled(results):
         t = hist["t_s"].to_numpy()
         if len(t) < 2:
@@ -362,20 +485,63 @@ def rate_and_q(results: Sequence[RunResults], narrow: bool = False) -> Figure | 
         rate_app = np.diff(applied) / dt
         _line(ax_rate, i, method, t[1:], rate_cmd, lw=0.8, alpha=0.7, drawstyle="steps-pre")
         _line(ax_rate, i, method, t[1:], rate_app, lw=1.6, drawstyle="steps-pre")
-    shade_outside(ax_rate, -b["alpha_rate_max_dps"], b["alpha_rate_max_dps"])
+        rate_series.append(
+            Series(
+                method,
+                np.concatenate([t[1:], t[1:]]),
+                np.concatenate([rate_cmd, rate_app]),
+                method in focus,
+            )
+        )
+    r_max = float(b["alpha_rate_max_dps"])
+    view = focus_limits(rate_series, (-r_max, r_max))
+    shade_outside(ax_rate, -r_max, r_max)
+    mark_clipped(ax_rate, rate_series, view, method_colour, "deg/s", 3)
     ax_rate.set_ylabel(r"$\dot\alpha$ (deg/s)")
     for i, _, method, _, hist in _styled(results):
         _line(ax_q, i, method, hist["t_s"], hist["q_kpa"])
-    ax_q.axhline(b["q_max_kpa"], color=BOUND_STYLE["color"], lw=1.0)
-    shade_outside(ax_q, None, b["q_max_kpa"])
+        q_series.append(
+            Series(method, hist["t_s"].to_numpy(), hist["q_kpa"].to_numpy(float), method in focus)
+        )
+    ax_q.axhline(q_lim, color=BOUND_STYLE["color"], lw=1.0)
+    shade_outside(ax_q, None, q_lim)
+    view = focus_limits(q_series, (q_lim,), floor=0.0)
+    mark_clipped(ax_q, q_series, view, method_colour, "kPa", 4)
     ax_q.set_ylabel("q (kPa)")
-    ax_q.set_xlabel("time t (s)")
+    marks = requirement_marks(results, ("q_max_kpa",))
+    marked = draw_requirement_marks(ax_q, marks)
+    if zoom:
+        ax_z = axes[2]
+        for i, _, method, _, hist in _styled(results):
+            _line(ax_z, i, method, hist["t_s"], hist["q_kpa"])
+            k = int(np.nanargmax(hist["q_kpa"].to_numpy(float)))
+            ax_z.plot(
+                [hist["t_s"].iloc[k]],
+                [hist["q_kpa"].iloc[k]],
+                "o",
+                ms=4,
+                color=method_colour(method),
+            )
+        ax_z.axhline(q_lim, color=BOUND_STYLE["color"], lw=1.4)
+        lo, hi = _q_zoom_limits(peaks, focus, q_lim)
+        ax_z.axhspan(q_lim, hi + (hi - lo), **BOUND_STYLE)
+        ax_z.set_ylim(lo, hi)
+        ax_z.set_ylabel("q near q_max (kPa)")
+        draw_requirement_marks(ax_z, marks)
+    axes[-1].set_xlabel("time t (s)")
     extra = [
         Line2D([], [], color="0.3", lw=1.6, label="applied"),
         Line2D([], [], color="0.3", lw=0.8, alpha=0.7, label="commanded"),
-        bound_handle("outside bounds (q above q_max)"),
+        bound_handle(f"outside bounds (q above {q_lim:g} kPa)"),
     ]
-    figure_legend(fig, methods_of(results), [r.label for r in results], extra)
+    if marked:
+        extra.append(worst_handle())
+    single = len(results) == 1
+    names = {
+        m: (f"{m} (q_max {peaks[m]:.1f})" if single and m in peaks else m)
+        for m in methods_of(results)
+    }
+    figure_legend(fig, methods_of(results), [r.label for r in results], extra, names=names)
     return fig
 
 
@@ -421,6 +587,7 @@ def ekf_estimates(results: Sequence[RunResults], narrow: bool = False) -> Figure
         n, "EKF estimates of the deviations (7), ±2σ bands", height_per_panel=2.1, narrow=narrow
     )
     t_end = max(float(h["t_s"].iloc[-1]) for *_, h in ekf)
+    drawn_truth = False
     for ax, (name, label) in zip(axes, BETA_NAMES.items(), strict=False):
         truths: set[float] = set()
         lo, hi = np.inf, -np.inf
@@ -439,10 +606,12 @@ def ekf_estimates(results: Sequence[RunResults], narrow: bool = False) -> Figure
                 hi = max(hi, float(np.nanmax(band[1][late])))
             if f"{name}_truth" in hist:  # the effective truth over time, where recorded
                 ax.plot(t, hist[f"{name}_truth"], **REFERENCE_STYLE)
+                drawn_truth = True
                 continue
             truth = beta_truth(res, run).get(name)
             if truth is not None and round(truth, 9) not in truths:
                 ax.axhline(truth, **REFERENCE_STYLE)
+                drawn_truth = True
                 truths.add(round(truth, 9))
                 lo, hi = min(lo, truth), max(hi, truth)
         if np.isfinite(lo) and np.isfinite(hi):
@@ -470,26 +639,31 @@ def ekf_estimates(results: Sequence[RunResults], narrow: bool = False) -> Figure
             fontsize=8,
             loc="upper right",
         )
+    mean_band = None
     if has_nees:
         ax = axes[k]
+        one = nees_band(len(BETA_NAMES))
+        n_steps = max(int(h["beta_nees"].notna().sum()) for *_, h in ekf if "beta_nees" in h)
+        mean_band = nees_band(len(BETA_NAMES), n_steps)
         for i, _, method, _, hist in ekf:
             if "beta_nees" in hist:
-                _line(ax, i, method, hist["t_s"], hist["beta_nees"], lw=1.0)
-        band = next(
-            (run["beta_nees_band_95"] for *_, run, _ in ekf if run.get("beta_nees_band_95")),
-            NEES_BAND_95,
-        )
-        lo, hi = band
-        ax.axhspan(lo, hi, color="#4DAF4A", alpha=0.12, lw=0)
+                _line(ax, i, method, hist["t_s"], hist["beta_nees"], lw=0.9, alpha=0.8)
+                mean = float(np.nanmean(hist["beta_nees"].to_numpy(float)))
+                ax.axhline(mean, color=method_colour(method), lw=2.0, ls="--")
+        ax.axhspan(one.low, one.high, color="#4DAF4A", alpha=0.10, lw=0)
+        ax.axhspan(mean_band.low, mean_band.high, color="#1B7837", alpha=0.35, lw=0)
         ax.set_yscale("log")
         ax.set_ylabel("NEES (log)")
     axes[-1].set_xlabel("time t (s)")
-    extra = [
-        Line2D([], [], label="truth", **REFERENCE_STYLE),
-        Patch(color="0.5", alpha=0.25, label="±2σ (EKF)"),
-    ]
-    if has_nees:
-        extra.append(Patch(color="#4DAF4A", alpha=0.3, label="one-step NEES 95 % band"))
+    extra = [Patch(color="0.5", alpha=0.25, label="±2σ (EKF)")]
+    if drawn_truth:
+        extra.insert(0, Line2D([], [], label="truth", **REFERENCE_STYLE))
+    if mean_band is not None:
+        extra += [
+            Patch(color="#4DAF4A", alpha=0.25, label="95 % band, one step"),
+            Patch(color="#1B7837", alpha=0.5, label=f"95 % band, mean of {mean_band.n_avg} steps"),
+            Line2D([], [], color="0.3", lw=2.0, ls="--", label="mean NEES of the flight"),
+        ]
     figure_legend(
         fig, list(dict.fromkeys(m for _, _, m, _, _ in ekf)), [r.label for r in results], extra
     )
@@ -516,21 +690,21 @@ def saturation_fraction(run: dict, hist: pd.DataFrame | None) -> float | None:
     v = run.get("elevator_saturation_fraction")
     if isinstance(v, int | float):
         return float(v)
-    col = _jsbsim_column(hist, "elevator_deg") if hist is not None else None
+    col = jsbsim_column(hist, "elevator_deg") if hist is not None else None
     if col is None or not len(hist):
         return None
     de = np.abs(hist[col].to_numpy(dtype=float))
     return float(np.mean(de >= elevator_stop_deg(run) - 1e-6))
 
 
-def _jsbsim_column(hist: pd.DataFrame, quantity: str) -> str | None:
+def jsbsim_column(hist: pd.DataFrame, quantity: str) -> str | None:
     return next((c for c in JSBSIM_COLUMNS[quantity][0] if c in hist), None)
 
 
 def jsbsim_tracking(results: Sequence[RunResults], narrow: bool = False) -> Figure | None:
     """JSBSim runs: the autopilot's alpha tracking error and the elevator with its stops."""
     quantities = [
-        q for q in JSBSIM_COLUMNS if any(_jsbsim_column(h, q) for *_, h in _histories(results))
+        q for q in JSBSIM_COLUMNS if any(jsbsim_column(h, q) for *_, h in _histories(results))
     ]
     if not quantities:
         return None
@@ -540,7 +714,7 @@ def jsbsim_tracking(results: Sequence[RunResults], narrow: bool = False) -> Figu
     stops: set[float] = set()
     for ax, quantity in zip(axes, quantities, strict=True):
         for i, _, method, run, hist in _styled(results):
-            col = _jsbsim_column(hist, quantity)
+            col = jsbsim_column(hist, quantity)
             if col is not None:
                 _line(ax, i, method, hist["t_s"], hist[col])
                 if quantity == "elevator_deg":
@@ -575,19 +749,32 @@ def differences(results: Sequence[RunResults], narrow: bool = False) -> Figure |
     if not pairs:
         return None
     fig, axes = stacked_panels(
-        3,
+        4,
         mpl_text(f"Differences from {results[0].label} (B − A), per shared method"),
         narrow=narrow,
     )
-    labels = ("h: B − A (m)", "V: B − A (m/s)", r"$\gamma$: B − A (deg)")
-    for ax, (col, _, _, _), ylabel in zip(axes, TRACKED, labels, strict=True):
+    focus = set(laws_under_test(results))
+    spec = [
+        (c, lab)
+        for (c, _, _, _), lab in zip(
+            TRACKED, ("h: B − A (m)", "V: B − A (m/s)", r"$\gamma$: B − A (deg)"), strict=True
+        )
+    ]
+    spec.append(("q_kpa", "q: B − A (kPa)"))
+    for ax, (col, ylabel) in zip(axes, spec, strict=True):
+        series = []
         for j, _, m, h in pairs:
             a = base[m]
+            if col not in a or col not in h:
+                continue
             t = a["t_s"].to_numpy(dtype=float)
             t = t[t <= float(h["t_s"].iloc[-1])]
             diff = np.interp(t, h["t_s"], h[col]) - np.interp(t, a["t_s"], a[col])
             _line(ax, None if len(results) == 2 else j - 1, m, t, diff)
+            series.append(Series(m, t, diff, m in focus))
         ax.axhline(0.0, **REFERENCE_STYLE)
+        if series:
+            mark_clipped(ax, series, focus_limits(series, (0.0,)), method_colour, "", 3)
         ax.set_ylabel(ylabel)
     axes[-1].set_xlabel("time t (s)")
     figure_legend(

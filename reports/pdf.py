@@ -26,8 +26,8 @@ PAGE_W, PAGE_H = 8.27, 11.69  # A4 portrait, inches
 MARGIN = 0.55
 TEXT_W = PAGE_W - 2 * MARGIN
 MONO_EM = 0.602  # DejaVu Sans Mono advance width, in ems
-_FILL = {"pass": "#e3f4e1", "fail": "#fde0dc", "differs": "#fff3c4"}
-_INK = {"pass": "#1b5e20", "fail": "#b71c1c"}
+_FILL = {"pass": "#e3f4e1", "warn": "#ffe8c2", "fail": "#fde0dc", "differs": "#fff3c4"}
+_INK = {"pass": "#1b5e20", "warn": "#8a4b00", "fail": "#b71c1c"}
 
 
 @dataclass

@@ -9,7 +9,10 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from harness.results.contract import PAPER_TABLE2, judge
+import numpy as np
+import pandas as pd
+
+from harness.results.contract import PAPER_TABLE2, flatten, judge, robustness
 from reports import figures
 from reports.cells import (
     KNOWN_RUN_FIELDS,
@@ -23,8 +26,9 @@ from reports.cells import (
     run_rows,
     verdict_cell,
 )
-from reports.document import Cell, Paragraph, Section, Table
+from reports.document import Cell, Paragraph, Section, Table, figure_key
 from reports.load import RunResults
+from reports.stats import NeesBand, nees_band
 from reports.style import figure_style
 
 __all__ = ["run_sections", "verdict_run"]
@@ -53,62 +57,227 @@ _BINDING_NAMES = {
 def _robustness(run: dict, bounds: dict) -> tuple[float | None, str | None]:
     """The run's robustness and binding term.
 
-    As recorded in the run, else from :func:`harness.results.contract.robustness` where it exists,
-    else
-    (None, None).
+    As recorded in the run, else from :func:`harness.results.contract.robustness`.
     """
     rob, binding = run.get("robustness"), run.get("binding")
     if isinstance(binding, str):
         return (num(rob) if rob is not None else None), binding
-    try:
-        from harness.results.contract import robustness
-    except ImportError:
-        return None, None
     value, binding = robustness(run, bounds)
     return float(value), str(binding)
 
 
-def _binding_text(run: dict, bounds: dict) -> str:
+def _binding_cells(run: dict, bounds: dict) -> list[Cell]:
+    """The binding requirement, its margin in the bound's units, and the normalised robustness.
+
+    A Table 1 term's robustness is ``1 - value/limit``, so its margin in units is the
+    robustness times the limit (``+0.0096`` of 150 kPa is +1.4 kPa of headroom).
+    """
     rob, binding = _robustness(run, bounds)
     if binding is None:
-        return "—"
+        return [Cell("—"), Cell("—"), Cell("—")]
     name, key, unit = _BINDING_NAMES.get(binding, (binding, None, ""))
-    if key is not None and key in bounds:
+    if binding == "failed":
+        return [Cell(name, "fail"), Cell("—"), Cell("—")]
+    req = (
+        (run.get("requirements") or {}).get(binding)
+        if isinstance(run.get("requirements"), dict)
+        else None
+    )
+    scale = None
+    if key is not None and isinstance(bounds.get(key), int | float):
         name += f" ≤ {bounds[key]:g} {unit}".rstrip()
-    if rob is not None and math.isfinite(rob) and binding != "failed":
-        name += f" (margin {rob:+.2f})"
-    return name
+        scale = float(bounds[key])
+    elif isinstance(req, dict) and isinstance(req.get("scale"), int | float):
+        scale = float(req["scale"])
+    status = None if rob is None or not math.isfinite(rob) else ("pass" if rob >= 0 else "fail")
+    if rob is None or not math.isfinite(rob):
+        return [Cell(name), Cell("—"), Cell("n/a")]
+    if scale is not None and key is not None:
+        margin = Cell(f"{rob * scale:+.4g} {unit}".rstrip(), status, numeric=True)
+    elif binding.startswith("commanded."):
+        n = 0 if rob >= 1 else int(round(-rob))
+        margin = Cell("no violation" if n == 0 else f"{n} steps over", status, numeric=True)
+    else:
+        margin = Cell("—")
+    return [Cell(name), margin, Cell(f"{rob:+.4f}", status, numeric=True)]
 
 
-def _run_flags(res: RunResults, run: dict) -> list[str]:
-    """What a reader must know beside PASS/FAIL.
+def _times_text(t: np.ndarray) -> str:
+    """``"12 steps, first t = 3.0 s, last t = 48.0 s"`` for the times `t` (s) a condition held."""
+    if not len(t):
+        return ""
+    if len(t) == 1:
+        return f"1 step, t = {t[0]:.1f} s"
+    return f"{len(t)} steps, first t = {t[0]:.1f} s, last t = {t[-1]:.1f} s"
 
-    A failure, an elevator at its stop, a clipped or inconsistent estimator.
+
+def clip_times(run: dict, hist: pd.DataFrame | None) -> dict[str, np.ndarray]:
+    """Per deviation, the times (s) its EKF estimate sat at the ``beta_limit`` clip."""
+    limit = run.get("beta_limit")
+    if hist is None or not isinstance(limit, int | float) or "t_s" not in hist:
+        return {}
+    out = {}
+    for k in figures.BETA_NAMES:
+        col = f"{k}_est"
+        if col in hist:
+            est = hist[col].to_numpy(float)
+            at = np.abs(est) >= float(limit) * (1 - 1e-9)
+            if at.any():
+                out[k] = hist["t_s"].to_numpy(float)[at]
+    return out
+
+
+def nees_judgement(run: dict, hist: pd.DataFrame | None) -> tuple[float, NeesBand] | None:
+    """The run's mean NEES over the flight and the band of a mean over its K steps."""
+    nees = num(run.get("beta_nees_mean"))
+    if not math.isfinite(nees) or run.get("beta_truth") == "none":
+        return None
+    k = int(hist["beta_nees"].notna().sum()) if hist is not None and "beta_nees" in hist else 0
+    if k <= 0:
+        return None
+    return nees, nees_band(len(figures.BETA_NAMES), k)
+
+
+EKF_FIGURE = figure_key("EKF estimates")
+JSBSIM_FIGURE = figure_key("JSBSim autopilot tracking")
+Q_FIGURE = figure_key("Angle-of-attack rate and dynamic pressure")
+TRACKING_FIGURE = figure_key("Tracking error")
+
+
+def run_flags(res: RunResults, run: dict) -> list[tuple[str, str | None]]:
+    """What a reader must know beside the verdict, each with the figure that shows it.
+
+    A failure, an elevator at its stop, a clipped or inconsistent estimator, a health
+    requirement not met; each says when (first and last time, count of steps).
     """
-    flags = []
+    hist = res.histories.get(run["method"])
+    flags: list[tuple[str, str | None]] = []
     if run.get("status") != "ok":
-        flags.append(f"failed: {clean_reason(run.get('reason'))}")
-    frac = figures.saturation_fraction(run, res.histories.get(run["method"]))
+        flags.append((f"failed: {clean_reason(run.get('reason'))}", None))
+    frac = figures.saturation_fraction(run, hist)
+    stop = figures.elevator_stop_deg(run)
+    col = figures.jsbsim_column(hist, "elevator_deg") if hist is not None else None
     if frac is not None and frac > 0:
+        when = ""
+        if col is not None:
+            at = np.abs(hist[col].to_numpy(float)) >= stop - 1e-6
+            when = "; " + _times_text(hist["t_s"].to_numpy(float)[at])
         flags.append(
-            f"elevator at its ±{figures.elevator_stop_deg(run):g}° stop {100 * frac:.1f} % of "
-            "the flight"
+            (
+                f"elevator at its ±{stop:g}° stop {100 * frac:.1f} % of the flight{when}",
+                JSBSIM_FIGURE,
+            )
         )
     elif (
         isinstance(run.get("elevator_max_deg"), int | float)
-        and run["elevator_max_deg"] >= figures.elevator_stop_deg(run) - 1e-6
+        and run["elevator_max_deg"] >= stop - 1e-6
     ):
-        flags.append(f"elevator reached its ±{figures.elevator_stop_deg(run):g}° stop")
+        flags.append((f"elevator reached its ±{stop:g}° stop", JSBSIM_FIGURE))
+    times = clip_times(run, hist)
     clipped = run.get("beta_clipped_steps")
     clipped = {k: n for k, n in (clipped if isinstance(clipped, dict) else {}).items() if n}
-    if clipped:
-        steps = ", ".join(f"{k} {n}" for k, n in clipped.items())
-        flags.append(f"EKF estimate at its clip ({steps} steps)")
-    nees, band = run.get("beta_nees_mean"), run.get("beta_nees_band_95")
-    if isinstance(nees, int | float) and isinstance(band, list) and len(band) == 2:
-        if not band[0] <= nees <= band[1]:
-            flags.append(f"EKF mean NEES {nees:.2f} outside [{band[0]:.2f}, {band[1]:.2f}]")
+    for k in dict.fromkeys([*clipped, *times]):
+        when = _times_text(times[k]) if k in times else f"{clipped[k]} steps"
+        flags.append((f"EKF {k} estimate at its clip ±{run.get('beta_limit')}: {when}", EKF_FIGURE))
+    judged = nees_judgement(run, hist)
+    if judged is not None:
+        nees, band = judged
+        if not band.contains(nees):
+            flags.append(
+                (
+                    f"EKF mean NEES {nees:.2f} over {band.n_avg} steps {band.judge(nees)} "
+                    f"(outside its 95 % band [{band.low:.2f}, {band.high:.2f}])",
+                    EKF_FIGURE,
+                )
+            )
+    reqs = run.get("requirements")
+    for rid, r in (reqs if isinstance(reqs, dict) else {}).items():
+        if isinstance(r, dict) and r.get("severity") == "warn" and r.get("satisfied") is False:
+            t = r.get("worst_t_s")
+            at = (
+                f" (worst at t = {t:.1f} s)"
+                if isinstance(t, int | float) and math.isfinite(t)
+                else ""
+            )
+            flags.append((f"{rid}: {r.get('doc') or r.get('formula', '')}{at}", None))
     return flags
+
+
+def run_verdict(run: dict, bounds: dict) -> str:
+    """PASS, WARN or FAIL: the run's recorded ``verdict``, else the bounds' PASS/FAIL."""
+    v = run.get("verdict")
+    if v in ("PASS", "WARN", "FAIL"):
+        return v
+    return "PASS" if judge(run, bounds) else "FAIL"
+
+
+def verdict_cell_of(verdict: str) -> Cell:
+    """The verdict as a judged cell: PASS green, WARN amber, FAIL red."""
+    return Cell(verdict, {"PASS": "pass", "WARN": "warn", "FAIL": "fail"}.get(verdict))
+
+
+def compile_note(results: Sequence[RunResults]) -> str | None:
+    """The one sentence saying a numba compile happened (and how long), or None.
+
+    From the runs' ``compile_s``; in results without it, a run whose wall time is seconds
+    while its guidance steps take milliseconds is named as likely including the compile.
+    """
+    compiled = [
+        (r["method"], float(r["compile_s"]))
+        for _, r in run_rows(results)
+        if isinstance(r.get("compile_s"), int | float) and r["compile_s"] > 0.5
+    ]
+    if compiled:
+        who = ", ".join(f"{m} {c:.1f} s" for m, c in compiled)
+        return (
+            f"A numba compile happened before the first run of a law ({who}); it is recorded as "
+            "compile_s and left out of every wall time shown."
+        )
+    likely = [r["method"] for _, r in run_rows(results) if likely_compiled(r)]
+    if likely:
+        return (
+            f"The wall time of {', '.join(dict.fromkeys(likely))} includes a numba compile "
+            "(these results do not record compile_s separately): it is marked * and is not "
+            "the law's run time."
+        )
+    return None
+
+
+def likely_compiled(run: dict) -> bool:
+    """A run without ``compile_s`` whose wall time (seconds) dwarfs its guidance steps (ms)."""
+    if isinstance(run.get("compile_s"), int | float):
+        return False
+    wall = num(run.get("wall_s"))
+    step = num((run.get("guidance_step_ms") or {}).get("p95"))
+    return math.isfinite(wall) and wall > 5.0 and math.isfinite(step) and step * 0.4 < 0.2 * wall
+
+
+def wall_cell(run: dict) -> Cell:
+    """``wall_s`` as run time: without the compile (``compile_s``), or marked * if it has one."""
+    wall = num(run.get("wall_s"))
+    if likely_compiled(run):
+        return Cell(f"{fmt(wall, 2)}*", "warn", numeric=True)
+    return plain(run.get("wall_s"), 2)
+
+
+def wind_note(results: Sequence) -> str | None:
+    """Where a wind is set: ΔV is Earth-relative speed against an airspeed reference."""
+    winds = {}
+    for r in results:
+        settings = r.summary.get("scenario", {}).get("settings", {})
+        flat = flatten(settings) if isinstance(settings, dict) else {}
+        for k, v in flat.items():
+            if k.rsplit(".", 1)[-1].startswith("wind_") and isinstance(v, int | float) and v:
+                winds[k] = v
+    if not winds:
+        return None
+    which = ", ".join(f"{k} = {v:g} m/s" for k, v in winds.items())
+    return (
+        f"A wind is set ({which}). V and ΔV here are the truth's Earth-relative speed against a "
+        "reference flown in airspeed, so a steady headwind reads as a ΔV of about minus its "
+        "speed from the first second, although the truth starts on the reference: that offset "
+        "is the wind, not a tracking error of the law."
+    )
 
 
 def verdict_run(results: Sequence[RunResults]) -> Section:
@@ -122,51 +291,145 @@ def verdict_run(results: Sequence[RunResults]) -> Section:
     Returns
     -------
     Section
-        A lead paragraph (runs within bounds, runs meeting their expectation) and one table
-        row per method and run: PASS/FAIL against the bounds
-        (:func:`harness.results.contract.judge`),
-        the expectation and whether it is met, the binding bound and the flags.
+        A lead paragraph on the laws under test (``[expect]`` within) and the expectations,
+        then one table row per method and run: PASS/WARN/FAIL, the expectation and whether it
+        is met, the binding requirement with its margin in the bound's units beside the
+        normalised robustness, and the flags (each saying when, linked to its figure).
     """
     compare = len(results) > 1
-    rows, n_pass, n_meet, n_expect, n_total = [], 0, 0, 0, 0
+    focus = set(figures.laws_under_test(results))
+    rows, n_meet, n_expect = [], 0, 0
+    focus_verdicts: list[str] = []
     for res, r in run_rows(results):
-        ok = judge(r, res.summary["bounds"])
+        b = res.summary["bounds"]
+        verdict = run_verdict(r, b)
         expect, meets = expect_cells(r)
-        n_total += 1
-        n_pass += ok
         if isinstance(r.get("meets_expectation"), bool):
             n_expect += 1
             n_meet += r["meets_expectation"]
+        if r["method"] in focus:
+            focus_verdicts.append(verdict)
+        flags = run_flags(res, r)
+        link = next((lk for _, lk in flags if lk), None)
         rows.append(
-            [Cell(r["method"])]
+            [Cell(r["method"] + ("" if r["method"] in focus else " (comparison)"))]
             + ([Cell(res.label)] if compare else [])
             + [
-                verdict_cell(ok),
+                verdict_cell_of(verdict),
                 expect,
                 meets,
-                Cell(_binding_text(r, res.summary["bounds"])),
-                Cell("; ".join(_run_flags(res, r)) or "—", "fail" if _run_flags(res, r) else None),
+                *_binding_cells(r, b),
+                Cell("; ".join(t for t, _ in flags) or "—", "warn" if flags else None, link=link),
             ]
         )
-    lead = f"{n_pass} of {n_total} runs within bounds"
+    names = [m for m in dict.fromkeys(r["method"] for _, r in run_rows(results)) if m in focus]
+    lead = (
+        f"Laws under test ({', '.join(names)}): {focus_verdicts.count('PASS')} PASS, "
+        f"{focus_verdicts.count('WARN')} WARN, {focus_verdicts.count('FAIL')} FAIL of "
+        f"{len(focus_verdicts)} runs"
+    )
     if n_expect:
-        lead += f"; {n_meet} of {n_expect} meet their expectation"
-    table = Table(
-        "Per method",
+        lead += f"; {n_meet} of {n_expect} runs meet their expectation" + (
+            " (every one)" if n_meet == n_expect else ""
+        )
+    blocks: list = [Paragraph(lead + ".", "verdict")]
+    blocks.append(
+        Table(
+            "Per method",
+            [
+                "method",
+                *(["result"] if compare else []),
+                "verdict",
+                "expected",
+                "as expected",
+                "binding requirement",
+                "margin",
+                "robustness",
+                "flags",
+            ],
+            rows,
+            "PASS: every fail-severity requirement (Table 1's bounds by default) met; WARN: met, "
+            "but a health requirement is not; FAIL: a bound broken. The binding requirement is "
+            "the one of least robustness (1 − value/limit, normalised; negative is outside); its "
+            "margin is in the bound's own units. A comparison law is one not expected within.",
+        )
+    )
+    if (note := compile_note(results)) is not None:
+        blocks.append(Paragraph(note, "warning"))
+    if (note := wind_note(results)) is not None:
+        blocks.append(Paragraph(note, "warning", TRACKING_FIGURE))
+    return Section("verdict", "Verdict", blocks)
+
+
+def requirements_table(results: Sequence[RunResults]) -> Table | None:
+    """Each requirement of each law under test (and every one another law breaks).
+
+    Columns: the id, its formula, the normalised robustness, the margin in units where its
+    scale is known, and the time of the worst value; None without recorded requirements.
+    """
+    compare = len(results) > 1
+    focus = set(figures.laws_under_test(results))
+    rows = []
+    for res, r in run_rows(results):
+        reqs = r.get("requirements")
+        if not isinstance(reqs, dict):
+            continue
+        b = res.summary["bounds"]
+        for rid, q in reqs.items():
+            if not isinstance(q, dict):
+                continue
+            sat = q.get("satisfied")
+            if r["method"] not in focus and sat is not False:
+                continue
+            rob = num(q.get("robustness"))
+            sev = str(q.get("severity", "fail"))
+            status = (
+                None if sat is None else ("pass" if sat else ("warn" if sev == "warn" else "fail"))
+            )
+            scale = q.get("scale", b.get(rid))
+            unit = _BINDING_NAMES.get(rid, (None, None, ""))[2]
+            margin = (
+                Cell(f"{rob * float(scale):+.4g} {unit}".rstrip(), status, numeric=True)
+                if isinstance(scale, int | float) and math.isfinite(rob) and unit
+                else Cell("—")
+            )
+            t = num(q.get("worst_t_s"))
+            link = (
+                Q_FIGURE
+                if rid == "q_max_kpa"
+                else (TRACKING_FIGURE if rid in ("dh_m", "dv_mps", "dgamma_deg") else None)
+            )
+            rows.append(
+                [Cell(r["method"])]
+                + ([Cell(res.label)] if compare else [])
+                + [
+                    Cell(rid),
+                    Cell(str(q.get("formula", "—"))),
+                    Cell(fmt(rob, 4) if math.isfinite(rob) else "n/a", status, numeric=True),
+                    margin,
+                    Cell(fmt(t, 1) if math.isfinite(t) else "—", numeric=True, link=link),
+                    Cell(sev),
+                ]
+            )
+    if not rows:
+        return None
+    return Table(
+        "Requirements",
         [
             "method",
             *(["result"] if compare else []),
-            "result vs bounds",
-            "expected",
-            "as expected",
-            "binding bound (margin)",
-            "flags",
+            "requirement",
+            "formula",
+            "robustness",
+            "margin",
+            "worst at t (s)",
+            "severity",
         ],
         rows,
-        "PASS: terminal deviations, q_max and commands all within the bounds. The binding "
-        "bound is the one with the least margin (1 − value/limit; negative is outside).",
+        "Every requirement of the laws under test, and each one another law breaks. The "
+        "robustness is normalised by the requirement's scale; the worst time is marked on the "
+        "figure that shows the signal (dotted line).",
     )
-    return Section("verdict", "Verdict", [Paragraph(lead + "."), table])
 
 
 def _table2(results: Sequence[RunResults]) -> Table:
@@ -204,7 +467,7 @@ def _table2(results: Sequence[RunResults]) -> Table:
             Cell(vc_text, "fail" if vc else "pass", numeric=True),
             Cell(r["status"], "pass" if r["status"] == "ok" else "fail"),
             Cell(va_text, None, numeric=True),
-            plain(r.get("wall_s"), 2),
+            wall_cell(r),
             Cell(
                 f"{fmt(num(step.get('median')), 2)} / {fmt(num(step.get('p95')), 2)}",
                 numeric=True,
@@ -215,7 +478,8 @@ def _table2(results: Sequence[RunResults]) -> Table:
         "Judged columns first: signed terminal deviations (truth minus reference at the final "
         "time), the largest q over every integration step, and counts of guidance steps whose "
         "command (cmd) broke a bound (α / throttle φ / α rate); then the applied-control "
-        "counts and timings, which are not judged."
+        "counts and timings, which are not judged. wall (s) is the run's time without the "
+        "numba compile (compile_s); * marks a wall time that includes it (older results)."
     )
     return Table(
         "Terminal accuracy and constraints (the paper's Table 2 analogue)", columns, rows, note
@@ -308,33 +572,48 @@ def _beta_table(results: Sequence[RunResults]) -> Table | None:
 
 
 def _ekf_consistency(results: Sequence[RunResults]) -> Table | None:
-    """Per method: the mean NEES of beta against the recorded 95 % band, where truth is known."""
+    """Per method: the mean NEES over the flight against the band of a mean over K steps."""
     compare = len(results) > 1
-    rows = []
+    rows, formula = [], ""
     for res, r in run_rows(results):
         if not isinstance(r.get("beta_estimate"), dict):
             continue
-        nees = num(r.get("beta_nees_mean"))
-        band = r.get("beta_nees_band_95")
+        hist = res.histories.get(r["method"])
         if r.get("beta_truth") == "none":
-            cells = [Cell("no truth"), Cell("—")]
-        elif not math.isfinite(nees) or not isinstance(band, list | tuple) or len(band) != 2:
+            cells = [Cell("no truth"), Cell("—"), Cell("—"), Cell("—")]
+        elif (judged := nees_judgement(r, hist)) is None:
             continue
         else:
-            lo, hi = float(band[0]), float(band[1])
+            nees, band = judged
+            formula = band.formula
+            ok = band.contains(nees)
             cells = [
-                Cell(fmt(nees, 2), "pass" if lo <= nees <= hi else "fail", numeric=True),
-                Cell(f"[{lo:.2f}, {hi:.2f}]"),
+                Cell(fmt(nees, 2), "pass" if ok else "warn", numeric=True),
+                Cell(f"{band.n_avg} steps", numeric=True),
+                Cell(f"[{band.low:.2f}, {band.high:.2f}]"),
+                Cell(band.judge(nees), "pass" if ok else "warn"),
             ]
         rows.append([Cell(r["method"])] + ([Cell(res.label)] if compare else []) + cells)
     if not rows:
         return None
+    one = nees_band(len(figures.BETA_NAMES))
     return Table(
-        "EKF consistency",
-        ["method", *(["result"] if compare else []), "mean NEES", "95 % band of one step"],
+        "EKF consistency: mean NEES of the flight",
+        [
+            "method",
+            *(["result"] if compare else []),
+            "mean NEES",
+            "averaged over",
+            "95 % band of that mean",
+            "reading",
+        ],
         rows,
-        "NEES of the four deviations against the effective truth, averaged over the flight, "
-        "against the 95 % chi-square band of one step (4 dof).",
+        "NEES of the four deviations against the effective truth, averaged over the K "
+        f"guidance steps of the flight, judged against the band of a mean over K steps: {formula}. "
+        f"(One step's band is {one.formula}; a mean is judged against its own, narrower band.) "
+        "Below the band the filter is conservative (its σ larger than its errors), above it "
+        "optimistic. The steps of one flight are correlated, so the band is a yardstick, not "
+        "an exact test.",
     )
 
 
@@ -440,7 +719,12 @@ def run_sections(results: Sequence[RunResults]) -> list[Section]:
         style of the paper's Fig. 2.
     """
     blocks: list = [_table2(results), *_failures(results)]
-    for extra in (_beta_table(results), _ekf_consistency(results), _plant_table(results)):
+    for extra in (
+        requirements_table(results),
+        _beta_table(results),
+        _ekf_consistency(results),
+        _plant_table(results),
+    ):
         if extra is not None:
             blocks.append(extra)
     blocks += _estimator_warnings(results)
@@ -452,9 +736,9 @@ def run_sections(results: Sequence[RunResults]) -> list[Section]:
         figures.trajectory: ("Trajectory", "Every method against the reference (dashed)."),
         figures.tracking_errors: (
             "Tracking error",
-            "Truth minus reference on linear axes. The laws under test (those that end within "
-            "every terminal tolerance) have their own panels; the far-off laws are drawn "
-            "beside them. The terminal tolerance "
+            "Truth minus reference on linear axes. The laws under test (expected within) have "
+            "their own panels; the comparison laws are drawn beside them, on their own scale. "
+            "The terminal tolerance "
             f"(±{b['dh_m']:g} m, ±{b['dv_mps']:g} m/s, ±{b['dgamma_deg']:g} deg) is the red "
             "strip at the final time, or named where it lies beyond the view.",
         ),
@@ -466,7 +750,11 @@ def run_sections(results: Sequence[RunResults]) -> list[Section]:
         figures.rate_and_q: (
             "Angle-of-attack rate and dynamic pressure",
             "α rate (commanded against the previously applied α, and applied) with its bound; "
-            "q at the guidance steps with the q_max limit.",
+            f"q at the guidance steps with the {b['q_max_kpa']:g} kPa limit. The laws under test "
+            "set each view; a comparison law far beyond it is clipped at the frame, where a "
+            "triangle marks the time of its extreme and a label gives the value. Where a law "
+            "under test comes near the limit the last panel zooms on the peaks (dots; the "
+            "legend gives each law's q_max over every integration step).",
         ),
         figures.ekf_estimates: (
             "EKF estimates",
@@ -474,8 +762,10 @@ def run_sections(results: Sequence[RunResults]) -> list[Section]:
             "truth at the final time (dashed; none where no effective truth exists). The "
             f"estimate panels are zoomed to the flight after its first "
             f"{100 * figures.EKF_ZOOM_AFTER:g} %, where the prior's σ no longer sets the scale; "
-            "the σ panel (log scale) shows the whole flight, and the NEES panel (point-mass "
-            "plant, truth known) the 95 % χ² band of one step (4 dof).",
+            "the σ panel (log scale) shows the whole flight. The NEES panel (point-mass plant, "
+            "truth known) draws each step's NEES against the one-step band "
+            f"{nees_band(4).formula}, and the flight's mean (dashed) against the band of a mean "
+            "over the K steps, χ²_{4K}(0.025…0.975)/K (dark green).",
         ),
         figures.jsbsim_tracking: (
             "JSBSim autopilot tracking",
