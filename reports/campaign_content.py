@@ -6,9 +6,12 @@ cases, the failures grouped by reason, the worst cases, and the figures.
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Sequence
 from typing import Any
+
+import pandas as pd
 
 from harness.errors import ResultsError
 from harness.results.contract import confidence_text
@@ -19,7 +22,6 @@ from reports.cells import (
     WORST_NAMES,
     clean_reason,
     dispersed_specs,
-    expect_cells,
     fmt,
     judged_cell,
     num,
@@ -28,6 +30,8 @@ from reports.cells import (
 )
 from reports.document import Cell, Facts, Paragraph, Section, Table
 from reports.load import CampaignResults
+from reports.scales import under_test
+from reports.stats import nees_band
 from reports.style import figure_style
 
 __all__ = ["campaign_sections", "verdict_campaign"]
@@ -53,6 +57,34 @@ def _finished(stats: dict) -> tuple[int, int]:
     return int(done or 0), n
 
 
+def _rows_verdicts(rows) -> list[str]:
+    """PASS/WARN/FAIL of each (case, method) row: its ``verdict``, else from ``within_bounds``."""
+    if "verdict" in rows:
+        return [v if v in ("PASS", "WARN", "FAIL") else "FAIL" for v in rows["verdict"]]
+    if "within_bounds" in rows:
+        return [
+            "PASS" if str(v).lower() in ("true", "1") else "FAIL" for v in rows["within_bounds"]
+        ]
+    return []
+
+
+def method_expectation(res: CampaignResults, method: str) -> tuple[str | None, bool | None]:
+    """A campaign method's ``[expect]`` and whether every case met it, from ``results.csv``.
+
+    The summary's per-method statistics do not carry the expectation; the rows do.
+    """
+    stats = res.summary.get("methods", {}).get(method, {})
+    expect = stats.get("expect") if isinstance(stats, dict) else None
+    met = stats.get("meets_expectation") if isinstance(stats, dict) else None
+    rows = res.method_rows(method)
+    if expect is None and "expect" in rows and rows["expect"].notna().any():
+        expect = str(rows["expect"].dropna().iloc[0])
+    if not isinstance(met, bool) and "meets_expectation" in rows and len(rows):
+        vals = [str(v).lower() in ("true", "1") for v in rows["meets_expectation"]]
+        met = all(vals)
+    return expect, (met if isinstance(met, bool) else None)
+
+
 def verdict_campaign(results: Sequence[CampaignResults]) -> Section:
     """The verdict section of a campaign report (or of a comparison of campaigns).
 
@@ -64,43 +96,69 @@ def verdict_campaign(results: Sequence[CampaignResults]) -> Section:
     Returns
     -------
     Section
-        A lead paragraph (runs within bounds, each method's confidence statement) and one
-        table row per method and campaign: cases within bounds, cases finished, the failure
-        probability bound and whether the method meets its expectation.
+        A headline over the laws under test only (``[expect]`` within), each method's
+        confidence statement, and one row per method and campaign: the expectation and whether
+        every case met it, the PASS/WARN/FAIL counts, cases finished and the failure
+        probability bound.
     """
     compare = len(results) > 1
+    focus = set(under_test(results))
     rows = []
+    n_focus = n_focus_pass = 0
     for method in dict.fromkeys(m for r in results for m in r.methods):
         for res in results:
             if method not in res.methods:
                 continue
             s = _stats(res, method)
             done, n = _finished(s)
-            within = int(s.get("n_within_bounds", 0) or 0)
-            expect, meets = expect_cells(s)
+            verdicts = _rows_verdicts(res.method_rows(method))
+            counts = {v: verdicts.count(v) for v in ("PASS", "WARN", "FAIL")}
+            if not verdicts:
+                within = int(s.get("n_within_bounds", 0) or 0)
+                counts = {"PASS": within, "WARN": 0, "FAIL": n - within}
+            expect, met = method_expectation(res, method)
+            if method in focus:
+                n_focus += n
+                n_focus_pass += counts["PASS"] + counts["WARN"]
+            status = "fail" if counts["FAIL"] else ("warn" if counts["WARN"] else "pass")
             rows.append(
-                [Cell(method)]
+                [Cell(method + ("" if method in focus else " (comparison)"))]
                 + ([Cell(res.label)] if compare else [])
                 + [
-                    Cell(f"{within} of {n}", "pass" if within == n and n else "fail"),
-                    Cell(f"{done} of {n}", "pass" if done == n else "fail"),
+                    Cell(expect or "—"),
+                    Cell("—")
+                    if met is None
+                    else Cell("yes" if met else "NO", "pass" if met else "fail"),
+                    Cell(
+                        f"{counts['PASS']} / {counts['WARN']} / {counts['FAIL']}",
+                        status,
+                        numeric=True,
+                    ),
+                    Cell(f"{done} of {n}", "pass" if done == n else "fail", numeric=True),
                     Cell(_pfail_text(s) or "not computed"),
-                    expect,
-                    meets,
                 ]
             )
-    n_runs = sum(int(_stats(r, m).get("n_cases", 0) or 0) for r in results for m in r.methods)
-    n_within = sum(
-        int(_stats(r, m).get("n_within_bounds", 0) or 0) for r in results for m in r.methods
+    names = [m for m in dict.fromkeys(m for r in results for m in r.methods) if m in focus]
+    head = (
+        f"Laws under test ({', '.join(names)}): {n_focus_pass} of {n_focus} (case, method) runs "
+        "within the bounds."
+        if names
+        else "No law is expected within the bounds in this campaign."
     )
-    lines = [Paragraph(f"{n_within} of {n_runs} (case, method) runs within bounds.")]
+    met_all = [method_expectation(r, m)[1] for r in results for m in r.methods]
+    if any(isinstance(v, bool) for v in met_all):
+        k, n_met = sum(v is True for v in met_all), sum(isinstance(v, bool) for v in met_all)
+        head += f" {k} of {n_met} methods meet their expectation in every case."
+    lines = [Paragraph(head, "verdict")]
     lines += [
         Paragraph(
             (f"{res.label}: " if compare else "") + confidence_text(method, _stats(res, method))
         )
         for method in dict.fromkeys(m for r in results for m in r.methods)
         for res in results
-        if method in res.methods and isinstance(_stats(res, method).get("confidence"), dict)
+        if method in res.methods
+        and method in focus
+        and isinstance(_stats(res, method).get("confidence"), dict)
     ]
     return Section(
         "verdict",
@@ -112,16 +170,140 @@ def verdict_campaign(results: Sequence[CampaignResults]) -> Section:
                 [
                     "method",
                     *(["result"] if compare else []),
-                    "within bounds",
-                    "finished",
-                    "failure probability bound",
                     "expected",
                     "as expected",
+                    "PASS / WARN / FAIL",
+                    "finished",
+                    "failure probability bound",
                 ],
                 rows,
-                "A failed case counts as outside the bounds in every statistic of this report.",
+                "Counts of (case, method) runs by verdict. A failed case counts as outside the "
+                "bounds in every statistic of this report; a comparison law is one not expected "
+                "within, left out of the headline.",
             ),
         ],
+    )
+
+
+def _binding_table(results: Sequence[CampaignResults]) -> Table | None:
+    """How often each requirement binds (has the least robustness), per method."""
+    compare = len(results) > 1
+    rows = []
+    for method in dict.fromkeys(m for r in results for m in r.methods):
+        for res in results:
+            t = res.method_rows(method)
+            if method not in res.methods or "binding" not in t or not len(t):
+                continue
+            counts = t["binding"].fillna("none").astype(str).value_counts()
+            rob = pd.to_numeric(t.get("robustness"), errors="coerce")
+            for name, n in counts.items():
+                sel = rob[t["binding"].astype(str) == name]
+                worst = float(sel.min()) if sel.notna().any() else math.nan
+                rows.append(
+                    [Cell(method)]
+                    + ([Cell(res.label)] if compare else [])
+                    + [
+                        Cell(str(name)),
+                        Cell(f"{int(n)} of {len(t)}", numeric=True),
+                        Cell(fmt(worst, 4), "pass" if worst >= 0 else "fail", numeric=True)
+                        if math.isfinite(worst)
+                        else Cell("n/a"),
+                    ]
+                )
+    if not rows:
+        return None
+    return Table(
+        "Binding requirement over the cases",
+        ["method", *(["result"] if compare else []), "binding", "cases", "least robustness"],
+        rows,
+        "The requirement of least robustness in each case (the one that decides its verdict), "
+        "counted per method, with the least robustness among those cases.",
+    )
+
+
+def _nees_steps(res: CampaignResults, method: str) -> int:
+    """Guidance steps K of one flight, from a saved history (0 when none was saved)."""
+    if not res.has_histories:
+        return 0
+    for cid in res.method_rows(method)["case_id"][:3]:
+        h = res.case_history(int(cid), method)
+        if h is not None and "beta_nees" in h:
+            return int(h["beta_nees"].notna().sum())
+    return 0
+
+
+def _ekf_health_table(results: Sequence[CampaignResults]) -> Table | None:
+    """EKF health over the cases: clip counts, final estimate errors, the mean NEES."""
+    compare = len(results) > 1
+    rows = []
+    formula = ""
+    for method in dict.fromkeys(m for r in results for m in r.methods):
+        for res in results:
+            t = res.method_rows(method)
+            if method not in res.methods or not len(t) or "beta_nees_mean" not in t:
+                continue
+            clip_cols = [c for c in t.columns if c.startswith("beta_clipped_steps.")]
+            clip = (
+                t[clip_cols].apply(pd.to_numeric, errors="coerce").fillna(0) if clip_cols else None
+            )
+            n_clip = int((clip.sum(axis=1) > 0).sum()) if clip is not None else 0
+            worst_clip = (
+                ", ".join(
+                    f"{c.split('.', 1)[1]} {int(clip[c].sum())}" for c in clip_cols if clip[c].sum()
+                )
+                if clip is not None
+                else ""
+            )
+            errs = []
+            for k in ("drho", "dct", "dcl", "dcd"):
+                col = f"beta_error.{k}"
+                if col in t:
+                    e = pd.to_numeric(t[col], errors="coerce").abs().dropna()
+                    if len(e):
+                        errs.append(f"{k} {e.median():.3g} / {e.max():.3g}")
+            nees = pd.to_numeric(t["beta_nees_mean"], errors="coerce").dropna()
+            k_steps = _nees_steps(res, method)
+            if len(nees) and k_steps:
+                band = nees_band(4, k_steps * len(nees), over="steps")
+                formula = band.formula
+                mean = float(nees.mean())
+                nees_cell = Cell(
+                    f"{mean:.2f} ∈ [{band.low:.2f}, {band.high:.2f}]? {band.judge(mean)}",
+                    "pass" if band.contains(mean) else "warn",
+                )
+            elif len(nees):
+                nees_cell = Cell(f"{float(nees.mean()):.2f} (steps per flight unknown: not judged)")
+            else:
+                nees_cell = Cell("no truth")
+            rows.append(
+                [Cell(method)]
+                + ([Cell(res.label)] if compare else [])
+                + [
+                    Cell(
+                        f"{n_clip} of {len(t)}" + (f" ({worst_clip} steps)" if worst_clip else ""),
+                        "warn" if n_clip else "pass",
+                    ),
+                    Cell("; ".join(errs) or "—"),
+                    nees_cell,
+                ]
+            )
+    if not rows:
+        return None
+    return Table(
+        "EKF health over the cases",
+        [
+            "method",
+            *(["result"] if compare else []),
+            "cases with an estimate at its clip",
+            "final |estimate error|: median / max",
+            "mean NEES over the cases and steps",
+        ],
+        rows,
+        "The clip column counts cases in which an estimate sat at the EKF's clip (steps summed "
+        "per deviation). The mean NEES is over every guidance step of every case, judged "
+        "against the band of a mean over those K·R samples"
+        + (f": {formula}" if formula else "")
+        + "; steps of one flight are correlated, so it is a yardstick, not an exact test.",
     )
 
 
@@ -493,6 +675,9 @@ def campaign_sections(results: Sequence[CampaignResults]) -> list[Section]:
         worst and failed cases' histories, or a note when none were saved).
     """
     blocks: list = _campaign_tables(results)
+    for extra in (_binding_table(results), _ekf_health_table(results)):
+        if extra is not None:
+            blocks.append(extra)
     blocks.append(_failure_table(results))
     if (w := _worst_table(results)) is not None:
         blocks.append(w)
@@ -537,12 +722,25 @@ def campaign_sections(results: Sequence[CampaignResults]) -> list[Section]:
         )
         if block is not None:
             figs.blocks.append(block)
+        block = report_figure(
+            campaign_figures.campaign_robustness,
+            "Robustness",
+            "Empirical CDF over all cases of each method's robustness (normalised: 1 − "
+            "value/limit of the binding requirement); the bound is at 0, left of it (shaded) a "
+            "case is outside. The laws under test set the view; a comparison law's cases below "
+            "it are counted at the left frame.",
+            results,
+        )
+        if block is not None:
+            figs.blocks.append(block)
         for key in dict.fromkeys(k for r in results for k in dispersed_specs(r)):
             block = report_figure(
                 campaign_figures.campaign_drivers,
                 f"Drivers: {key}",
-                f"|Δh|, |ΔV|, |Δγ| and q_max of every finished case against the drawn {key}, "
-                "with each bound; failed cases are crosses on the top edge.",
+                f"|Δh|, |ΔV|, |Δγ| and q_max of every finished case against the drawn {key}: "
+                "one column per law under test, each on its own scale, and the comparison laws "
+                "in the last; the bound is drawn where it is in view (named where it is not); "
+                "failed cases are crosses on the top edge.",
                 results,
                 key,
             )

@@ -29,6 +29,7 @@ from reports.figures import (
     width,
 )
 from reports.load import CampaignResults
+from reports.scales import under_test
 from reports.style import (
     BOUND_STYLE,
     REFERENCE_STYLE,
@@ -44,6 +45,7 @@ __all__ = [
     "MAX_CASE_HISTORIES",
     "campaign_distributions",
     "campaign_drivers",
+    "campaign_robustness",
     "campaign_scatter",
     "case_histories",
 ]
@@ -107,7 +109,9 @@ def campaign_scatter(
     ax3.set_xlabel(TERMINAL[0][2], labelpad=2)
     ax3.set_ylabel(TERMINAL[1][2], labelpad=2)
     ax3.set_zlabel(TERMINAL[2][2], labelpad=2)
-    ax3.tick_params(labelsize=7)
+    ax3.tick_params(labelsize=7, pad=0)
+    for axis in (ax3.xaxis, ax3.yaxis, ax3.zaxis):  # few ticks: their labels never overlap
+        axis.set_major_locator(MaxNLocator(nbins=3, symmetric=True))
     ax3.set_box_aspect(None, zoom=0.82)  # keep the z label clear of the next panel
     for slot, (a, c) in zip((2, 3, 4), ((0, 1), (0, 2), (1, 2)), strict=True):
         ax = fig.add_subplot(rows, cols, slot)
@@ -246,65 +250,157 @@ def campaign_distributions(
     return fig
 
 
+def campaign_robustness(results: Sequence[CampaignResults], narrow: bool = False) -> Figure | None:
+    """ECDF over all cases of each method's robustness, with the bound at 0.
+
+    A failed case has the lowest robustness there is; it is drawn at the left frame.
+    """
+    methods = methods_of(results)
+    data = []
+    for i, res in enumerate(results):
+        for m in methods:
+            rows = res.method_rows(m)
+            if "robustness" in rows and len(rows):
+                r = pd.to_numeric(rows["robustness"], errors="coerce").to_numpy(float)
+                data.append((i, m, r))
+    if not data:
+        return None
+    focus = set(under_test(results))
+    fig, axes = panel_grid(1, "Robustness over all cases: empirical CDF", narrow, 3.6, ncols=1)
+    ax = axes[0]
+    core = np.concatenate(
+        [r[np.isfinite(r) & (r > -100)] for _, m, r in data if m in focus] or [np.zeros(1)]
+    )
+    lo = min(float(np.min(core)) if core.size else 0.0, 0.0)
+    hi = max(float(np.max(core)) if core.size else 1.0, 0.0)
+    span = max(hi - lo, 0.05)
+    lo, hi = lo - 0.25 * span, hi + 0.08 * span
+    for i, m, r in data:
+        x = np.sort(np.where(np.isfinite(r), r, -np.inf))
+        y = np.arange(1, len(x) + 1) / len(x)
+        ls = method_linestyle(m) if len(results) == 1 else result_linestyle(i)
+        ax.step(np.clip(x, lo, hi), y, where="post", color=method_colour(m), ls=ls, lw=1.8)
+        below = int(np.sum(x < lo))
+        if below:
+            ax.annotate(
+                f"{m}: {below} below {lo:.2g}",
+                (lo, below / len(x)),
+                xytext=(4, 0),
+                textcoords="offset points",
+                fontsize=8,
+                color=method_colour(m),
+                va="center",
+            )
+    ax.axvline(0.0, color=BOUND_STYLE["color"], lw=1.4)
+    ax.axvspan(lo - span, 0.0, **BOUND_STYLE)
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(0, 1.04)
+    ax.set_xlabel("robustness (normalised; < 0: outside the bounds)")
+    ax.set_ylabel("fraction of all cases")
+    figure_legend(
+        fig, methods, [r.label for r in results], [bound_handle("outside (robustness < 0)")]
+    )
+    return fig
+
+
 def campaign_drivers(
     results: Sequence[CampaignResults], key: str, narrow: bool = False
 ) -> Figure | None:
-    """Each terminal error and q_max against the dispersed `key`, per method.
+    """Each terminal error and q_max against the dispersed `key`: one column per law under test.
 
-    The picture the drivers are read from. A failed case is a red cross on the top edge of
-    each panel.
+    Each law under test has its own panels on its own scale (so a few metres of ``proposed``
+    are not flattened by ``open_loop``'s kilometres); the comparison laws share a last column.
+    A failed case is a cross on the top edge of its panel.
     """
     data = [r for r in results if key in r.results]
     if not data:
         return None
     b = results[0].summary["bounds"]
-    fig, axes = panel_grid(4, mpl_text(f"Terminal errors and q_max against {key}"), narrow, 2.9)
     methods = methods_of(results)
-    for ax, (col, bkey, ylabel, absolute) in zip(axes, JUDGED, strict=True):
-        top = b[bkey]
-        for i, res in enumerate(data):
-            for method in methods:
-                rows = res.method_rows(method)
-                if col not in rows or not len(rows):
-                    continue
-                ok = rows[rows["status"] == "ok"] if "status" in rows else rows
-                y = ok[col].to_numpy(dtype=float)
-                y = np.abs(y) if absolute else y
-                ax.scatter(
-                    ok[key],
-                    y,
-                    s=12,
-                    color=method_colour(method),
-                    marker=result_marker(i),
-                    alpha=0.8,
-                    lw=0,
+    focus = [m for m in under_test(results) if m in methods]
+    others = [m for m in methods if m not in focus]
+    groups = [(m, [m]) for m in focus] + ([("comparison laws", others)] if others else [])
+    ncols = len(groups)
+    nrows = len(JUDGED)
+    per = 2.5 if narrow else 2.2
+    cols = 1 if narrow else ncols
+    fig = Figure(
+        figsize=(width(narrow), 1.3 + per * nrows * (ncols if narrow else 1)), layout="constrained"
+    )
+    grid = fig.subplots(nrows * (ncols if narrow else 1), cols, squeeze=False)
+    fig.suptitle(
+        mpl_text(f"Terminal errors and q_max against {key}, per law under test"), wrap=True
+    )
+    any_failed = False
+    for g, (name, group) in enumerate(groups):
+        for q, (col, bkey, ylabel, absolute) in enumerate(JUDGED):
+            ax = grid[g * nrows + q, 0] if narrow else grid[q, g]
+            top = 0.0
+            for i, res in enumerate(data):
+                for method in group:
+                    rows = res.method_rows(method)
+                    if col not in rows or not len(rows):
+                        continue
+                    ok = rows[rows["status"] == "ok"] if "status" in rows else rows
+                    y = ok[col].to_numpy(dtype=float)
+                    y = np.abs(y) if absolute else y
+                    ax.scatter(
+                        ok[key],
+                        y,
+                        s=12,
+                        color=method_colour(method),
+                        marker=result_marker(i),
+                        alpha=0.8,
+                        lw=0,
+                    )
+                    if np.isfinite(y).any():
+                        top = max(top, float(np.nanmax(y)))
+            bound = float(b[bkey])
+            # the bound stays inside; a law far inside it keeps its own scale
+            view_top = 1.12 * max(top, bound) if top >= 0.2 * bound else 1.15 * top
+            for method in group:
+                for res in data:
+                    rows = res.method_rows(method)
+                    bad = rows[rows["status"] != "ok"] if "status" in rows else rows.iloc[:0]
+                    if len(bad):
+                        any_failed = True
+                        ax.scatter(
+                            bad[key],
+                            np.full(len(bad), view_top),
+                            marker="x",
+                            s=28,
+                            color=method_colour(method),
+                            lw=1.6,
+                            clip_on=False,
+                        )
+            if view_top >= bound:
+                ax.axhline(bound, color=BOUND_STYLE["color"], lw=1.0)
+                ax.axhspan(bound, view_top * 10, **BOUND_STYLE)
+            else:
+                ax.text(
+                    0.98,
+                    0.95,
+                    f"bound {bound:g}: beyond this view",
+                    transform=ax.transAxes,
+                    ha="right",
+                    va="top",
+                    fontsize=7.5,
+                    color=BOUND_STYLE["color"],
                 )
-                if np.isfinite(y).any():
-                    top = max(top, float(np.nanmax(y)))
-        for m, rows in [(m, r.method_rows(m)) for r in data for m in methods]:
-            bad = rows[rows["status"] != "ok"] if "status" in rows else rows.iloc[:0]
-            if len(bad):
-                ax.scatter(
-                    bad[key],
-                    np.full(len(bad), 1.08 * top),
-                    marker="x",
-                    s=28,
-                    color=method_colour(m),
-                    lw=1.6,
-                    clip_on=False,
-                )
-        ax.axhline(b[bkey], color=BOUND_STYLE["color"], lw=1.0)
-        ax.set_ylim(0, 1.14 * top)
-        shade_outside(ax, None, b[bkey], label=None)
-        ax.set_ylim(0, 1.14 * top)
-        ax.set_xlabel(mpl_text(key))
-        ax.xaxis.set_major_locator(MaxNLocator(nbins=5))  # keep the tick labels apart
-        ax.set_ylabel(ylabel)
-    extra = [
-        Line2D([], [], ls="", marker="x", color="0.3", label="failed case (top edge)"),
-        Line2D([], [], color=BOUND_STYLE["color"], lw=1.0, label="bound"),
-    ]
-    figure_legend(fig, methods, [r.label for r in results], extra)
+            ax.set_ylim(0, view_top if view_top > 0 else 1.0)
+            ax.xaxis.set_major_locator(MaxNLocator(nbins=4))
+            ax.yaxis.set_major_locator(MaxNLocator(nbins=4))
+            ax.set_ylabel(ylabel)
+            if q == 0 or narrow:
+                ax.set_title(mpl_text(name), fontsize=9.5)
+            if q == nrows - 1 or narrow:
+                ax.set_xlabel(mpl_text(key))
+    extra = [Line2D([], [], color=BOUND_STYLE["color"], lw=1.0, label="bound")]
+    if any_failed:
+        extra.insert(
+            0, Line2D([], [], ls="", marker="x", color="0.3", label="failed case (top edge)")
+        )
+    figure_legend(fig, methods, [r.label for r in results], extra, marker="o")
     return fig
 
 

@@ -30,7 +30,7 @@ from reports.document import Cell, Facts, Report, Section, Table
 from reports.load import CampaignResults
 from reports.run_content import run_sections, verdict_run
 
-__all__ = ["MAX_LISTED", "build_document", "clean_reason", "fmt"]
+__all__ = ["MAX_LISTED", "build_document", "clean_reason", "fmt", "provenance_table"]
 
 # --------------------------------------------------------------------------------------------
 # Header: scenario, deviations, bounds, provenance
@@ -184,7 +184,7 @@ def _recorded(res: Results, key: str) -> str:
     return "not recorded" if value is None else str(value)
 
 
-def _provenance_table(results: Sequence[Results], env: dict[str, str]) -> Table:
+def provenance_table(results: Sequence[Results], env: dict[str, str]) -> Table:
     """Provenance, once: what each result recorded beside what this report was built with."""
     rows: list[list[Cell]] = []
     keys = [(label, rec, built) for label, rec, built in _PROVENANCE_ROWS]
@@ -363,7 +363,7 @@ def build_document(results: Sequence[Results]) -> Report:
     else:
         verdict = verdict_campaign(results)  # type: ignore[arg-type]
         body = campaign_sections(results)  # type: ignore[arg-type]
-    provenance = Section("provenance", "Provenance", [_provenance_table(results, env)])
+    provenance = Section("provenance", "Provenance", [provenance_table(results, env)])
     names = list(dict.fromkeys(r.summary.get("scenario", {}).get("name", "?") for r in results))
     if single:
         r = results[0]

@@ -20,7 +20,8 @@ __all__ = ["figure_svg", "render_html"]
 
 _CSS = """
 :root { --pass: #e3f4e1; --pass-ink: #1b5e20; --fail: #fde0dc; --fail-ink: #b71c1c;
-        --differs: #fff3c4; --warn: #ffe8c2; --warn-ink: #8a4b00; --rule: #d0d4da; --muted: #5f6670; }
+        --differs: #fff3c4; --warn: #ffe8c2; --warn-ink: #8a4b00;
+        --rule: #d0d4da; --muted: #5f6670; }
 * { box-sizing: border-box; }
 body { margin: 0 auto; max-width: 1180px; padding: 0 1rem 3rem;
        font: 15px/1.45 system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif;
