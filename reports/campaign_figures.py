@@ -106,13 +106,16 @@ def campaign_scatter(
     _box3d(ax3, half, lims)
     for setter, (lo, hi) in zip((ax3.set_xlim, ax3.set_ylim, ax3.set_zlim), lims, strict=True):
         setter(lo, hi)
-    ax3.set_xlabel(TERMINAL[0][2], labelpad=2)
-    ax3.set_ylabel(TERMINAL[1][2], labelpad=2)
-    ax3.set_zlabel(TERMINAL[2][2], labelpad=2)
-    ax3.tick_params(labelsize=7, pad=0)
-    for axis in (ax3.xaxis, ax3.yaxis, ax3.zaxis):  # few ticks: their labels never overlap
+    # The 3-D view shows the shape; its numbers are read in the projections (3-D tick labels
+    # collide with the axis labels at any size a page or a phone allows).
+    for axis in (ax3.xaxis, ax3.yaxis, ax3.zaxis):
         axis.set_major_locator(MaxNLocator(nbins=3, symmetric=True))
-    ax3.set_box_aspect(None, zoom=0.82)  # keep the z label clear of the next panel
+        axis.set_ticklabels([])
+    ax3.set_xlabel(TERMINAL[0][2], labelpad=-10)
+    ax3.set_ylabel(TERMINAL[1][2], labelpad=-10)
+    ax3.set_zlabel(TERMINAL[2][2], labelpad=-10)
+    ax3.set_title("3-D view (values in the projections)", fontsize=9)
+    ax3.set_box_aspect(None, zoom=0.78)
     for slot, (a, c) in zip((2, 3, 4), ((0, 1), (0, 2), (1, 2)), strict=True):
         ax = fig.add_subplot(rows, cols, slot)
         ax.add_patch(
