@@ -105,7 +105,10 @@ def verdict_campaign(results: Sequence[CampaignResults]) -> Section:
     focus = set(under_test(results))
     rows = []
     n_focus = n_focus_pass = 0
-    for method in dict.fromkeys(m for r in results for m in r.methods):
+    ordered = sorted(
+        dict.fromkeys(m for r in results for m in r.methods), key=lambda m: m not in focus
+    )
+    for method in ordered:
         for res in results:
             if method not in res.methods:
                 continue

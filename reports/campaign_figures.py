@@ -271,9 +271,10 @@ def campaign_robustness(results: Sequence[CampaignResults], narrow: bool = False
     focus = set(under_test(results))
     fig, axes = panel_grid(1, "Robustness over all cases: empirical CDF", narrow, 3.6, ncols=1)
     ax = axes[0]
-    core = np.concatenate(
-        [r[np.isfinite(r) & (r > -100)] for _, m, r in data if m in focus] or [np.zeros(1)]
-    )
+    sets = [r[np.isfinite(r) & (r > -100)] for _, m, r in data if m in focus]
+    if not any(len(c) for c in sets):  # no law under test: every law sets the view
+        sets = [r[np.isfinite(r) & (r > -100)] for _, _, r in data]
+    core = np.concatenate(sets or [np.zeros(1)])
     lo = min(float(np.min(core)) if core.size else 0.0, 0.0)
     hi = max(float(np.max(core)) if core.size else 1.0, 0.0)
     span = max(hi - lo, 0.05)

@@ -300,7 +300,9 @@ def verdict_run(results: Sequence[RunResults]) -> Section:
     focus = set(figures.laws_under_test(results))
     rows, n_meet, n_expect = [], 0, 0
     focus_verdicts: list[str] = []
-    for res, r in run_rows(results):
+    # the laws under test first, then the comparison laws, each in run order
+    ordered = sorted(run_rows(results), key=lambda rr: rr[1]["method"] not in focus)
+    for res, r in ordered:
         b = res.summary["bounds"]
         verdict = run_verdict(r, b)
         expect, meets = expect_cells(r)
