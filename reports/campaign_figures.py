@@ -287,13 +287,14 @@ def campaign_robustness(results: Sequence[CampaignResults], narrow: bool = False
         below = int(np.sum(x < lo))
         if below:
             ax.annotate(
-                f"{m}: {below} below {lo:.2g}",
+                f"{m}: {below} of {len(x)} cases below {lo:.2g}",
                 (lo, below / len(x)),
-                xytext=(4, 0),
+                xytext=(6, -4),
                 textcoords="offset points",
                 fontsize=8,
                 color=method_colour(m),
-                va="center",
+                va="top",
+                bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.85},
             )
     ax.axvline(0.0, color=BOUND_STYLE["color"], lw=1.4)
     ax.axvspan(lo - span, 0.0, **BOUND_STYLE)

@@ -103,7 +103,7 @@ class Figure:
 
 def figure_key(title: str) -> str:
     """The anchor of the figure titled `title` (what a :class:`Cell`'s ``link`` names)."""
-    return "fig-" + ("-".join(re.findall(r"[a-z0-9]+", title.lower())) or "figure")
+    return "fig-" + ("-".join(re.findall(r"\w+", title.lower())) or "figure")
 
 
 Block = Table | Facts | Paragraph | Figure

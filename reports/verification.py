@@ -190,9 +190,9 @@ def falsify_figure(doc: dict[str, Any], narrow: bool = False) -> MplFigure:
         ax.plot(
             ev,
             [t["robustness"] for t in doc["trace"]],
-            ".",
-            ms=3,
-            alpha=0.4,
+            "o",
+            ms=4,
+            alpha=0.55,
             color=method_colour(doc["method"]),
             label="each evaluation",
         )
@@ -341,7 +341,7 @@ def _margin_verdict(doc: dict[str, Any]) -> str:
             text += f", {q:.1f}× the design range ({d:g})"
             if q < 1:
                 text += ": it FAILS inside the design range"
-        parts.append(text + f" (binding {r['binding']})")
+        parts.append(text + f" (binding {human(r['binding']).split(' (')[0]})")
     return "; ".join(parts) + "."
 
 

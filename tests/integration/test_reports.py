@@ -283,7 +283,9 @@ def test_campaign_report_sections_tables_figures(campaign_dir, campaign_report):
     assert page.sections == ["verdict", "header", "campaign", "campaign-figures", "provenance"]
     methods = list(summary["methods"])
     keys = list(summary["campaign"]["dispersions"])
-    assert page.figures == len(methods) + 1 + len(keys), "scatters, distributions, drivers"
+    assert page.figures == len(methods) + 2 + len(keys), (
+        "scatters, distributions, robustness, drivers"
+    )
     rows = page.tables[CAMPAIGN_TABLE]
     assert [r[0][0] for r in rows] == methods
     b = summary["bounds"]
@@ -314,7 +316,7 @@ def test_campaign_report_sections_tables_figures(campaign_dir, campaign_report):
 def test_campaign_pdf_text_has_the_summary_values(campaign_dir, campaign_report):
     summary = _summary(campaign_dir)
     pages = _pdf_pages(campaign_report["pdf"])
-    n_fig = len(summary["methods"]) + 1 + len(summary["campaign"]["dispersions"])
+    n_fig = len(summary["methods"]) + 2 + len(summary["campaign"]["dispersions"])
     figure_pages = _figure_pages(pages)
     assert len(figure_pages) == n_fig
     text = "\n".join(pages)

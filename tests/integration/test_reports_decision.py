@@ -116,13 +116,13 @@ def test_nees_band_of_a_mean_matches_monte_carlo():
     rng = np.random.default_rng(5)
     one = nees_band(4)
     np.testing.assert_allclose([one.low, one.high], [0.4844, 11.143], rtol=1e-3)  # χ²₄ tables
-    for k in (10, 250):
-        draws = rng.chisquare(4, size=(20000, k)).mean(axis=1)
+    for k, trials in ((10, 200_000), (250, 20_000)):
+        draws = rng.chisquare(4, size=(trials, k)).mean(axis=1)
         band = nees_band(4, k)
         np.testing.assert_allclose(
             [band.low, band.high],
             np.quantile(draws, [0.025, 0.975]),
-            rtol=0.01,
+            rtol=0.006,
             err_msg=f"band of a mean over {k} steps",
         )
     b = nees_band(4, 250)

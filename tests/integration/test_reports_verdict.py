@@ -264,7 +264,7 @@ def test_every_figure_has_a_narrower_phone_version(run_report, campaign_dir):
         assert ws < ww, f"{make.__name__}: phone width {ws} in not below {ww} in"
     for rep in (run_report,):
         html = rep["html"].read_text(encoding="utf-8")
-        n = html.count("<figure>")
+        n = html.count("<figure ")
         pairs = re.findall(
             r'<source media="\(max-width: 640px\)" srcset="data:image/svg\+xml;base64,([^"]+)">'
             r'<img src="data:image/svg\+xml;base64,([^"]+)"',
