@@ -271,13 +271,13 @@ def _ekf_health_table(results: Sequence[CampaignResults]) -> Table | None:
                 formula = band.formula
                 mean = float(nees.mean())
                 nees_cell = Cell(
-                    f"{mean:.2f} ∈ [{band.low:.2f}, {band.high:.2f}]? {band.judge(mean)}",
+                    f"{mean:.2f} against [{band.low:.2f}, {band.high:.2f}]: {band.judge(mean)}",
                     "pass" if band.contains(mean) else "warn",
                 )
             elif len(nees):
                 nees_cell = Cell(f"{float(nees.mean()):.2f} (steps per flight unknown: not judged)")
             else:
-                nees_cell = Cell("no truth")
+                nees_cell = Cell("no EKF (or no truth)")
             rows.append(
                 [Cell(method)]
                 + ([Cell(res.label)] if compare else [])
