@@ -161,7 +161,7 @@ def run_flags(res: RunResults, run: dict) -> list[tuple[str, str | None]]:
         when = ""
         if col is not None:
             at = np.abs(hist[col].to_numpy(float)) >= stop - 1e-6
-            when = "; " + _times_text(hist["t_s"].to_numpy(float)[at])
+            when = "; in the history at " + _times_text(hist["t_s"].to_numpy(float)[at])
         flags.append(
             (
                 f"elevator at its ±{stop:g}° stop {100 * frac:.1f} % of the flight{when}",
@@ -780,6 +780,13 @@ def run_sections(results: Sequence[RunResults]) -> list[Section]:
             "first result's time grid.",
         ),
     }
+    if wind_note(results) is not None:
+        title, caption = captions[figures.tracking_errors]
+        captions[figures.tracking_errors] = (
+            title,
+            caption + " A wind is set: ΔV is Earth-relative speed against the reference's "
+            "airspeed, so a headwind shows as a negative ΔV from the start (see the verdict).",
+        )
     with figure_style():
         for make, (title, caption) in captions.items():
             block = report_figure(make, title, caption, results)
