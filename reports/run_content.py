@@ -298,10 +298,15 @@ def verdict_run(results: Sequence[RunResults]) -> Section:
     """
     compare = len(results) > 1
     focus = set(figures.laws_under_test(results))
+    recorded = any(isinstance(r.get("expect"), str) for _, r in run_rows(results))
+
+    def tested(r: dict) -> bool:  # under test in its own result (its own [expect])
+        return r.get("expect") == "within" if recorded else r["method"] in focus
+
     rows, n_meet, n_expect = [], 0, 0
     focus_verdicts: list[str] = []
     # the laws under test first, then the comparison laws, each in run order
-    ordered = sorted(run_rows(results), key=lambda rr: rr[1]["method"] not in focus)
+    ordered = sorted(run_rows(results), key=lambda rr: not tested(rr[1]))
     for res, r in ordered:
         b = res.summary["bounds"]
         verdict = run_verdict(r, b)
@@ -309,12 +314,12 @@ def verdict_run(results: Sequence[RunResults]) -> Section:
         if isinstance(r.get("meets_expectation"), bool):
             n_expect += 1
             n_meet += r["meets_expectation"]
-        if r["method"] in focus:
+        if tested(r):
             focus_verdicts.append(verdict)
         flags = run_flags(res, r)
         link = next((lk for _, lk in flags if lk), None)
         rows.append(
-            [Cell(r["method"] + ("" if r["method"] in focus else " (comparison)"))]
+            [Cell(r["method"] + ("" if tested(r) else " (comparison)"))]
             + ([Cell(res.label)] if compare else [])
             + [
                 verdict_cell_of(verdict),
@@ -324,7 +329,7 @@ def verdict_run(results: Sequence[RunResults]) -> Section:
                 Cell("; ".join(t for t, _ in flags) or "—", "warn" if flags else None, link=link),
             ]
         )
-    names = [m for m in dict.fromkeys(r["method"] for _, r in run_rows(results)) if m in focus]
+    names = list(dict.fromkeys(r["method"] for _, r in run_rows(results) if tested(r)))
     lead = (
         f"Laws under test ({', '.join(names)}): {focus_verdicts.count('PASS')} PASS, "
         f"{focus_verdicts.count('WARN')} WARN, {focus_verdicts.count('FAIL')} FAIL of "
