@@ -252,7 +252,7 @@ def sensitivity_figures(doc: dict[str, Any], narrow: bool = False) -> list[tuple
                 np.nan_to_num(vals),
                 xerr=np.nan_to_num(conf),
                 color="#4477aa",
-                label=f"{idx} with its 95 % interval",
+                label=f"{INDEX_NAMES.get(idx, idx)} with its 95 % interval",
             )
             if doc["method"] == "sobol":
                 s1 = np.array([v["S1"] for _, v in ranked], dtype=float)
@@ -576,16 +576,21 @@ def sensitivity_warnings(doc: dict[str, Any]) -> list[str]:
     return [text]
 
 
+#: The indices as a reader names them.
+INDEX_NAMES = {"mu_star": "μ*", "mu": "μ", "sigma": "σ", "S1": "S1", "ST": "ST"}
+
+
 def _sensitivity_verdict(doc: dict[str, Any]) -> str:
     idx = doc["rank_index"]
+    shown = INDEX_NAMES.get(idx, idx)
     parts = []
     for name, per_key in doc["outputs"].items():
         ranked = sorted(per_key.items(), key=lambda kv: -np.nan_to_num(kv[1][idx], nan=-1e300))
         if ranked:
             k, v = ranked[0]
-            parts.append(f"{human(name)}: {short(k)} ({idx} {_f(v[idx], 2)})")
+            parts.append(f"{human(name)}: {short(k)} ({shown} {_f(v[idx], 2)})")
     return (
-        f"Largest {idx} of {doc['guidance_method']} over the design box, per output: "
+        f"Largest {shown} of {doc['guidance_method']} over the design box, per output: "
         + "; ".join(parts)
         + "."
     )
@@ -613,10 +618,10 @@ def _sensitivity_sections(doc: dict[str, Any]) -> list[Section]:
     verdict += [Paragraph(w, "warning") for w in warnings]
     blocks: list = [
         Paragraph(
-            f"{'Morris' if doc['method'] == 'morris' else 'Sobol'}' indices of "
+            f"{'Morris' if doc['method'] == 'morris' else 'Sobol' + chr(39)} indices of "
             f"{doc['guidance_method']} over the [campaign.dispersions] box, {doc['evaluations']} "
             f"runs ({doc['n_failed']} failed), one noise seed ({doc['seed']}); keys ranked by "
-            f"{idx}."
+            f"{INDEX_NAMES.get(idx, idx)}."
         )
     ]
     for name, per_key in doc["outputs"].items():
@@ -639,8 +644,8 @@ def _sensitivity_sections(doc: dict[str, Any]) -> list[Section]:
             Figure(
                 f"Sensitivity of {human(name)}",
                 fig,
-                f"Keys ranked by {idx}; the bars carry their 95 % bootstrap intervals"
-                + ("; diamonds are S1." if doc["method"] == "sobol" else "."),
+                f"Keys ranked by {INDEX_NAMES.get(idx, idx)}; the bars carry their 95 % bootstrap "
+                "intervals" + ("; diamonds are S1." if doc["method"] == "sobol" else "."),
                 make_narrow=narrow,
             )
         )
