@@ -104,6 +104,11 @@ def human(key: str) -> str:
     return leaf.replace("_", " ")
 
 
+def short_output(key: str) -> str:
+    """An output's name without its unit (``q_max_kpa`` -> "q_max")."""
+    return human(key).split(" (")[0]
+
+
 def short(key: str) -> str:
     """A key's short name for a sentence (``Δρ``; else the human name without its unit)."""
     return SHORT_NAMES.get(key, human(key).split(" (")[0])
@@ -341,7 +346,7 @@ def _margin_verdict(doc: dict[str, Any]) -> str:
             text += f", {q:.1f}× the design range ({d:g})"
             if q < 1:
                 text += ": it FAILS inside the design range"
-        parts.append(text + f" (binding {human(r['binding']).split(' (')[0]})")
+        parts.append(text + f" (binding {short_output(r['binding'])})")
     return "; ".join(parts) + "."
 
 
@@ -447,13 +452,13 @@ def _falsify_verdict(doc: dict[str, Any]) -> str:
         text = (
             f"{doc['method']} held Table 1 in all {doc['evaluations']} evaluations of the "
             "search: the least robustness found is "
-            f"{_f(w['robustness'], 3)} ({human(w['binding'])})"
+            f"{_f(w['robustness'], 3)} (binding {short_output(w['binding'])})"
         )
     else:
         text = (
             f"{doc['method']} is falsified: the search found {doc['n_outside']} of "
             f"{doc['evaluations']} cases outside Table 1, the worst at robustness "
-            f"{_f(w['robustness'], 3)} ({human(w['binding'])})"
+            f"{_f(w['robustness'], 3)} (binding {short_output(w['binding'])})"
         )
     return text + " (a search, not a proof: a falsifier that finds nothing bounds no probability)."
 
