@@ -125,10 +125,10 @@ def verdict_campaign(results: Sequence[CampaignResults]) -> Section:
                 n_focus_pass += counts["PASS"] + counts["WARN"]
             status = "fail" if counts["FAIL"] else ("warn" if counts["WARN"] else "pass")
             rows.append(
-                [Cell(method + ("" if method in focus else " (comparison)"))]
+                [Cell(method)]
                 + ([Cell(res.label)] if compare else [])
                 + [
-                    Cell(expect or "—"),
+                    Cell((expect or "—") + ("" if method in focus else " (comparison law)")),
                     Cell("—")
                     if met is None
                     else Cell("yes" if met else "NO", "pass" if met else "fail"),

@@ -318,8 +318,10 @@ def verdict_run(results: Sequence[RunResults]) -> Section:
             focus_verdicts.append(verdict)
         flags = run_flags(res, r)
         link = next((lk for _, lk in flags if lk), None)
+        if not tested(r):  # a comparison law: said in the expectation, the method cell is bare
+            expect = Cell(f"{expect.text} (comparison law)")
         rows.append(
-            [Cell(r["method"] + ("" if tested(r) else " (comparison)"))]
+            [Cell(r["method"])]
             + ([Cell(res.label)] if compare else [])
             + [
                 verdict_cell_of(verdict),

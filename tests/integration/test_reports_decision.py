@@ -281,7 +281,7 @@ def test_campaign_verdict_counts_the_laws_under_test(campaign_dir):
         assert head.startswith(f"Laws under test (proposed): {ok} of {n} "), head
         rows = {r[0].text: r for r in verdict.tables[0].rows}
         assert rows["proposed"][1].text == "within" and rows["proposed"][2].text == "yes"
-        assert rows["open_loop (comparison)"][1].text == "outside"
+        assert rows["open_loop"][1].text == "outside (comparison law)"
         titles = [t.title for s in report.sections for t in s.tables]
         assert "Binding requirement over the cases" in titles
         assert "EKF health over the cases" in titles

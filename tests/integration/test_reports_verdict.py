@@ -130,13 +130,14 @@ def test_run_report_opens_with_the_verdict_and_ends_with_provenance(run_dir, run
     rows = page.tables["Per method"]
     # the laws under test ([expect] within) first, then the comparison laws, in run order
     runs = sorted(summary["runs"], key=lambda r: r.get("expect") != "within")
-    assert [r[0][0] for r in rows] == [
-        r["method"] + ("" if r.get("expect") == "within" else " (comparison)") for r in runs
-    ]
+    assert [r[0][0] for r in rows] == [r["method"] for r in runs]
+    for row, run in zip(rows, runs, strict=True):  # a comparison law is named in "expected"
+        comparison = run.get("expect") != "within"
+        assert row[2][0].endswith(" (comparison law)") == comparison, row[2][0]
     for row, run in zip(rows, runs, strict=True):
         expected = "PASS" if run["within_bounds"] else "FAIL"
         assert row[1][0] == expected, f"{run['method']}: expected {expected}, got {row[1][0]}"
-    mpsp = next(r for r in rows if r[0][0] == "mpsp (comparison)")
+    mpsp = next(r for r in rows if r[0][0] == "mpsp")
     assert mpsp[1][0] == "FAIL" and "failed: " in mpsp[-1][0], "a failed run is flagged"
     # The Table 2 analogue puts the verdict before the numbers it judges.
     table2 = page.tables["Terminal accuracy and constraints (the paper's Table 2 analogue)"]
@@ -164,9 +165,7 @@ def test_failed_cases_count_in_the_statistics(campaign_dir, campaign_report):
     n = len(res.cases)
     page = _parse(campaign_report["html"])
     assert page.sections[0] == "verdict", page.sections
-    verdict = {
-        r[0][0].removesuffix(" (comparison)"): r for r in page.tables["Verdict over the cases"]
-    }
+    verdict = {r[0][0]: r for r in page.tables["Verdict over the cases"]}
     # columns: method, expected, as expected, PASS / WARN / FAIL, finished, P(fail) bound
     assert verdict["mpsp"][4][0] == f"{n - len(failed)} of {n}", verdict["mpsp"]
     assert "fail" in verdict["mpsp"][4][1]
