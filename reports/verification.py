@@ -50,9 +50,13 @@ def study_kind(path: str | Path) -> str | None:
     return None
 
 
+def _no_constant(name: str) -> Any:
+    raise ValueError(f"{name} where a number belongs (a harness study writes null)")
+
+
 def _read(path: Path) -> dict[str, Any]:
     try:
-        doc = json.loads(path.read_text())
+        doc = json.loads(path.read_text(), parse_constant=_no_constant)
     except (OSError, ValueError) as exc:
         raise ResultsError(f"{path}: not a readable study document: {exc}") from None
     if not isinstance(doc, dict) or "kind" not in doc:
@@ -695,18 +699,24 @@ def study_report(dirs: Sequence[str | Path]) -> Report | None:
     study = path / "study.json"
     if study.is_file():  # the study's scenario: its design ranges
         try:
-            doc["_study"] = json.loads(study.read_text())
+            doc["_study"] = json.loads(study.read_text(), parse_constant=_no_constant)
         except (OSError, ValueError):
             doc["_study"] = {}
-    body = {
-        "margin": _margin_sections,
-        "falsify": _falsify_sections,
-        "sensitivity": _sensitivity_sections,
-    }[kind](doc)
-    title = f"{kind.capitalize()} study: {doc['scenario']['name']}"
-    verdict, rest = body[0], body[1:]
-    return Report(
-        title,
-        f"{doc.get('plant', '?')} plant",
-        [verdict, _header(doc, path), *rest, _study_provenance(doc, path)],
-    )
+    try:
+        body = {
+            "margin": _margin_sections,
+            "falsify": _falsify_sections,
+            "sensitivity": _sensitivity_sections,
+        }[kind](doc)
+        title = f"{kind.capitalize()} study: {doc['scenario']['name']}"
+        verdict, rest = body[0], body[1:]
+        return Report(
+            title,
+            f"{doc.get('plant', '?')} plant",
+            [verdict, _header(doc, path), *rest, _study_provenance(doc, path)],
+        )
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
+        what = f"missing key {exc}" if isinstance(exc, KeyError) else f"{exc}"
+        raise ResultsError(
+            f"{path / STUDY_FILES[kind]}: not a {kind} study document ({what})"
+        ) from None

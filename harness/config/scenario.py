@@ -48,6 +48,11 @@ from harness.config.campaign_tables import (
     bind_scenario,
     no_margin,
 )
+from harness.config.requirements_table import (
+    RequirementsTable,
+    check_requirement_signals,
+    no_requirements,
+)
 
 # The engine under the private names this module has always used, so that tables written
 # against them (here and in parallel branches) read unchanged.
@@ -76,6 +81,7 @@ from harness.config.schema import table as _table
 from harness.config.schema import to_file as _to_file
 from harness.errors import ScenarioError
 from harness.results.contract import EXPECTATIONS
+from harness.results.verdict import RequirementSpec
 
 _REF = ReferenceSettings()
 
@@ -164,13 +170,30 @@ def _check_mismatch_needs_jsbsim(values: Mapping[str, Any]) -> None:
         return
     for key, (_, spec) in _schema(MismatchConfig).items():
         if key.startswith(SENSOR_MISMATCH_PREFIX):
-            continue  # the sensor models (harness/sensors.py) fly on every plant
+            continue  # the sensor models (harness/sim/sensors.py) fly on every plant
         if values["mismatch"][key] != spec.default:
             raise _Invalid(
                 f"is only flown by the JSBSim plant; [plant] type is "
                 f"{_show(values['plant']['type'])}",
                 key=f"mismatch.{key}",
             )
+
+
+#: The [mismatch] keys of the gust's peak velocity; all 0 = no gust.
+GUST_VELOCITY_KEYS = ("gust_north_mps", "gust_east_mps", "gust_down_mps")
+
+
+def _check_gust_within_flight(values: Mapping[str, Any]) -> None:
+    mis = values["mismatch"]
+    if not any(mis[k] for k in GUST_VELOCITY_KEYS):
+        return
+    start, duration = mis["gust_start_s"], values["reference"]["generator"]["duration_s"]
+    if start >= duration:
+        raise _Invalid(
+            f"the gust must start inside the flight ([reference.generator] duration_s = "
+            f"{num(duration)}), got {num(start)}",
+            key="mismatch.gust_start_s",
+        )
 
 
 def _default_aircraft(ctx: _Context) -> str:
@@ -437,7 +460,7 @@ class MismatchConfig:
 
     Every item is off at its default (0, or 1 for a scale) and is a number, so campaigns can
     disperse it. The sensor items (``sensor_*``, :mod:`harness.sim.sensors`) fly on both plants;
-    the others only on the JSBSim plant, and ``harness/plants/jsbsim_plant.py`` says how.
+    the others only on the JSBSim plant, and ``harness/sim/plants/jsbsim_plant.py`` says how.
     """
 
     # +-300 m/s: above the strongest stratospheric jets (~100-150 m/s) with margin; a wind of
@@ -449,6 +472,30 @@ class MismatchConfig:
         0.0, _Number(ge=-300.0, le=300.0), doc="Constant wind towards east."
     )
     wind_down_mps: float = _key(0.0, _Number(ge=-100.0, le=100.0), doc="Constant wind downwards.")
+    # The discrete gust: JSBSim's 1 - cos gust (FGWinds, atmosphere/cosine-gust/*), fixed in
+    # NED. Its peak is the vector (gust_north_mps, gust_east_mps, gust_down_mps), reached after
+    # gust_rise_s, held gust_hold_s, gone after gust_fall_s more; all three 0 = no gust. +-100
+    # m/s per axis: a design gust at 20-30 km is ~30-70 m/s true airspeed (FAR 25.341's 26 ft/s
+    # EAS at 60 000 ft over the density ratio's root), so 100 m/s leaves room for margin studies.
+    gust_north_mps: float = _key(
+        0.0, _Number(ge=-100.0, le=100.0), doc="Peak 1-cos gust velocity towards north."
+    )
+    gust_east_mps: float = _key(
+        0.0, _Number(ge=-100.0, le=100.0), doc="Peak 1-cos gust velocity towards east."
+    )
+    gust_down_mps: float = _key(
+        0.0, _Number(ge=-100.0, le=100.0), doc="Peak 1-cos gust velocity downwards."
+    )
+    gust_start_s: float = _key(
+        0.0, _Number(ge=0.0, le=2000.0), doc="Time the gust begins to rise (inside the flight)."
+    )
+    gust_rise_s: float = _key(
+        1.0, _Number(gt=0.0, le=2000.0), doc="Gust rise time, 0 to peak as (1 - cos)/2."
+    )
+    gust_hold_s: float = _key(0.0, _Number(ge=0.0, le=2000.0), doc="Time the gust holds its peak.")
+    gust_fall_s: float = _key(
+        1.0, _Number(gt=0.0, le=2000.0), doc="Gust fall time, peak to 0 as (1 + cos)/2."
+    )
     turbulence_severity: float = _key(
         0.0,
         _Number(ge=0.0, le=7.0),
@@ -563,6 +610,7 @@ def _check_period_within_flight(values: Mapping[str, Any]) -> None:
 
 
 def _stem(ctx: _Context) -> str:
+    """The file's name without its suffix (``x.toml``: ``x``)."""
     return Path(ctx.path).stem
 
 
@@ -601,14 +649,23 @@ class Scenario:
         doc="Axes of ``harness margin``: ``deviations.drho = { toward = 0.4, tolerance = "
         "0.005 }``, or ``box_scale = { toward = 3 }`` for the dispersion box.",
     )
+    requirements: RequirementSpec = _key(
+        no_requirements,
+        RequirementsTable(),
+        doc='STL requirements: ``[requirements.<id>] formula = "always[30:250] (alpha_deg <= '
+        '12)"``, ``scale``, ``severity``, ``final``, ``doc``; ``disable = [ids]`` switches '
+        "defaults off (docs/guide/requirements.md).",
+    )
     path: Path
     directory: Path
 
     _checks: ClassVar[tuple[Callable[[Mapping[str, Any]], None], ...]] = (
+        check_requirement_signals,
         _check_rk4_divides_period,
         _check_jsbsim_step_divides_period,
         _check_mismatch_needs_jsbsim,
         _check_period_within_flight,
+        _check_gust_within_flight,
     )
 
     def to_dict(self) -> dict[str, Any]:

@@ -10,7 +10,7 @@ violations are the counts made during the run, against the run's own control bou
 
 The gate: each method has an expectation (the scenario's ``[expect]``, recorded in the
 result): ``within`` (every case within the bounds, or the probabilistic requirement of
-``--probability``/``--confidence``), ``outside`` (no case within) or ``any``. A method meets it
+``--max-p-fail``/``--confidence``), ``outside`` (no case within) or ``any``. A method meets it
 or not. A judged number that is missing, empty, text or not finite in a row that says it
 finished is a violation of its own, named with the case and the field, whatever the
 expectation: the gate never passes a number it cannot read.
@@ -32,6 +32,7 @@ from harness.results.contract import (
     JUDGED,
     RESULTS,
     SUMMARY,
+    VIOLATION_KINDS,
     clopper_pearson_upper,
     flatten,
     judge,
@@ -40,8 +41,17 @@ from harness.results.contract import (
     read_summary,
     value,
 )
+from harness.results.verdict import VERDICTS, meets, row_verdict
 
-__all__ = ["MethodCheck", "check_results", "format_check", "verdict_json"]
+__all__ = [
+    "TABLE1_IDS",
+    "MethodCheck",
+    "check_results",
+    "format_check",
+    "judge_table1",
+    "row_judgement",
+    "verdict_json",
+]
 
 #: Failing cases and unreadable numbers kept per method (the counts are exact).
 _KEEP = 1000
@@ -51,11 +61,14 @@ _KEEP = 1000
 class MethodCheck:
     """The check of one method over its cases (one case for a run).
 
-    Each row is judged by :func:`harness.results.contract.judge`. Without a probabilistic
-    requirement
-    ``passed`` says every case is within the bounds; with ``probability`` P and
+    Each row's verdict (PASS, WARN or FAIL) is decided by :mod:`harness.results.verdict`: the
+    Table 1 requirements are judged again from the row's numbers against `bounds` (which
+    ``--bounds`` may replace), every other requirement (health, the scenario's own) is taken
+    as the run recorded it. A case is *within* when its verdict is not FAIL (``strict``: when
+    it is PASS). Without a probabilistic requirement ``passed`` says every case is within;
+    with ``max_p_fail`` P and
     ``confidence`` C it says the one-sided Clopper-Pearson upper bound on the failure
-    probability, at confidence C, is at most 1 - P. ``meets`` says the method meets its
+    probability, at confidence C, is at most P. ``meets`` says the method meets its
     expectation (``expect``), which is what the exit code of ``harness check`` follows.
     """
 
@@ -73,8 +86,10 @@ class MethodCheck:
     bad_numbers: list[tuple[Any, str, Any]] = field(default_factory=list)
     n_bad_numbers: int = 0
     reasons: list[tuple[Any, str]] = field(default_factory=list)
-    probability: float | None = None
+    max_p_fail: float | None = None
     confidence: float | None = None
+    strict: bool = False
+    verdicts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(VERDICTS, 0))
 
     @property
     def n_outside(self) -> int:
@@ -93,9 +108,23 @@ class MethodCheck:
         """The requirement holds (see the class docstring), every judged number readable."""
         if self.n == 0 or self.n_bad_numbers:
             return False
-        if self.probability is None:
+        if self.max_p_fail is None:
             return self.within == self.n
-        return self.p_fail_upper <= 1.0 - self.probability
+        return self.p_fail_upper <= self.max_p_fail
+
+    def requirement_text(self) -> str:
+        """The probabilistic requirement's result, as the bound computed (empty without one).
+
+        ``p_fail <= 0.99 % at 95 % confidence (0 of 300 cases outside the bounds):
+        requirement p_fail <= 1 % met``.
+        """
+        if self.max_p_fail is None or self.p_fail_upper is None:
+            return ""
+        return (
+            f"p_fail <= {100 * self.p_fail_upper:.3g} % at {100 * self.confidence:g} % "
+            f"confidence ({self.n_outside} of {self.n} cases outside the bounds): requirement "
+            f"p_fail <= {100 * self.max_p_fail:.3g} % {'met' if self.passed else 'not met'}"
+        )
 
     @property
     def meets(self) -> bool:
@@ -114,8 +143,18 @@ class MethodCheck:
             return "FAIL (unreadable numbers)"
         return "PASS" if self.passed else "FAIL"
 
-    def add(self, case: Any, row: Mapping[str, Any], bounds: Mapping[str, float]) -> None:
-        """Judge one row (:func:`harness.results.contract.judge`) and fold it into the counts."""
+    def add(
+        self,
+        case: Any,
+        row: Mapping[str, Any],
+        bounds: Mapping[str, float],
+        replaced: frozenset[str] = frozenset(),
+    ) -> None:
+        """Judge one row (:func:`row_judgement`) and fold it into the counts.
+
+        `replaced` holds the Table 1 ids the scenario's ``[requirements]`` replaced: those are
+        taken as recorded, not judged again against `bounds`.
+        """
         self.n += 1
         ok = row.get("status") == "ok"
         if not ok:
@@ -139,7 +178,9 @@ class MethodCheck:
                     self._bad(case, column, value(row, column))
                 continue
             self.commanded_violations += int(x)
-        within = judge(row, bounds)
+        verdict = row_judgement(row, bounds, replaced)
+        self.verdicts[verdict] += 1
+        within = meets(verdict, "within", strict=self.strict)
         self.within += within
         if not within and len(self.failing_cases) < _KEEP:
             self.failing_cases.append(case)
@@ -148,6 +189,94 @@ class MethodCheck:
         self.n_bad_numbers += 1
         if len(self.bad_numbers) < _KEEP:
             self.bad_numbers.append((case, column, x))
+
+
+#: The ids of the Table 1 requirements (judged again from a row's numbers).
+TABLE1_IDS = (*BOUND_KEYS, *(f"commanded.{k}" for k in VIOLATION_KINDS))
+
+
+def _recorded_requirements(row: Mapping[str, Any]) -> dict[str, tuple[str, Any]]:
+    """``{id: (severity, satisfied)}`` as the run recorded them (flat CSV or nested row).
+
+    A requirement the run was not judged on (its cells empty in a campaign table, because
+    another method's run had it) is left out.
+    """
+    nested = row.get("requirements")
+    out: dict[str, tuple[str, Any]] = {}
+    if isinstance(nested, Mapping):
+        for rid, r in nested.items():
+            if isinstance(r, Mapping):
+                out[rid] = (r.get("severity"), r.get("satisfied"))
+        return out
+    for key in row:
+        if key.startswith("requirements.") and key.endswith(".severity"):
+            rid = key[len("requirements.") : -len(".severity")]
+            out[rid] = (row[key], row.get(f"requirements.{rid}.satisfied"))
+    # an empty cell: a requirement this run was not judged on (an EKF one on a law without EKF)
+    return {k: v for k, v in out.items() if v[0] in ("fail", "warn")}
+
+
+def _true(x: Any) -> bool | None:
+    if x is True or x in ("True", "true"):
+        return True
+    if x is False or x in ("False", "false"):
+        return False
+    return None
+
+
+def row_judgement(
+    row: Mapping[str, Any], bounds: Mapping[str, Any], replaced: frozenset[str] = frozenset()
+) -> str:
+    """The verdict of a stored row against `bounds`: Table 1 from its numbers, the rest recorded.
+
+    Parameters
+    ----------
+    row : mapping
+        A run row, nested or flat (a ``results.csv`` row).
+    bounds : mapping
+        The bounds the Table 1 requirements are judged against (file units).
+    replaced : frozenset of str, optional
+        Table 1 ids the scenario replaced with its own requirement: taken as recorded.
+
+    Returns
+    -------
+    str
+        PASS, WARN or FAIL. A requirement recorded with an unreadable ``satisfied`` counts as
+        violated: a missing answer is never a pass.
+    """
+    if row.get("status") != "ok":
+        return "FAIL"
+    fail = warn = False
+    if not judge_table1(row, bounds, replaced):
+        fail = True
+    recorded = _recorded_requirements(row)
+    for rid, (severity, satisfied) in recorded.items():
+        if rid in TABLE1_IDS and rid not in replaced:
+            continue
+        if _true(satisfied) is not True:
+            if severity == "warn":
+                warn = True
+            else:
+                fail = True
+    if not recorded and row.get("verdict") not in (None, ""):
+        stored = row_verdict(row)  # a row whose requirements were not kept: its own word
+        fail, warn = fail or stored == "FAIL", warn or stored == "WARN"
+    return "FAIL" if fail else ("WARN" if warn else "PASS")
+
+
+def judge_table1(
+    row: Mapping[str, Any], bounds: Mapping[str, Any], replaced: frozenset[str] = frozenset()
+) -> bool:
+    """Table 1 (:func:`harness.results.contract.judge`) on the ids the scenario did not replace."""
+    if not replaced & set(TABLE1_IDS):
+        return judge(row, bounds)
+    recorded = _recorded_requirements(row)
+    kept = {k: v for k, v in bounds.items()}
+    for key in BOUND_KEYS:
+        if key in replaced:
+            kept[key] = math.inf
+    ok = judge({**row, **{c: 0 for c in COMMANDED if c.split(".")[-1] in replaced}}, kept)
+    return ok and all(_true(recorded.get(r, (None, None))[1]) for r in replaced & set(TABLE1_IDS))
 
 
 def _rows(results_dir: Path, summary: dict[str, Any]) -> Iterator[tuple[Any, dict[str, Any]]]:
@@ -160,12 +289,38 @@ def _rows(results_dir: Path, summary: dict[str, Any]) -> Iterator[tuple[Any, dic
         for run in runs:
             yield "-", flatten(run)
         return
+    n_cases = summary.get("n_cases")
     for row in read_results_csv(results_dir / RESULTS):
-        yield row.get("case_id"), row
+        case = row.get("case_id")
+        if isinstance(n_cases, int) and not _case_in(case, n_cases):
+            raise ResultsError(
+                f"{results_dir / RESULTS}: case_id {case!r}: not a case of this campaign "
+                f"(expected an integer in [0, {n_cases - 1}])"
+            )
+        yield case, row
+
+
+def _case_in(case: Any, n_cases: int) -> bool:
+    """`case` is an integer case id of a campaign of `n_cases` cases."""
+    try:
+        x = float(case)
+    except (TypeError, ValueError):
+        return False
+    return x.is_integer() and 0 <= x < n_cases
 
 
 def _type(x: Any) -> str:
     return {dict: "a table", list: "a list", str: "a string"}.get(type(x), type(x).__name__)
+
+
+def _replaced_ids(summary: Mapping[str, Any]) -> frozenset[str]:
+    """The Table 1 ids the scenario's ``[requirements]`` replaced (recorded in its settings)."""
+    scenario = summary.get("scenario")
+    settings = scenario.get("settings") if isinstance(scenario, dict) else None
+    table = settings.get("requirements") if isinstance(settings, dict) else None
+    if not isinstance(table, dict):
+        return frozenset()
+    return frozenset(k for k in table if k in TABLE1_IDS)
 
 
 def _expectations(summary: Mapping[str, Any]) -> dict[str, str]:
@@ -183,8 +338,9 @@ def check_results(
     bounds: Mapping[str, Any] | None = None,
     methods: Sequence[str] | None = None,
     *,
-    probability: float | None = None,
+    max_p_fail: float | None = None,
     confidence: float | None = None,
+    strict: bool = False,
 ) -> tuple[dict[str, float], list[MethodCheck], dict[str, Any]]:
     """Check every row of a run or campaign against the bounds and the expectations.
 
@@ -197,9 +353,12 @@ def check_results(
         TOML file) that replace those stored in the summary.
     methods : sequence of str, optional
         Check only these methods (each must be in the result).
-    probability, confidence : float, optional
-        A probabilistic requirement: "a fraction `probability` of cases within the bounds,
-        shown with `confidence`". Given together; without them every case must pass.
+    max_p_fail, confidence : float, optional
+        A probabilistic requirement: "the failure probability is at most `max_p_fail`,
+        shown with `confidence`" (the Clopper-Pearson bound). Given together; without them
+        every case must pass.
+    strict : bool, optional
+        A WARN verdict misses ``within`` too (``--strict``).
 
     Returns
     -------
@@ -229,7 +388,10 @@ def check_results(
             x = bounds[key]
             if isinstance(x, str) or not math.isfinite(number(x)):
                 raise ResultsError(f"{where}: bounds: {key}: expected a number, got {x!r}")
+            if number(x) < 0:  # |dh| <= -1 m judges nothing: a tampered or broken summary
+                raise ResultsError(f"{where}: bounds: {key}: expected a number >= 0, got {x!r}")
     expect = _expectations(summary)
+    replaced = _replaced_ids(summary)
     checks: dict[str, MethodCheck] = {}
     for case, row in _rows(results_dir, summary):
         method = row.get("method") or "?"
@@ -239,9 +401,13 @@ def check_results(
             recorded = row.get("expect")
             chosen = recorded if recorded in EXPECTATIONS else expect.get(method, "within")
             checks[method] = MethodCheck(
-                method, expect=chosen, probability=probability, confidence=confidence
+                method,
+                expect=chosen,
+                max_p_fail=max_p_fail,
+                confidence=confidence,
+                strict=strict,
             )
-        checks[method].add(case, row, bounds)
+        checks[method].add(case, row, bounds, replaced)
     if methods is not None:
         missing = [m for m in methods if m not in checks]
         if missing:
@@ -282,6 +448,8 @@ def gate_messages(checks: Iterable[MethodCheck], campaign: bool) -> list[str]:
             if campaign
             else ("within the bounds" if c.within else "outside the bounds")
         )
+        if c.max_p_fail is not None:
+            got = c.requirement_text()
         if c.failed:
             case, reason = c.reasons[0]
             got += f"; {c.failed} failed ({_case(case, campaign)}: {reason})"
@@ -301,8 +469,9 @@ def verdict_json(
         ``bounds``, ``bounds_source`` and per method in ``methods``: ``method``, ``expect``,
         ``meets_expectation``, ``result``, ``cases``, ``failed``, ``within_bounds``, ``over``,
         ``worst`` (null where no number), ``commanded_violations``, ``failing_cases`` and
-        ``unreadable`` (case, field, value) lists (at most 1000 each), ``probability``,
-        ``confidence`` and ``p_fail_upper`` (null without a requirement), and ``messages``.
+        ``unreadable`` (case, field, value) lists (at most 1000 each), ``max_p_fail``,
+        ``confidence`` and ``p_fail_upper`` (null without a requirement; ``probability`` is
+        ``1 - max_p_fail``, the pass fraction, kept for older readers), and ``messages``.
     """
 
     def num(x: float | None) -> float | None:
@@ -330,7 +499,8 @@ def verdict_json(
                     {"case": _jsonable_case(case), "field": col, "value": _jsonable_value(v)}
                     for case, col, v in c.bad_numbers
                 ],
-                "probability": c.probability,
+                "max_p_fail": c.max_p_fail,
+                "probability": None if c.max_p_fail is None else 1.0 - c.max_p_fail,
                 "confidence": c.confidence,
                 "p_fail_upper": num(c.p_fail_upper),
             }
@@ -392,11 +562,6 @@ def format_check(
         "within / outside / any)"
     )
     for c in checks:
-        if c.probability is not None:
-            lines.append(
-                f"{c.method}: {c.n_outside} of {c.n} cases outside the bounds; "
-                f"p_fail <= {100 * c.p_fail_upper:.3g} % at {100 * c.confidence:g} % confidence "
-                f"(requirement: <= {100 * (1 - c.probability):.3g} %) -> "
-                f"{'PASS' if c.passed else 'FAIL'}"
-            )
+        if c.max_p_fail is not None and c.n:
+            lines.append(f"{c.method}: {c.requirement_text()}")
     return "\n".join(lines)

@@ -5,7 +5,14 @@ scenario with some dotted keys set (file units) and a given noise seed. Each eva
 case of the campaign engine (:func:`harness.run.campaign.run_case`), run by any executor, and
 recorded as one fsync'd line of ``DIR/manifest.jsonl`` as it ends, with its identity (``key``)
 beside the engine's record. A study directory also holds ``study.json``, the settings the study
-started with; ``--resume`` must match them.
+started with; ``--resume`` must match them (the scenario by its content and its resolved file,
+as a campaign compares it: the same file named by another path resumes).
+
+Every evaluation is checked by :class:`harness.studies.domain.Domain` before it is queued (the
+whole substituted scenario, as ``harness validate`` checks a file), and a run whose reason is an
+input error stops the study with that error (exit 2): an input error is never recorded as a
+failure of the law. Every study states its evaluation count before it starts, and refuses more
+than :data:`~harness.config.dispersions.MAX_CASES` (:func:`check_size`), as a campaign does.
 
 Searches are generators (:data:`Search`): they yield a list of :class:`Evaluation` and receive
 the list of :class:`Outcome`, in the same order, until they return their result.
@@ -24,18 +31,24 @@ from __future__ import annotations
 import json
 import logging
 from collections import deque
-from collections.abc import Callable, Generator, Iterator, Mapping, Sequence
+from collections.abc import Generator, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from harness.config.dispersions import MAX_CASES, WARN_CASES
 from harness.config.scenario import Scenario
 from harness.errors import HarnessError
-from harness.results.contract import robustness
+from harness.results.contract import TERMINAL, robustness
 from harness.results.io import _jsonable, write_json
+from harness.results.verdict import (
+    check_requirement_ids,
+    requirement_robustness,
+    requirement_set,
+)
 from harness.run.campaign import case_scenario_dict, run_case
 from harness.run.case import absolute_paths
-from harness.run.executors import SerialExecutor, make_executor
+from harness.run.executors import SerialExecutor
 from harness.run.manifest import (
     MANIFEST,
     append,
@@ -44,6 +57,9 @@ from harness.run.manifest import (
     read_record,
     scan,
 )
+from harness.run.options import ExecutionOptions
+from harness.studies.domain import Domain, input_error
+from harness.studies.numbers import near_bound
 
 __all__ = [
     "OUTPUTS",
@@ -53,9 +69,11 @@ __all__ = [
     "Search",
     "StudyError",
     "box_ends",
+    "check_size",
     "law_under_test",
     "output_values",
     "runnable_scenario",
+    "study_exit_code",
 ]
 
 log = logging.getLogger(__name__)
@@ -76,7 +94,7 @@ class Evaluation:
 
     Attributes
     ----------
-    values : tuple of (str, float)
+    values : tuple of (str, float or str)
         Dotted scenario keys and their values (file units), sorted by key.
     seed : int
         The run's top-level ``seed`` (sensor noise, turbulence).
@@ -84,19 +102,20 @@ class Evaluation:
         The guidance method.
     """
 
-    values: tuple[tuple[str, float], ...]
+    values: tuple[tuple[str, float | str], ...]
     seed: int
     method: str
 
     @classmethod
-    def of(cls, values: Mapping[str, float], seed: int, method: str) -> Evaluation:
-        """Build one from a dict of values."""
-        return cls(tuple(sorted((k, float(v)) for k, v in values.items())), int(seed), method)
+    def of(cls, values: Mapping[str, float | str], seed: int, method: str) -> Evaluation:
+        """Build one from a dict of values (numbers, or strings for choice keys)."""
+        vals = ((k, v if isinstance(v, str) else float(v)) for k, v in values.items())
+        return cls(tuple(sorted(vals)), int(seed), method)
 
     @property
     def key(self) -> str:
         """The identity of the evaluation (floats written to round-trip exactly)."""
-        vals = ",".join(f"{k}={float(v)!r}" for k, v in self.values)
+        vals = ",".join(f"{k}={v if isinstance(v, str) else float(v)!r}" for k, v in self.values)
         return f"{self.method}|{self.seed}|{vals}"
 
 
@@ -113,12 +132,15 @@ class Outcome:
         :func:`harness.results.contract.robustness` of the row against the case's bounds.
     binding : str
         The term that sets it (``"failed"`` for a failed run).
+    bounds : dict, optional
+        The bounds it was judged against (file units), for the reason's numbers.
     """
 
     evaluation: Evaluation
     row: dict[str, Any] = field(repr=False)
     robustness: float
     binding: str
+    bounds: dict[str, float] | None = field(default=None, repr=False)
 
     @property
     def passed(self) -> bool:
@@ -133,10 +155,18 @@ class Outcome:
         if self.passed:
             return ""
         b = self.binding
+        if b not in TERMINAL and b != "q_max_kpa" and not b.startswith("commanded."):
+            entry = (self.row.get("requirements") or {}).get(b, {})
+            r = entry.get("robustness", self.robustness)
+            return f"requirement {b}: robustness {r:.4g} < 0 (seed {self.evaluation.seed})"
         if b.startswith("commanded."):
             n = self.row["violations"]["commanded"][b.split(".", 1)[1]]
             return f"{n} commanded {b.split('.', 1)[1]} violation(s)"
         x = self.row["q_max_kpa"] if b == "q_max_kpa" else self.row["terminal"][b]
+        bound = (self.bounds or {}).get(b)
+        if isinstance(x, int | float) and isinstance(bound, int | float):
+            name, v = (b, float(x)) if b == "q_max_kpa" else (f"|{b}|", abs(float(x)))
+            return f"{name} = {near_bound(v, bound)} > {bound:g} (seed {self.evaluation.seed})"
         return f"{b} = {x:.6g} outside its bound (seed {self.evaluation.seed})"
 
 
@@ -165,6 +195,52 @@ def law_under_test(scenario: Scenario, method: str | None = None) -> str:
     return method or ("proposed" if "proposed" in scenario.methods else scenario.methods[0])
 
 
+def check_size(scenario: Scenario, what: str, n: int, how: str) -> str:
+    """Refuse a study of more than ``MAX_CASES`` evaluations; warn above ``WARN_CASES``.
+
+    Called with the count computed from the arguments, before anything is drawn or allocated.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        For the file name in the message.
+    what : str
+        The study (``"margin"``).
+    n : int
+        Its evaluations (an upper bound where the search can stop early).
+    how : str
+        How `n` is made up, for the message (``"2 axes x 1 method x 3 seeds x <= 12 values"``).
+
+    Returns
+    -------
+    str
+        The one-line statement of the count, to show before the study starts.
+
+    Raises
+    ------
+    StudyError
+        More than ``MAX_CASES`` evaluations.
+    """
+    text = f"{what}: {how} = {n} evaluations"
+    if n > MAX_CASES:
+        raise StudyError(
+            f"{scenario.path}: {text}, more than the {MAX_CASES} a study accepts (as a campaign); "
+            "fewer seeds, samples, budget or axes, or a coarser tolerance"
+        )
+    if n > WARN_CASES:
+        log.warning("%s: %s (more than %d): this will take long", scenario.path, text, WARN_CASES)
+    return text
+
+
+def study_exit_code(doc: Mapping[str, Any]) -> int:
+    """The exit code of a finished study: 0 every expectation met, 1 not met.
+
+    A falsification fails (1) when it found a case outside Table 1 for a law expected
+    within it (``expectation_met`` false); margins and sensitivities measure, and exit 0.
+    """
+    return 0 if doc.get("expectation_met", True) else 1
+
+
 def box_ends(scenario: Scenario) -> dict[str, tuple[float, float]]:
     """The ``[campaign.dispersions]`` box: per key its range ends (a normal: mean -/+ 3 std)."""
     return {d.key: tuple(float(x) for x in d.ends()) for d in scenario.campaign.dispersions}
@@ -190,17 +266,22 @@ class Evaluator:
     settings : dict
         The study's own settings (kind, methods, budget, ...), stored in ``study.json``
         beside the base scenario; a resumed study must have the same.
-    executor, workers, scheduler
-        As for ``harness campaign``.
-    resume : bool
-        Continue the study in `out` (its finished evaluations are not run again).
-    progress : callable, optional
-        ``progress(evaluations_run, evaluations_failed)`` after each evaluation that ran.
+    options : ExecutionOptions, optional
+        Executor, workers and scheduler as for ``harness campaign``; ``resume`` continues
+        the study in `out` (its finished evaluations are not run again); ``progress`` is
+        called as ``progress(evaluations_run, evaluations_failed)`` after each evaluation
+        that ran; ``timeout_s`` overrides ``[campaign] timeout_s``. Default
+        ``ExecutionOptions()``.
+    domain : harness.studies.domain.Domain, optional
+        The check every evaluation passes before it is queued (default: built from
+        `scenario`).
 
     Raises
     ------
     StudyError
         A study already in `out` without `resume`, or other settings on resume.
+    ScenarioError
+        The base scenario fails a run's preflight (its reference, its aircraft).
     """
 
     def __init__(
@@ -209,29 +290,49 @@ class Evaluator:
         out: str | Path,
         settings: dict[str, Any],
         *,
-        executor: str = "process",
-        workers: int | None = None,
-        scheduler: str | None = None,
-        resume: bool = False,
-        progress: Callable[[int, int], None] | None = None,
+        options: ExecutionOptions | None = None,
+        domain: Domain | None = None,
     ) -> None:
+        options = options or ExecutionOptions()
         self.scenario = scenario
+        self.domain = domain if domain is not None else Domain(scenario)
         self.out = Path(out)
         self.base = scenario.to_dict()
         self.bounds = self.base["bounds"]
-        self.pool = make_executor(executor, workers, scheduler)
-        self.progress = progress
+        self.pool = options.make_executor()
+        self.progress = options.progress
+        self.timeout_s = options.timeout_s or scenario.campaign.timeout_s
         self.n_run = 0
         self.n_failed = 0
         self.n_cached = 0
+        # The file itself, however it was named (relative, absolute, from another folder): a
+        # resume compares content and file, as a campaign does, never the path string.
+        self.path = str(Path(scenario.path).resolve())
+        self.requirement_set = requirement_set(
+            self.bounds, scenario.plant.type, scenario.requirements
+        )
+        try:
+            self.requirement_ids = check_requirement_ids(
+                settings.get("requirements") or (), self.requirement_set
+            )
+        except ValueError as exc:
+            raise StudyError(f"--requirement: {exc}") from None
+        # what a value must hold, named in the study's JSON
+        used = self.requirement_ids or tuple(
+            r.id for r in self.requirement_set if r.enabled and r.severity == "fail"
+        )
         self.settings = {
+            "requirement_set": list(used),
             "scenario": self.base,
-            "path": str(scenario.path),
-            "timeout_s": scenario.campaign.timeout_s,
+            "path": self.path,
+            "timeout_s": self.timeout_s,
             **settings,
         }
-        self._prepare(resume)
+        self._prepare(options.resume)
         self.pool.start()  # a process pool's forkserver warms up while the manifest is read
+        # what a task carries, resolved here: a worker may run in another folder
+        self._path = str(Path(scenario.path).resolve())
+        self._portable = absolute_paths(scenario.to_dict(), scenario.directory)
         self._cache: dict[str, dict[str, Any]] = {}
         self._next_id = 0
         manifest = self.out / MANIFEST
@@ -295,17 +396,25 @@ class Evaluator:
         return data
 
     def _outcome(self, ev: Evaluation, row: dict[str, Any]) -> Outcome:
-        r, binding = robustness(row, _bounds_of(self.bounds, dict(ev.values)))
-        return Outcome(ev, row, r, binding)
+        bounds = _bounds_of(self.bounds, dict(ev.values))
+        if self.requirement_ids:  # --requirement: the limit state of those requirements alone
+            r, binding = requirement_robustness(row, self.requirement_ids)
+        elif "requirements" in row and row.get("status") == "ok":
+            # the run's own judgement: every fail-severity requirement of its set (on the
+            # default set, robustness(row, bounds) to the bit)
+            r, binding = float(row["robustness"]), str(row["binding"])
+        else:
+            r, binding = robustness(row, bounds)
+        return Outcome(ev, row, r, binding, bounds)
 
     def _task(self, ev: Evaluation, case_id: int) -> dict[str, Any]:
         return {
             "case_id": case_id,
             "seed": ev.seed,
-            "path": str(self.scenario.path),
-            "scenario": case_scenario_dict(self.base, dict(ev.values), ev.seed),
+            "path": self.path,
+            "scenario": case_scenario_dict(self._portable, dict(ev.values), ev.seed),
             "methods": [ev.method],
-            "timeout_s": self.scenario.campaign.timeout_s,
+            "timeout_s": self.timeout_s,
             "histories": None,
             "key": self._key(ev),
         }
@@ -317,6 +426,24 @@ class Evaluator:
             return (yield list(batch))
 
         return self.drive([one()])[0]
+
+    def _record(self, fh: Any, task: dict[str, Any], result: Any) -> None:
+        """Record one finished evaluation; an input error raises instead (never recorded)."""
+        if isinstance(result, BaseException):
+            result = failed_record(task, result, task["methods"][:1])
+        row = result["rows"][0]
+        if row.get("status") != "ok" and input_error(row.get("reason")):
+            raise StudyError(
+                f"{self.scenario.path}: evaluation {task['key']}: the run could not be "
+                f"built: {row.get('reason')}; an input error, not a failure of the law"
+            )
+        result["key"] = task["key"]
+        append(fh, result)
+        self._cache[task["key"]] = json.loads(json.dumps(_jsonable(row)))
+        self.n_run += 1
+        self.n_failed += row.get("status") != "ok"
+        if self.progress is not None:
+            self.progress(self.n_run, self.n_failed)
 
     def drive(self, searches: Sequence[Search]) -> list[Any]:
         """Run searches side by side until each returns; their results, in order.
@@ -348,6 +475,7 @@ class Evaluator:
                 for ev in request:
                     k = self._key(ev)
                     if k not in self._cache and k not in queued:
+                        self.domain.require(dict(ev.values))  # before it flies
                         queued.add(k)
                         queue.append(ev)
                 return
@@ -378,20 +506,15 @@ class Evaluator:
                 else:
                     return
 
-        with open(self.out / MANIFEST, "a") as fh:
-            for task, result in self.pool.run(run_case, tasks()):
-                if isinstance(result, BaseException):
-                    result = failed_record(task, result, task["methods"][:1])
-                result["key"] = task["key"]
-                append(fh, result)
-                row = result["rows"][0]
-                self._cache[task["key"]] = json.loads(json.dumps(_jsonable(row)))
-                queued.discard(task["key"])
-                self.n_run += 1
-                self.n_failed += row.get("status") != "ok"
-                if self.progress is not None:
-                    self.progress(self.n_run, self.n_failed)
-                wake()
+        stream = self.pool.run(run_case, tasks())
+        try:
+            with open(self.out / MANIFEST, "a") as fh:
+                for task, result in stream:
+                    self._record(fh, task, result)
+                    queued.discard(task["key"])
+                    wake()  # may raise: a value refused before it flies
+        finally:
+            stream.close()  # the pool stops (an error above), or has stopped already
         if waiting:  # cannot happen unless an executor dropped a task
             raise StudyError(f"{self.out}: {len(waiting)} searches left waiting; run --resume")
         return results
@@ -400,11 +523,13 @@ class Evaluator:
 def runnable_scenario(scenario: Scenario, values: Mapping[str, float], seed: int, methods) -> dict:
     """A scenario dict (file units) of one evaluation that ``harness run`` can fly anywhere.
 
-    The base scenario with `values` set, the top-level `seed`, `methods`, and every file path
-    made absolute (the scenario is written away from the base scenario's directory).
+    The base scenario with `values` set, the top-level `seed`, `methods`, no ``[margin]`` or
+    ``[campaign]`` table (as ``harness case`` writes a case), and every file path made absolute
+    (the scenario is written away from the base scenario's directory).
     """
     data = case_scenario_dict(scenario.to_dict(), dict(values), seed)
     data["methods"] = list(methods)
     data["name"] = f"{scenario.name}_worst"
     data.pop("margin", None)
+    data.pop("campaign", None)  # one case: no box to draw (``harness validate`` would draw it)
     return absolute_paths(data, scenario.directory)

@@ -77,7 +77,7 @@ __all__ = [
 ]
 
 #: Distributions a reliability study takes and their parameters (the key names of
-#: ``[campaign.dispersions]``, harness/dispersions.py, plus ``lognormal``).
+#: ``[campaign.dispersions]``, harness/config/dispersions.py, plus ``lognormal``).
 DISTRIBUTION_PARAMETERS: dict[str, tuple[str, ...]] = {
     "uniform": ("low", "high"),
     "normal": ("mean", "std"),
@@ -124,12 +124,12 @@ def distribution(spec: Mapping[str, Any] | Any) -> ot.Distribution:
     spec : mapping or object
         A dispersion table as written in ``[campaign.dispersions]`` (``{dist = "normal",
         mean = 0.0, std = 0.05}``), or any object with the same attributes (a
-        ``harness.dispersions.Dispersion``). Kinds and parameters:
+        ``harness.config.dispersions.Dispersion``). Kinds and parameters:
 
         - ``normal``: ``mean``, ``std`` -> ``ot.Normal(mean, std)``;
         - ``truncnorm``: ``mean``, ``std``, ``low``, ``high``: a normal of that mean and std
           cut to [low, high] (``mean`` and ``std`` are the parent normal's, as in
-          harness/dispersions.py and ``scipy.stats.truncnorm``) ->
+          harness/config/dispersions.py and ``scipy.stats.truncnorm``) ->
           ``ot.TruncatedNormal(mean, std, low, high)``;
         - ``lognormal``: ``mean``, ``std`` *of the variable itself* (not of its log) ->
           ``ot.LogNormal(mu_log, sigma_log)`` with ``sigma_log^2 = log(1 + (std/mean)^2)``,

@@ -18,6 +18,9 @@ A plant provides:
                              integration step (the sensor lag of :mod:`harness.sim.sensors`)
 ``extra_summary()``          optional: plant-specific summary fields (dict)
 ``history_row()``            optional: plant-specific time-history columns now (dict)
+``effective_beta()``         optional: the effective deviations of the last step flown, shape
+                             (4,), NaN where undefined (:mod:`harness.sim.effective_truth`)
+``step_row()``               optional: plant-specific columns about the step just flown (dict)
 
 Each plant is built from its own frozen config (:class:`~harness.sim.plants.point_mass.
 PointMassPlantConfig`, :class:`~harness.sim.plants.jsbsim_plant.JsbsimPlantConfig`); this module's
@@ -134,6 +137,11 @@ def jsbsim_config(scenario):
             m.dcd_drift_per_100s,
         ),
         wind_ned_mps=(m.wind_north_mps, m.wind_east_mps, m.wind_down_mps),
+        gust_ned_mps=(m.gust_north_mps, m.gust_east_mps, m.gust_down_mps),
+        gust_start_s=m.gust_start_s,
+        gust_rise_s=m.gust_rise_s,
+        gust_hold_s=m.gust_hold_s,
+        gust_fall_s=m.gust_fall_s,
         turbulence_severity=m.turbulence_severity,
         density_gradient_per_km=m.density_gradient_per_km,
         density_wave_amplitude=m.density_wave_amplitude,

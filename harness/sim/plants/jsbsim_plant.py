@@ -1,7 +1,7 @@
 """JSBSim truth plant: the GHAME 6-DoF aircraft behind the point-mass plant's interface.
 
 The aircraft (``aircraft/ghame``) is flown through its attitude autopilot
-(``aircraft/ghame/systems/autopilot.xml``, gains scheduled by ``harness/plants/autopilot.py``
+(``aircraft/ghame/systems/autopilot.xml``, gains scheduled by ``aircraft/autopilot_design.py``
 once per guidance step).
 
 Per JSBSim step there is no Python work beyond ``run()`` (issue 10, item 4): the autopilot, the
@@ -49,10 +49,11 @@ computed in the aircraft would be one frame old and 0 at a first ``run_ic``. Bef
 wrote the harness's USSA1976 (:func:`guidance.atmosphere.us76_density_sound`, the guidance
 model's law) times ``1 + drho`` at the previous frame's altitude into the override before every
 ``run()``. JSBSim's and the harness's USSA1976 differ in density by 3.9e-6 (11-25 km) to
-3.5e-5 (86 km), relative (README, "Atmosphere"); without the frame lag the density flown moves
-by up to ~4e-5 more (a 26 m/s climb: 0.26 m a frame over the 6.5 km scale height). Terminal
-numbers before and after: ``docs/decisions.md``, D17. Above the harness's 86 km the run ends
-with a :class:`~harness.errors.PlantError` (checked once per guidance step).
+3.5e-5 (86 km), relative (docs/method/jsbsim-plant.md, *Atmosphere*); without the frame lag
+the density flown moves by up to ~4e-5 more (a 26 m/s climb: 0.26 m a frame over the 6.5 km
+scale height). Terminal numbers before and after: ``docs/method/decisions.md``, D17. Above the
+harness's 86 km the run ends with a :class:`~harness.errors.PlantError` (checked once per
+guidance step).
 
 Mismatch catalogue (``[mismatch]``, each off at its default):
 
@@ -68,6 +69,18 @@ Mismatch catalogue (``[mismatch]``, each off at its default):
   1-4 (FGWinds' POE table): at the reference's 20-23 km only 5-7 give gusts (5: 1.5 m/s,
   6: 2.4 m/s, 7: 3.3 m/s 1-sigma at 65 000 ft). The filter states are C++ statics shared by every
   JSBSim instance of a process (they decay within ~1 s);
+- discrete gust: JSBSim's one-minus-cosine gust (FGWinds, ``atmosphere/cosine-gust/*``) in its
+  local (NED) frame (``frame`` = 3), the direction and magnitude those of the peak vector
+  ``gust_ned_mps``. The wind it adds, ``w(t) = f(t - t0) g`` with ``f`` rising as
+  ``(1 - cos(pi s / rise)) / 2`` to 1, held ``hold``, falling as ``(1 + cos(pi s' / fall)) / 2``
+  to 0, and 0 before and after (FGWinds::CosineGustProfile), shows in
+  ``atmosphere/total-wind-*-fps``. JSBSim has no start time: ``atmosphere/cosine-gust/start``
+  is set once, before the frame that ends at ``t0``, ``gust_start_s`` rounded to the JSBSim
+  step (``dt_s`` at the earliest), so the wind of the state at a JSBSim step t (a frame
+  computes its wind after its propagation) is ``f(t - t0)`` (JSBSim sums its elapsed time
+  frame by frame, and may end the gust one frame early, at ``f = (1 - cos(pi dt / fall)) / 2``
+  of the peak). ``run_ic`` stops a running gust; the plant's last ``run_ic`` comes before the
+  gust is set;
 - density: ``drho + gradient (h - h0) + amplitude sin(2 pi (h - h0) / wavelength)``;
 - deviations drifting in time: ``d(t) = d + drift t / 100 s`` for drho, dct, dcl, dcd, with t
   the frame's ``simulation/sim-time-sec`` (``ghame/deviation/<d>-drift-per-s``);
@@ -145,6 +158,12 @@ from guidance.units import (
 )
 from guidance.vehicle import GhameModel
 from harness.errors import PlantError, PlantFailure
+from harness.sim.effective_truth import (
+    EFFECTIVE_COLUMNS,
+    effective_deviations,
+    sample_frames,
+    weighted_means,
+)
 from harness.sim.plants.failures import ground_impact
 
 log = logging.getLogger(__name__)
@@ -170,6 +189,7 @@ _STOP_TOL_DEG = 1e-6
 PLANET_FILE = Path("planets") / "spherical_fixed.xml"
 _ISCALE_POINTS = range(4, 11)  # xp, xm, yp, ym, zp, zm, cg
 _TURBULENCE_MILSPEC = 3
+_GUST_FRAME_LOCAL = 3  # FGWinds::eGustFrame gfLocal: the gust direction in NED
 _NOMINAL_TABLES: NominalTables | None = None
 
 
@@ -205,6 +225,12 @@ class JsbsimPlantConfig:
     drift_per_100s: tuple[float, float, float, float]
     """Time drift of each deviation per 100 s."""
     wind_ned_mps: tuple[float, float, float]
+    gust_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Peak velocity of the 1 - cos gust, NED [m/s]; all 0 = no gust."""
+    gust_start_s: float = 0.0
+    gust_rise_s: float = 1.0
+    gust_hold_s: float = 0.0
+    gust_fall_s: float = 1.0
     turbulence_severity: float
     density_gradient_per_km: float
     density_wave_amplitude: float
@@ -225,7 +251,8 @@ class JsbsimPlant:
     config : JsbsimPlantConfig
         The aircraft, its integration and autopilot, the truth deviations and the mismatch.
     model : GhameModel
-        Nominal point-mass model: only for the pitch rate of the initial condition.
+        Nominal point-mass model: for the pitch rate of the initial condition and the
+        effective deviations of each step.
     x0 : numpy.ndarray, shape (4,)
         Initial state ``[h_m, v_mps, gamma_rad, m_kg]``.
     u0 : numpy.ndarray, shape (2,)
@@ -259,6 +286,10 @@ class JsbsimPlant:
         self.u = np.clip(np.array(u0, dtype=float), limits.u_min, limits.u_max)
         self._iscale_w = np.zeros(3)  # inertia-scale point-mass weights w_x, w_y, w_z [kg]
         self._wind_ned = np.array(cfg.wind_ned_mps, dtype=float)
+        self._gust_frame = -1  # the frame (from t = 0) before which the gust starts; -1: none
+        self._model = model
+        self._effective = np.full(4, math.nan)  # effective deviations of the last step flown
+        self._flown = (math.nan,) * 5  # its q-weighted alpha, Mach, elevator, throttle, spread
         self.fdm = self._load(cfg)
         self._bind()
         self._configure()
@@ -328,6 +359,11 @@ class JsbsimPlant:
         self._vt = node("velocities/vt-fps")
         self._mass = node("inertia/mass-slugs")
         self._thrust = node("ghame/propulsion/thrust-lbf")
+        # the aerodynamic force in wind axes (drag positive aft, lift positive up), for the
+        # effective deviations (harness.sim.effective_truth)
+        self._drag_w = node("forces/fwx-aero-lbs")
+        self._lift_w = node("forces/fwz-aero-lbs")
+        self._throttle_pos = node("ghame/throttle-pos")  # the lagged throttle the engine flies
         self._inertia = [node(f"inertia/i{a}{a}-slugs_ft2") for a in "xyz"]
         self._gear = node("forces/fbz-gear-lbs")
         self._de_cmd = node("fcs/elevator-cmd-deg")
@@ -456,6 +492,7 @@ class JsbsimPlant:
         self._set_ic(alpha, q0, de_trim)  # run_ic also updates the mass properties
         for axis, value in zip(("north", "east", "down"), self._wind_ned, strict=True):
             self.fdm[f"atmosphere/wind-{axis}-fps"] = value / FTPS_TO_MPS
+        self._arm_gust()
         self._schedule()
         self._engage_autopilot(de_trim, q0)
         self.de_trim_deg = de_trim
@@ -476,6 +513,43 @@ class JsbsimPlant:
                     f"JSBSim initial condition: expected {name} = {want:.6g} {unit}, "
                     f"got {value:.6g} {unit}"
                 )
+
+    def _arm_gust(self) -> None:
+        """Set JSBSim's 1 - cos gust (module docstring) and the frame that starts it."""
+        cfg = self.cfg
+        gust = np.array(cfg.gust_ned_mps, dtype=float)
+        magnitude = float(np.linalg.norm(gust))
+        if magnitude == 0.0:
+            return
+        fdm = self.fdm
+        for name, value in (
+            ("startup-duration-sec", cfg.gust_rise_s),
+            ("steady-duration-sec", cfg.gust_hold_s),
+            ("end-duration-sec", cfg.gust_fall_s),
+            ("magnitude-ft_sec", magnitude / FTPS_TO_MPS),
+            ("frame", _GUST_FRAME_LOCAL),
+        ):
+            fdm[f"atmosphere/cosine-gust/{name}"] = value
+        for axis, value in zip("XYZ", gust / magnitude, strict=True):
+            fdm[f"atmosphere/cosine-gust/{axis}-velocity-ft_sec"] = float(value)
+        self._gust_start = self._node("atmosphere/cosine-gust/start")
+        self._gust_frame = max(round(cfg.gust_start_s / self.dt_s) - 1, 0)
+
+    def _run_frames(self, k: int, j: int, gust: int) -> int:
+        """Run the step's JSBSim frames k .. j - 1, starting the gust before frame ``gust``.
+
+        Returns the index of the next frame (less than ``j`` when ``run()`` failed).
+        """
+        run = self.fdm.run
+        if k <= gust < j:
+            while k < gust and run():
+                k += 1
+            if k < gust:
+                return k
+            self._gust_start.set_double_value(1.0)
+        while k < j and run():
+            k += 1
+        return k
 
     def _trim_keys(self) -> str:
         """The scenario keys off their neutral value that move the pitch trim, for the reason."""
@@ -628,10 +702,17 @@ class JsbsimPlant:
             ap[name].set_double_value(0.0)
         ap["qbar-max-psf"].set_double_value(q0)
         ap["elevator-max-deg"].set_double_value(self._de_max_deg)
-        run, dt, t0 = self.fdm.run, self.dt_s, self.t_s
+        dt, t0 = self.dt_s, self.t_s
+        gust = self._gust_frame - self._n_steps  # this step's frame that starts the gust
         k = 0
-        while k < n and run():
-            k += 1
+        samples = []  # the forces flown at a few frames, for the effective deviations
+        for j in sample_frames(n):
+            k = self._run_frames(k, j, gust)
+            if k < j:
+                break
+            samples.append(self._force_sample())
+        k = self._run_frames(k, n, gust)
+        self._step_effective(samples)
         self._ground_check(t0 + k * dt, k)  # before anything an impact may have caused
         if k < n:
             raise PlantError(f"JSBSim run() failed at t = {t0 + k * dt:.2f} s")
@@ -712,31 +793,85 @@ class JsbsimPlant:
     def history_row(self) -> dict:
         """Plant columns of the time history at this instant.
 
-        The alpha the vehicle flies, its error against the command in effect, and the elevator
-        deflection.
+        The alpha the vehicle flies, its error against the command in effect, the elevator
+        deflection and the fraction of the JSBSim steps so far that ended at its stop.
         """
         alpha = self._alpha.get_double_value()
         return {
             "alpha_true_deg": math.degrees(alpha),
             "alpha_error_deg": math.degrees(float(self.u[0]) - alpha),
             "elevator_deg": self._de_pos.get_double_value(),
+            # the extra_summary's elevator_saturation_fraction over the JSBSim steps so far
+            "elevator_stop_fraction": self._de_stop_count / n if (n := self._n_steps) else 0.0,
         }
 
-    def effective_beta(self) -> np.ndarray | None:
-        """The deviations of (7) the vehicle flies now, or None when none exist.
+    def _force_sample(self) -> tuple[float, ...]:
+        """The state, density and forces of the frame now (SI): one sample of the step.
 
-        drho is the local density factor (drift, gradient and wave at the current altitude),
-        the others the drifting coefficients. On the GHAME6 deck (not the guidance's polar) or
-        with an Isp scale (thrust scales, fuel flow does not) no four numbers describe the
-        plant, so there is no effective truth.
+        ``(h, V, rho, T, L, D, q, alpha, Mach, elevator_deg, throttle)``; JSBSim computes the
+        forces, the density and the air data of a frame from the state it has just propagated
+        to (its propagation runs first in a frame).
         """
-        if self.cfg.aero_deck != "ghame3" or self.cfg.isp_scale != 1.0:
-            return None
-        h_m = self._h.get_double_value()
-        d = self.beta + self.drift * self.t_s
         rho = self._rho_jsbsim.get_double_value() * self._factor.get_double_value()
-        d[0] = rho * SLUGFT3_TO_KGM3 / us76_density_sound(h_m)[0] - 1.0
-        return d
+        return (
+            self._h.get_double_value(),
+            self._reads[1].get_double_value() * FTPS_TO_MPS,  # the state's Earth-relative V
+            rho * SLUGFT3_TO_KGM3,
+            self._thrust.get_double_value() * LBF_TO_N,
+            self._lift_w.get_double_value() * LBF_TO_N,
+            self._drag_w.get_double_value() * LBF_TO_N,
+            self._qbar.get_double_value() * PSF_TO_PA,
+            self._alpha.get_double_value(),
+            self._mach.get_double_value(),
+            self._de_pos.get_double_value(),
+            self._throttle_pos.get_double_value(),
+        )
+
+    def _step_effective(self, samples: list) -> None:
+        """The effective deviations and the flown air data of the step from its samples."""
+        a = np.array(samples, dtype=float).reshape(-1, 11).T
+        self._effective = effective_deviations(self._model, self.u, *a[:6])
+        alpha, mach, de, throttle, alpha_sq = weighted_means(
+            a[6], a[7], a[8], a[9], a[10], a[7] ** 2
+        )
+        spread = math.sqrt(max(alpha_sq - alpha * alpha, 0.0)) if len(a[7]) else math.nan
+        self._flown = (alpha, mach, de, throttle, spread)
+
+    def effective_beta(self) -> np.ndarray:
+        """The effective deviations of (7) over the last step flown, shape (4,).
+
+        The four numbers with which the guidance model, at the step's state and command,
+        reproduces the mean density and the impulse of thrust, lift and drag the aircraft
+        flew over the step (:mod:`harness.sim.effective_truth`), from the frames of
+        :func:`~harness.sim.effective_truth.sample_frames`: the density flown (JSBSim's times
+        the aircraft's density factor), the thrust of the propulsion section, and JSBSim's
+        aerodynamic force in wind axes. Every deck, Earth and mismatch has them; a component is
+        NaN where the model's nominal force is zero over the step, or the model cannot be
+        evaluated (all four NaN before the first step).
+        """
+        return self._effective.copy()
+
+    def step_row(self) -> dict:
+        """Plant columns of the time history about the step just flown.
+
+        The effective deviations (:meth:`effective_beta`) and the dynamic-pressure-weighted
+        means of alpha, Mach, the elevator and the (lagged) throttle over the step's samples,
+        with the weighted standard deviation of alpha: what the deviations see (a coefficient
+        linear in alpha and the elevator at one Mach, weighted by q, is the coefficient at
+        these means; a quadratic one adds its curvature times the variance).
+        """
+        alpha, mach, de, throttle, spread = self._flown
+        row = dict(zip(EFFECTIVE_COLUMNS, self._effective.tolist(), strict=True))
+        row.update(
+            {
+                "alpha_flown_deg": math.degrees(alpha),
+                "alpha_flown_std_deg": math.degrees(spread),
+                "mach_flown": mach,
+                "elevator_flown_deg": de,
+                "throttle_flown": throttle,
+            }
+        )
+        return row
 
     def extra_summary(self) -> dict:
         """Plant fields of the run summary.
