@@ -370,6 +370,31 @@ def verdict_run(results: Sequence[RunResults]) -> Section:
     return Section("verdict", "Verdict", blocks)
 
 
+def requirement_definitions(res: RunResults) -> dict[str, dict]:
+    """Per requirement id: its formula, scale and doc, as the run row records them or not.
+
+    A run row records each requirement's robustness, verdict and worst time; the formula is
+    the scenario's ``[requirements]`` entry, else the default set's
+    (:func:`harness.results.requirements.default_requirements` on the summary's bounds).
+    """
+    defs: dict[str, dict] = {}
+    bounds, plant = res.summary.get("bounds", {}), str(res.summary.get("plant", "point_mass"))
+    try:
+        from harness.results.requirements import default_requirements
+
+        for q in default_requirements(bounds, plant=plant):
+            defs[q.id] = {"formula": q.formula, "scale": q.scale, "doc": q.doc}
+    except Exception:  # noqa: BLE001 - older harness, or bounds it cannot template: no formulas
+        defs = {}
+    custom = res.summary.get("scenario", {}).get("settings", {}).get("requirements")
+    for rid, entry in (custom if isinstance(custom, dict) else {}).items():
+        if isinstance(entry, dict):
+            defs.setdefault(rid, {}).update(
+                {k: entry[k] for k in ("formula", "scale", "doc") if k in entry}
+            )
+    return defs
+
+
 def requirements_table(results: Sequence[RunResults]) -> Table | None:
     """Each requirement of each law under test (and every one another law breaks).
 
@@ -384,9 +409,11 @@ def requirements_table(results: Sequence[RunResults]) -> Table | None:
         if not isinstance(reqs, dict):
             continue
         b = res.summary["bounds"]
+        defs = requirement_definitions(res)
         for rid, q in reqs.items():
             if not isinstance(q, dict):
                 continue
+            q = {**defs.get(rid, {}), **q}
             sat = q.get("satisfied")
             if r["method"] not in focus and sat is not False:
                 continue
