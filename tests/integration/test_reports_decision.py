@@ -183,6 +183,8 @@ def test_compile_time_is_said_once_and_kept_out_of_wall(run_dir, tmp_path):
         report.close()
 
     def old(s):  # results without compile_s: a first run's 60 s wall for 0.1 ms steps
+        for r in s["runs"]:
+            r.pop("compile_s", None)
         s["runs"][1]["wall_s"] = 60.0
 
     d = _doctored(run_dir, tmp_path / "old", old)
