@@ -25,6 +25,7 @@ from harness.cli.options import (
 from harness.cli.output import locked, output_dir
 from harness.cli.report import print_written, write_checked
 from harness.errors import HarnessError
+from harness.run.options import ExecutionOptions
 
 __all__ = ["add_parser", "run"]
 
@@ -109,11 +110,13 @@ def run(args: argparse.Namespace) -> int:
                 methods=methods,
                 seeds=args.seeds,
                 remove_one=args.remove_one,
-                executor=args.executor,
-                workers=args.workers,
-                scheduler=args.scheduler,
-                resume=args.resume,
-                progress=progress,
+                options=ExecutionOptions(
+                    executor=args.executor,
+                    workers=args.workers,
+                    scheduler=args.scheduler,
+                    resume=args.resume,
+                    progress=progress,
+                ),
             )
         except KeyboardInterrupt:
             return interrupted(out, "run", "study")

@@ -94,11 +94,14 @@ class Domain:
         self.base = scenario.to_dict()
         ref = preflight(scenario, reference=scenario.reference.file is not None)
         self.t_final_s = None if ref is None else float(ref.t_final_s)
-        self._memo: dict[tuple[tuple[str, float], ...], str | None] = {}
+        self._memo: dict[tuple[tuple[str, float | str], ...], str | None] = {}
 
-    def check(self, values: Mapping[str, float]) -> str | None:
+    def check(self, values: Mapping[str, float | str]) -> str | None:
         """Why the scenario with `values` set is refused (``[table] key: ...``), or None."""
-        memo_key = tuple(sorted((k, float(v)) for k, v in values.items()))
+        # string values too (the ladder's plant type, aero deck, earth)
+        memo_key = tuple(
+            sorted((k, v if isinstance(v, str) else float(v)) for k, v in values.items())
+        )
         if memo_key in self._memo:
             return self._memo[memo_key]
         data = case_scenario_dict(self.base, dict(values), self.scenario.seed)

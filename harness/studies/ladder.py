@@ -62,7 +62,7 @@ from __future__ import annotations
 import copy
 import logging
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -72,6 +72,7 @@ import numpy as np
 from harness.config.scenario import Scenario, bounds_dict, scenario_from_dict
 from harness.errors import ScenarioError
 from harness.results.io import write_json
+from harness.run.options import ExecutionOptions
 from harness.studies.engine import Evaluation, Evaluator, Outcome, StudyError
 from harness.studies.margin import study_seeds
 
@@ -494,11 +495,7 @@ def run_ladder(
     methods: Sequence[str] | None = None,
     seeds: int = 1,
     remove_one: bool = True,
-    executor: str = "process",
-    workers: int | None = None,
-    scheduler: str | None = None,
-    resume: bool = False,
-    progress: Callable[[int, int], None] | None = None,
+    options: ExecutionOptions | None = None,
 ) -> dict[str, Any]:
     """Fly the fidelity ladder of `scenario`; write and return ``DIR/ladder.json``.
 
@@ -514,8 +511,9 @@ def run_ladder(
         Noise seeds per step (default 1: the scenario's ``seed``).
     remove_one : bool
         Also fly the remove-one view (default True).
-    executor, workers, scheduler, resume, progress
-        As for :class:`harness.studies.engine.Evaluator`.
+    options : ExecutionOptions, optional
+        Executor, workers, scheduler, resume and progress, as for
+        :class:`harness.studies.engine.Evaluator`.
 
     Returns
     -------
@@ -556,11 +554,7 @@ def run_ladder(
         scenario,
         out_dir,
         settings,
-        executor=executor,
-        workers=workers,
-        scheduler=scheduler,
-        resume=resume,
-        progress=progress,
+        options=options,
     )
     # The scenario as written first: the workers start on the longest runs.
     points = [s["values"] for s in reversed(steps)] + [v for _, v in groups]

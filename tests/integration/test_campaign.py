@@ -52,6 +52,8 @@ deviations.dcl = {{ dist = "uniform", low = -0.1, high = 0.1 }}
 deviations.dcd = {{ dist = "uniform", low = -0.1, high = 0.1 }}
 initial.dh_m = {{ dist = "normal", mean = 0, std = 20 }}
 sensors.h_std_m = {{ dist = "truncnorm", mean = 5, std = 2, low = 2, high = 10 }}
+[expect]
+open_loop = "any"  # the unadapted baseline misses Table 1; the gate judges proposed
 """
 
 
