@@ -38,7 +38,7 @@ from harness.config.schema import schema_of as _schema
 from harness.config.schema import schema_table as _schema_table
 from harness.config.schema import show as _show
 
-__all__ = ["BOX_SCALE", "CampaignConfig", "bind_scenario"]
+__all__ = ["BOX_SCALE", "CampaignConfig", "bind_scenario", "key_range"]
 
 #: The scenario's root schema class, bound by :mod:`harness.config.scenario` when it defines it
 #: (that module imports this one, so this one cannot import it back).
@@ -72,6 +72,24 @@ def _scalar_target(dotted: str) -> _Key:
             f"{dotted}: cannot be dispersed (only numbers outside [reference] and [campaign])"
         )
     return spec
+
+
+def key_range(dotted: str) -> tuple[float, float, bool]:
+    """The range a dispersible key accepts: ``(low, high, low_open)`` in file units.
+
+    ``low_open`` is True when the low end itself is refused (``> low``); an unbounded end is
+    -/+ inf. Raises ``ValueError`` (the schema's message) for a path that cannot be dispersed.
+    """
+    try:
+        kind = _scalar_target(dotted).kind
+    except _Invalid as exc:
+        raise ValueError(exc.message) from None
+    low = kind.ge if kind.ge is not None else kind.gt
+    return (
+        float("-inf") if low is None else float(low),
+        float("inf") if kind.le is None else float(kind.le),
+        kind.ge is None and kind.gt is not None,
+    )
 
 
 def _numeric_paths() -> list[str]:
@@ -272,7 +290,7 @@ class CampaignConfig:
         _Dispersions(),
         doc='Dispersed keys: ``deviations.drho = { dist = "uniform", low = -0.05, '
         "high = 0.05 }``; dists uniform (low, high), normal (mean, std), truncnorm (mean, "
-        "std, low, high).",
+        "std, low, high), lognormal (mean, std of the variable).",
     )
 
     _checks: ClassVar[tuple[Callable[[Mapping[str, Any]], None], ...]] = (_check_corners_size,)

@@ -5,15 +5,18 @@ A dispersion names one scalar scenario key by its dotted file path (``deviations
 
 - ``uniform``: ``low``, ``high`` (the ranges of (52));
 - ``normal``: ``mean``, ``std``;
-- ``truncnorm``: ``mean``, ``std``, ``low``, ``high`` (a normal cut to [low, high]).
+- ``truncnorm``: ``mean``, ``std``, ``low``, ``high`` (a normal cut to [low, high]);
+- ``lognormal``: ``mean``, ``std`` *of the variable* (not of its log), ``mean > 0``: the log
+  is normal with ``sigma_log^2 = log(1 + (std/mean)^2)``, ``mu_log = log(mean) - sigma_log^2/2``.
 
 The samplers draw points of the unit hypercube [0, 1)^d, one coordinate per dispersion, which
 each marginal's inverse CDF (``ppf``) maps to values: ``lhs`` (Latin hypercube,
 ``scipy.stats.qmc.LatinHypercube``), ``sobol`` (scrambled Sobol', ``scipy.stats.qmc.Sobol``;
 best with a power-of-two number of samples), ``random`` (``numpy.random.Generator.random``).
 ``corners`` is not random: every 2^d combination of the range ends plus the centre. The range
-ends are ``low``/``high`` for ``uniform`` and ``truncnorm``, ``mean -/+ 3 std`` for ``normal``;
-the centre is the midpoint of the ends.
+ends are ``low``/``high`` for ``uniform`` and ``truncnorm``, ``mean -/+ 3 std`` for ``normal``,
+the quantiles of the normal's -/+ 3 std (probabilities Phi(-/+3)) for ``lognormal``; the centre
+is the midpoint of the ends.
 
 This module does no I/O and imports nothing from the scenario loader, which builds
 :class:`Dispersion` objects with :func:`parse_dispersion`.
@@ -47,6 +50,7 @@ DISTRIBUTIONS: dict[str, tuple[str, ...]] = {
     "uniform": ("low", "high"),
     "normal": ("mean", "std"),
     "truncnorm": ("mean", "std", "low", "high"),
+    "lognormal": ("mean", "std"),
 }
 #: Samplers of the case table.
 SAMPLERS: tuple[str, ...] = ("lhs", "sobol", "random", "corners")
@@ -69,11 +73,11 @@ class Dispersion:
     key : str
         Dotted scenario path of the key, e.g. ``"deviations.drho"``.
     dist : str
-        ``"uniform"``, ``"normal"`` or ``"truncnorm"``.
+        ``"uniform"``, ``"normal"``, ``"truncnorm"`` or ``"lognormal"``.
     low, high : float or None
         Range (``uniform``, ``truncnorm``).
     mean, std : float or None
-        Location and scale (``normal``, ``truncnorm``).
+        Location and scale (``normal``, ``truncnorm``; ``lognormal``: of the variable).
     """
 
     key: str
@@ -90,7 +94,15 @@ class Dispersion:
                 self.mean - NORMAL_CORNER_STDS * self.std,
                 self.mean + NORMAL_CORNER_STDS * self.std,
             )
+        if self.dist == "lognormal":
+            mu, s = self.log_parameters()
+            return (math.exp(mu - NORMAL_CORNER_STDS * s), math.exp(mu + NORMAL_CORNER_STDS * s))
         return self.low, self.high
+
+    def log_parameters(self) -> tuple[float, float]:
+        """A ``lognormal``'s (mu_log, sigma_log): mean and std of the log of the variable."""
+        s2 = math.log1p((self.std / self.mean) ** 2)
+        return math.log(self.mean) - 0.5 * s2, math.sqrt(s2)
 
     def centre(self) -> float:
         """The midpoint of :meth:`ends` (the centre case of ``corners``)."""
@@ -117,6 +129,9 @@ class Dispersion:
 
         if self.dist == "normal":
             return stats.norm.ppf(u, loc=self.mean, scale=self.std)
+        if self.dist == "lognormal":
+            mu, s = self.log_parameters()
+            return stats.lognorm.ppf(u, s, scale=math.exp(mu))
         a = (self.low - self.mean) / self.std
         b = (self.high - self.mean) / self.std
         return stats.truncnorm.ppf(u, a, b, loc=self.mean, scale=self.std)
@@ -155,7 +170,7 @@ def parse_dispersion(key: str, table: Any) -> Dispersion:
     ------
     ValueError
         With a message for the user (no location): unknown ``dist``, a missing, unknown or
-        non-finite parameter, ``std <= 0``, ``low >= high``.
+        non-finite parameter, ``std <= 0``, ``low >= high``, a lognormal ``mean <= 0``.
     """
     if not isinstance(table, Mapping):
         raise ValueError(
@@ -190,6 +205,8 @@ def parse_dispersion(key: str, table: Any) -> Dispersion:
         values[name] = float(v)
     if "std" in values and values["std"] <= 0.0:
         raise ValueError(f"std: expected a number > 0, got {_show(table['std'])}")
+    if dist == "lognormal" and values["mean"] <= 0.0:
+        raise ValueError(f"mean: a lognormal's mean must be > 0, got {_show(table['mean'])}")
     if "low" in values and not values["low"] < values["high"]:
         raise ValueError(
             f"low must be < high, got low = {_show(table['low'])}, high = {_show(table['high'])}"
