@@ -419,6 +419,7 @@ SUBCOMMANDS: tuple[Callable[[argparse._SubParsersAction], argparse.ArgumentParse
     add_falsify_parser,
     add_sensitivity_parser,
     __import__("harness.cli.ladder", fromlist=["_"]).add_ladder_parser,
+    __import__("harness.cli.reliability", fromlist=["_"]).add_reliability_parser,
 )
 
 
