@@ -122,9 +122,10 @@ def write_report(
         raise ResultsError("no results directory given")
     labels = list(labels) if labels is not None else _unique_labels(dirs)
     from reports.ladder_content import ladder_report  # kind "ladder"
+    from reports.reliability_content import reliability_report  # kind "reliability"
     from reports.verification import study_report  # margin, falsify, sensitivity
 
-    report = ladder_report(dirs) or study_report(dirs)
+    report = ladder_report(dirs) or reliability_report(dirs) or study_report(dirs)
     if report is None:
         results: list[RunResults | CampaignResults] = [
             load_results(d, lab) for d, lab in zip(dirs, labels, strict=True)

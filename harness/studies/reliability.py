@@ -1,4 +1,4 @@
-r"""``harness reliability``: P(fail) of the law under test over its dispersions, by rare-event methods.
+r"""``harness reliability``: P(fail) of the law under test over its dispersions (rare events).
 
 The scenario's ``[campaign.dispersions]`` are taken as a *probability distribution* (not a box):
 independent marginals (``normal``, ``truncnorm``, ``lognormal``, ``uniform``) mapped to
@@ -229,8 +229,8 @@ def input_marginals(scenario: Scenario) -> tuple[list[Any], list[dict[str, Any]]
         }
         a = base.getRange().getLowerBound()[0]
         b = base.getRange().getUpperBound()[0]
-        finite_support = base.getRange().getFiniteLowerBound()[0] and (
-            base.getRange().getFiniteUpperBound()[0]
+        finite_support = (
+            base.getRange().getFiniteLowerBound()[0] and (base.getRange().getFiniteUpperBound()[0])
         )
         if d.dist in ("normal", "lognormal") and not finite_support:
             low = math.nextafter(lo, math.inf) if lo_open else lo
@@ -242,9 +242,7 @@ def input_marginals(scenario: Scenario) -> tuple[list[Any], list[dict[str, Any]]
                 if cut_lo > 0.0 and cut_hi > 0.0:
                     base = ot.TruncatedDistribution(base, t_lo, t_hi)
                 elif cut_lo > 0.0:
-                    base = ot.TruncatedDistribution(
-                        base, t_lo, ot.TruncatedDistribution.LOWER
-                    )
+                    base = ot.TruncatedDistribution(base, t_lo, ot.TruncatedDistribution.LOWER)
                 else:
                     base = ot.TruncatedDistribution(base, t_hi, ot.TruncatedDistribution.UPPER)
                 entry["truncated_to"] = [
@@ -314,7 +312,9 @@ def falsify_points(
     try:
         doc = json.loads(doc_path.read_text())
     except (OSError, ValueError) as exc:
-        raise StudyError(f"--from-falsify: {doc_path}: not a readable falsify study: {exc}") from None
+        raise StudyError(
+            f"--from-falsify: {doc_path}: not a readable falsify study: {exc}"
+        ) from None
     keys = [d.key for d in scenario.campaign.dispersions]
     if not isinstance(doc, dict) or doc.get("kind") != "falsify":
         raise StudyError(f"--from-falsify: {doc_path}: not a falsify document")
@@ -428,20 +428,15 @@ def _estimator_search(
             thread.join(timeout=10)
 
 
-def _levels_of_samples(n: int, est: rare_events.ReliabilityEstimate | None, settings: dict) -> list:
-    """Subset simulation's level of every evaluation (level 0: the Monte Carlo level).
+def _levels_of_samples(n: int, per: int) -> list[int]:
+    """The level (subset) or iteration (IS) of every evaluation: ``i // per``.
 
-    Level 0 is the first N = ``samples_per_level`` evaluations; each later level adds
-    (1 - p0) N (its p0 N seeds are the previous level's). Importance sampling: the iteration,
-    of ``samples_per_level`` evaluations each.
+    OpenTURNS evaluates `per` = ``samples_per_level`` new points at every level of subset
+    simulation (the first: the Monte Carlo level; each later one grows its chains from the
+    p0 `per` seeds of the level before, which are not evaluated again) and at every iteration
+    of importance sampling.
     """
-    per = int(settings.get("samples_per_level") or 0)
-    if per <= 0:
-        return [0] * n
-    if settings.get("conditional_probability"):
-        new = per - round(per * float(settings["conditional_probability"]))
-        return [0 if i < per else 1 + (i - per) // max(1, new) for i in range(n)]
-    return [i // per for i in range(n)]
+    return [i // max(1, per) for i in range(n)]
 
 
 def _importance(u: np.ndarray, g: np.ndarray, keys: list[str]) -> dict[str, float]:
@@ -516,7 +511,9 @@ def run_reliability(
         cannot be used.
     """
     if method not in rare_events.METHODS:
-        raise StudyError(f"--method: expected one of {', '.join(rare_events.METHODS)}, got {method!r}")
+        raise StudyError(
+            f"--method: expected one of {', '.join(rare_events.METHODS)}, got {method!r}"
+        )
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
         raise StudyError(f"--budget: expected an integer >= 1, got {budget}")
     if from_falsify is not None and method != "is":
@@ -542,7 +539,7 @@ def run_reliability(
         "from_points": start,
     }
     # fail on bad estimator settings now, before a study directory is made
-    _check_settings(method, budget, samples_per_level, conditional_probability)
+    per = _check_settings(method, budget, samples_per_level, conditional_probability)
     settings = {
         "kind": "reliability",
         "law": law,
@@ -558,15 +555,31 @@ def run_reliability(
     samples: dict[str, list] = {k: [] for k in ("x", "g", "seed", "status", "binding", "reason")}
     search = _estimator_search(scenario, keys, law, seed, limit, kwargs, samples)
     status, result = ev.drive([search])[0]
-    doc = _document(scenario, law, method, budget, seed, ids, restricted, inputs, samples, status,
-                    result, marginals, from_falsify, start)
+    doc = _document(
+        scenario,
+        law,
+        method,
+        budget,
+        seed,
+        ids,
+        restricted,
+        inputs,
+        samples,
+        status,
+        result,
+        marginals,
+        from_falsify,
+        start,
+        per,
+    )
     out = Path(out_dir)
     _write_failing(scenario, out, law, doc)
     write_json(out / RELIABILITY_FILE, doc)
     return doc
 
 
-def _check_settings(method: str, budget: int, n: int | None, p0: float) -> None:
+def _check_settings(method: str, budget: int, n: int | None, p0: float) -> int:
+    """Refuse settings the estimator would refuse (before a directory is made); the level size."""
     if n is not None and (isinstance(n, bool) or not isinstance(n, int) or n < 1):
         raise StudyError(f"--samples-per-level: expected an integer >= 1, got {n}")
     if method == "subset":
@@ -575,8 +588,9 @@ def _check_settings(method: str, budget: int, n: int | None, p0: float) -> None:
             raise StudyError(
                 f"--conditional-probability: expected p0 in (0, 1) with 1/p0 an integer, got {p0}"
             )
+        chains = round(1.0 / p0)
         per = n if n is not None else budget // 6
-        least = round(1.0 / p0) * 10
+        least = chains * 10
     else:
         per = n if n is not None else budget // 5
         least = 10
@@ -586,6 +600,9 @@ def _check_settings(method: str, budget: int, n: int | None, p0: float) -> None:
             f"{what}: a level of {per} points; {method} needs {least} to the budget per level "
             f"(raise --budget{' or lower --samples-per-level' if n is not None else ''})"
         )
+    if method == "subset":
+        per -= per % chains  # as rare_events rounds it: whole chains
+    return per
 
 
 def _document(
@@ -603,6 +620,7 @@ def _document(
     marginals: list,
     from_falsify: Any,
     start: np.ndarray | None,
+    per: int,
 ) -> dict[str, Any]:
     import openturns as ot
 
@@ -617,10 +635,8 @@ def _document(
     importance = _importance(u, g, keys)
     est = result if status == "ok" else None
     estimate_doc = est.to_dict() if est is not None else None
-    settings = estimate_doc["settings"] if estimate_doc else {}
-    if est is None:  # the budget ran out: the settings the estimator would have used
-        settings = {"samples_per_level": None}
-    levels = _levels_of_samples(len(g), est, settings)
+    settings = estimate_doc["settings"] if estimate_doc else {"samples_per_level": per}
+    levels = _levels_of_samples(len(g), int(settings["samples_per_level"]))
     order = np.argsort(g, kind="stable")
     failing = []
     for i in order:
@@ -672,9 +688,7 @@ def _document(
         "proposal": estimate_doc["proposal"] if estimate_doc else None,
         "batch_sizes": estimate_doc["batch_sizes"] if estimate_doc else [],
         "from_falsify": (
-            None
-            if start is None
-            else {"directory": str(from_falsify), "points": len(start)}
+            None if start is None else {"directory": str(from_falsify), "points": len(start)}
         ),
         "worst": failing[0] if failing else None,
         "failing": failing,
@@ -746,7 +760,11 @@ def format_reliability(doc: Mapping[str, Any], max_p_fail: float | None = None) 
         lines.append(f"no estimate: {doc['message']}")
     lines.append(
         f"{doc['n_failing']} failing evaluations ({doc['n_failed_runs']} failed runs)"
-        + (f"; worst {doc['worst']['robustness']:.4g}: {doc['worst']['reason']}" if doc["worst"] else "")
+        + (
+            f"; worst {doc['worst']['robustness']:.4g}: {doc['worst']['reason']}"
+            if doc["worst"]
+            else ""
+        )
     )
     for e in doc["inputs"]:
         trunc = f", truncated to {e['truncated_to']}" if e["truncated_to"] else ""
