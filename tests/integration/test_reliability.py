@@ -176,3 +176,23 @@ def test_no_dispersions_is_exit_2(tmp_path, capsys):
     code = main(["reliability", str(_scenario(tmp_path, body)), "--quiet"])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "no dispersed keys" in err[0], err
+
+
+def test_importance_sampling_starts_from_a_falsify_studys_failing_points(tmp_path):
+    scen = _scenario(tmp_path)
+    fals = tmp_path / "falsify"
+    serial = ["--executor", "serial", "--quiet"]
+    argv = ["falsify", str(scen), "--methods", "proposed", "--budget", "8", *serial]
+    assert main([*argv, "--out", str(fals)]) == 0
+    trace = json.loads((fals / "falsify.json").read_text())["trace"]
+    n_fail = sum(t["robustness"] < 0 for t in trace)
+    assert n_fail >= 1, "the falsifier found no failing point to start from"
+    out = tmp_path / "is"
+    argv = ["reliability", str(scen), "--method", "is", "--from-falsify", str(fals)]
+    argv += ["--budget", "60", "--samples-per-level", "10", *serial, "--out", str(out)]
+    assert main(argv) == 0
+    doc = json.loads((out / "reliability.json").read_text())
+    assert doc["from_falsify"]["points"] == n_fail, (doc["from_falsify"], n_fail)
+    assert doc["settings"]["from_points"] == n_fail
+    assert "CrossEntropy" in doc["algorithm"] and doc["proposal"]["kind"] == "normal"
+    assert 0.0 < doc["probability"] < 1.0 and doc["evaluations"] <= 60
