@@ -196,3 +196,30 @@ def test_importance_sampling_starts_from_a_falsify_studys_failing_points(tmp_pat
     assert doc["settings"]["from_points"] == n_fail
     assert "CrossEntropy" in doc["algorithm"] and doc["proposal"]["kind"] == "normal"
     assert 0.0 < doc["probability"] < 1.0 and doc["evaluations"] <= 60
+
+
+def test_budget_run_out_is_no_estimate_and_exit_1(tmp_path, capsys):
+    # P(fail) ~ 0.1 takes about four levels of p0 = 0.5; 40 runs stop it after two
+    scen = _scenario(tmp_path)
+    out = tmp_path / "short"
+    argv = ["reliability", str(scen), "--budget", "40", "--samples-per-level", "20"]
+    argv += ["--conditional-probability", "0.5", "--executor", "serial", "--quiet"]
+    assert main([*argv, "--out", str(out)]) == 1
+    assert "no estimate: budget" in capsys.readouterr().out
+    doc = json.loads((out / "reliability.json").read_text())
+    assert doc["status"] == "budget" and doc["probability"] is None, doc["status"]
+    assert doc["evaluations"] == 40 and len(doc["samples"]["g"]) == 40
+
+
+def test_a_failed_run_is_a_failure_with_its_reason(tmp_path):
+    # every case overruns a 1 ms timeout: each run fails, so P(fail) = 1 at the first level
+    scen = _scenario(tmp_path, BODY + "[campaign]\ntimeout_s = 0.001\n")
+    out = tmp_path / "failed"
+    argv = ["reliability", str(scen), *SMALL, "--executor", "serial", "--quiet"]
+    assert main([*argv, "--out", str(out)]) == 0
+    doc = json.loads((out / "reliability.json").read_text())
+    np.testing.assert_allclose(doc["probability"], 1.0, rtol=1e-12, err_msg="P(fail)")
+    assert doc["n_failed_runs"] == doc["evaluations"] == doc["n_failing"] == 20
+    case = doc["worst"]
+    assert case["robustness"] == -1000.0 and case["binding"] == "failed", case
+    assert "CaseTimeout" in case["reason"], case["reason"]
