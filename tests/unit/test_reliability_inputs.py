@@ -112,3 +112,52 @@ def test_a_narrow_normal_is_not_truncated(tmp_path):
     # P(|Z| > 0.9 / 0.08 = 11.25): 2e-29, below double precision next to 1: no truncation
     # is needed at the top of the CDF, but the low side is computed exactly
     assert rho["truncated_mass"] < 1e-20, rho
+
+
+def _row(**robustness: float) -> dict:
+    reqs = {k: {"robustness": v, "severity": "fail"} for k, v in robustness.items()}
+    least = min(robustness, key=robustness.get)
+    return {
+        "status": "ok",
+        "robustness": robustness[least],
+        "binding": least,
+        "requirements": reqs,
+    }
+
+
+def test_the_limit_state_is_the_least_robustness_over_the_asked_requirements():
+    from harness.studies.reliability import LimitState
+
+    row = _row(dh_m=0.9, q_max_kpa=-0.05, ekf_drho_clip=-0.5)
+    assert LimitState()(row)[:2] == (-0.5, "ekf_drho_clip"), "default: the row's robustness"
+    assert LimitState(("dh_m",))(row)[:2] == (0.9, "dh_m")
+    value, binding, reason = LimitState(("dh_m", "q_max_kpa"))(row)
+    assert (value, binding) == (-0.05, "q_max_kpa") and "q_max_kpa" in reason
+    failed = {"status": "failed", "reason": "PlantError: diverged", "requirements": {}}
+    assert LimitState(("dh_m",))(failed) == (-1000.0, "failed", "PlantError: diverged")
+    missing = LimitState(("dv_mps",))(row)
+    assert missing[0] == -1000.0 and "dv_mps" in missing[2], missing
+
+
+def test_requirement_ids_default_to_the_fail_severity_set(tmp_path):
+    from harness.studies.engine import StudyError
+    from harness.studies.reliability import requirement_ids
+
+    scen = load_scenario(
+        _scenario(tmp_path, 'deviations.drho = { dist = "normal", mean = 0, std = 0.1 }\n')
+    )
+    ids, restricted = requirement_ids(scen, None)
+    assert not restricted and ids[:4] == ["dh_m", "dv_mps", "dgamma_deg", "q_max_kpa"], ids
+    assert "ekf_drho_clip" not in ids, "warn-severity requirements are not in the default set"
+    assert requirement_ids(scen, ["ekf_drho_clip"]) == (["ekf_drho_clip"], True)
+    with pytest.raises(StudyError, match="did you mean 'q_max_kpa'"):
+        requirement_ids(scen, ["q_max_kp"])
+
+
+def test_falsify_manifest_keys_give_back_their_values():
+    from harness.studies.engine import Evaluation
+    from harness.studies.reliability import _values_of_key
+
+    values = {"deviations.drho": 0.1 + 1e-17, "deviations.dcd": -0.0731234567891234}
+    key = Evaluation.of(values, 12345, "proposed").key
+    assert _values_of_key(key) == ("proposed", values), key
