@@ -45,8 +45,9 @@ Output
 ``DIR/reliability.json`` (kind ``"reliability"``): the estimate, its coefficient of variation
 and confidence interval, the evaluations, the levels (subset) or proposal (IS), the inputs and
 their importance, the requirement set used, every evaluated sample (for the report), and the
-failing cases, each written as a runnable scenario ``DIR/failing/eval_<i>.toml`` (like
-falsify's ``worst.toml``; the worst also as ``DIR/worst.toml``). ``status`` is ``"ok"``, or
+failing cases, worst first, each written as a runnable scenario ``DIR/failing/eval_<i>.toml``
+(like falsify's ``worst.toml``; the :data:`MAX_FAILING_FILES` worst, the rest listed with
+``file`` null; the worst also as ``DIR/worst.toml``). ``status`` is ``"ok"``, or
 ``"budget"`` when the budget ran out before the estimator reached the failure threshold (no
 estimate; the failing cases found so far are still written).
 """
