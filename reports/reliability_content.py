@@ -92,8 +92,12 @@ def convergence_figure(doc: dict[str, Any]) -> MplFigure:
             ax2.set_ylabel("count")
             if doc.get("probability") is not None:
                 ax2.set_title(f"P(fail) = {doc['probability']:.3g}", fontsize=8)
-        for ax in (ax1,):
-            ax.axhline(0.0, color=_FAIL, lw=0.8, ls=":")
+        from matplotlib.ticker import MaxNLocator
+
+        ax1.axhline(0.0, color=_FAIL, lw=0.8, ls=":")
+        ax1.xaxis.set_major_locator(MaxNLocator(integer=True))
+        if levels:
+            ax2.xaxis.set_major_locator(MaxNLocator(integer=True))
         fig.suptitle(f"Convergence: {doc['method']} ({doc.get('algorithm') or 'n/a'})", fontsize=9)
     return fig
 
