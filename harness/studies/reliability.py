@@ -30,9 +30,9 @@ the same result.
 
 Values flown
 ------------
-Every value passes the scenario schema before it flies (the whole case scenario is validated by
-:func:`harness.config.scenario.scenario_from_dict`; a value it refuses stops the study with a
-:class:`~harness.studies.engine.StudyError`, never a run counted as a failure). Ranges:
+Every value passes the scenario schema before it flies (the engine checks the whole case
+scenario, :class:`harness.studies.domain.Domain`; a value it refuses stops the study as a
+harness error, exit 2, never a run counted as a failure). Ranges:
 ``uniform`` and ``truncnorm`` ranges are checked against the key's accepted range when the
 scenario loads (a range outside it is refused there). A ``normal`` or ``lognormal``, whose
 support is infinite, is **truncated** to the key's accepted range
@@ -59,7 +59,7 @@ import logging
 import math
 import queue
 import threading
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -68,13 +68,13 @@ import numpy as np
 
 from harness.config.campaign_tables import key_range
 from harness.config.dispersions import case_seed
-from harness.config.scenario import Scenario, bounds_dict, scenario_from_dict
+from harness.config.scenario import Scenario, bounds_dict
+from harness.config.schema import Invalid
 from harness.config.toml_writer import write_toml
 from harness.errors import HarnessError, ScenarioError
 from harness.results.io import write_json
 from harness.results.requirements import FAILED_ROBUSTNESS
 from harness.results.verdict import requirement_set
-from harness.run.campaign import case_scenario_dict
 from harness.run.manifest import MANIFEST, read_record, scan
 from harness.run.options import ExecutionOptions
 from harness.studies import rare_events
@@ -83,6 +83,7 @@ from harness.studies.engine import (
     Evaluator,
     Outcome,
     StudyError,
+    check_size,
     law_under_test,
     runnable_scenario,
 )
@@ -166,7 +167,7 @@ def requirement_ids(scenario: Scenario, requested: Sequence[str] | None) -> tupl
     reqs = requirement_set(bounds_dict(scenario.bounds), scenario.plant.type, scenario.requirements)
     known = [r.id for r in reqs]
     if not requested:
-        return [r.id for r in reqs if r.severity == "fail"], False
+        return [r.id for r in reqs if getattr(r, "enabled", True) and r.severity == "fail"], False
     out: list[str] = []
     for rid in requested:
         if rid not in known:
@@ -216,8 +217,8 @@ def input_marginals(scenario: Scenario) -> tuple[list[Any], list[dict[str, Any]]
     for d in disps:
         try:
             base = rare_events.distribution(d)
-            lo, hi, lo_open = key_range(d.key)
-        except (HarnessError, ValueError) as exc:
+            lo, hi = key_range(d.key)
+        except (HarnessError, Invalid) as exc:
             raise ScenarioError(
                 scenario.path, "dispersions", f"{d.key}: {exc}", table="campaign"
             ) from None
@@ -234,7 +235,7 @@ def input_marginals(scenario: Scenario) -> tuple[list[Any], list[dict[str, Any]]
             base.getRange().getFiniteLowerBound()[0] and (base.getRange().getFiniteUpperBound()[0])
         )
         if d.dist in ("normal", "lognormal") and not finite_support:
-            low = math.nextafter(lo, math.inf) if lo_open else lo
+            low = lo  # key_range: an open end already moved to the next float inside
             cut_lo = base.computeCDF(low) if math.isfinite(low) and low > a else 0.0
             cut_hi = base.computeComplementaryCDF(hi) if math.isfinite(hi) and hi < b else 0.0
             if cut_lo > 0.0 or cut_hi > 0.0:
@@ -260,17 +261,6 @@ def input_marginals(scenario: Scenario) -> tuple[list[Any], list[dict[str, Any]]
         marginals.append(base)
         inputs.append(entry)
     return marginals, inputs
-
-
-def _check_values(scenario: Scenario, base: dict, values: dict[str, float], i: int) -> None:
-    """The case scenario of evaluation `i` passes the schema, or the study stops (exit 2)."""
-    try:
-        scenario_from_dict(case_scenario_dict(base, values, 0), scenario.path)
-    except ScenarioError as exc:
-        raise StudyError(
-            f"{scenario.path}: evaluation {i}: a drawn value is refused by the schema "
-            f"({exc.message}); narrow the distribution"
-        ) from None
 
 
 # ---------------------------------------------------------------------------------------------
@@ -376,7 +366,6 @@ def _estimator_search(
     """
     asks: queue.Queue = queue.Queue()
     answers: queue.Queue = queue.Queue()
-    base = scenario.to_dict()
 
     def g(x: np.ndarray) -> np.ndarray:
         asks.put(("ask", np.array(x, dtype=float)))
@@ -408,7 +397,6 @@ def _estimator_search(
             batch = []
             for j, row in enumerate(item):
                 values = dict(zip(keys, (float(v) for v in row), strict=True))
-                _check_values(scenario, base, values, n + j)
                 batch.append(Evaluation.of(values, case_seed(seed, n + j), law))
             outcomes: list[Outcome] = yield batch
             y = np.empty(len(outcomes))
@@ -472,6 +460,8 @@ def run_reliability(
     conditional_probability: float = 0.1,
     from_falsify: str | Path | None = None,
     options: ExecutionOptions | None = None,
+    clip: bool = False,
+    announce: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Estimate P(fail) of one law over the scenario's dispersions (module docstring).
 
@@ -499,6 +489,12 @@ def run_reliability(
         A falsify study directory whose failing points start importance sampling.
     options : ExecutionOptions, optional
         Executor, workers, resume, progress.
+    clip : bool
+        Refused when True: a reliability study never clips a range (a ``uniform`` or
+        ``truncnorm`` outside the key's range is refused when the scenario loads; a ``normal``
+        or ``lognormal`` is truncated to it, see the module docstring).
+    announce : callable, optional
+        Called with the one-line statement of the study's size before it starts.
 
     Returns
     -------
@@ -517,6 +513,11 @@ def run_reliability(
         )
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
         raise StudyError(f"--budget: expected an integer >= 1, got {budget}")
+    if clip:
+        raise StudyError(
+            "--clip: reliability does not clip; a normal or lognormal is truncated to its "
+            "key's range and a uniform or truncnorm range outside it is refused"
+        )
     if from_falsify is not None and method != "is":
         raise StudyError("--from-falsify: only with --method is (it starts the IS proposal)")
     law = law_under_test(scenario, law)
@@ -552,6 +553,9 @@ def run_reliability(
         "conditional_probability": conditional_probability,
         "from_falsify": None if start is None else start.tolist(),
     }
+    text = check_size(scenario, "reliability", budget, f"{method} within a budget of {budget}")
+    if announce is not None:
+        announce(text)
     ev = Evaluator(scenario, out_dir, settings, options=options)
     samples: dict[str, list] = {k: [] for k in ("x", "g", "seed", "status", "binding", "reason")}
     search = _estimator_search(scenario, keys, law, seed, limit, kwargs, samples)
