@@ -55,7 +55,7 @@ __all__ = [
 _LOG = logging.getLogger("harness.cli.app")
 
 #: The kinds of result a folder can hold (one at a time).
-KINDS = ("run", "campaign", "margin", "falsify", "sensitivity", "ladder")
+KINDS = ("run", "campaign", "margin", "falsify", "sensitivity", "ladder", "reliability")
 #: The lock file of a results folder (removed when its writer ends).
 LOCK_NAME = ".harness.lock"
 #: Pseudo file systems no result is ever written to.
@@ -68,6 +68,7 @@ _STUDY_FILES = {
     "falsify": ("manifest.jsonl", "study.json", "falsify.json", "worst.toml"),
     "sensitivity": ("manifest.jsonl", "study.json", "sensitivity.json"),
     "ladder": ("manifest.jsonl", "study.json", "ladder.json"),
+    "reliability": ("manifest.jsonl", "study.json", "reliability.json", "worst.toml"),
 }
 
 

@@ -183,7 +183,8 @@ def test_importance_sampling_starts_from_a_falsify_studys_failing_points(tmp_pat
     fals = tmp_path / "falsify"
     serial = ["--executor", "serial", "--quiet"]
     argv = ["falsify", str(scen), "--methods", "proposed", "--budget", "8", *serial]
-    assert main([*argv, "--out", str(fals)]) == 0
+    # falsify exits 1 when it finds a case outside Table 1: the points IS starts from
+    assert main([*argv, "--out", str(fals)]) == 1
     trace = json.loads((fals / "falsify.json").read_text())["trace"]
     n_fail = sum(t["robustness"] < 0 for t in trace)
     assert n_fail >= 1, "the falsifier found no failing point to start from"
