@@ -165,7 +165,10 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, extra, message):
     scen = _scenario(tmp_path)
     extra = [a.format(tmp=tmp_path) for a in extra]
     code = main(["reliability", str(scen), *extra, "--out", str(tmp_path / "o"), "--quiet"])
-    lines = capsys.readouterr().err.strip().splitlines()
+    err = capsys.readouterr().err
+    assert "Traceback" not in err, err
+    # the harness's own lines (a first import may log third-party DeprecationWarnings)
+    lines = [x for x in err.strip().splitlines() if x.startswith("error:")]
     assert code == 2, f"expected exit 2, got {code}: {lines}"
     assert len(lines) == 1 and message in lines[0], f"expected one line with {message!r}: {lines}"
     assert not (tmp_path / "o" / "manifest.jsonl").exists(), "nothing flies on bad input"
@@ -174,7 +177,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, extra, message):
 def test_no_dispersions_is_exit_2(tmp_path, capsys):
     body = BODY.split("[campaign.dispersions]")[0]
     code = main(["reliability", str(_scenario(tmp_path, body)), "--quiet"])
-    err = capsys.readouterr().err.strip().splitlines()
+    err = [x for x in capsys.readouterr().err.strip().splitlines() if x.startswith("error:")]
     assert code == 2 and len(err) == 1 and "no dispersed keys" in err[0], err
 
 
@@ -185,9 +188,11 @@ def test_importance_sampling_starts_from_a_falsify_studys_failing_points(tmp_pat
     argv = ["falsify", str(scen), "--methods", "proposed", "--budget", "8", *serial]
     # falsify exits 1 when it finds a case outside Table 1: the points IS starts from
     assert main([*argv, "--out", str(fals)]) == 1
-    trace = json.loads((fals / "falsify.json").read_text())["trace"]
-    n_fail = sum(t["robustness"] < 0 for t in trace)
-    assert n_fail >= 1, "the falsifier found no failing point to start from"
+    # every failing run of the study's manifest (the search and its last-digit re-runs)
+    records = [json.loads(x) for x in (fals / "manifest.jsonl").read_text().splitlines()]
+    n_fail = sum(r["rows"][0]["robustness"] < 0 for r in records)
+    n_outside = json.loads((fals / "falsify.json").read_text())["n_outside"]
+    assert n_fail >= n_outside >= 1, "the falsifier found no failing point to start from"
     out = tmp_path / "is"
     argv = ["reliability", str(scen), "--method", "is", "--from-falsify", str(fals)]
     argv += ["--budget", "60", "--samples-per-level", "10", *serial, "--out", str(out)]
