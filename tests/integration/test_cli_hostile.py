@@ -135,6 +135,7 @@ FOLDER_COMMANDS: dict[str, Callable[[dict], list[str]]] = {
 # run); its default folder is the studies' (results/<safe name>_ladder, same function).
 OUT_ONLY: dict[str, Callable[[dict], list[str]]] = {
     "ladder": lambda s: ["ladder", str(s["scenario"]), "--executor", "serial"],
+    "reliability": lambda s: ["reliability", str(s["scenario"]), "--executor", "serial"],
 }
 FILE_COMMANDS: dict[str, Callable[[dict], list[str]]] = {
     "report": lambda s: ["report", str(s["work"] / "run1")],
