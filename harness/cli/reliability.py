@@ -77,6 +77,7 @@ def run(args: argparse.Namespace) -> int:
     """Run a reliability study; print the estimate. Exit codes in the module docstring."""
     from harness.studies.reliability import (
         RELIABILITY_FILE,
+        check_arguments,
         exit_code,
         format_reliability,
         run_reliability,
@@ -88,6 +89,14 @@ def run(args: argparse.Namespace) -> int:
     methods = methods_arg(args.methods)
     if methods is not None and len(methods) != 1:
         raise HarnessError(f"--methods: reliability tests one method, got {len(methods)}")
+    check_arguments(  # before the scenario, the folder and the progress bar
+        method=args.method,
+        budget=args.budget,
+        samples_per_level=args.samples_per_level,
+        conditional_probability=args.conditional_probability,
+        from_falsify=args.from_falsify,
+        clip=args.clip,
+    )
     study = partial(
         run_reliability,
         method=args.method,

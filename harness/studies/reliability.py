@@ -92,6 +92,7 @@ __all__ = [
     "FAILING_DIR",
     "RELIABILITY_FILE",
     "LimitState",
+    "check_arguments",
     "exit_code",
     "falsify_points",
     "format_reliability",
@@ -507,19 +508,14 @@ def run_reliability(
         Bad arguments or scenario (exit 2), a value the schema refuses, a study directory that
         cannot be used.
     """
-    if method not in rare_events.METHODS:
-        raise StudyError(
-            f"--method: expected one of {', '.join(rare_events.METHODS)}, got {method!r}"
-        )
-    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
-        raise StudyError(f"--budget: expected an integer >= 1, got {budget}")
-    if clip:
-        raise StudyError(
-            "--clip: reliability does not clip; a normal or lognormal is truncated to its "
-            "key's range and a uniform or truncnorm range outside it is refused"
-        )
-    if from_falsify is not None and method != "is":
-        raise StudyError("--from-falsify: only with --method is (it starts the IS proposal)")
+    per = check_arguments(
+        method=method,
+        budget=budget,
+        samples_per_level=samples_per_level,
+        conditional_probability=conditional_probability,
+        from_falsify=from_falsify,
+        clip=clip,
+    )
     law = law_under_test(scenario, law)
     seed = scenario.campaign.seed if seed is None else int(seed)
     if seed < 0:
@@ -540,8 +536,6 @@ def run_reliability(
         "conditional_probability": conditional_probability,
         "from_points": start,
     }
-    # fail on bad estimator settings now, before a study directory is made
-    per = _check_settings(method, budget, samples_per_level, conditional_probability)
     settings = {
         "kind": "reliability",
         "law": law,
@@ -583,8 +577,42 @@ def run_reliability(
     return doc
 
 
-def _check_settings(method: str, budget: int, n: int | None, p0: float) -> int:
-    """Refuse settings the estimator would refuse (before a directory is made); the level size."""
+def check_arguments(
+    *,
+    method: str,
+    budget: int,
+    samples_per_level: int | None,
+    conditional_probability: float,
+    from_falsify: Any = None,
+    clip: bool = False,
+) -> int:
+    """Refuse the settings :func:`run_reliability` would refuse, before anything is loaded.
+
+    Returns
+    -------
+    int
+        The points per level (subset) or iteration (IS) the estimator will use.
+
+    Raises
+    ------
+    StudyError
+        An unknown method, a budget below one level, a bad p0 or level size, ``clip``, or
+        `from_falsify` without ``method = "is"``.
+    """
+    if method not in rare_events.METHODS:
+        raise StudyError(
+            f"--method: expected one of {', '.join(rare_events.METHODS)}, got {method!r}"
+        )
+    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
+        raise StudyError(f"--budget: expected an integer >= 1, got {budget}")
+    if clip:
+        raise StudyError(
+            "--clip: reliability does not clip; a normal or lognormal is truncated to its "
+            "key's range and a uniform or truncnorm range outside it is refused"
+        )
+    if from_falsify is not None and method != "is":
+        raise StudyError("--from-falsify: only with --method is (it starts the IS proposal)")
+    n, p0 = samples_per_level, conditional_probability
     if n is not None and (isinstance(n, bool) or not isinstance(n, int) or n < 1):
         raise StudyError(f"--samples-per-level: expected an integer >= 1, got {n}")
     if method == "subset":
