@@ -70,6 +70,7 @@ SUBCOMMANDS: tuple[Callable[[argparse._SubParsersAction], argparse.ArgumentParse
     falsify.add_parser,
     sensitivity.add_parser,
     ladder.add_parser,
+    __import__("harness.cli.reliability", fromlist=["_"]).add_parser,
     warmup.add_parser,
 )
 

@@ -305,7 +305,7 @@ class CampaignConfig:
         _Dispersions(),
         doc='Dispersed keys: ``deviations.drho = { dist = "uniform", low = -0.05, '
         "high = 0.05 }``; dists uniform (low, high), normal (mean, std), truncnorm (mean, "
-        "std, low, high).",
+        "std, low, high), lognormal (mean, std of the variable).",
     )
 
     _checks: ClassVar[tuple[Callable[[Mapping[str, Any]], None], ...]] = (_check_corners_size,)
