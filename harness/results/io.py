@@ -51,11 +51,15 @@ def atomic_write_text(path: Path, text: str) -> None:
         fh.write(text)
 
 
-def _jsonable(obj: Any) -> Any:
+def jsonable(obj: Any) -> Any:
+    """`obj` ready for JSON: numpy numbers and arrays as Python ones, paths as strings.
+
+    NaN and infinity become None (JSON has no such numbers); every JSON writer here stores this.
+    """
     if isinstance(obj, dict):
-        return {k: _jsonable(v) for k, v in obj.items()}
+        return {k: jsonable(v) for k, v in obj.items()}
     if isinstance(obj, list | tuple):
-        return [_jsonable(v) for v in obj]
+        return [jsonable(v) for v in obj]
     if isinstance(obj, np.generic):
         return obj.item()
     if isinstance(obj, float) and not np.isfinite(obj):
@@ -67,4 +71,4 @@ def _jsonable(obj: Any) -> Any:
 
 def write_json(path: Path, data: dict) -> None:
     """Write ``data`` as indented JSON, atomically; NaN/inf become null."""
-    atomic_write_text(path, json.dumps(_jsonable(data), indent=2) + "\n")
+    atomic_write_text(path, json.dumps(jsonable(data), indent=2) + "\n")

@@ -77,7 +77,7 @@ from harness.results.contract import (
     write_results_csv,
     write_summary,
 )
-from harness.results.io import _jsonable, atomic_write_text, write_json
+from harness.results.io import atomic_write_text, jsonable, write_json
 from harness.run.header import summary_header
 from harness.run.manifest import (
     MANIFEST,
@@ -612,7 +612,7 @@ def _prepare_dir(
             stored = json.loads((out / SETTINGS).read_text())
         except ValueError as exc:
             raise CampaignError(f"{out / SETTINGS}: not valid JSON: {exc}") from None
-        mine = json.loads(json.dumps(_jsonable(settings)))
+        mine = json.loads(json.dumps(jsonable(settings)))
         if stored != mine:
             key = first_difference(stored, mine)
             raise CampaignError(

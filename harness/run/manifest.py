@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from harness.results.contract import failed_row
-from harness.results.io import _jsonable
+from harness.results.io import jsonable
 
 __all__ = ["MANIFEST", "append", "failed_record", "first_difference", "read_record", "scan"]
 
@@ -100,7 +100,7 @@ def failed_record(
 
 def append(fh: IO[str], record: dict[str, Any]) -> None:
     """Write `record` as one line of the manifest open for appending, and fsync it."""
-    fh.write(json.dumps(_jsonable(record), separators=(",", ":")) + "\n")
+    fh.write(json.dumps(jsonable(record), separators=(",", ":")) + "\n")
     fh.flush()
     os.fsync(fh.fileno())
 

@@ -40,7 +40,7 @@ from harness.config.dispersions import MAX_CASES, WARN_CASES
 from harness.config.scenario import Scenario
 from harness.errors import HarnessError
 from harness.results.contract import TERMINAL, robustness
-from harness.results.io import _jsonable, write_json
+from harness.results.io import jsonable, write_json
 from harness.results.verdict import (
     check_requirement_ids,
     requirement_robustness,
@@ -354,7 +354,7 @@ class Evaluator:
                 f"{manifest}: a study is already there; pass --resume to continue it, or "
                 "use another --out"
             )
-        mine = json.loads(json.dumps(_jsonable(self.settings)))
+        mine = json.loads(json.dumps(jsonable(self.settings)))
         if resume and (out / SETTINGS).is_file():
             try:
                 stored = json.loads((out / SETTINGS).read_text())
@@ -439,7 +439,7 @@ class Evaluator:
             )
         result["key"] = task["key"]
         append(fh, result)
-        self._cache[task["key"]] = json.loads(json.dumps(_jsonable(row)))
+        self._cache[task["key"]] = json.loads(json.dumps(jsonable(row)))
         self.n_run += 1
         self.n_failed += row.get("status") != "ok"
         if self.progress is not None:
