@@ -15,6 +15,7 @@ import pandas as pd
 
 from harness.errors import ResultsError
 from harness.results.contract import confidence_text
+from harness.results.gate import replaced_ids, row_judgement
 from reports import campaign_figures
 from reports.cells import (
     BOUND_ROWS,
@@ -57,15 +58,16 @@ def _finished(stats: dict) -> tuple[int, int]:
     return int(done or 0), n
 
 
-def _rows_verdicts(rows) -> list[str]:
-    """PASS/WARN/FAIL of each (case, method) row: its ``verdict``, else from ``within_bounds``."""
-    if "verdict" in rows:
-        return [v if v in ("PASS", "WARN", "FAIL") else "FAIL" for v in rows["verdict"]]
-    if "within_bounds" in rows:
-        return [
-            "PASS" if str(v).lower() in ("true", "1") else "FAIL" for v in rows["within_bounds"]
-        ]
-    return []
+def _rows_verdicts(res: CampaignResults, method: str) -> list[str]:
+    """PASS/WARN/FAIL of each (case, method) row, by the gate's own judge.
+
+    :func:`harness.results.gate.row_judgement`, as ``harness check`` decides: Table 1 again
+    from the row's numbers (a NaN is never a pass), the other requirements as recorded. So the
+    report's counts and the gate's exit code cannot disagree.
+    """
+    rows = res.method_rows(method)
+    bounds, replaced = res.summary["bounds"], replaced_ids(res.summary)
+    return [row_judgement(row, bounds, replaced) for row in rows.to_dict("records")]
 
 
 def method_expectation(res: CampaignResults, method: str) -> tuple[str | None, bool | None]:
@@ -114,7 +116,7 @@ def verdict_campaign(results: Sequence[CampaignResults]) -> Section:
                 continue
             s = _stats(res, method)
             done, n = _finished(s)
-            verdicts = _rows_verdicts(res.method_rows(method))
+            verdicts = _rows_verdicts(res, method)
             counts = {v: verdicts.count(v) for v in ("PASS", "WARN", "FAIL")}
             if not verdicts:
                 within = int(s.get("n_within_bounds", 0) or 0)
@@ -410,7 +412,7 @@ def _campaign_tables(results: Sequence[CampaignResults]) -> list:
             head = [Cell(method)] + ([Cell(res.label)] if compare else [])
             done, n = _finished(s)
             n_failed = n - done
-            within = int(s.get("n_within_bounds", 0) or 0)
+            within = sum(v != "FAIL" for v in _rows_verdicts(res, method))
             finished = Cell(f"{done} of {n}", "pass" if done == n else "fail", numeric=True)
             summary_rows.append(
                 head

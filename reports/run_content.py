@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 
 from harness.results.contract import PAPER_TABLE2, flatten, judge, robustness
+from harness.results.gate import replaced_ids, row_judgement
 from reports import figures
 from reports.cells import (
     KNOWN_RUN_FIELDS,
@@ -203,12 +204,13 @@ def run_flags(res: RunResults, run: dict) -> list[tuple[str, str | None]]:
     return flags
 
 
-def run_verdict(run: dict, bounds: dict) -> str:
-    """PASS, WARN or FAIL: the run's recorded ``verdict``, else the bounds' PASS/FAIL."""
-    v = run.get("verdict")
-    if v in ("PASS", "WARN", "FAIL"):
-        return v
-    return "PASS" if judge(run, bounds) else "FAIL"
+def run_verdict(run: dict, bounds: dict, replaced: frozenset[str] = frozenset()) -> str:
+    """PASS, WARN or FAIL by the gate's own judge (:func:`harness.results.gate.row_judgement`).
+
+    Table 1 again from the run's numbers against `bounds`, the other requirements as the run
+    recorded them: what ``harness check`` decides, so report and gate agree.
+    """
+    return row_judgement(flatten(run), bounds, replaced)
 
 
 def verdict_cell_of(verdict: str) -> Cell:
@@ -309,7 +311,7 @@ def verdict_run(results: Sequence[RunResults]) -> Section:
     ordered = sorted(run_rows(results), key=lambda rr: not tested(rr[1]))
     for res, r in ordered:
         b = res.summary["bounds"]
-        verdict = run_verdict(r, b)
+        verdict = run_verdict(r, b, replaced_ids(res.summary))
         expect, meets = expect_cells(r)
         if isinstance(r.get("meets_expectation"), bool):
             n_expect += 1

@@ -49,6 +49,7 @@ __all__ = [
     "check_results",
     "format_check",
     "judge_table1",
+    "replaced_ids",
     "row_judgement",
     "verdict_json",
 ]
@@ -326,7 +327,7 @@ def _type(x: Any) -> str:
     return {dict: "a table", list: "a list", str: "a string"}.get(type(x), type(x).__name__)
 
 
-def _replaced_ids(summary: Mapping[str, Any]) -> frozenset[str]:
+def replaced_ids(summary: Mapping[str, Any]) -> frozenset[str]:
     """The Table 1 ids the scenario's ``[requirements]`` replaced (recorded in its settings)."""
     scenario = summary.get("scenario")
     settings = scenario.get("settings") if isinstance(scenario, dict) else None
@@ -404,7 +405,7 @@ def check_results(
             if number(x) < 0:  # |dh| <= -1 m judges nothing: a tampered or broken summary
                 raise ResultsError(f"{where}: bounds: {key}: expected a number >= 0, got {x!r}")
     expect = _expectations(summary)
-    replaced = _replaced_ids(summary)
+    replaced = replaced_ids(summary)
     checks: dict[str, MethodCheck] = {}
     for case, row in _rows(results_dir, summary):
         method = row.get("method") or "?"

@@ -97,6 +97,40 @@ def test_the_run_report_verdicts(tmp_path, rows):
     assert got == want, f"report verdict block: expected {want}, got {got}"
 
 
+def test_the_campaign_report_counts_with_the_gates_judge(tmp_path, rows):
+    """Issue 17 item 4: a results.csv whose numbers are NaN but whose stored verdict says PASS
+    (a tampered or half-written table). The report's counts come from the gate's judge, so it
+    cannot say "within bounds 12 of 12" where `harness check` fails every case."""
+    from reports import campaign_content
+
+    ok = flatten(dict(rows[0], method="proposed"))  # "inside": a PASS
+    tampered = dict(ok, **{"terminal.dh_m": math.nan, "verdict": "PASS"})
+    cells = [[i, *(tampered if i < 4 else ok).values()] for i in range(12)]
+    write_results_csv(tmp_path / RESULTS, ["case_id", *ok], cells)
+    write_summary(
+        tmp_path,
+        {
+            "kind": "campaign",
+            "scenario": {},
+            "bounds": B,
+            "methods": {"proposed": {"n_cases": 12}},
+        },
+    )
+    _, checks, _ = check_results(tmp_path)
+    gate = checks[0].verdicts
+    assert gate == {"PASS": 8, "WARN": 0, "FAIL": 4}, gate
+    loaded = load_results(tmp_path)
+    got = campaign_content._rows_verdicts(loaded, "proposed")
+    assert {v: got.count(v) for v in gate} == gate, f"report counts {got}, gate {gate}"
+    text = " ".join(
+        c.text
+        for t in campaign_content.verdict_campaign([loaded]).tables
+        for r in t.rows
+        for c in r
+    )
+    assert "8" in text and "12 of 12" not in text, text
+
+
 def _nan(v: object) -> bool:
     return isinstance(v, float) and math.isnan(v)
 
