@@ -235,6 +235,158 @@ def _summary(o: Outcome, index: int, keys: Sequence[str]) -> dict[str, Any]:
     }
 
 
+def _checked_inputs(
+    scenario: Scenario,
+    method: str | None,
+    budget: int,
+    optimizer: str,
+    seed: int | None,
+    lhs_baseline: bool,
+    last_digit: bool,
+) -> tuple[str, int, dict[str, tuple[float, float]], str]:
+    """Check the arguments and the evaluation count before anything is drawn.
+
+    Returns the method, the seed, the raw box ends and the count line to announce.
+    """
+    if optimizer not in OPTIMIZERS:
+        raise StudyError(f"--optimizer: expected one of {', '.join(OPTIMIZERS)}, got {optimizer!r}")
+    if budget < 2:
+        raise StudyError(f"--budget: expected an integer >= 2, got {budget}")
+    raw = box_ends(scenario)
+    if not raw:
+        raise ScenarioError(
+            scenario.path,
+            None,
+            "no dispersed keys: falsify searches this box",
+            table="campaign.dispersions",
+        )
+    method = law_under_test(scenario, method)
+    seed = scenario.campaign.seed if seed is None else int(seed)
+    if seed < 0:
+        raise StudyError(f"--seed: expected an integer >= 0, got {seed}")
+    probe_runs = (2 + LAST_DIGIT_SEEDS) if last_digit else 0
+    n = budget * (2 if lhs_baseline else 1) + probe_runs
+    how = f"budget {budget}" + (" x 2 (LHS baseline)" if lhs_baseline else "")
+    how += f" + {probe_runs} (last digit)" if probe_runs else ""
+    count = check_size(scenario, "falsify", n, how)  # before anything is drawn
+    return method, seed, raw, count
+
+
+def _unit_evaluation(
+    ends: dict[str, tuple[float, float]], seed: int, method: str
+) -> Callable[[np.ndarray, int], Evaluation]:
+    """``evaluation(u, i)``: the point of unit coordinates `u` in the box, flying seed i."""
+    keys = list(ends)
+    lo = np.array([ends[k][0] for k in keys])
+    hi = np.array([ends[k][1] for k in keys])
+
+    def evaluation(u: np.ndarray, i: int) -> Evaluation:
+        x = lo + np.clip(u, 0.0, 1.0) * (hi - lo)
+        return Evaluation.of(dict(zip(keys, x.tolist(), strict=True)), case_seed(seed, i), method)
+
+    return evaluation
+
+
+def _last_digit_probe(
+    ev: Evaluator,
+    worst: dict[str, Any],
+    ends: dict[str, tuple[float, float]],
+    seed: int,
+    budget: int,
+    method: str,
+) -> dict[str, Any]:
+    """The last-digit test of the worst case: nudged toward the box centre, and more seeds."""
+    keys = list(ends)
+    values = worst["values"]
+    moved = {
+        k: nudges(values[k], ends[k][1] - ends[k][0], 0.5 * (ends[k][0] + ends[k][1])) for k in keys
+    }
+    pairs = [
+        (values, {k: (moved[k][j] if j < len(moved[k]) else values[k]) for k in keys})
+        for j in range(max(len(m) for m in moved.values()))
+    ]
+    spread = [case_seed(seed, budget + j) for j in range(LAST_DIGIT_SEEDS)]
+    (probe,) = ev.drive([last_digit_search(pairs, worst["seed"], method, spread)])
+    return probe
+
+
+def _falsify_document(
+    scenario: Scenario,
+    settings: dict[str, Any],
+    requirement_set: Any,
+    outcomes: list[Outcome],
+    worst: dict[str, Any],
+    probe: dict[str, Any] | None,
+    base: list[Outcome] | None,
+) -> dict[str, Any]:
+    """The content of ``falsify.json`` from the settings and the outcomes flown."""
+    method = settings["method"]
+    keys = list(settings["box"])
+    trace, best = [], float("inf")
+    for i, o in enumerate(outcomes):
+        best = min(best, o.robustness)
+        trace.append({"evaluation": i, "robustness": o.robustness, "best": best})
+    expectation = scenario.expect.of(method)
+    n_outside = sum(not o.passed for o in outcomes)
+    met = {
+        "within": n_outside == 0,
+        "outside": not worst["within_bounds"],
+        "any": True,
+    }.get(expectation, n_outside == 0)
+    doc: dict[str, Any] = {
+        "kind": "falsify",
+        "scenario": {"name": scenario.name, "path": str(scenario.path)},
+        "plant": scenario.plant.type,
+        "bounds": bounds_dict(scenario.bounds),
+        "requirement_set": requirement_set,
+        "method": method,
+        "optimizer": settings["optimizer"],
+        "budget": settings["budget"],
+        "seed": settings["seed"],
+        "box": settings["box"],
+        "clipped": settings["clipped"],
+        "evaluations": len(outcomes),
+        "n_outside": n_outside,
+        "expectation": expectation,
+        "expectation_met": met,
+        "worst": worst,
+        "trace": trace,
+        "baseline": None,
+        "last_digit": probe,
+        "notes": [t for t in [note(f"the worst case of {method}", probe)] if t],
+    }
+    if base is not None:
+        j = int(np.argmin([o.robustness for o in base]))
+        doc["baseline"] = {
+            "sampler": "lhs",
+            "cases": len(base),
+            "n_outside": sum(not o.passed for o in base),
+            "worst": _summary(base[j], j, keys),
+            "best_so_far": np.minimum.accumulate([o.robustness for o in base]).tolist(),
+        }
+    return doc
+
+
+def _write_falsify(scenario: Scenario, out: Path, doc: dict[str, Any]) -> None:
+    """Write ``falsify.json`` and ``worst.toml``, a scenario of the worst case."""
+    worst, method = doc["worst"], doc["method"]
+    write_json(out / "falsify.json", doc)
+    data = runnable_scenario(scenario, worst["values"], worst["seed"], [method])
+    data["description"] = (
+        f"worst case of harness falsify ({doc['optimizer']}, {doc['budget']} evaluations)"
+    )
+    write_toml(
+        out / "worst.toml",
+        data,
+        header=(
+            f"The worst case found by `harness falsify` on {scenario.path} for {method}:\n"
+            f"robustness {worst['robustness']:.6g} ({worst['binding']}), evaluation "
+            f"{worst['evaluation']} of {doc['evaluations']}. `harness run` on this file flies it "
+            "again."
+        ),
+    )
+
+
 def run_falsify(
     scenario: Scenario,
     out_dir: str | Path,
@@ -277,38 +429,12 @@ def run_falsify(
         cannot be used.
     """
     say = announce or log.info
-    if optimizer not in OPTIMIZERS:
-        raise StudyError(f"--optimizer: expected one of {', '.join(OPTIMIZERS)}, got {optimizer!r}")
-    if budget < 2:
-        raise StudyError(f"--budget: expected an integer >= 2, got {budget}")
-    raw = box_ends(scenario)
-    if not raw:
-        raise ScenarioError(
-            scenario.path,
-            None,
-            "no dispersed keys: falsify searches this box",
-            table="campaign.dispersions",
-        )
-    method = law_under_test(scenario, method)
-    seed = scenario.campaign.seed if seed is None else int(seed)
-    if seed < 0:
-        raise StudyError(f"--seed: expected an integer >= 0, got {seed}")
-    probe_runs = (2 + LAST_DIGIT_SEEDS) if last_digit else 0
-    n = budget * (2 if lhs_baseline else 1) + probe_runs
-    how = f"budget {budget}" + (" x 2 (LHS baseline)" if lhs_baseline else "")
-    how += f" + {probe_runs} (last digit)" if probe_runs else ""
-    count = check_size(scenario, "falsify", n, how)  # before anything is drawn
+    method, seed, raw, count = _checked_inputs(
+        scenario, method, budget, optimizer, seed, lhs_baseline, last_digit
+    )
     domain = Domain(scenario)
     box = study_box(scenario, domain, raw, clip=clip)
     ends = box.ends
-    keys = list(ends)
-    lo = np.array([ends[k][0] for k in keys])
-    hi = np.array([ends[k][1] for k in keys])
-
-    def evaluation(u: np.ndarray, i: int) -> Evaluation:
-        x = lo + np.clip(u, 0.0, 1.0) * (hi - lo)
-        return Evaluation.of(dict(zip(keys, x.tolist(), strict=True)), case_seed(seed, i), method)
-
     settings = {
         "kind": "falsify",
         "method": method,
@@ -331,83 +457,21 @@ def run_falsify(
     say(count)  # after the preflight and the directory: an error stays the only line
     for line in box.notices:
         (announce or log.warning)(line)
-    search = (cma_search if optimizer == "cma" else de_search)(len(keys), budget, seed, evaluation)
+    evaluation = _unit_evaluation(ends, seed, method)
+    search = (cma_search if optimizer == "cma" else de_search)(len(ends), budget, seed, evaluation)
     searches: list[Search] = [search]
     if lhs_baseline:
         searches.append(_lhs(scenario, budget, method))
     found = ev.drive(searches)
     outcomes: list[Outcome] = found[0]
-    trace, best = [], float("inf")
-    for i, o in enumerate(outcomes):
-        best = min(best, o.robustness)
-        trace.append({"evaluation": i, "robustness": o.robustness, "best": best})
     i_worst = int(np.argmin([o.robustness for o in outcomes]))
-    worst = _summary(outcomes[i_worst], i_worst, keys)
-    probe = None
-    if last_digit:
-        values = worst["values"]
-        moved = {
-            k: nudges(values[k], ends[k][1] - ends[k][0], 0.5 * (ends[k][0] + ends[k][1]))
-            for k in keys
-        }
-        pairs = [
-            (values, {k: (moved[k][j] if j < len(moved[k]) else values[k]) for k in keys})
-            for j in range(max(len(m) for m in moved.values()))
-        ]
-        spread = [case_seed(seed, budget + j) for j in range(LAST_DIGIT_SEEDS)]
-        (probe,) = ev.drive([last_digit_search(pairs, worst["seed"], method, spread)])
-    expectation = scenario.expect.of(method)
-    n_outside = sum(not o.passed for o in outcomes)
-    met = {
-        "within": n_outside == 0,
-        "outside": not worst["within_bounds"],
-        "any": True,
-    }.get(expectation, n_outside == 0)
-    doc: dict[str, Any] = {
-        "kind": "falsify",
-        "scenario": {"name": scenario.name, "path": str(scenario.path)},
-        "plant": scenario.plant.type,
-        "bounds": bounds_dict(scenario.bounds),
-        "requirement_set": ev.settings["requirement_set"],
-        "method": method,
-        "optimizer": optimizer,
-        "budget": budget,
-        "seed": seed,
-        "box": settings["box"],
-        "clipped": box.clipped,
-        "evaluations": len(outcomes),
-        "n_outside": n_outside,
-        "expectation": expectation,
-        "expectation_met": met,
-        "worst": worst,
-        "trace": trace,
-        "baseline": None,
-        "last_digit": probe,
-        "notes": [t for t in [note(f"the worst case of {method}", probe)] if t],
-    }
-    if lhs_baseline:
-        base: list[Outcome] = found[1]
-        j = int(np.argmin([o.robustness for o in base]))
-        doc["baseline"] = {
-            "sampler": "lhs",
-            "cases": len(base),
-            "n_outside": sum(not o.passed for o in base),
-            "worst": _summary(base[j], j, keys),
-            "best_so_far": np.minimum.accumulate([o.robustness for o in base]).tolist(),
-        }
-    out = Path(out_dir)
-    write_json(out / "falsify.json", doc)
-    data = runnable_scenario(scenario, worst["values"], worst["seed"], [method])
-    data["description"] = f"worst case of harness falsify ({optimizer}, {budget} evaluations)"
-    write_toml(
-        out / "worst.toml",
-        data,
-        header=(
-            f"The worst case found by `harness falsify` on {scenario.path} for {method}:\n"
-            f"robustness {worst['robustness']:.6g} ({worst['binding']}), evaluation "
-            f"{worst['evaluation']} of {len(outcomes)}. `harness run` on this file flies it again."
-        ),
+    worst = _summary(outcomes[i_worst], i_worst, list(ends))
+    probe = _last_digit_probe(ev, worst, ends, seed, budget, method) if last_digit else None
+    base: list[Outcome] | None = found[1] if lhs_baseline else None
+    doc = _falsify_document(
+        scenario, settings, ev.settings["requirement_set"], outcomes, worst, probe, base
     )
+    _write_falsify(scenario, Path(out_dir), doc)
     return doc
 
 
