@@ -1110,48 +1110,10 @@ def _engage(name: str, ap_value: str, free: str) -> str:
       </fcs_function>"""
 
 
-def generate_autopilot_xml() -> str:
-    """Return the text of ``ghame/systems/autopilot.xml``: the attitude autopilot.
-
-    The control law of ``aircraft/autopilot_design.py`` (its docstring derives the gains)::
-
-        alpha_c <- alpha_target approached at alpha-rate-rps (a step when <= 0)
-        de = de_ff + K_a (alpha_c - alpha) - K_q q + K_i I,
-        I  <- I + (alpha_c - alpha) dt unless |de| >= 20 deg and the error drives it further
-        da = -(K_phi phi + K_p p),   dr = K_r r + K_beta beta
-
-    JSBSim runs ``<system>`` channels before ``<flight_control>`` in each frame, so the
-    commands reach the actuators in the frame they are computed, from the state at the end of
-    the previous frame (alpha and beta) or after this frame's integration (rates, angles).
-    The integrator is an explicit state (``fcs_function`` reading its own previous value) and
-    not JSBSim's ``pid``: the design multiplies the integral of the error (rad s) by the
-    scheduled ``K_i`` and freezes it at the elevator stop, and the harness sets the state to
-    the trim at the start; ``pid`` integrates ``K_i`` times the error and has no such start.
-    Each gain-and-sum and each engage switch is one ``fcs_function`` (not a ``pure_gain`` per
-    term, a ``summer`` and a ``switch``): the same products and sums in the same order, so the
-    same numbers, and 2.6 us less per JSBSim frame (17.4 -> 14.9 us measured, loaded machine).
-    """
+def _autopilot_comment() -> str:
+    """The header comment of ``autopilot.xml``: the inputs, the outputs and the statistics."""
     lim = _num(SURFACE_LIMIT_DEG)
-    dt = _prop("simulation/dt")
-    decl = "\n".join(
-        f'  <property value="0">{AP}/{n}</property> <!-- {d} -->' for n, d in AP_INPUTS
-    )
-    target, rate = _prop(f"{AP}/alpha-target-rad"), _prop(f"{AP}/alpha-rate-rps")
-    cmd, err = _prop(f"{AP}/alpha-cmd-rad"), _prop(f"{AP}/alpha-error-rad")
-    step = f"<product> {rate} {dt} </product>"
-    de, integral = _prop(f"{AP}/elevator-deg"), _prop(f"{AP}/integral-rad-s")
-    alpha = _prop("aero/alpha-rad")
-    rate_abs = (
-        "<max> "
-        + " ".join(f"<abs> {_prop(f'velocities/{r}-rad_sec')} </abs>" for r in "pqr")
-        + " </max>"
-    )
-    alpha_lim, rate_lim = _prop(f"{AP}/departure-alpha-rad"), _prop(f"{AP}/departure-rate-rps")
-    departed = _prop(f"{AP}/departure-time-s")
-    stop = f"<value>{_num(SURFACE_LIMIT_DEG - STOP_TOL_DEG)}</value>"
-    ground_ceiling = f"<value>{_num(GROUND_CHECK_BELOW_M)}</value>"
     return f"""\
-<?xml version="1.0"?>
 <!--
   GENERATED FILE - do not edit. Regenerate with: python -m aircraft.build_ghame
   Attitude autopilot of the GHAME aircraft: alpha tracking with the elevator (trim feedforward,
@@ -1173,10 +1135,18 @@ def generate_autopilot_xml() -> str:
   sea level or a force on a belly contact (forces/fbz-gear-lbs: the previous frame's, so a
   contact is dated one frame back), with {AP}/ground-h-m and {AP}/ground-h-before-m, the
   altitude then and one frame before (for the crossing time).
--->
-<system name="GHAME attitude autopilot">
-{decl}
+-->"""
 
+
+def _autopilot_pitch_channel() -> str:
+    """The pitch channel: the slewed alpha command, the elevator law and its integrator."""
+    lim = _num(SURFACE_LIMIT_DEG)
+    dt = _prop("simulation/dt")
+    target, rate = _prop(f"{AP}/alpha-target-rad"), _prop(f"{AP}/alpha-rate-rps")
+    cmd, err = _prop(f"{AP}/alpha-cmd-rad"), _prop(f"{AP}/alpha-error-rad")
+    step = f"<product> {rate} {dt} </product>"
+    de, integral = _prop(f"{AP}/elevator-deg"), _prop(f"{AP}/integral-rad-s")
+    return f"""\
   <channel name="Pitch autopilot">
       <fcs_function name="{AP}/alpha-cmd-rad">
         <function>
@@ -1224,8 +1194,12 @@ def generate_autopilot_xml() -> str:
         </function>
       </fcs_function>
 {_engage("elevator-out-deg", f"{AP}/elevator-deg", "fcs/elevator-cmd-deg")}
-  </channel>
+  </channel>"""
 
+
+def _autopilot_lateral_channel() -> str:
+    """The lateral-directional channel: aileron and rudder laws and their engage switches."""
+    return f"""\
   <channel name="Lateral-directional autopilot">
 {
         _gain_sum(
@@ -1241,8 +1215,23 @@ def generate_autopilot_xml() -> str:
     }
 {_engage("aileron-out-deg", f"{AP}/aileron-deg", "fcs/aileron-cmd-deg")}
 {_engage("rudder-out-deg", f"{AP}/rudder-deg", "fcs/rudder-cmd-deg")}
-  </channel>
+  </channel>"""
 
+
+def _autopilot_statistics_channel() -> str:
+    """The statistics channel the harness reads once per guidance step."""
+    target = _prop(f"{AP}/alpha-target-rad")
+    alpha = _prop("aero/alpha-rad")
+    rate_abs = (
+        "<max> "
+        + " ".join(f"<abs> {_prop(f'velocities/{r}-rad_sec')} </abs>" for r in "pqr")
+        + " </max>"
+    )
+    alpha_lim, rate_lim = _prop(f"{AP}/departure-alpha-rad"), _prop(f"{AP}/departure-rate-rps")
+    departed = _prop(f"{AP}/departure-time-s")
+    stop = f"<value>{_num(SURFACE_LIMIT_DEG - STOP_TOL_DEG)}</value>"
+    ground_ceiling = f"<value>{_num(GROUND_CHECK_BELOW_M)}</value>"
+    return f"""\
   <!-- Statistics of the harness, so that it needs no Python work per frame. -->
   <channel name="Autopilot statistics">
       <fcs_function name="{AP}/qbar-max-psf">
@@ -1297,7 +1286,44 @@ def generate_autopilot_xml() -> str:
           </or>
         </function>
       </fcs_function>
-  </channel>
+  </channel>"""
+
+
+def generate_autopilot_xml() -> str:
+    """Return the text of ``ghame/systems/autopilot.xml``: the attitude autopilot.
+
+    The control law of ``aircraft/autopilot_design.py`` (its docstring derives the gains)::
+
+        alpha_c <- alpha_target approached at alpha-rate-rps (a step when <= 0)
+        de = de_ff + K_a (alpha_c - alpha) - K_q q + K_i I,
+        I  <- I + (alpha_c - alpha) dt unless |de| >= 20 deg and the error drives it further
+        da = -(K_phi phi + K_p p),   dr = K_r r + K_beta beta
+
+    JSBSim runs ``<system>`` channels before ``<flight_control>`` in each frame, so the
+    commands reach the actuators in the frame they are computed, from the state at the end of
+    the previous frame (alpha and beta) or after this frame's integration (rates, angles).
+    The integrator is an explicit state (``fcs_function`` reading its own previous value) and
+    not JSBSim's ``pid``: the design multiplies the integral of the error (rad s) by the
+    scheduled ``K_i`` and freezes it at the elevator stop, and the harness sets the state to
+    the trim at the start; ``pid`` integrates ``K_i`` times the error and has no such start.
+    Each gain-and-sum and each engage switch is one ``fcs_function`` (not a ``pure_gain`` per
+    term, a ``summer`` and a ``switch``): the same products and sums in the same order, so the
+    same numbers, and 2.6 us less per JSBSim frame (17.4 -> 14.9 us measured, loaded machine).
+    """
+    decl = "\n".join(
+        f'  <property value="0">{AP}/{n}</property> <!-- {d} -->' for n, d in AP_INPUTS
+    )
+    return f"""\
+<?xml version="1.0"?>
+{_autopilot_comment()}
+<system name="GHAME attitude autopilot">
+{decl}
+
+{_autopilot_pitch_channel()}
+
+{_autopilot_lateral_channel()}
+
+{_autopilot_statistics_channel()}
 {_ground_latch()}
 </system>
 """
