@@ -386,6 +386,77 @@ def planned_evaluations(
     return total, how
 
 
+def _margin_searches(
+    stored: Sequence[dict[str, Any]],
+    box: Callable[[float], list[dict[str, float]]] | None,
+    methods: Sequence[str],
+    seed_list: list[int],
+) -> tuple[list[Search], list[tuple[dict[str, Any], str]], list[Callable]]:
+    """One bisection per (axis, method): the searches, their labels and their point makers."""
+    searches, labels, pointers = [], [], []
+    for axis in stored:
+        if axis["key"] == BOX_SCALE:
+            points = box
+        else:
+            points = (lambda key: lambda x: [{key: x}])(axis["key"])
+        for method in methods:
+            searches.append(
+                margin_search(
+                    points, seed_list, method, axis["from"], axis["end"], axis["tolerance"]
+                )
+            )
+            labels.append((axis, method))
+            pointers.append(points)
+    return searches, labels, pointers
+
+
+def _last_digit_probes(
+    ev: Evaluator,
+    labels: Sequence[tuple[dict[str, Any], str]],
+    found: Sequence[dict[str, Any]],
+    pointers: Sequence[Callable],
+    seed_list: list[int],
+) -> list[dict[str, Any] | None]:
+    """The last-digit test of each row that has anchors (None for the others)."""
+    probes: list[dict[str, Any] | None] = [None] * len(found)
+    jobs, where = [], []
+    for i, ((axis, method), res) in enumerate(zip(labels, found, strict=True)):
+        anchors = _anchors(axis, res, pointers[i])
+        if anchors:
+            spread = seed_list[1:] if res["last_pass"] is not None else []
+            jobs.append(last_digit_search(anchors, seed_list[0], method, spread))
+            where.append(i)
+    for i, probe in zip(where, ev.drive(jobs), strict=True):
+        probes[i] = probe
+    return probes
+
+
+def _margin_rows(
+    labels: Sequence[tuple[dict[str, Any], str]],
+    found: Sequence[dict[str, Any]],
+    probes: Sequence[dict[str, Any] | None],
+) -> list[dict[str, Any]]:
+    """The rows of ``margin.json``: each axis and method with its search result and probe."""
+    rows = []
+    for (axis, method), res, probe in zip(labels, found, probes, strict=True):
+        res = dict(res)
+        res.pop("corner", None)
+        rows.append(
+            {
+                "key": axis["key"],
+                "method": method,
+                "from": axis["from"],
+                "toward": axis["toward"],
+                "end": axis["end"],
+                "clipped": axis["clipped"],
+                "tolerance": axis["tolerance"],
+                **res,
+                "last_digit": probe,
+            }
+        )
+    return rows
+
+
 def run_margin(
     scenario: Scenario,
     out_dir: str | Path,
@@ -467,50 +538,12 @@ def run_margin(
     for axis in axes:
         if axis["notice"]:
             (announce or log.warning)(axis["notice"])
-    searches, labels, pointers = [], [], []
-    for axis in stored:
-        if axis["key"] == BOX_SCALE:
-            points = box
-        else:
-            points = (lambda key: lambda x: [{key: x}])(axis["key"])
-        for method in methods:
-            searches.append(
-                margin_search(
-                    points, seed_list, method, axis["from"], axis["end"], axis["tolerance"]
-                )
-            )
-            labels.append((axis, method))
-            pointers.append(points)
+    searches, labels, pointers = _margin_searches(stored, box, methods, seed_list)
     found = ev.drive(searches)
     probes: list[dict[str, Any] | None] = [None] * len(found)
     if last_digit:
-        jobs, where = [], []
-        for i, ((axis, method), res) in enumerate(zip(labels, found, strict=True)):
-            anchors = _anchors(axis, res, pointers[i])
-            if anchors:
-                spread = seed_list[1:] if res["last_pass"] is not None else []
-                jobs.append(last_digit_search(anchors, seed_list[0], method, spread))
-                where.append(i)
-        for i, probe in zip(where, ev.drive(jobs), strict=True):
-            probes[i] = probe
-    rows = []
-    for (axis, method), res, probe in zip(labels, found, probes, strict=True):
-        res = dict(res)
-        res.pop("corner", None)
-        rows.append(
-            {
-                "key": axis["key"],
-                "method": method,
-                "from": axis["from"],
-                "toward": axis["toward"],
-                "end": axis["end"],
-                "clipped": axis["clipped"],
-                "tolerance": axis["tolerance"],
-                **res,
-                "last_digit": probe,
-            }
-        )
-    out = Path(out_dir)
+        probes = _last_digit_probes(ev, labels, found, pointers, seed_list)
+    rows = _margin_rows(labels, found, probes)
     doc = {
         "kind": "margin",
         "scenario": {"name": scenario.name, "path": str(scenario.path)},
@@ -527,6 +560,7 @@ def run_margin(
             if (t := note(f"{r['key']} / {r['method']}", r["last_digit"])) is not None
         ],
     }
+    out = Path(out_dir)
     write_json(out / "margin.json", doc)
     atomic_write_text(out / "margin.txt", format_margin(doc) + "\n")
     return doc
