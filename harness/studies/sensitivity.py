@@ -116,6 +116,77 @@ def indices(
     return {k: {n: float(res[n][j]) for n in names} for j, k in enumerate(keys)}
 
 
+def _checked_inputs(
+    scenario: Scenario,
+    method: str,
+    samples: int | None,
+    guidance_method: str | None,
+    seed: int | None,
+    last_digit: bool,
+) -> tuple[int, dict[str, tuple[float, float]], str, str, int]:
+    """Check the arguments and the evaluation count before anything is sampled.
+
+    Returns the sample count, the raw box ends, the count line to announce, the law flown
+    and the seed.
+    """
+    if method not in SA_METHODS:
+        raise StudyError(f"--method: expected one of {', '.join(SA_METHODS)}, got {method!r}")
+    samples = samples if samples is not None else (10 if method == "morris" else 64)
+    if samples < 2:
+        raise StudyError(f"--samples: expected an integer >= 2, got {samples}")
+    raw = box_ends(scenario)
+    if len(raw) < 2:
+        raise ScenarioError(
+            scenario.path,
+            None,
+            f"sensitivity needs at least 2 dispersed keys, got {len(raw)}",
+            table="campaign.dispersions",
+        )
+    d = len(raw)
+    per = d + 1 if method == "morris" else d + 2
+    probe_runs = 5 if last_digit else 0
+    how = f"{samples} samples x {per} ({method}, {d} keys)"
+    how += f" + {probe_runs} (last digit)" if probe_runs else ""
+    count = check_size(scenario, "sensitivity", samples * per + probe_runs, how)  # before sampling
+    law = law_under_test(scenario, guidance_method)
+    seed = scenario.seed if seed is None else int(seed)
+    if seed < 0:
+        raise StudyError(f"--seed: expected an integer >= 0, got {seed}")
+    return samples, raw, count, law, seed
+
+
+def _centre_probe(
+    ev: Evaluator, ends: dict[str, tuple[float, float]], seed: int, law: str
+) -> dict[str, Any]:
+    """The last-digit test at the box centre: nudged toward the upper ends, and two more seeds."""
+    keys = list(ends)
+    centre = {k: 0.5 * (lo + hi) for k, (lo, hi) in ends.items()}
+    moved = {k: nudges(v, ends[k][1] - ends[k][0], ends[k][1]) for k, v in centre.items()}
+    pairs = [
+        (centre, {k: (moved[k][j] if j < len(moved[k]) else centre[k]) for k in keys})
+        for j in range(max(len(m) for m in moved.values()))
+    ]
+    spread = [case_seed(seed, j) for j in (1, 2)]
+    (probe,) = ev.drive([last_digit_search(pairs, seed, law, spread)])
+    return probe
+
+
+def _indices_of_outputs(
+    method: str,
+    ends: dict[str, tuple[float, float]],
+    x: np.ndarray,
+    outcomes: Sequence[Any],
+    seed: int,
+) -> dict[str, Any]:
+    """Per output of :data:`OUTPUTS`, the sensitivity indices of the outcomes at `x`."""
+    table = [output_values(o) for o in outcomes]
+    outputs = {}
+    for name in OUTPUTS:
+        y = np.array([t[name] for t in table], dtype=float)
+        outputs[name] = indices(method, ends, x, y, seed % 2**32)
+    return outputs
+
+
 def run_sensitivity(
     scenario: Scenario,
     out_dir: str | Path,
@@ -157,30 +228,10 @@ def run_sensitivity(
     dict
         The content of ``sensitivity.json``.
     """
-    if method not in SA_METHODS:
-        raise StudyError(f"--method: expected one of {', '.join(SA_METHODS)}, got {method!r}")
-    samples = samples if samples is not None else (10 if method == "morris" else 64)
-    if samples < 2:
-        raise StudyError(f"--samples: expected an integer >= 2, got {samples}")
     say = announce or log.info
-    raw = box_ends(scenario)
-    if len(raw) < 2:
-        raise ScenarioError(
-            scenario.path,
-            None,
-            f"sensitivity needs at least 2 dispersed keys, got {len(raw)}",
-            table="campaign.dispersions",
-        )
-    d = len(raw)
-    per = d + 1 if method == "morris" else d + 2
-    probe_runs = 5 if last_digit else 0
-    how = f"{samples} samples x {per} ({method}, {d} keys)"
-    how += f" + {probe_runs} (last digit)" if probe_runs else ""
-    count = check_size(scenario, "sensitivity", samples * per + probe_runs, how)  # before sampling
-    law = law_under_test(scenario, guidance_method)
-    seed = scenario.seed if seed is None else int(seed)
-    if seed < 0:
-        raise StudyError(f"--seed: expected an integer >= 0, got {seed}")
+    samples, raw, count, law, seed = _checked_inputs(
+        scenario, method, samples, guidance_method, seed, last_digit
+    )
     domain = Domain(scenario)
     box = study_box(scenario, domain, raw, clip=clip)
     ends = box.ends
@@ -210,22 +261,9 @@ def run_sensitivity(
     outcomes = ev.evaluate(
         [Evaluation.of(dict(zip(keys, row.tolist(), strict=True)), seed, law) for row in x]
     )
-    probe = None
-    if last_digit:
-        centre = {k: 0.5 * (lo + hi) for k, (lo, hi) in ends.items()}
-        moved = {k: nudges(v, ends[k][1] - ends[k][0], ends[k][1]) for k, v in centre.items()}
-        pairs = [
-            (centre, {k: (moved[k][j] if j < len(moved[k]) else centre[k]) for k in keys})
-            for j in range(max(len(m) for m in moved.values()))
-        ]
-        spread = [case_seed(seed, j) for j in (1, 2)]
-        (probe,) = ev.drive([last_digit_search(pairs, seed, law, spread)])
-    table = [output_values(o) for o in outcomes]
-    outputs = {}
+    probe = _centre_probe(ev, ends, seed, law) if last_digit else None
     n_failed = sum(o.row.get("status") != "ok" for o in outcomes)
-    for name in OUTPUTS:
-        y = np.array([t[name] for t in table], dtype=float)
-        outputs[name] = indices(method, ends, x, y, seed % 2**32)
+    outputs = _indices_of_outputs(method, ends, x, outcomes, seed)
     doc = {
         "kind": "sensitivity",
         "scenario": {"name": scenario.name, "path": str(scenario.path)},
