@@ -587,7 +587,7 @@ def ekf_estimates(results: Sequence[RunResults], narrow: bool = False) -> Figure
         n, "EKF estimates of the deviations (7), ±2σ bands", height_per_panel=2.1, narrow=narrow
     )
     t_end = max(float(h["t_s"].iloc[-1]) for *_, h in ekf)
-    drawn_truth = False
+    drawn_truth = drawn_clip = False
     for ax, (name, label) in zip(axes, BETA_NAMES.items(), strict=False):
         truths: set[float] = set()
         lo, hi = np.inf, -np.inf
@@ -604,9 +604,20 @@ def ekf_estimates(results: Sequence[RunResults], narrow: bool = False) -> Figure
             if late.any():
                 lo = min(lo, float(np.nanmin(band[0][late])))
                 hi = max(hi, float(np.nanmax(band[1][late])))
-            if f"{name}_truth" in hist:  # the effective truth over time, where recorded
-                ax.plot(t, hist[f"{name}_truth"], **REFERENCE_STYLE)
+            # the effective truth of each step (docs/method/effective_truth.md), where recorded
+            column = next((c for c in (f"{name}_eff", f"{name}_truth") if c in hist), None)
+            if column is not None and hist[column].notna().any():
+                ax.plot(t, hist[column], drawstyle="steps-post", **REFERENCE_STYLE)
                 drawn_truth = True
+                if late.any():
+                    lo = min(lo, float(np.nanmin(hist[column][late])))
+                    hi = max(hi, float(np.nanmax(hist[column][late])))
+                limit = run.get("beta_limit")
+                at_clip = isinstance(limit, int | float) and (est.abs() >= limit - 1e-12).any()
+                if at_clip:  # the clip the estimate sat at: the law cannot fly beyond it
+                    for side in (-limit, limit):
+                        ax.axhline(side, color="#D7301F", lw=0.9, ls=":")
+                    drawn_clip = True
                 continue
             truth = beta_truth(res, run).get(name)
             if truth is not None and round(truth, 9) not in truths:
@@ -657,7 +668,9 @@ def ekf_estimates(results: Sequence[RunResults], narrow: bool = False) -> Figure
     axes[-1].set_xlabel("time t (s)")
     extra = [Patch(color="0.5", alpha=0.25, label="±2σ (EKF)")]
     if drawn_truth:
-        extra.insert(0, Line2D([], [], label="truth", **REFERENCE_STYLE))
+        extra.insert(0, Line2D([], [], label="truth (effective, per step)", **REFERENCE_STYLE))
+    if drawn_clip:
+        extra.append(Line2D([], [], color="#D7301F", lw=0.9, ls=":", label="EKF clip ±beta_limit"))
     if mean_band is not None:
         extra += [
             Patch(color="#4DAF4A", alpha=0.25, label="95 % band, one step"),

@@ -151,17 +151,53 @@ def study_dirs(tmp_path_factory) -> dict[str, Path]:
 
 
 @pytest.fixture(scope="module")
-def kinds(run_dir, run_dir_b, campaign_dir, study_dirs) -> dict[str, list[Path]]:
+def later_dirs(tmp_path_factory) -> dict[str, Path]:
+    """The report kinds added after the layout test: a ladder (a 30 s flight) and a
+    reliability study (a small subset simulation), both through the CLI."""
+    root = tmp_path_factory.mktemp("later")
+    ref_lines = (ROOT / "scenarios" / "paper_reference.csv").read_text().splitlines()
+    kept = [ref_lines[0]] + [r for r in ref_lines[1:] if float(r.split(",")[0]) <= 45.0]
+    (root / "short.csv").write_text("\n".join(kept) + "\n")
+    meta = json.loads((ROOT / "scenarios" / "paper_reference.json").read_text())
+    meta["t_final_s"] = 30.0
+    (root / "short.json").write_text(json.dumps(meta))
+    ladder = root / "ladder.toml"
+    ladder.write_text(
+        'name = "layout_ladder"\nseed = 7\nmethods = ["proposed"]\n[deviations]\n'
+        'drho = 0.1\n[mismatch]\nsensor_noise_scale = 1.5\n[reference]\nfile = "short.csv"\n'
+    )
+    reliability = root / "rel.toml"
+    reliability.write_text(
+        f'name = "layout_rel"\nseed = 2023\nmethods = ["proposed"]\n[reference]\n'
+        f'file = "{ROOT / "scenarios" / "paper_reference.csv"}"\n[campaign.dispersions]\n'
+        'deviations.drho = { dist = "normal", mean = 0.0, std = 0.15 }\n'
+        'deviations.dct = { dist = "normal", mean = 0.0, std = 0.05 }\n'
+    )
+    out = {"ladder": root / "lad", "reliability": root / "relout"}
+    assert main(["ladder", str(ladder), "--out", str(out["ladder"]), "--quiet",
+                 "--executor", "serial"]) == 0  # fmt: skip
+    code = main(["reliability", str(reliability), "--budget", "300", "--samples-per-level",
+                 "20", "--conditional-probability", "0.5", "--executor", "serial", "--out",
+                 str(out["reliability"]), "--quiet"])  # fmt: skip
+    assert code in (0, 1) and (out["reliability"] / "reliability.json").is_file()
+    return out
+
+
+@pytest.fixture(scope="module")
+def kinds(run_dir, run_dir_b, campaign_dir, study_dirs, later_dirs) -> dict[str, list[Path]]:
     """Every report kind and the directories it is built from."""
     return {
         "run": [run_dir],
         "campaign": [campaign_dir],
         "compare": [run_dir, run_dir_b],
         **{k: [d] for k, d in study_dirs.items()},
+        **{k: [d] for k, d in later_dirs.items()},
     }
 
 
-KINDS = ("run", "campaign", "compare", "margin", "falsify", "morris", "sobol")
+KINDS = (
+    "run", "campaign", "compare", "margin", "falsify", "morris", "sobol", "ladder", "reliability",
+)  # fmt: skip
 
 
 @pytest.fixture(scope="module")
