@@ -149,9 +149,16 @@ def _facts(f: Facts) -> str:
     return f'<div class="block facts"><h3>{_e(f.title)}</h3><dl class="facts">{items}</dl></div>'
 
 
+#: A figure whose SVG is larger than this (one marker per case: a campaign's scatters) is
+#: embedded once, scaled by the layout on a phone, so the report does not double with the cases.
+ONCE_ABOVE_BYTES = 150_000
+
+
 def _figure(f: Figure, phone: bool) -> str:
-    data = base64.b64encode(figure_svg(f)).decode("ascii")
+    wide = figure_svg(f)
+    data = base64.b64encode(wide).decode("ascii")
     source = ""
+    phone = phone and len(wide) <= ONCE_ABOVE_BYTES
     if phone:
         with figure_style():  # drawn on first use, in the report's style
             f.phone()

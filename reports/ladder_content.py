@@ -20,7 +20,7 @@ from matplotlib.figure import Figure as MplFigure
 
 from harness.errors import ResultsError
 from reports.document import Cell, Facts, Figure, Paragraph, Report, Section, Table
-from reports.style import FIG_WIDTH_IN, figure_style, method_colour, mpl_text
+from reports.style import FIG_WIDTH_IN, NARROW_WIDTH_IN, figure_style, method_colour, mpl_text
 
 __all__ = ["LADDER_FILE", "beta_figure", "ladder_report", "waterfall_figure"]
 
@@ -63,7 +63,7 @@ def _labels(doc: dict[str, Any]) -> list[str]:
     return [f"{s['step']} {s['name']}{' *' if s['no_change'] else ''}" for s in doc["steps"]]
 
 
-def waterfall_figure(doc: dict[str, Any], method: str) -> MplFigure:
+def waterfall_figure(doc: dict[str, Any], method: str, narrow: bool = False) -> MplFigure:
     """Waterfall of the terminal errors and the q margin of `method` along the ladder.
 
     Per panel: a bar from 0 to step 0's mean, then a floating bar per step from the mean of
@@ -74,8 +74,9 @@ def waterfall_figure(doc: dict[str, Any], method: str) -> MplFigure:
     steps = doc["steps"]
     labels = _labels(doc)
     with figure_style():
-        fig = MplFigure(figsize=(FIG_WIDTH_IN, 6.4), layout="constrained")
-        axes = fig.subplots(2, 2).ravel()
+        size = (NARROW_WIDTH_IN, 11.0) if narrow else (FIG_WIDTH_IN, 6.4)
+        fig = MplFigure(figsize=size, layout="constrained")
+        axes = fig.subplots(*((4, 1) if narrow else (2, 2))).ravel()
         for ax, (name, label) in zip(axes, WATERFALL, strict=True):
             means = np.array([_mean(s, method, name) for s in steps])
             stds = np.array([_std(s, method, name) for s in steps])
@@ -95,13 +96,13 @@ def waterfall_figure(doc: dict[str, Any], method: str) -> MplFigure:
                 ax.bar(x[-1], last, color=_TOTAL, width=0.7, hatch="//")
             ax.axhline(0.0, color="k", lw=0.6)
             ax.margins(y=0.08)
-            ax.set_xticks(x, [mpl_text(t) for t in labels] + ["as written"], rotation=60)
+            ax.set_xticks(x, [mpl_text(t) for t in labels] + ["as written"], rotation=90)
             ax.set_ylabel(mpl_text(label))
         fig.suptitle(mpl_text(f"Error budget of {method}: {doc['scenario']['name']}"))
     return fig
 
 
-def beta_figure(doc: dict[str, Any], method: str) -> MplFigure:
+def beta_figure(doc: dict[str, Any], method: str, narrow: bool = False) -> MplFigure:
     """The EKF's final estimate of each deviation against the effective truth, per step.
 
     Estimate: filled circles (the mean over the seeds) with the filter's own ±2σ (its mean
@@ -114,8 +115,9 @@ def beta_figure(doc: dict[str, Any], method: str) -> MplFigure:
     clip = doc.get("beta_limit")
     x = np.arange(len(steps))
     with figure_style():
-        fig = MplFigure(figsize=(FIG_WIDTH_IN, 6.0), layout="constrained")
-        axes = fig.subplots(2, 2, sharex=True).ravel()
+        size = (NARROW_WIDTH_IN, 10.5) if narrow else (FIG_WIDTH_IN, 6.0)
+        fig = MplFigure(figsize=size, layout="constrained")
+        axes = fig.subplots(*((4, 1) if narrow else (2, 2)), sharex=True).ravel()
         for ax, name in zip(axes, BETA_NAMES, strict=True):
             est = np.array([_mean(s, method, f"beta_estimate.{name}") for s in steps])
             est_sd = np.array([_std(s, method, f"beta_estimate.{name}") for s in steps])
@@ -146,7 +148,7 @@ def beta_figure(doc: dict[str, Any], method: str) -> MplFigure:
                 for c in (clip, -clip):
                     ax.axhline(c, color="0.4", ls="--", lw=0.8)
             ax.set_title(mpl_text(name))
-            ax.set_xticks(x, [mpl_text(t) for t in labels], rotation=60)
+            ax.set_xticks(x, [mpl_text(t) for t in labels], rotation=90)
         axes[0].legend(loc="best")
         fig.suptitle(mpl_text(f"EKF estimate against the effective truth: {method}, final time"))
     return fig
@@ -332,6 +334,7 @@ def ladder_report(dirs: Sequence[str | Path]) -> Report | None:
                 "Step 0's value, each step's increment (red up, blue down; * no change), "
                 "the scenario as written (hatched). Whiskers: one standard deviation over "
                 "the seeds.",
+                make_narrow=lambda m=m: waterfall_figure(doc, m, narrow=True),
             )
         )
         budget.append(_budget_table(doc, m))
@@ -354,6 +357,7 @@ def ladder_report(dirs: Sequence[str | Path]) -> Report | None:
                 beta_figure(doc, m),
                 "Final-time EKF estimate (one standard deviation over the seeds) and the "
                 "effective truth at each step; dashed: the clip.",
+                make_narrow=lambda m=m: beta_figure(doc, m, narrow=True),
             )
         )
         beta.append(_beta_table(doc, m))

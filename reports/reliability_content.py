@@ -21,7 +21,7 @@ from matplotlib.figure import Figure as MplFigure
 
 from harness.errors import ResultsError
 from reports.document import Cell, Facts, Figure, Paragraph, Report, Section, Table
-from reports.style import FIG_WIDTH_IN, figure_style
+from reports.style import FIG_WIDTH_IN, NARROW_WIDTH_IN, figure_style
 
 __all__ = ["RELIABILITY_FILE", "convergence_figure", "region_figure", "reliability_report"]
 
@@ -46,7 +46,7 @@ def _interval(p: float, cov: float, level: float) -> tuple[float, float]:
     return (p * math.exp(-z * s), p * math.exp(z * s))
 
 
-def convergence_figure(doc: dict[str, Any]) -> MplFigure:
+def convergence_figure(doc: dict[str, Any], narrow: bool = False) -> MplFigure:
     """Level by level: the thresholds (to 0) and P(g < threshold) with its interval.
 
     Subset simulation: one point per level. Importance sampling: per iteration (batch of
@@ -56,8 +56,9 @@ def convergence_figure(doc: dict[str, Any]) -> MplFigure:
     g = np.asarray(s["g"], dtype=float)
     level = np.asarray(s["level"], dtype=int)
     with figure_style():
-        fig = MplFigure(figsize=(FIG_WIDTH_IN, 3.4), layout="constrained")
-        ax1, ax2 = fig.subplots(1, 2)
+        size = (NARROW_WIDTH_IN, 6.4) if narrow else (FIG_WIDTH_IN, 3.4)
+        fig = MplFigure(figsize=size, layout="constrained")
+        ax1, ax2 = fig.subplots(*((2, 1) if narrow else (1, 2)))
         levels = doc.get("levels") or []
         if levels:
             k = np.arange(len(levels))
@@ -109,7 +110,7 @@ def _top_two(doc: dict[str, Any]) -> list[int]:
     return order[:2]
 
 
-def region_figure(doc: dict[str, Any]) -> MplFigure:
+def region_figure(doc: dict[str, Any], narrow: bool = False) -> MplFigure:
     """Every evaluated point in the two most important inputs, coloured by its level.
 
     Failures (limit-state value < 0) are red crosses; a single input is drawn against the
@@ -122,7 +123,8 @@ def region_figure(doc: dict[str, Any]) -> MplFigure:
     cols = _top_two(doc)
     keys = s["keys"]
     with figure_style():
-        fig = MplFigure(figsize=(FIG_WIDTH_IN * 0.7, 4.0), layout="constrained")
+        size = (NARROW_WIDTH_IN, 4.0) if narrow else (FIG_WIDTH_IN * 0.7, 4.0)
+        fig = MplFigure(figsize=size, layout="constrained")
         ax = fig.subplots()
         fail = g < 0.0
         xa = x[:, cols[0]]
@@ -208,6 +210,7 @@ def reliability_report(dirs: Sequence[str | Path]) -> Report | None:
             "the estimate of P(g < threshold) with its 95 % interval (lognormal, from the "
             "level's coefficient of variation). Importance sampling: each iteration's least "
             "and 10 % quantile limit-state value.",
+            make_narrow=lambda: convergence_figure(doc, narrow=True),
         )
     ]
     if doc.get("levels"):
@@ -238,6 +241,7 @@ def reliability_report(dirs: Sequence[str | Path]) -> Report | None:
             "Every evaluated point in the two inputs of largest importance (the squared "
             "standard-space mean of the failing points, normalised), coloured by level or "
             "iteration; failures are red crosses.",
+            make_narrow=lambda: region_figure(doc, narrow=True),
         ),
         Table(
             "Inputs",

@@ -24,8 +24,10 @@ import pytest
 from harness.cli.app import main
 from reports.build import write_report
 from reports.content import build_document
+from reports.ladder_content import ladder_report
 from reports.layout import text_overlaps
 from reports.load import load_results
+from reports.reliability_content import reliability_report
 from reports.style import figure_style
 from reports.verification import study_report
 
@@ -233,7 +235,12 @@ def test_report_fits_the_viewport(kind, width, html_reports, tmp_path):
 @pytest.mark.parametrize("kind", KINDS)
 def test_figure_texts_never_overlap(kind, kinds):
     dirs = kinds[kind]
-    report = study_report(dirs) or build_document([load_results(d) for d in dirs])
+    report = (
+        ladder_report(dirs)
+        or reliability_report(dirs)
+        or study_report(dirs)
+        or build_document([load_results(d) for d in dirs])
+    )
     try:
         assert report.figures, f"{kind}: no figures"
         with figure_style():

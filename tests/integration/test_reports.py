@@ -401,3 +401,26 @@ def test_run_with_report_flag(tmp_path, capsys):
     assert (out / "report.html").is_file() and (out / "report.pdf").is_file()
     assert f"report: {out / 'report.html'}" in printed
     assert "open_loop" in _parse(out / "report.html").tables[RUN_TABLE][0][0][0]
+
+
+def test_a_large_figure_is_embedded_once(monkeypatch):
+    """Issue 17 item 21: a figure whose size grows with the cases is not embedded twice."""
+    from reports import html as html_mod
+    from reports.document import Figure
+
+    calls = []
+
+    def fake_svg(block, narrow=False):
+        calls.append(narrow)
+        return b"<svg>" + b"x" * (html_mod.ONCE_ABOVE_BYTES + 1) + b"</svg>"
+
+    monkeypatch.setattr(html_mod, "figure_svg", fake_svg)
+    import matplotlib.pyplot as plt
+
+    wide, narrow = plt.figure(), plt.figure()
+    fig = Figure("t", wide, "c", narrow=narrow)
+    out = html_mod._figure(fig, phone=True)
+    plt.close(wide)
+    plt.close(narrow)
+    assert out.count("data:image/svg+xml;base64,") == 1, "expected one embedded copy"
+    assert calls == [False], f"expected the wide figure drawn once, got {calls}"
