@@ -156,13 +156,17 @@ def add_campaign_parser(subparsers: argparse._SubParsersAction) -> argparse.Argu
 
 def cmd_campaign(args: argparse.Namespace) -> int:
     """Run a campaign; 0 if every case finished, 1 if any failed."""
+    from harness.run.executors import warm_up
+
+    # First: the workers' preload runs while the rest is imported and the scenario is checked.
+    warm_up(args.executor)
     from tqdm import tqdm
 
     from harness.config.dispersions import MAX_CASES
     from harness.config.scenario import load_scenario
     from harness.run.campaign import discard_empty, format_campaign, run_campaign
     from harness.run.executors import ExecutorError
-    from harness.run.options import ExecutionOptions
+    from harness.run.options import ExecutionOptions, process_started_s
     from harness.run.preflight import preflight
 
     if args.samples is not None and not 1 <= args.samples <= MAX_CASES:
@@ -208,6 +212,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
                 resume=args.resume,
                 progress=progress,
                 batch=args.batch,
+                started_s=process_started_s(),
             ),
             overwrite=args.overwrite,
             save_histories=args.save_histories,

@@ -26,6 +26,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+from array import array
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from types import SimpleNamespace
@@ -638,13 +639,18 @@ class MethodStats:
     Statistics cover every case: a failed case (or a non-finite value) counts as +inf in the
     maxima, percentiles and order-statistic bounds, so they can only get worse with failures;
     an infinite statistic is written as null, with ``n_finished`` beside ``n_cases``.
+
+    Memory: the exact percentiles and order-statistic bounds need every value, so each case
+    keeps 8 bytes per column and its id in packed machine arrays (48 bytes a case, 4.8 MB
+    for 10^5 cases), never Python objects; nothing else grows with the cases but the ids of
+    the failed ones.
     """
 
     def __init__(self) -> None:
         self.n = self.ok = self.within = 0
         self.failed: list[int] = []
-        self.case_ids: list[int] = []
-        self.cols: dict[str, list[float]] = {k: [] for k in (*TERMINAL, "q_max_kpa")}
+        self.case_ids = array("q")
+        self.cols: dict[str, array] = {k: array("d") for k in (*TERMINAL, "q_max_kpa")}
 
     def add(self, case_id: int, row: Mapping[str, Any], bounds: Mapping[str, Any]) -> None:
         """Count one case's row, judging it against `bounds`."""

@@ -56,6 +56,7 @@ import os
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -342,6 +343,60 @@ def _hold(case_id: int) -> None:
         fcntl.flock(fh, fcntl.LOCK_SH)
 
 
+#: Whether this process has flown a case (the first one may have to compile the core).
+_FLOWN = False
+
+#: The lock file, in the compiled core's cache folder, that the first case of a process holds
+#: while the cache is empty: one process of a cluster compiles, the others then load.
+COMPILE_LOCK = ".harness-compile.lock"
+
+
+def _core_cache_is_empty() -> Path | None:
+    """The core's cache folder if it holds no compiled kernel yet (else, or unknown: None)."""
+    try:
+        from guidance.core import plant
+
+        folder = Path(plant.advance.stats.cache_path)
+    except Exception:  # noqa: BLE001 - no numba cache to share (NUMBA_DISABLE_JIT): no lock
+        return None
+    if any(folder.glob("*.nbi")):
+        return None
+    return folder
+
+
+class _CompileOnce:
+    """Around the first case of a process: one process compiles an empty cache.
+
+    While the core's cache is empty, one process compiles (holding :data:`COMPILE_LOCK` in
+    the cache folder) and the others wait, then load what it wrote. Workers that share the
+    cache folder (one checkout, or one ``NUMBA_CACHE_DIR`` on a shared file system) so
+    compile once, not once each.
+    """
+
+    def __enter__(self) -> _CompileOnce:
+        global _FLOWN
+        self._fh = None
+        if _FLOWN:
+            return self
+        _FLOWN = True
+        folder = _core_cache_is_empty()
+        if folder is None:
+            return self
+        import fcntl
+
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            self._fh = open(folder / COMPILE_LOCK, "ab")  # noqa: SIM115 - held to __exit__
+            fcntl.flock(self._fh, fcntl.LOCK_EX)
+        except OSError:  # a read-only cache: numba falls back to its own; no lock then
+            self._fh = None
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._fh is not None:
+            self._fh.close()  # releases the lock
+
+
 def run_batch(batch: dict[str, Any]) -> list[dict[str, Any]]:
     """Run the cases of one executor task, one after another; their records, in order.
 
@@ -421,10 +476,15 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
         method, in method order. A method that raised, or that the timeout cut short or never
         started, is a row with ``status = "failed"`` and the reason.
     """
+    _hold(int(task["case_id"]))
+    with _CompileOnce():
+        return _run_case(task)
+
+
+def _run_case(task: dict[str, Any]) -> dict[str, Any]:
     from harness.config.vehicle_data import load_ghame3
     from harness.sim.closed_loop import run_method
 
-    _hold(int(task["case_id"]))
     start = time.perf_counter()
     methods = list(task["methods"])
     timeout = float(task["timeout_s"])
@@ -705,8 +765,10 @@ class _Run:
     portable: dict[str, Any]  # what every task carries: paths resolved on this machine
     batcher: _Batcher
     t_start: float
+    t_command: float  # the command's start (ExecutionOptions.started_s), <= t_start
     t_setup: float = 0.0
     t_run: float = 0.0
+    case_wall_s: float = 0.0  # the summed wall time of the cases flown here
     n_done: int = 0
     n_failed: int = 0
     dispatch_s: float = 0.0
@@ -731,9 +793,15 @@ def _set_up(
 ) -> _Run:
     """Draw the cases, prepare the directory, read the manifest, start the pool."""
     t_start = time.perf_counter()
+    t_command = options.started_s if options.started_s is not None else t_start
     methods = tuple(methods or scenario.campaign.methods or scenario.methods)
     pool = options.make_executor()
     pool.start()  # a process pool's forkserver warms up while the cases are drawn
+    # The header's provenance (git, package versions) takes a few tenths of a second of
+    # subprocesses and metadata look-ups: in a thread, while the cases are drawn.
+    header_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="campaign-header")
+    header_future = header_pool.submit(summary_header, scenario)
+    header_pool.shutdown(wait=False)
     if samples is not None and scenario.campaign.sampler == "corners":
         log.warning("%s: the corners sampler ignores --samples", scenario.path)
     cases = build_cases(scenario, samples)
@@ -752,7 +820,7 @@ def _set_up(
     if save_histories:
         hist = out / HISTORIES
         hist.mkdir(exist_ok=True)
-    header = summary_header(scenario)
+    header = header_future.result()
     header.pop("runs", None)
     header["kind"] = "campaign"
     header["bounds"] = bounds_dict(scenario.bounds)
@@ -770,6 +838,7 @@ def _set_up(
         todo=todo,
         portable=_portable(scenario, settings["path"], methods, timeout_s, hist, header),
         t_start=t_start,
+        t_command=min(t_command, t_start),
         n_done=len(done),
         n_failed=_failed_in_manifest(out / MANIFEST, done),
         batcher=_Batcher(
@@ -886,6 +955,7 @@ def _loop(run: _Run) -> None:
             for record in result:
                 append(fh, record)
                 run.batcher.observe(record.get("case_wall_s"))
+                run.case_wall_s += float(record.get("case_wall_s") or 0.0)
                 run.n_done += 1
                 run.n_failed += any(r["status"] != "ok" for r in record["rows"])
                 if run.options.progress is not None:
@@ -894,13 +964,19 @@ def _loop(run: _Run) -> None:
 
 
 def _finish(run: _Run) -> dict[str, Any]:
-    """Record the execution figures; rebuild ``results.csv`` and ``summary.json``."""
+    """Record the execution figures; rebuild ``results.csv`` and ``summary.json``.
+
+    Every second of the wall is in the figures: ``startup_s`` (before ``run_campaign``: the
+    interpreter, imports, scenario and preflight, when the command gave its start),
+    ``setup_s``, ``run_s`` (of which ``first_result_s`` is the pool's start-up: workers and
+    their first task) and ``finish_s`` (rebuilding the table and the summary) add up to
+    ``wall_s``. ``flying_s`` is the cases' summed wall time over the workers, the wall a pool
+    that did nothing but fly would need; ``overhead_s = wall_s - flying_s`` and
+    ``overhead_fraction = overhead_s / wall_s``.
+    """
     header = run.header
     t_end = time.perf_counter()
-    wall = t_end - run.t_start
     n_run = run.n_done - len(run.done)
-    header["wall_s"] = wall
-    header["cases_per_s"] = n_run / wall if wall > 0 else None
     header["execution"] = {
         "executor": run.pool.name,
         "workers": run.pool.workers,
@@ -909,11 +985,12 @@ def _finish(run: _Run) -> dict[str, Any]:
         "cases_resumed": len(run.done),
         "interrupted": not run.complete,
         "batch": run.batcher.largest,
+        "startup_s": run.t_start - run.t_command,
         "setup_s": run.t_setup,
+        "first_result_s": run.first_result_s,
         "run_s": t_end - run.t_run if run.t_run else 0.0,
         "dispatch_s": run.dispatch_s,
         "manifest_s": run.manifest_s,
-        "first_result_s": run.first_result_s,
     }
     tic = time.perf_counter()
     summary = rebuild(
@@ -924,13 +1001,18 @@ def _finish(run: _Run) -> dict[str, Any]:
         probability=run.scenario.campaign.probability,
         confidence=run.scenario.campaign.confidence,
     )
-    rebuild_s = time.perf_counter() - tic
-    overhead = run.t_setup + run.dispatch_s + run.manifest_s + rebuild_s
-    header["wall_s"] = wall + rebuild_s
-    header["cases_per_s"] = n_run / header["wall_s"] if header["wall_s"] > 0 else None
-    header["execution"]["rebuild_s"] = rebuild_s
-    header["execution"]["overhead_s"] = overhead
-    header["execution"]["overhead_fraction"] = overhead / header["wall_s"]
+    finish_s = time.perf_counter() - tic
+    ex = header["execution"]
+    wall = time.perf_counter() - run.t_command
+    flying = run.case_wall_s / max(1, run.pool.workers)
+    header["wall_s"] = wall
+    header["cases_per_s"] = n_run / wall if wall > 0 else None
+    ex["finish_s"] = finish_s
+    ex["rebuild_s"] = finish_s
+    ex["wall_s"] = wall
+    ex["flying_s"] = flying
+    ex["overhead_s"] = wall - flying
+    ex["overhead_fraction"] = (wall - flying) / wall if wall > 0 else 0.0
     summary.update(header)
     write_summary(run.out, summary)
     return summary

@@ -62,6 +62,7 @@ __all__ = [
     "SerialExecutor",
     "die_with",
     "make_executor",
+    "warm_up",
 ]
 
 log = logging.getLogger(__name__)
@@ -345,6 +346,21 @@ class DaskExecutor:
             client.close()
             if cluster is not None:
                 cluster.close()
+
+
+def warm_up(name: str) -> None:
+    """Start what the executor `name` can prepare before the campaign is even read.
+
+    For ``process``, the forkserver and its preload (:data:`PRELOAD`: imports and numba's
+    context, a second or more) start now, in their own process, while the caller reads and
+    checks the scenario; the pool the campaign then makes finds them running. Other names, and
+    a platform without ``forkserver``, do nothing. Never raises.
+    """
+    if name == "process":
+        try:
+            ProcessExecutor(preload=[PRELOAD]).start()
+        except Exception:  # noqa: BLE001 - only a head start: the pool starts it anyway
+            log.debug("forkserver warm-up failed", exc_info=True)
 
 
 def make_executor(

@@ -9,6 +9,9 @@ take it as ``options``.
 
 from __future__ import annotations
 
+import os
+import sys
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -16,7 +19,7 @@ from typing import Any
 from harness.errors import HarnessError
 from harness.run.executors import EXECUTORS, make_executor
 
-__all__ = ["ExecutionOptions", "Progress"]
+__all__ = ["ExecutionOptions", "Progress", "process_started_s"]
 
 #: Progress callback. A campaign calls ``progress(done, failed, total)`` after the start and
 #: after each case; a study calls ``progress(evaluations_run, evaluations_failed)`` after each
@@ -49,6 +52,11 @@ class ExecutionOptions:
         about a second of flying per task; the serial executor runs one). Results, the
         manifest and resume stay per case. A study sends its evaluations one a task (a
         search waits on each batch it asks for).
+    started_s : float, optional
+        ``time.perf_counter()`` at the start of the command that runs the campaign (the CLI
+        gives :func:`process_started_s`): the campaign's wall and its overhead then count the
+        interpreter's start, the imports, the scenario and the preflight too (``execution.
+        startup_s``). Default: the call of ``run_campaign``.
 
     Raises
     ------
@@ -64,6 +72,7 @@ class ExecutionOptions:
     progress: Progress | None = None
     timeout_s: float | None = None
     batch: int | None = None
+    started_s: float | None = None
 
     def __post_init__(self) -> None:
         if self.executor not in EXECUTORS:
@@ -89,3 +98,24 @@ def _check_int(flag: str, value: object) -> None:
         return
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
         raise HarnessError(f"{flag}: expected an integer >= 1, got {value}")
+
+
+def process_started_s() -> float | None:
+    """When this process started, on the ``time.perf_counter()`` clock (None if unknown).
+
+    Read from ``/proc/self/stat`` (Linux; to the kernel's clock tick, 10 ms): what a user
+    waiting for a command waits from, the interpreter's own start-up included.
+    """
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        with open("/proc/self/stat", "rb") as fh:
+            stat = fh.read().decode()
+        # the fields after the command name (which may hold spaces) in parentheses
+        start_ticks = int(stat[stat.rindex(")") + 2 :].split()[19])
+        age_s = time.clock_gettime(time.CLOCK_BOOTTIME) - start_ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError, AttributeError):
+        return None
+    if not 0.0 <= age_s < 86400.0:
+        return None
+    return time.perf_counter() - age_s

@@ -13,6 +13,8 @@ Importing it elsewhere only loads what a case would.
 
 from __future__ import annotations
 
+import os
+
 import guidance.dynamics  # noqa: F401 - imported by the point-mass plant on first use
 import harness.config.reference_io  # noqa: F401
 import harness.config.vehicle_data  # noqa: F401
@@ -33,3 +35,41 @@ def _load_numba_context() -> None:
 
 
 _load_numba_context()
+
+
+def core_dispatchers() -> list:
+    """Every numba dispatcher of the compiled core (``guidance.core``), imported now."""
+    import importlib
+    import pkgutil
+
+    import guidance.core as core
+
+    found = []
+    for info in pkgutil.iter_modules(core.__path__):
+        module = importlib.import_module(f"guidance.core.{info.name}")
+        for obj in vars(module).values():
+            if hasattr(obj, "stats") and hasattr(obj, "_cache") and obj not in found:
+                found.append(obj)
+    return found
+
+
+def core_cache_stats() -> dict:
+    """What this process did with the compiled core so far: kernels loaded, or compiled.
+
+    A kernel is loaded from the on-disk cache, or compiled (a cache miss) and written to it.
+
+    Returns
+    -------
+    dict
+        ``cache_path`` (where the core's cache is, e.g. under ``NUMBA_CACHE_DIR``), ``loaded``
+        (signatures loaded from the cache) and ``compiled`` (signatures compiled here, cache
+        misses), summed over the core's kernels; ``pid``.
+    """
+    loaded = compiled = 0
+    path = None
+    for d in core_dispatchers():
+        stats = d.stats
+        path = path or stats.cache_path
+        loaded += sum(stats.cache_hits.values())
+        compiled += sum(stats.cache_misses.values())
+    return {"cache_path": path, "loaded": loaded, "compiled": compiled, "pid": os.getpid()}

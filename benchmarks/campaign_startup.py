@@ -1,0 +1,71 @@
+r"""The fixed cost of a small campaign: every second of its wall, as the user waits for it.
+
+Runs ``python -m harness campaign SCENARIO --samples N --workers W`` as a child ``--repeat``
+times, times each from its launch to its exit, and prints that wall beside the phases the
+summary's ``execution`` records (``startup_s``: interpreter, imports, scenario and preflight;
+``setup_s``; ``first_result_s``; ``run_s``; ``finish_s``; ``flying_s``) and the fixed cost,
+``wall - flying``::
+
+    python benchmarks/campaign_startup.py scenarios/paper_montecarlo.toml --samples 40 \
+        --workers 2 --repeat 3
+
+It also prints ``os.getloadavg()`` before each run: on a shared machine the neighbours'
+load moves every figure, so quote it with them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+PHASES = ("startup_s", "setup_s", "first_result_s", "run_s", "finish_s", "flying_s")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the campaign `--repeat` times and print its phases; returns the last exit code."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scenario")
+    parser.add_argument("--samples", type=int, default=40)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--executor", default="process")
+    parser.add_argument("--methods", help="comma-separated methods (default: the scenario's)")
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args(argv)
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH")) if p)
+    rc = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(args.repeat):
+            out = Path(tmp) / f"run{i}"
+            cmd = [
+                sys.executable, "-m", "harness", "campaign", args.scenario,
+                "--samples", str(args.samples), "--workers", str(args.workers),
+                "--executor", args.executor, "--out", str(out), "--quiet",
+            ]  # fmt: skip
+            if args.methods:
+                cmd += ["--methods", args.methods]
+            load = os.getloadavg()
+            tic = time.perf_counter()
+            rc = subprocess.run(cmd, env=env, capture_output=True, text=True).returncode
+            wall = time.perf_counter() - tic
+            ex = json.loads((out / "summary.json").read_text())["execution"]
+            phases = ", ".join(f"{k} {ex.get(k) or 0:.2f}" for k in PHASES)
+            print(
+                f"run {i}: load {load[0]:.2f}; wall (launch to exit) {wall:.2f} s; "
+                f"summary wall {ex.get('wall_s', 0):.2f} s; {phases}; "
+                f"fixed cost (wall - flying) {wall - (ex.get('flying_s') or 0):.2f} s; "
+                f"overhead_fraction {ex['overhead_fraction']:.3f}; exit {rc}"
+            )
+    return rc
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
