@@ -208,3 +208,79 @@ def test_a_dask_worker_killed_mid_case_loses_nothing(scenario_dir, tmp_path):
     local = tmp_path / "local"
     run_campaign(load_scenario(scenario_dir / "relative.toml"), local, options=ExecutionOptions())
     pd.testing.assert_frame_equal(_results(out), _results(local), check_exact=True)
+
+
+# Sixteen cases in batches of two: eight tasks, two for each of four workers.
+SIXTEEN = RELATIVE.replace("samples = 4", "samples = 16").replace(
+    'name = "relative"', 'name = "sixteen"'
+)
+
+
+def _cache_stats(address: str) -> dict[str, dict]:
+    """:func:`harness.run.preload.core_cache_stats` of every worker of the cluster at `address`."""
+    from dask.distributed import Client
+
+    from harness.run.preload import core_cache_stats
+
+    with Client(address, timeout="30s") as client:
+        return client.run(core_cache_stats)
+
+
+def test_four_dask_workers_one_killed_by_pid_finish_as_the_process_executor(scenario_dir, tmp_path):
+    """A ``dask scheduler`` and four ``dask worker`` processes; the campaign runs through
+    ``--scheduler`` in batches of two; the worker flying case 5 (held at the gate, the second
+    case of its batch) is killed by its PID. The cluster runs that batch again on a worker
+    left, and the campaign ends complete, every case once, with results identical to the
+    process executor's. The workers found the compiled core in the cache they share: none of
+    them compiled a kernel."""
+    (scenario_dir / "sixteen.toml").write_text(SIXTEEN)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    gate = Gate(tmp_path / "gate", [5])
+    env = dict(os.environ, PYTHONPATH=str(ROOT), **{HOLD_ENV: str(gate.folder)})
+    out = tmp_path / "dask"
+    try:
+        with _dask_cluster(elsewhere, 4, env) as (address, workers):
+            proc = subprocess.Popen(
+                [sys.executable, "-m", "harness", "campaign", "sixteen.toml", "--executor",
+                 "dask", "--scheduler", address, "--batch", "2", "--out", str(out), "--quiet"],
+                cwd=scenario_dir, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                text=True,
+            )  # fmt: skip
+            try:
+                victim = gate.wait_started(5, proc)
+                by_pid = {w.pid: w for w in workers}
+                assert victim in by_pid, f"expected case 5 on a dask worker, got pid {victim}"
+                os.kill(victim, signal.SIGKILL)
+                by_pid[victim].wait()
+                (gate.folder / "started_5").unlink()
+                gate.release()  # the batch runs again, on a worker left
+                stdout, stderr = proc.communicate(timeout=600)
+            finally:
+                if proc.poll() is None:
+                    proc.kill()
+                    proc.wait()
+            assert proc.returncode == 0, stdout + stderr
+            stats = _cache_stats(address)
+    finally:
+        gate.release()
+    records = [json.loads(x) for x in (out / "manifest.jsonl").read_text().splitlines()]
+    assert sorted(r["case_id"] for r in records) == list(range(16)), "expected every case once"
+    pids = {r["pid"] for r in records}
+    assert victim not in pids and pids <= set(by_pid), (
+        f"expected every recorded case on a live dask worker, not {victim}: got {pids}"
+    )
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["execution"]["batch"] == 2, summary["execution"]
+    assert len(stats) == 3, f"expected the three workers left to answer, got {stats}"
+    for worker, s in stats.items():
+        assert s["compiled"] == 0 and s["loaded"] > 0, (
+            f"expected {worker} to load the core from the shared cache, got {s}"
+        )
+    local = tmp_path / "local"
+    run_campaign(
+        load_scenario(scenario_dir / "sixteen.toml"),
+        local,
+        options=ExecutionOptions(executor="process", workers=2),
+    )
+    pd.testing.assert_frame_equal(_results(out), _results(local), check_exact=True)
