@@ -82,7 +82,7 @@ from harness.results.io import _jsonable, atomic_write_text, write_json
 from harness.run.header import summary_header
 from harness.run.manifest import (
     MANIFEST,
-    append,
+    append_many,
     failed_record,
     first_difference,
     read_record,
@@ -359,7 +359,8 @@ def _core_cache_is_empty() -> Path | None:
         folder = Path(plant.advance.stats.cache_path)
     except Exception:  # noqa: BLE001 - no numba cache to share (NUMBA_DISABLE_JIT): no lock
         return None
-    if any(folder.glob("*.nbi")):
+    # the truth plant's step, which every case calls (not a kernel called on import)
+    if any(folder.glob("plant.advance-*.nbi")):
         return None
     return folder
 
@@ -952,8 +953,8 @@ def _loop(run: _Run) -> None:
                 run.first_result_s = tic - run.t_run
             if isinstance(result, BaseException):
                 result = [failed_record(t, result, run.methods, bounds) for t in task["cases"]]
+            append_many(fh, result)
             for record in result:
-                append(fh, record)
                 run.batcher.observe(record.get("case_wall_s"))
                 run.case_wall_s += float(record.get("case_wall_s") or 0.0)
                 run.n_done += 1

@@ -48,7 +48,13 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import (
+    FIRST_COMPLETED,
+    Future,
+    ProcessPoolExecutor,
+    ThreadPoolExecutor,
+    wait,
+)
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol
 
@@ -278,9 +284,18 @@ class DaskExecutor:
     def __init__(self, workers: int | None = None, scheduler: str | None = None) -> None:
         self.workers = workers or os.cpu_count() or 1
         self.scheduler = scheduler
+        self._connecting: Future | None = None
 
     def start(self) -> None:
-        """Nothing to prepare: the client and cluster live inside :meth:`run`."""
+        """Connect (or start the ``LocalCluster`` and its preloaded workers) in a thread now.
+
+        The workers' imports then overlap the driver's set-up; :meth:`run` takes the
+        connection, and raises what connecting raised.
+        """
+        if self._connecting is None:
+            starter = ThreadPoolExecutor(max_workers=1, thread_name_prefix="dask-connect")
+            self._connecting = starter.submit(self._connect)
+            starter.shutdown(wait=False)
 
     def _connect(self) -> tuple[Any, Any]:
         from dask.distributed import Client, LocalCluster
@@ -313,7 +328,8 @@ class DaskExecutor:
         """
         from dask.distributed import as_completed
 
-        client, cluster = self._connect()
+        connecting, self._connecting = self._connecting, None
+        client, cluster = connecting.result() if connecting is not None else self._connect()
         try:
             threads = sum(client.nthreads().values())
             if self.scheduler:

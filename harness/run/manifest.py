@@ -20,7 +20,15 @@ from typing import IO, Any
 from harness.results.contract import failed_row
 from harness.results.io import _jsonable
 
-__all__ = ["MANIFEST", "append", "failed_record", "first_difference", "read_record", "scan"]
+__all__ = [
+    "MANIFEST",
+    "append",
+    "append_many",
+    "failed_record",
+    "first_difference",
+    "read_record",
+    "scan",
+]
 
 log = logging.getLogger(__name__)
 
@@ -101,6 +109,18 @@ def failed_record(
 def append(fh: IO[str], record: dict[str, Any]) -> None:
     """Write `record` as one line of the manifest open for appending, and fsync it."""
     fh.write(json.dumps(_jsonable(record), separators=(",", ":")) + "\n")
+    fh.flush()
+    os.fsync(fh.fileno())
+
+
+def append_many(fh: IO[str], records: Sequence[dict[str, Any]]) -> None:
+    """Write `records` (the cases of one executor task) as lines, with one fsync for all.
+
+    They arrive together, so a kill loses all of them or none of them either way; one fsync
+    a task instead of one a case keeps the driver's share of a core small (an fsync costs
+    about a millisecond, a point-mass case about fifteen).
+    """
+    fh.write("".join(json.dumps(_jsonable(r), separators=(",", ":")) + "\n" for r in records))
     fh.flush()
     os.fsync(fh.fileno())
 

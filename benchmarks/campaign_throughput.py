@@ -1,0 +1,104 @@
+r"""Campaign throughput: serial, the process pool and Dask, measured in one run, as ratios.
+
+Runs the same campaign (the first ``--samples`` cases of a scenario's case table, point-mass
+``proposed`` by default) three times in this process, one after the other: on the ``serial``
+executor, on the ``process`` executor with ``--workers`` workers and on ``dask`` (a
+``LocalCluster`` of as many single-threaded, preloaded worker processes), all with the
+automatic batch size. For each it prints two rates:
+
+- the wall rate: cases over the whole ``run_campaign`` wall (set-up, pool start-up, finish);
+- the steady rate: cases after the first result over the time after it, what a campaign of
+  10^5 cases runs at once its pool is up (the start-up is a fixed cost, see
+  ``benchmarks/campaign_startup.py``),
+
+and the ratio of each parallel rate to ``workers x`` the serial one (1.0: perfect scaling).
+It checks that the three gave the same ``results.csv`` apart from the timing columns::
+
+    python benchmarks/campaign_throughput.py scenarios/paper_montecarlo.toml --samples 2000 \
+        --methods proposed --workers 2
+
+``os.getloadavg()`` is printed before and after each run: on a machine whose cores other
+people use, the parallel runs get less than ``workers`` cores and the ratio says so.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from harness.config.scenario import load_scenario  # noqa: E402
+from harness.run.campaign import run_campaign  # noqa: E402
+from harness.run.options import ExecutionOptions  # noqa: E402
+
+TIMING = ["wall_s", "guidance_step_ms.median", "guidance_step_ms.p95"]
+
+
+def _load() -> str:
+    return "/".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the three executors and print their rates; 0 when all gave the same results."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scenario")
+    parser.add_argument("--samples", type=int, default=2000)
+    parser.add_argument("--methods", default="proposed", help="comma-separated methods")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument(
+        "--executors", default="serial,process,dask", help="which to run (serial first)"
+    )
+    args = parser.parse_args(argv)
+    scenario = load_scenario(args.scenario)
+    methods = tuple(args.methods.split(","))
+    names = args.executors.split(",")
+    print(f"{os.cpu_count()} cores; load average (1/5/15 min) {_load()} at the start")
+    rates: dict[str, tuple[float, float]] = {}
+    tables = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in names:
+            out = Path(tmp) / name
+            before = _load()
+            workers = None if name == "serial" else args.workers
+            s = run_campaign(
+                scenario, out, samples=args.samples, methods=methods,
+                options=ExecutionOptions(executor=name, workers=workers),
+            )  # fmt: skip
+            ex = s["execution"]
+            n = ex["cases_run"]
+            first = ex["first_result_s"] or 0.0
+            steady = (n - 1) / (ex["run_s"] - first) if ex["run_s"] > first else float("nan")
+            rates[name] = (n / s["wall_s"], steady)
+            tables[name] = pd.read_csv(out / "results.csv").drop(columns=TIMING)
+            print(
+                f"{name:8s} x{ex['workers']}: {n} cases, wall {s['wall_s']:7.2f} s "
+                f"(first result {first:.2f} s, batch up to {ex['batch']}), "
+                f"wall rate {rates[name][0]:7.2f}/s, steady rate {steady:7.2f}/s, "
+                f"manifest {ex['manifest_s']:.2f} s, dispatch {ex['dispatch_s']:.2f} s; "
+                f"load {before} -> {_load()}"
+            )
+    if "serial" in rates:
+        wall0, steady0 = rates["serial"]
+        for name in names:
+            if name == "serial":
+                continue
+            wall, steady = rates[name]
+            print(
+                f"{name}: {wall / (args.workers * wall0):.3f} of {args.workers} x serial "
+                f"(wall rates), {steady / (args.workers * steady0):.3f} (steady rates)"
+            )
+    same = all(tables[n].equals(tables[names[0]]) for n in names)
+    print("results identical across executors" if same else "RESULTS DIFFER across executors")
+    return 0 if same else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
