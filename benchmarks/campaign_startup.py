@@ -38,15 +38,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--executor", default="process")
     parser.add_argument("--methods", help="comma-separated methods (default: the scenario's)")
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument(
+        "--root", default=str(ROOT), help="the checkout whose harness runs (default: this one)"
+    )
     args = parser.parse_args(argv)
     env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH")) if p)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (args.root, env.get("PYTHONPATH")) if p)
     rc = 0
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(args.repeat):
             out = Path(tmp) / f"run{i}"
             cmd = [
-                sys.executable, "-m", "harness", "campaign", args.scenario,
+                sys.executable, "-m", "harness", "campaign", str(Path(args.scenario).resolve()),
                 "--samples", str(args.samples), "--workers", str(args.workers),
                 "--executor", args.executor, "--out", str(out), "--quiet",
             ]  # fmt: skip
@@ -54,15 +57,19 @@ def main(argv: list[str] | None = None) -> int:
                 cmd += ["--methods", args.methods]
             load = os.getloadavg()
             tic = time.perf_counter()
-            rc = subprocess.run(cmd, env=env, capture_output=True, text=True).returncode
+            done = subprocess.run(cmd, env=env, cwd=args.root, capture_output=True, text=True)
+            rc = done.returncode
             wall = time.perf_counter() - tic
+            if rc not in (0, 1):
+                print(done.stderr[-2000:])
+                return rc
             ex = json.loads((out / "summary.json").read_text())["execution"]
             phases = ", ".join(f"{k} {ex.get(k) or 0:.2f}" for k in PHASES)
             print(
                 f"run {i}: load {load[0]:.2f}; wall (launch to exit) {wall:.2f} s; "
                 f"summary wall {ex.get('wall_s', 0):.2f} s; {phases}; "
                 f"fixed cost (wall - flying) {wall - (ex.get('flying_s') or 0):.2f} s; "
-                f"overhead_fraction {ex['overhead_fraction']:.3f}; exit {rc}"
+                f"summary overhead_fraction {ex['overhead_fraction']:.3f}; exit {rc}"
             )
     return rc
 
