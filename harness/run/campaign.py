@@ -761,8 +761,8 @@ class _Run:
     methods: tuple[str, ...]
     settings: dict[str, Any]
     header: dict[str, Any]
-    done: dict[int, int]  # the cases already in the manifest (case_id -> offset)
-    todo: list[int]
+    n_resumed: int  # the cases already in the manifest when the campaign started
+    todo: np.ndarray  # the case ids to run, ascending (int64: 8 bytes a case)
     portable: dict[str, Any]  # what every task carries: paths resolved on this machine
     batcher: _Batcher
     t_start: float
@@ -815,7 +815,7 @@ def _set_up(
     }
     _prepare_dir(out, settings, cases.to_csv(), options.resume, overwrite, len(cases))
     done = scan(out / MANIFEST, repair=True, n_cases=len(cases))
-    todo = [i for i in cases.case_ids.tolist() if i not in done]
+    todo = np.array([i for i in cases.case_ids.tolist() if i not in done], dtype=np.int64)
     _cap_workers(pool, options, len(todo))
     hist = None
     if save_histories:
@@ -835,7 +835,7 @@ def _set_up(
         methods=methods,
         settings=settings,
         header=header,
-        done=done,
+        n_resumed=len(done),
         todo=todo,
         portable=_portable(scenario, settings["path"], methods, timeout_s, hist, header),
         t_start=t_start,
@@ -977,13 +977,13 @@ def _finish(run: _Run) -> dict[str, Any]:
     """
     header = run.header
     t_end = time.perf_counter()
-    n_run = run.n_done - len(run.done)
+    n_run = run.n_done - run.n_resumed
     header["execution"] = {
         "executor": run.pool.name,
         "workers": run.pool.workers,
         "scheduler": run.options.scheduler,
         "cases_run": n_run,
-        "cases_resumed": len(run.done),
+        "cases_resumed": run.n_resumed,
         "interrupted": not run.complete,
         "batch": run.batcher.largest,
         "startup_s": run.t_start - run.t_command,
