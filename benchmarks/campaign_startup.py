@@ -63,12 +63,17 @@ def main(argv: list[str] | None = None) -> int:
             if rc not in (0, 1):
                 print(done.stderr[-2000:])
                 return rc
-            ex = json.loads((out / "summary.json").read_text())["execution"]
-            phases = ", ".join(f"{k} {ex.get(k) or 0:.2f}" for k in PHASES)
+            summary = json.loads((out / "summary.json").read_text())
+            ex = summary["execution"]
+            # flying from the manifest itself: the same figure for a checkout whose summary
+            # does not record it
+            records = (out / "manifest.jsonl").read_text().splitlines()
+            flying = sum(json.loads(r)["case_wall_s"] for r in records) / ex["workers"]
+            phases = ", ".join(f"{k} {ex[k]:.2f}" for k in PHASES if ex.get(k) is not None)
             print(
                 f"run {i}: load {load[0]:.2f}; wall (launch to exit) {wall:.2f} s; "
-                f"summary wall {ex.get('wall_s', 0):.2f} s; {phases}; "
-                f"fixed cost (wall - flying) {wall - (ex.get('flying_s') or 0):.2f} s; "
+                f"summary wall_s {summary['wall_s']:.2f} s; {phases}; flying {flying:.2f} s; "
+                f"fixed cost (wall - flying) {wall - flying:.2f} s; "
                 f"summary overhead_fraction {ex['overhead_fraction']:.3f}; exit {rc}"
             )
     return rc
