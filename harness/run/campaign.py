@@ -53,6 +53,8 @@ import io
 import json
 import logging
 import os
+import pickle
+import tempfile
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
@@ -602,23 +604,34 @@ def rebuild(
                     ],
                 )
 
-    if order:
-        for case_id, rows in records():  # pass 1: columns and statistics
+    # Pass 1 reads, judges and flattens each case once, counts it into the statistics and
+    # spools its flattened rows (pickled, exact) to an unnamed file beside the manifest; pass 2
+    # writes the table from the spool, once every column is known.
+    spool = tempfile.TemporaryFile(dir=out_dir)  # noqa: SIM115 - closed below
+    try:
+        for case_id, rows in records() if order else ():
+            flats = []
             for row in rows:
                 stats.setdefault(row["method"], MethodStats()).add(case_id, row, bounds)
-                columns.update(dict.fromkeys(k for k in flatten(row) if k != "method"))
-    head = ["case_id", "seed", *cases.keys, "method", *columns]
-
-    def table() -> Iterator[list[Any]]:  # pass 2: the table, one case at a time
-        for case_id, rows in records():
-            drawn = [repr(float(v)) for v in cases.values[case_id]]
-            for row in rows:
                 flat = flatten(row)
-                yield [case_id, int(cases.seeds[case_id]), *drawn, row["method"]] + [
-                    flat.get(k) for k in columns
-                ]
+                columns.update(dict.fromkeys(k for k in flat if k != "method"))
+                flats.append((row["method"], flat))
+            pickle.dump((case_id, flats), spool, protocol=pickle.HIGHEST_PROTOCOL)
+        head = ["case_id", "seed", *cases.keys, "method", *columns]
+        spool.seek(0)
 
-    write_results_csv(out_dir / RESULTS, head, table() if order else ())
+        def table() -> Iterator[list[Any]]:  # pass 2: the table, one case at a time
+            for _ in order:
+                case_id, flats = pickle.load(spool)
+                drawn = [repr(float(v)) for v in cases.values[case_id]]
+                for method, flat in flats:
+                    yield [case_id, int(cases.seeds[case_id]), *drawn, method] + [
+                        flat.get(k) for k in columns
+                    ]
+
+        write_results_csv(out_dir / RESULTS, head, table())
+    finally:
+        spool.close()
     summary = dict(header)
     summary["n_cases"] = len(cases)
     summary["n_cases_done"] = len(order)
