@@ -231,8 +231,8 @@ def test_four_dask_workers_one_killed_by_pid_finish_as_the_process_executor(scen
     ``--scheduler`` in batches of two; the worker flying case 5 (held at the gate, the second
     case of its batch) is killed by its PID. The cluster runs that batch again on a worker
     left, and the campaign ends complete, every case once, with results identical to the
-    process executor's. The workers found the compiled core in the cache they share: none of
-    them compiled a kernel."""
+    process executor's. The workers found the compiled core in the cache they share: at most
+    one of them compiled it."""
     (scenario_dir / "sixteen.toml").write_text(SIXTEEN)
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
@@ -273,8 +273,13 @@ def test_four_dask_workers_one_killed_by_pid_finish_as_the_process_executor(scen
     summary = json.loads((out / "summary.json").read_text())
     assert summary["execution"]["batch"] == 2, summary["execution"]
     assert len(stats) == 3, f"expected the three workers left to answer, got {stats}"
+    # A warm cache (the usual case: earlier tests filled it): no worker compiles anything. A
+    # cold one: one worker compiles, the others wait at the compile lock and load (beyond the
+    # one or two kernels their imports call).
+    compilers = [w for w, s in stats.items() if s["compiled"] > 3]
+    assert len(compilers) <= 1, f"expected at most one worker to compile the core, got {stats}"
     for worker, s in stats.items():
-        assert s["compiled"] == 0 and s["loaded"] > 0, (
+        assert s["loaded"] > 0 or worker in compilers, (
             f"expected {worker} to load the core from the shared cache, got {s}"
         )
     local = tmp_path / "local"
