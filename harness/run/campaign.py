@@ -807,10 +807,32 @@ def _set_up(
 ) -> _Run:
     """Draw the cases, prepare the directory, read the manifest, start the pool."""
     t_start = time.perf_counter()
-    t_command = options.started_s if options.started_s is not None else t_start
-    methods = tuple(methods or scenario.campaign.methods or scenario.methods)
     pool = options.make_executor()
     pool.start()  # a process pool's forkserver warms up while the cases are drawn
+    try:
+        return _set_up_run(
+            scenario, out, options, pool, t_start, samples, methods, overwrite, save_histories
+        )
+    except BaseException:
+        close = getattr(pool, "close", None)  # a Dask connection the run will never take
+        if close is not None:
+            close()
+        raise
+
+
+def _set_up_run(
+    scenario: Scenario,
+    out: Path,
+    options: ExecutionOptions,
+    pool: Any,
+    t_start: float,
+    samples: int | None,
+    methods: Sequence[str] | None,
+    overwrite: bool,
+    save_histories: bool,
+) -> _Run:
+    t_command = options.started_s if options.started_s is not None else t_start
+    methods = tuple(methods or scenario.campaign.methods or scenario.methods)
     # The header's provenance (git, package versions) takes a few tenths of a second of
     # subprocesses and metadata look-ups: in a thread, while the cases are drawn.
     header_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="campaign-header")

@@ -297,6 +297,19 @@ class DaskExecutor:
             self._connecting = starter.submit(self._connect)
             starter.shutdown(wait=False)
 
+    def close(self) -> None:
+        """Close what :meth:`start` opened if :meth:`run` never took it (a failed set-up)."""
+        connecting, self._connecting = self._connecting, None
+        if connecting is None:
+            return
+        try:
+            client, cluster = connecting.result()
+        except Exception:  # noqa: BLE001 - nothing was opened
+            return
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
     def _connect(self) -> tuple[Any, Any]:
         from dask.distributed import Client, LocalCluster
 
