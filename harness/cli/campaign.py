@@ -99,7 +99,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run a campaign; 0 if every case finished, 1 if any failed."""
+    """Run a campaign; 0 if every method meets its expectation in every case, else 1."""
+    from harness.run.executors import warm_up
+
+    # First: the workers' preload runs while the rest is imported and the scenario is checked.
+    warm_up(args.executor)
     from tqdm import tqdm
 
     from harness.cli.warmup import compile_first
@@ -108,7 +112,7 @@ def run(args: argparse.Namespace) -> int:
     from harness.config.vehicle_data import load_ghame3
     from harness.run.campaign import discard_empty, format_campaign, run_campaign
     from harness.run.executors import ExecutorError
-    from harness.run.options import ExecutionOptions
+    from harness.run.options import ExecutionOptions, process_started_s
     from harness.run.preflight import preflight
 
     if args.samples is not None and not 1 <= args.samples <= MAX_CASES:
@@ -155,6 +159,7 @@ def run(args: argparse.Namespace) -> int:
                     resume=args.resume,
                     progress=progress,
                     batch=args.batch,
+                    started_s=process_started_s(),
                 ),
                 overwrite=args.overwrite,
                 save_histories=args.save_histories,

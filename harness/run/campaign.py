@@ -53,9 +53,12 @@ import io
 import json
 import logging
 import os
+import pickle
+import tempfile
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -81,7 +84,7 @@ from harness.results.io import atomic_write_text, jsonable, write_json
 from harness.run.header import summary_header
 from harness.run.manifest import (
     MANIFEST,
-    append,
+    append_many,
     failed_record,
     first_difference,
     read_record,
@@ -342,6 +345,61 @@ def _hold(case_id: int) -> None:
         fcntl.flock(fh, fcntl.LOCK_SH)
 
 
+#: Whether this process has flown a case (the first one may have to compile the core).
+_FLOWN = False
+
+#: The lock file, in the compiled core's cache folder, that the first case of a process holds
+#: while the cache is empty: one process of a cluster compiles, the others then load.
+COMPILE_LOCK = ".harness-compile.lock"
+
+
+def _core_cache_is_empty() -> Path | None:
+    """The core's cache folder if it holds no compiled kernel yet (else, or unknown: None)."""
+    try:
+        from guidance.core import plant
+
+        folder = Path(plant.advance.stats.cache_path)
+    except Exception:  # noqa: BLE001 - no numba cache to share (NUMBA_DISABLE_JIT): no lock
+        return None
+    # the truth plant's step, which every case calls (not a kernel called on import)
+    if any(folder.glob("plant.advance-*.nbi")):
+        return None
+    return folder
+
+
+class _CompileOnce:
+    """Around the first case of a process: one process compiles an empty cache.
+
+    While the core's cache is empty, one process compiles (holding :data:`COMPILE_LOCK` in
+    the cache folder) and the others wait, then load what it wrote. Workers that share the
+    cache folder (one checkout, or one ``NUMBA_CACHE_DIR`` on a shared file system) so
+    compile once, not once each.
+    """
+
+    def __enter__(self) -> _CompileOnce:
+        global _FLOWN
+        self._fh = None
+        if _FLOWN:
+            return self
+        _FLOWN = True
+        folder = _core_cache_is_empty()
+        if folder is None:
+            return self
+        import fcntl
+
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            self._fh = open(folder / COMPILE_LOCK, "ab")  # noqa: SIM115 - held to __exit__
+            fcntl.flock(self._fh, fcntl.LOCK_EX)
+        except OSError:  # a read-only cache: numba falls back to its own; no lock then
+            self._fh = None
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._fh is not None:
+            self._fh.close()  # releases the lock
+
+
 def run_batch(batch: dict[str, Any]) -> list[dict[str, Any]]:
     """Run the cases of one executor task, one after another; their records, in order.
 
@@ -421,10 +479,15 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
         method, in method order. A method that raised, or that the timeout cut short or never
         started, is a row with ``status = "failed"`` and the reason.
     """
+    _hold(int(task["case_id"]))
+    with _CompileOnce():
+        return _run_case(task)
+
+
+def _run_case(task: dict[str, Any]) -> dict[str, Any]:
     from harness.config.vehicle_data import load_ghame3
     from harness.sim.closed_loop import run_method
 
-    _hold(int(task["case_id"]))
     start = time.perf_counter()
     methods = list(task["methods"])
     timeout = float(task["timeout_s"])
@@ -541,23 +604,34 @@ def rebuild(
                     ],
                 )
 
-    if order:
-        for case_id, rows in records():  # pass 1: columns and statistics
+    # Pass 1 reads, judges and flattens each case once, counts it into the statistics and
+    # spools its flattened rows (pickled, exact) to an unnamed file beside the manifest; pass 2
+    # writes the table from the spool, once every column is known.
+    spool = tempfile.TemporaryFile(dir=out_dir)  # noqa: SIM115 - closed below
+    try:
+        for case_id, rows in records() if order else ():
+            flats = []
             for row in rows:
                 stats.setdefault(row["method"], MethodStats()).add(case_id, row, bounds)
-                columns.update(dict.fromkeys(k for k in flatten(row) if k != "method"))
-    head = ["case_id", "seed", *cases.keys, "method", *columns]
-
-    def table() -> Iterator[list[Any]]:  # pass 2: the table, one case at a time
-        for case_id, rows in records():
-            drawn = [repr(float(v)) for v in cases.values[case_id]]
-            for row in rows:
                 flat = flatten(row)
-                yield [case_id, int(cases.seeds[case_id]), *drawn, row["method"]] + [
-                    flat.get(k) for k in columns
-                ]
+                columns.update(dict.fromkeys(k for k in flat if k != "method"))
+                flats.append((row["method"], flat))
+            pickle.dump((case_id, flats), spool, protocol=pickle.HIGHEST_PROTOCOL)
+        head = ["case_id", "seed", *cases.keys, "method", *columns]
+        spool.seek(0)
 
-    write_results_csv(out_dir / RESULTS, head, table() if order else ())
+        def table() -> Iterator[list[Any]]:  # pass 2: the table, one case at a time
+            for _ in order:
+                case_id, flats = pickle.load(spool)
+                drawn = [repr(float(v)) for v in cases.values[case_id]]
+                for method, flat in flats:
+                    yield [case_id, int(cases.seeds[case_id]), *drawn, method] + [
+                        flat.get(k) for k in columns
+                    ]
+
+        write_results_csv(out_dir / RESULTS, head, table())
+    finally:
+        spool.close()
     summary = dict(header)
     summary["n_cases"] = len(cases)
     summary["n_cases_done"] = len(order)
@@ -700,13 +774,15 @@ class _Run:
     methods: tuple[str, ...]
     settings: dict[str, Any]
     header: dict[str, Any]
-    done: dict[int, int]  # the cases already in the manifest (case_id -> offset)
-    todo: list[int]
+    n_resumed: int  # the cases already in the manifest when the campaign started
+    todo: np.ndarray  # the case ids to run, ascending (int64: 8 bytes a case)
     portable: dict[str, Any]  # what every task carries: paths resolved on this machine
     batcher: _Batcher
     t_start: float
+    t_command: float  # the command's start (ExecutionOptions.started_s), <= t_start
     t_setup: float = 0.0
     t_run: float = 0.0
+    case_wall_s: float = 0.0  # the summed wall time of the cases flown here
     n_done: int = 0
     n_failed: int = 0
     dispatch_s: float = 0.0
@@ -731,9 +807,37 @@ def _set_up(
 ) -> _Run:
     """Draw the cases, prepare the directory, read the manifest, start the pool."""
     t_start = time.perf_counter()
-    methods = tuple(methods or scenario.campaign.methods or scenario.methods)
     pool = options.make_executor()
     pool.start()  # a process pool's forkserver warms up while the cases are drawn
+    try:
+        return _set_up_run(
+            scenario, out, options, pool, t_start, samples, methods, overwrite, save_histories
+        )
+    except BaseException:
+        close = getattr(pool, "close", None)  # a Dask connection the run will never take
+        if close is not None:
+            close()
+        raise
+
+
+def _set_up_run(
+    scenario: Scenario,
+    out: Path,
+    options: ExecutionOptions,
+    pool: Any,
+    t_start: float,
+    samples: int | None,
+    methods: Sequence[str] | None,
+    overwrite: bool,
+    save_histories: bool,
+) -> _Run:
+    t_command = options.started_s if options.started_s is not None else t_start
+    methods = tuple(methods or scenario.campaign.methods or scenario.methods)
+    # The header's provenance (git, package versions) takes a few tenths of a second of
+    # subprocesses and metadata look-ups: in a thread, while the cases are drawn.
+    header_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="campaign-header")
+    header_future = header_pool.submit(summary_header, scenario)
+    header_pool.shutdown(wait=False)
     if samples is not None and scenario.campaign.sampler == "corners":
         log.warning("%s: the corners sampler ignores --samples", scenario.path)
     cases = build_cases(scenario, samples)
@@ -746,13 +850,13 @@ def _set_up(
     }
     _prepare_dir(out, settings, cases.to_csv(), options.resume, overwrite, len(cases))
     done = scan(out / MANIFEST, repair=True, n_cases=len(cases))
-    todo = [i for i in cases.case_ids.tolist() if i not in done]
+    todo = np.array([i for i in cases.case_ids.tolist() if i not in done], dtype=np.int64)
     _cap_workers(pool, options, len(todo))
     hist = None
     if save_histories:
         hist = out / HISTORIES
         hist.mkdir(exist_ok=True)
-    header = summary_header(scenario)
+    header = header_future.result()
     header.pop("runs", None)
     header["kind"] = "campaign"
     header["bounds"] = bounds_dict(scenario.bounds)
@@ -766,10 +870,11 @@ def _set_up(
         methods=methods,
         settings=settings,
         header=header,
-        done=done,
+        n_resumed=len(done),
         todo=todo,
         portable=_portable(scenario, settings["path"], methods, timeout_s, hist, header),
         t_start=t_start,
+        t_command=min(t_command, t_start),
         n_done=len(done),
         n_failed=_failed_in_manifest(out / MANIFEST, done),
         batcher=_Batcher(
@@ -883,9 +988,10 @@ def _loop(run: _Run) -> None:
                 run.first_result_s = tic - run.t_run
             if isinstance(result, BaseException):
                 result = [failed_record(t, result, run.methods, bounds) for t in task["cases"]]
+            append_many(fh, result)
             for record in result:
-                append(fh, record)
                 run.batcher.observe(record.get("case_wall_s"))
+                run.case_wall_s += float(record.get("case_wall_s") or 0.0)
                 run.n_done += 1
                 run.n_failed += any(r["status"] != "ok" for r in record["rows"])
                 if run.options.progress is not None:
@@ -894,26 +1000,33 @@ def _loop(run: _Run) -> None:
 
 
 def _finish(run: _Run) -> dict[str, Any]:
-    """Record the execution figures; rebuild ``results.csv`` and ``summary.json``."""
+    """Record the execution figures; rebuild ``results.csv`` and ``summary.json``.
+
+    Every second of the wall is in the figures: ``startup_s`` (before ``run_campaign``: the
+    interpreter, imports, scenario and preflight, when the command gave its start),
+    ``setup_s``, ``run_s`` (of which ``first_result_s`` is the pool's start-up: workers and
+    their first task) and ``finish_s`` (rebuilding the table and the summary) add up to
+    ``wall_s``. ``flying_s`` is the cases' summed wall time over the workers, the wall a pool
+    that did nothing but fly would need; ``overhead_s = wall_s - flying_s`` and
+    ``overhead_fraction = overhead_s / wall_s``.
+    """
     header = run.header
     t_end = time.perf_counter()
-    wall = t_end - run.t_start
-    n_run = run.n_done - len(run.done)
-    header["wall_s"] = wall
-    header["cases_per_s"] = n_run / wall if wall > 0 else None
+    n_run = run.n_done - run.n_resumed
     header["execution"] = {
         "executor": run.pool.name,
         "workers": run.pool.workers,
         "scheduler": run.options.scheduler,
         "cases_run": n_run,
-        "cases_resumed": len(run.done),
+        "cases_resumed": run.n_resumed,
         "interrupted": not run.complete,
         "batch": run.batcher.largest,
+        "startup_s": run.t_start - run.t_command,
         "setup_s": run.t_setup,
+        "first_result_s": run.first_result_s,
         "run_s": t_end - run.t_run if run.t_run else 0.0,
         "dispatch_s": run.dispatch_s,
         "manifest_s": run.manifest_s,
-        "first_result_s": run.first_result_s,
     }
     tic = time.perf_counter()
     summary = rebuild(
@@ -924,13 +1037,18 @@ def _finish(run: _Run) -> dict[str, Any]:
         probability=run.scenario.campaign.probability,
         confidence=run.scenario.campaign.confidence,
     )
-    rebuild_s = time.perf_counter() - tic
-    overhead = run.t_setup + run.dispatch_s + run.manifest_s + rebuild_s
-    header["wall_s"] = wall + rebuild_s
-    header["cases_per_s"] = n_run / header["wall_s"] if header["wall_s"] > 0 else None
-    header["execution"]["rebuild_s"] = rebuild_s
-    header["execution"]["overhead_s"] = overhead
-    header["execution"]["overhead_fraction"] = overhead / header["wall_s"]
+    finish_s = time.perf_counter() - tic
+    ex = header["execution"]
+    wall = time.perf_counter() - run.t_command
+    flying = run.case_wall_s / max(1, run.pool.workers)
+    header["wall_s"] = wall
+    header["cases_per_s"] = n_run / wall if wall > 0 else None
+    ex["finish_s"] = finish_s
+    ex["rebuild_s"] = finish_s
+    ex["wall_s"] = wall
+    ex["flying_s"] = flying
+    ex["overhead_s"] = wall - flying
+    ex["overhead_fraction"] = (wall - flying) / wall if wall > 0 else 0.0
     summary.update(header)
     write_summary(run.out, summary)
     return summary

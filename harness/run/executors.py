@@ -48,7 +48,13 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import (
+    FIRST_COMPLETED,
+    Future,
+    ProcessPoolExecutor,
+    ThreadPoolExecutor,
+    wait,
+)
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol
 
@@ -62,6 +68,7 @@ __all__ = [
     "SerialExecutor",
     "die_with",
     "make_executor",
+    "warm_up",
 ]
 
 log = logging.getLogger(__name__)
@@ -277,9 +284,31 @@ class DaskExecutor:
     def __init__(self, workers: int | None = None, scheduler: str | None = None) -> None:
         self.workers = workers or os.cpu_count() or 1
         self.scheduler = scheduler
+        self._connecting: Future | None = None
 
     def start(self) -> None:
-        """Nothing to prepare: the client and cluster live inside :meth:`run`."""
+        """Connect (or start the ``LocalCluster`` and its preloaded workers) in a thread now.
+
+        The workers' imports then overlap the driver's set-up; :meth:`run` takes the
+        connection, and raises what connecting raised.
+        """
+        if self._connecting is None:
+            starter = ThreadPoolExecutor(max_workers=1, thread_name_prefix="dask-connect")
+            self._connecting = starter.submit(self._connect)
+            starter.shutdown(wait=False)
+
+    def close(self) -> None:
+        """Close what :meth:`start` opened if :meth:`run` never took it (a failed set-up)."""
+        connecting, self._connecting = self._connecting, None
+        if connecting is None:
+            return
+        try:
+            client, cluster = connecting.result()
+        except Exception:  # noqa: BLE001 - nothing was opened
+            return
+        client.close()
+        if cluster is not None:
+            cluster.close()
 
     def _connect(self) -> tuple[Any, Any]:
         from dask.distributed import Client, LocalCluster
@@ -312,7 +341,8 @@ class DaskExecutor:
         """
         from dask.distributed import as_completed
 
-        client, cluster = self._connect()
+        connecting, self._connecting = self._connecting, None
+        client, cluster = connecting.result() if connecting is not None else self._connect()
         try:
             threads = sum(client.nthreads().values())
             if self.scheduler:
@@ -345,6 +375,21 @@ class DaskExecutor:
             client.close()
             if cluster is not None:
                 cluster.close()
+
+
+def warm_up(name: str) -> None:
+    """Start what the executor `name` can prepare before the campaign is even read.
+
+    For ``process``, the forkserver and its preload (:data:`PRELOAD`: imports and numba's
+    context, a second or more) start now, in their own process, while the caller reads and
+    checks the scenario; the pool the campaign then makes finds them running. Other names, and
+    a platform without ``forkserver``, do nothing. Never raises.
+    """
+    if name == "process":
+        try:
+            ProcessExecutor(preload=[PRELOAD]).start()
+        except Exception:  # noqa: BLE001 - only a head start: the pool starts it anyway
+            log.debug("forkserver warm-up failed", exc_info=True)
 
 
 def make_executor(
