@@ -192,14 +192,24 @@ def run_flags(res: RunResults, run: dict) -> list[tuple[str, str | None]]:
                 )
             )
     reqs = run.get("requirements")
+    defs = requirement_definitions(res) if reqs else {}
     for rid, r in (reqs if isinstance(reqs, dict) else {}).items():
         if isinstance(r, dict) and r.get("severity") == "warn" and r.get("satisfied") is False:
+            r = {**defs.get(rid, {}), **r}
             t = r.get("worst_t_s")
             at = (
                 f" (worst at t = {t:.1f} s)"
                 if isinstance(t, int | float) and math.isfinite(t)
                 else ""
             )
+            beyond, only = r.get("clip_truth_beyond_steps"), r.get("clip_estimate_only_steps")
+            if isinstance(beyond, int) and isinstance(only, int) and beyond + only:
+                # whose limit: the truth beyond the clip too (the law's), or the filter's fault
+                at += (
+                    f"; at {beyond + only} clipped steps the effective truth was beyond the "
+                    f"clip too at {beyond} (the law's limit) and inside it at {only} (the "
+                    "filter's lag)"
+                )
             flags.append((f"{rid}: {r.get('doc') or r.get('formula', '')}{at}", None))
     return flags
 
