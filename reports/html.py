@@ -149,9 +149,9 @@ def _facts(f: Facts) -> str:
     return f'<div class="block facts"><h3>{_e(f.title)}</h3><dl class="facts">{items}</dl></div>'
 
 
-#: A figure whose SVG is larger than this (one marker per case: a campaign's scatters) is
+#: A figure whose SVG is larger than this (one marker per case: a large campaign's scatters) is
 #: embedded once, scaled by the layout on a phone, so the report does not double with the cases.
-ONCE_ABOVE_BYTES = 150_000
+ONCE_ABOVE_BYTES = 1_000_000
 
 
 def _figure(f: Figure, phone: bool) -> str:
