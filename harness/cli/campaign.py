@@ -16,6 +16,7 @@ from harness.cli.options import (
     SCENARIO,
     STRICT,
     add_out,
+    execution_options,
     gate_exit,
     int_at_least,
     methods_arg,
@@ -112,7 +113,7 @@ def run(args: argparse.Namespace) -> int:
     from harness.config.vehicle_data import load_ghame3
     from harness.run.campaign import discard_empty, format_campaign, run_campaign
     from harness.run.executors import ExecutorError
-    from harness.run.options import ExecutionOptions, process_started_s
+    from harness.run.options import process_started_s
     from harness.run.preflight import preflight
 
     if args.samples is not None and not 1 <= args.samples <= MAX_CASES:
@@ -152,14 +153,8 @@ def run(args: argparse.Namespace) -> int:
                 out,
                 samples=args.samples,
                 methods=methods,
-                options=ExecutionOptions(
-                    executor=args.executor,
-                    workers=args.workers,
-                    scheduler=args.scheduler,
-                    resume=args.resume,
-                    progress=progress,
-                    batch=args.batch,
-                    started_s=process_started_s(),
+                options=execution_options(
+                    args, progress, batch=args.batch, started_s=process_started_s()
                 ),
                 overwrite=args.overwrite,
                 save_histories=args.save_histories,

@@ -19,13 +19,13 @@ from harness.cli.options import (
     RESUME,
     SCENARIO,
     add_out,
+    execution_options,
     int_at_least,
     methods_arg,
 )
 from harness.cli.output import locked, output_dir
 from harness.cli.report import print_written, write_checked
 from harness.errors import HarnessError
-from harness.run.options import ExecutionOptions
 
 __all__ = ["add_parser", "run"]
 
@@ -110,13 +110,7 @@ def run(args: argparse.Namespace) -> int:
                 methods=methods,
                 seeds=args.seeds,
                 remove_one=args.remove_one,
-                options=ExecutionOptions(
-                    executor=args.executor,
-                    workers=args.workers,
-                    scheduler=args.scheduler,
-                    resume=args.resume,
-                    progress=progress,
-                ),
+                options=execution_options(args, progress),
             )
         except KeyboardInterrupt:
             return interrupted(out, "run", "study")

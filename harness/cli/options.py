@@ -20,7 +20,7 @@ import difflib
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from harness.errors import HarnessError
 
@@ -209,6 +209,24 @@ def gate_exit(results: Path, *, strict: bool = False) -> int:
     for line in gate_messages(checks, summary.get("kind") == "campaign"):
         print_error(f"gate: {line}")
     return EXIT_OK if all(c.meets for c in checks) else EXIT_NOT_MET
+
+
+def execution_options(args: argparse.Namespace, progress: Any = None, **extra: Any) -> Any:
+    """The execution options of a command's ``EXECUTION`` and ``RESUME`` flags.
+
+    One :class:`~harness.run.options.ExecutionOptions` for every command that flies many runs;
+    ``extra`` carries the campaign's own (``batch``, ``started_s``).
+    """
+    from harness.run.options import ExecutionOptions
+
+    return ExecutionOptions(
+        executor=args.executor,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        resume=args.resume,
+        progress=progress,
+        **extra,
+    )
 
 
 #: ``--methods A,B``: a subset of the scenario's methods.

@@ -27,6 +27,7 @@ from harness.cli.options import (
     RESUME,
     SCENARIO,
     add_out,
+    execution_options,
 )
 from harness.cli.output import locked, output_dir
 from harness.errors import HarnessError
@@ -97,7 +98,6 @@ def run_study(
     from harness.cli.warmup import compile_first
     from harness.config.scenario import load_scenario
     from harness.config.vehicle_data import load_ghame3
-    from harness.run.options import ExecutionOptions
     from harness.run.preflight import preflight
 
     if args.resume and args.overwrite:
@@ -124,13 +124,7 @@ def run_study(
             doc = study(
                 scenario,
                 out,
-                options=ExecutionOptions(
-                    executor=args.executor,
-                    workers=args.workers,
-                    scheduler=args.scheduler,
-                    resume=args.resume,
-                    progress=progress,
-                ),
+                options=execution_options(args, progress),
                 clip=args.clip,
                 announce=lambda line: bar.write(line, file=sys.stderr),
                 requirements=requirement_ids(args.requirement),
