@@ -26,6 +26,7 @@ from reports.style import FIG_WIDTH_IN, NARROW_WIDTH_IN, figure_style, method_co
 
 __all__ = [
     "STUDY_FILES",
+    "requirement_name",
     "falsify_figure",
     "margin_figure",
     "sensitivity_figures",
@@ -333,18 +334,36 @@ def margin_status(ratio: float | None) -> str | None:
     return "warn" if ratio >= 1.0 else "fail"
 
 
+_TABLE1 = frozenset(
+    ("dh_m", "dv_mps", "dgamma_deg", "q_max_kpa")
+    + tuple(f"commanded.{k}" for k in ("alpha", "throttle", "alpha_rate"))
+)
+
+
+def requirement_name(doc: dict[str, Any]) -> str:
+    """What a study searched against, in words: "Table 1", "Table 1 and x", "requirement x"."""
+    used = doc.get("requirement_set")
+    if not isinstance(used, list) or not used or set(used) == _TABLE1:
+        return "Table 1"
+    extra = [r for r in used if r not in _TABLE1]
+    if _TABLE1 <= set(used):
+        return "Table 1 and " + ", ".join(extra)
+    return ("requirement " if len(used) == 1 else "requirements ") + ", ".join(used)
+
+
 def _margin_verdict(doc: dict[str, Any]) -> str:
+    req = requirement_name(doc)
     parts = []
     for method in dict.fromkeys(r["method"] for r in doc["axes"]):
         rows = [r for r in doc["axes"] if r["method"] == method]
         failing = [r for r in rows if r["first_fail"] is not None]
         if not failing:
-            parts.append(f"{method} holds Table 1 over every searched range")
+            parts.append(f"{method} holds {req} over every searched range")
             continue
         ratios = [(margin_ratio(doc, r), r) for r in failing]
         known = [(q, r) for q, r in ratios if q is not None]
         q, r = min(known, key=lambda t: t[0]) if known else (None, failing[0])
-        text = f"{method} holds Table 1 to {short(r['key'])} = {r['last_pass']:.3g}"
+        text = f"{method} holds {req} to {short(r['key'])} = {r['last_pass']:.3g}"
         if q is not None:
             d = design_limit(doc, r["key"])
             text += f", {q:.1f}× the design range ({d:g})"
@@ -451,17 +470,17 @@ def _margin_sections(doc: dict[str, Any]) -> list[Section]:
 
 
 def _falsify_verdict(doc: dict[str, Any]) -> str:
-    w = doc["worst"]
+    w, req = doc["worst"], requirement_name(doc)
     if w["within_bounds"]:
         text = (
-            f"{doc['method']} held Table 1 in all {doc['evaluations']} evaluations of the "
+            f"{doc['method']} held {req} in all {doc['evaluations']} evaluations of the "
             "search: the least robustness found is "
             f"{_f(w['robustness'], 3)} (binding {short_output(w['binding'])})"
         )
     else:
         text = (
             f"{doc['method']} is falsified: the search found {doc['n_outside']} of "
-            f"{doc['evaluations']} cases outside Table 1, the worst at robustness "
+            f"{doc['evaluations']} cases outside {req}, the worst at robustness "
             f"{_f(w['robustness'], 3)} (binding {short_output(w['binding'])})"
         )
     return text + " (a search, not a proof: a falsifier that finds nothing bounds no probability)."

@@ -159,3 +159,17 @@ def test_margin_searches_against_the_requirement_asked_for(tmp_path):
     assert "q_max_kpa" in doc["requirement_set"] and "late_alpha" in doc["requirement_set"]
     axis = doc["axes"][0]
     assert axis["binding"] == "q_max_kpa" and axis["first_fail"] <= 0.4, axis
+
+
+def test_a_study_report_names_the_requirement_it_searched_against():
+    from reports.verification import requirement_name
+
+    table1 = ["dh_m", "dv_mps", "dgamma_deg", "q_max_kpa"] + [
+        f"commanded.{k}" for k in ("alpha", "throttle", "alpha_rate")
+    ]
+    assert requirement_name({}) == "Table 1", "older documents: Table 1"
+    assert requirement_name({"requirement_set": table1}) == "Table 1"
+    assert requirement_name({"requirement_set": [*table1, "late_alpha"]}) == (
+        "Table 1 and late_alpha"
+    )
+    assert requirement_name({"requirement_set": ["late_alpha"]}) == "requirement late_alpha"
