@@ -63,6 +63,16 @@ TERMINAL = (
 )
 
 
+#: Above this many markers a scatter of the cases is drawn as a bitmap inside the SVG, so a
+#: figure's size stops growing with the cases (failed cases stay vector marks, one by one).
+RASTER_ABOVE = 2000
+
+
+def dense(n: int) -> bool:
+    """Whether a scatter of `n` case markers is rasterised (:data:`RASTER_ABOVE`)."""
+    return n > RASTER_ABOVE
+
+
 def _ok_rows(res: CampaignResults, method: str) -> pd.DataFrame:
     rows = res.method_rows(method)
     rows = rows[rows["status"] == "ok"] if "status" in rows else rows
@@ -101,6 +111,7 @@ def campaign_scatter(
             marker=result_marker(i),
             depthshade=False,
             alpha=0.75,
+            rasterized=dense(len(d)),
         )
     lims = [(-s, s) for s in span]
     _box3d(ax3, half, lims)
@@ -139,6 +150,7 @@ def campaign_scatter(
                 marker=result_marker(i),
                 alpha=0.75,
                 lw=0,
+                rasterized=dense(len(d)),
             )
         ax.set_xlim(-span[a], span[a])
         ax.set_ylim(-span[c], span[c])
@@ -357,6 +369,7 @@ def campaign_drivers(
                         marker=result_marker(i),
                         alpha=0.8,
                         lw=0,
+                        rasterized=dense(len(y)),
                     )
                     if np.isfinite(y).any():
                         top = max(top, float(np.nanmax(y)))
