@@ -31,7 +31,7 @@ from __future__ import annotations
 import json
 import logging
 from collections import deque
-from collections.abc import Generator, Iterator, Mapping, Sequence
+from collections.abc import Callable, Generator, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -62,6 +62,7 @@ from harness.studies.domain import Domain, input_error
 from harness.studies.numbers import near_bound
 
 __all__ = [
+    "open_study",
     "OUTPUTS",
     "Evaluation",
     "Evaluator",
@@ -252,6 +253,39 @@ def _bounds_of(base_bounds: Mapping[str, float], values: Mapping[str, float]) ->
         if key.startswith("bounds."):
             bounds[key.split(".", 1)[1]] = value
     return bounds
+
+
+def open_study(
+    scenario: Scenario,
+    out_dir: str | Path,
+    settings: dict[str, Any],
+    *,
+    domain: Any,
+    options: Any,
+    count: str,
+    notices: Sequence[str] = (),
+    last_digit: bool,
+    requirements: Sequence[str] | None,
+    announce: Callable[[str], None] | None,
+    logger: logging.Logger,
+) -> Evaluator:
+    """The one start of every study: its evaluator, then what it will fly and its notices.
+
+    `settings` gains ``last_digit`` and ``requirements`` (stored in ``study.json``, compared on
+    a resume). The evaluation count is said after the preflight and the directory (an error
+    stays the only line), then each notice (a clipped box or axis); both go to `announce`, or
+    to the study's `logger` (info, warning).
+    """
+    settings = {
+        **settings,
+        "last_digit": last_digit,
+        "requirements": list(requirements) if requirements else None,
+    }
+    ev = Evaluator(scenario, out_dir, settings, options=options, domain=domain)
+    (announce or logger.info)(count)
+    for line in notices:
+        (announce or logger.warning)(line)
+    return ev
 
 
 class Evaluator:

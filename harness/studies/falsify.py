@@ -60,6 +60,7 @@ from harness.studies.engine import (
     box_ends,
     check_size,
     law_under_test,
+    open_study,
     runnable_scenario,
 )
 from harness.studies.last_digit import last_digit_search, note, nudges
@@ -428,7 +429,6 @@ def run_falsify(
         refused values, more evaluations than a study accepts, or a study directory that
         cannot be used.
     """
-    say = announce or log.info
     method, seed, raw, count = _checked_inputs(
         scenario, method, budget, optimizer, seed, lhs_baseline, last_digit
     )
@@ -444,19 +444,20 @@ def run_falsify(
         "lhs_baseline": lhs_baseline,
         "box": {k: list(v) for k, v in ends.items()},
         "clipped": box.clipped,
-        "last_digit": last_digit,
-        "requirements": list(requirements) if requirements else None,
     }
-    ev = Evaluator(
+    ev = open_study(
         scenario,
         out_dir,
         settings,
-        options=options,
         domain=domain,
+        options=options,
+        count=count,
+        notices=box.notices,
+        last_digit=last_digit,
+        requirements=requirements,
+        announce=announce,
+        logger=log,
     )
-    say(count)  # after the preflight and the directory: an error stays the only line
-    for line in box.notices:
-        (announce or log.warning)(line)
     evaluation = _unit_evaluation(ends, seed, method)
     search = (cma_search if optimizer == "cma" else de_search)(len(ends), budget, seed, evaluation)
     searches: list[Search] = [search]

@@ -63,6 +63,7 @@ from harness.studies.engine import (
     StudyError,
     box_ends,
     check_size,
+    open_study,
 )
 from harness.studies.last_digit import last_digit_search, note, nudges
 from harness.studies.numbers import pair, significant
@@ -507,7 +508,6 @@ def run_margin(
         resolution), ``seeds < 1``, more evaluations than a study accepts, a value refused
         as it flies, or a study directory that cannot be used.
     """
-    say = announce or log.info
     if seeds < 1:
         raise StudyError(f"--seeds: expected an integer >= 1, got {seeds}")
     methods = tuple(methods or scenario.methods)
@@ -524,20 +524,20 @@ def run_margin(
         "methods": list(methods),
         "seeds": seed_list,
         "axes": stored,
-        "last_digit": last_digit,
-        "requirements": list(requirements) if requirements else None,
     }
-    ev = Evaluator(
+    ev = open_study(
         scenario,
         out_dir,
         settings,
-        options=options,
         domain=domain,
+        options=options,
+        count=count,
+        notices=[a["notice"] for a in axes if a["notice"]],
+        last_digit=last_digit,
+        requirements=requirements,
+        announce=announce,
+        logger=log,
     )
-    say(count)  # after the preflight and the directory: an error stays the only line
-    for axis in axes:
-        if axis["notice"]:
-            (announce or log.warning)(axis["notice"])
     searches, labels, pointers = _margin_searches(stored, box, methods, seed_list)
     found = ev.drive(searches)
     probes: list[dict[str, Any] | None] = [None] * len(found)

@@ -53,6 +53,7 @@ from harness.studies.engine import (
     box_ends,
     check_size,
     law_under_test,
+    open_study,
     output_values,
 )
 from harness.studies.last_digit import last_digit_search, note, nudges
@@ -228,7 +229,6 @@ def run_sensitivity(
     dict
         The content of ``sensitivity.json``.
     """
-    say = announce or log.info
     samples, raw, count, law, seed = _checked_inputs(
         scenario, method, samples, guidance_method, seed, last_digit
     )
@@ -245,19 +245,20 @@ def run_sensitivity(
         "seed": seed,
         "box": {k: list(v) for k, v in ends.items()},
         "clipped": box.clipped,
-        "last_digit": last_digit,
-        "requirements": list(requirements) if requirements else None,
     }
-    ev = Evaluator(
+    ev = open_study(
         scenario,
         out_dir,
         settings,
-        options=options,
         domain=domain,
+        options=options,
+        count=count,
+        notices=box.notices,
+        last_digit=last_digit,
+        requirements=requirements,
+        announce=announce,
+        logger=log,
     )
-    say(count)  # after the preflight and the directory: an error stays the only line
-    for line in box.notices:
-        (announce or log.warning)(line)
     outcomes = ev.evaluate(
         [Evaluation.of(dict(zip(keys, row.tolist(), strict=True)), seed, law) for row in x]
     )
