@@ -20,6 +20,7 @@ from matplotlib.figure import Figure as MplFigure
 from matplotlib.lines import Line2D
 
 from harness.errors import ResultsError
+from harness.results.gate import TABLE1_IDS
 from harness.results.provenance import environment
 from reports.document import Cell, Facts, Figure, Paragraph, Report, Section, Table
 from reports.style import FIG_WIDTH_IN, NARROW_WIDTH_IN, figure_style, method_colour, mpl_text
@@ -334,10 +335,7 @@ def margin_status(ratio: float | None) -> str | None:
     return "warn" if ratio >= 1.0 else "fail"
 
 
-_TABLE1 = frozenset(
-    ("dh_m", "dv_mps", "dgamma_deg", "q_max_kpa")
-    + tuple(f"commanded.{k}" for k in ("alpha", "throttle", "alpha_rate"))
-)
+_TABLE1 = frozenset(TABLE1_IDS)  # the gate's own list of the Table 1 requirement ids
 
 
 def requirement_name(doc: dict[str, Any]) -> str:
