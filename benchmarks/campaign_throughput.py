@@ -12,10 +12,16 @@ automatic batch size. For each it prints two rates:
   ``benchmarks/campaign_startup.py``),
 
 and the ratio of each parallel rate to ``workers x`` the serial one (1.0: perfect scaling).
-It checks that the three gave the same ``results.csv`` apart from the timing columns::
+It checks that the runs of the same size gave the same ``results.csv`` apart from the timing
+columns::
 
     python benchmarks/campaign_throughput.py scenarios/paper_montecarlo.toml --samples 2000 \
         --methods proposed --workers 2
+
+``--parallel-samples N`` flies the parallel executors on a campaign of N cases (10^5 for the
+issue's figure) against the serial rate of ``--samples`` cases: the serial rate is a per-case
+cost, and 10^5 serial cases would take as long as the whole measurement. ``--keep DIR`` keeps
+each campaign's folder (``DIR/<executor>``), for a report on it.
 
 ``os.getloadavg()`` is printed before and after each run: on a machine whose cores other
 people use, the parallel runs get less than ``workers`` cores and the ratio says so.
@@ -51,6 +57,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scenario")
     parser.add_argument("--samples", type=int, default=2000)
+    parser.add_argument(
+        "--parallel-samples", type=int, default=None, help="cases of the parallel runs"
+    )
+    parser.add_argument("--keep", type=Path, default=None, help="keep the campaigns here")
     parser.add_argument("--methods", default="proposed", help="comma-separated methods")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument(
@@ -61,15 +71,17 @@ def main(argv: list[str] | None = None) -> int:
     methods = tuple(args.methods.split(","))
     names = args.executors.split(",")
     print(f"{os.cpu_count()} cores; load average (1/5/15 min) {_load()} at the start")
+    parallel_samples = args.parallel_samples or args.samples
     rates: dict[str, tuple[float, float]] = {}
     tables = {}
     with tempfile.TemporaryDirectory() as tmp:
         for name in names:
-            out = Path(tmp) / name
+            out = (args.keep or Path(tmp)) / name
             before = _load()
             workers = None if name == "serial" else args.workers
+            samples = args.samples if name == "serial" else parallel_samples
             s = run_campaign(
-                scenario, out, samples=args.samples, methods=methods,
+                scenario, out, samples=samples, methods=methods, overwrite=True,
                 options=ExecutionOptions(executor=name, workers=workers),
             )  # fmt: skip
             ex = s["execution"]
@@ -77,7 +89,9 @@ def main(argv: list[str] | None = None) -> int:
             first = ex["first_result_s"] or 0.0
             steady = (n - 1) / (ex["run_s"] - first) if ex["run_s"] > first else float("nan")
             rates[name] = (n / s["wall_s"], steady)
-            tables[name] = pd.read_csv(out / "results.csv").drop(columns=TIMING)
+            tables.setdefault(samples, {})[name] = pd.read_csv(out / "results.csv").drop(
+                columns=TIMING
+            )
             print(
                 f"{name:8s} x{ex['workers']}: {n} cases, wall {s['wall_s']:7.2f} s "
                 f"(first result {first:.2f} s, batch up to {ex['batch']}), "
@@ -95,8 +109,14 @@ def main(argv: list[str] | None = None) -> int:
                 f"{name}: {wall / (args.workers * wall0):.3f} of {args.workers} x serial "
                 f"(wall rates), {steady / (args.workers * steady0):.3f} (steady rates)"
             )
-    same = all(tables[n].equals(tables[names[0]]) for n in names)
-    print("results identical across executors" if same else "RESULTS DIFFER across executors")
+    same = True
+    for size, by_name in tables.items():
+        first, *rest = by_name
+        agree = all(by_name[n].equals(by_name[first]) for n in rest)
+        same &= agree
+        if rest:
+            verdict = "identical" if agree else "DIFFERENT"
+            print(f"{size} cases: results {verdict} across {', '.join(by_name)}")
     return 0 if same else 1
 
 
