@@ -65,9 +65,18 @@ def _rows_verdicts(res: CampaignResults, method: str) -> list[str]:
     from the row's numbers (a NaN is never a pass), the other requirements as recorded. So the
     report's counts and the gate's exit code cannot disagree.
     """
-    rows = res.method_rows(method)
     bounds, replaced = res.summary["bounds"], replaced_ids(res.summary)
-    return [row_judgement(row, bounds, replaced) for row in rows.to_dict("records")]
+
+    def judge(rows) -> list[str]:
+        # the columns the judge reads: the row's status, numbers and recorded requirements
+        cols = [c for c in rows.columns if not c.startswith(_UNJUDGED)]
+        return [row_judgement(row, bounds, replaced) for row in rows[cols].to_dict("records")]
+
+    return res.verdicts(method, judge)
+
+
+#: Column prefixes the gate's judge never reads (the drawn values, timings, EKF figures).
+_UNJUDGED = ("deviations.", "initial.", "sensors.", "mismatch.", "plant.", "guidance_step_ms.")
 
 
 def method_expectation(res: CampaignResults, method: str) -> tuple[str | None, bool | None]:

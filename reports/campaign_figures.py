@@ -13,6 +13,8 @@ from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
+from matplotlib.axes import Axes
+from matplotlib.colors import LinearSegmentedColormap
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
@@ -66,11 +68,145 @@ TERMINAL = (
 #: Above this many markers a scatter of the cases is drawn as a bitmap inside the SVG, so a
 #: figure's size stops growing with the cases (failed cases stay vector marks, one by one).
 RASTER_ABOVE = 2000
+#: Above this many finished cases a panel of one law's cases is a density (a hexbin of log
+#: counts) instead of one marker a case; the cases outside the bounds and the worst cases are
+#: still drawn one by one on top. Where several series share a panel (a comparison, the 3-D
+#: view) a seeded random :data:`SHOWN_CASES` of each is drawn instead, and the caption says so.
+DENSITY_ABOVE = 5000
+SHOWN_CASES = 3000
+#: Cases outside the bounds drawn as vector marks; beyond this many they join the bitmap.
+MAX_VECTOR_MARKS = 400
+#: An ECDF of more cases is drawn through this many evenly spaced quantiles plus its
+#: :data:`ECDF_TAIL` extreme cases at each end, exactly: the same curve at any resolution a
+#: page has, at a fixed size.
+ECDF_POINTS = 1500
+ECDF_TAIL = 300
 
 
 def dense(n: int) -> bool:
     """Whether a scatter of `n` case markers is rasterised (:data:`RASTER_ABOVE`)."""
     return n > RASTER_ABOVE
+
+
+def as_density(n: int) -> bool:
+    """Whether a panel of `n` cases of one law is drawn as a density (:data:`DENSITY_ABOVE`)."""
+    return n > DENSITY_ABOVE
+
+
+def shown(rows: pd.DataFrame, keep: int = SHOWN_CASES) -> pd.DataFrame:
+    """A seeded random `keep` of `rows` (all of them when there are fewer), in case order."""
+    if len(rows) <= keep:
+        return rows
+    pick = np.random.default_rng(0).choice(len(rows), size=keep, replace=False)
+    return rows.iloc[np.sort(pick)]
+
+
+def thin_ecdf(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices of a step ECDF worth drawing.
+
+    All of a small one; of a large one the :data:`ECDF_TAIL` cases at each end and
+    :data:`ECDF_POINTS` evenly spaced ones between.
+    """
+    n = len(x)
+    if n <= ECDF_POINTS + 2 * ECDF_TAIL:
+        return x, y
+    keep = np.unique(
+        np.concatenate(
+            [
+                np.arange(ECDF_TAIL),
+                np.linspace(ECDF_TAIL, n - ECDF_TAIL - 1, ECDF_POINTS).astype(int),
+                np.arange(n - ECDF_TAIL, n),
+            ]
+        )
+    )
+    return x[keep], y[keep]
+
+
+def density_map(colour: str) -> LinearSegmentedColormap:
+    """Light to `colour`: the counts of a hexbin in a law's own colour."""
+    return LinearSegmentedColormap.from_list(f"density {colour}", ["#F2F2F2", colour])
+
+
+def hexbin_cases(ax: Axes, x, y, colour: str, gridsize: int = 45) -> None:
+    """A density of the cases (log counts, empty cells left blank), as a bitmap in the SVG."""
+    ax.hexbin(
+        np.asarray(x, dtype=float),
+        np.asarray(y, dtype=float),
+        gridsize=gridsize,
+        bins="log",
+        mincnt=1,
+        cmap=density_map(colour),
+        linewidths=0,
+        rasterized=True,
+    )
+
+
+def outside_rows(rows: pd.DataFrame, bounds: dict) -> pd.DataFrame:
+    """The finished rows whose numbers lie outside Table 1's bounds (a NaN is outside)."""
+    cols = {c: k for c, k, _ in TERMINAL}
+    inside = np.ones(len(rows), dtype=bool)
+    for col, key in cols.items():
+        if col in rows:
+            v = np.abs(rows[col].to_numpy(dtype=float))
+            inside &= v <= float(bounds[key])
+    if "q_max_kpa" in rows:
+        inside &= rows["q_max_kpa"].to_numpy(dtype=float) <= float(bounds["q_max_kpa"])
+    return rows[~inside]
+
+
+def worst_rows(res: CampaignResults, method: str, rows: pd.DataFrame) -> pd.DataFrame:
+    """The rows of the summary's worst case of each quantity (``worst_case_id``)."""
+    stats = res.summary.get("methods", {}).get(method, {})
+    ids = stats.get("worst_case_id", {}) if isinstance(stats, dict) else {}
+    wanted = {int(v) for v in (ids or {}).values() if isinstance(v, int | float)}
+    return rows[rows["case_id"].isin(wanted)] if wanted and "case_id" in rows else rows.iloc[:0]
+
+
+#: The edge colour of a case outside the bounds drawn over a density.
+OUTSIDE_COLOUR = "#C62828"
+#: How a case drawn one by one over a density looks: outside the bounds; the worst of a quantity.
+OUTSIDE_MARK = {"s": 14, "facecolors": "none", "edgecolors": OUTSIDE_COLOUR, "lw": 0.9}
+WORST_MARK = {"s": 46, "marker": "*", "color": "black", "lw": 0}
+
+
+def mark_cases(
+    ax: Axes, outside: pd.DataFrame, worst: pd.DataFrame, columns: Sequence[str], **kw
+) -> None:
+    """Draw the cases outside the bounds and the worst cases one by one over a density.
+
+    `columns` name the axes' values (two, or three on a 3-D axes); `kw` may carry
+    ``transform_y`` (applied to the second column's values, e.g. ``np.abs``), the rest goes
+    to ``scatter``.
+    """
+    ty = kw.pop("transform_y", None) or (lambda v: v)
+    for z, (rows, style) in enumerate(((outside, OUTSIDE_MARK), (worst, WORST_MARK)), start=4):
+        if len(rows):
+            values = [rows[c].to_numpy(dtype=float) for c in columns]
+            values[1] = ty(values[1])
+            ax.scatter(*values, rasterized=len(rows) > MAX_VECTOR_MARKS, zorder=z, **style, **kw)
+
+
+def density_handles(n_shown: int, n: int, outside: int) -> list[Line2D]:
+    """Legend entries of a density view: what the colour, the rings and the stars are."""
+    handles = [
+        Line2D([], [], ls="", marker="h", ms=8, color="0.55", label=f"density of {n} cases (log)")
+    ]
+    if n_shown < n:
+        handles[0].set_label(f"density of {n} cases (log); 3-D view: a random {n_shown}")
+    if outside:
+        handles.append(
+            Line2D(
+                [],
+                [],
+                ls="",
+                marker="o",
+                mfc="none",
+                mec=OUTSIDE_COLOUR,
+                label=f"outside the bounds ({outside}), each case",
+            )  # fmt: skip
+        )
+    handles.append(Line2D([], [], ls="", marker="*", ms=9, color="black", label="worst case"))
+    return handles
 
 
 def _ok_rows(res: CampaignResults, method: str) -> pd.DataFrame:
@@ -103,7 +239,12 @@ def campaign_scatter(
     fig.suptitle(mpl_text(f"Terminal deviations over the cases: {method}"), wrap=True)
     ax3 = fig.add_subplot(rows, cols, 1, projection="3d")
     colour = method_colour(method)
-    for i, d in data:
+    # many cases of one result: a density, with the cases outside and the worst ones on top
+    density = len(data) == 1 and as_density(len(data[0][1]))
+    marks = [(outside_rows(d, b), worst_rows(results[i], method, d)) for i, d in data]
+    big = any(as_density(len(d)) for _, d in data)
+    for (i, d), (out, worst) in zip(data, marks, strict=True):
+        d = shown(d) if big else d
         ax3.scatter(
             *(d[c] for c, _, _ in TERMINAL),
             s=7,
@@ -113,6 +254,8 @@ def campaign_scatter(
             alpha=0.75,
             rasterized=dense(len(d)),
         )
+        if big:
+            mark_cases(ax3, out, worst, [c for c, _, _ in TERMINAL], depthshade=False)
     lims = [(-s, s) for s in span]
     _box3d(ax3, half, lims)
     for setter, (lo, hi) in zip((ax3.set_xlim, ax3.set_ylim, ax3.set_zlim), lims, strict=True):
@@ -141,17 +284,24 @@ def campaign_scatter(
                 lw=1.2,
             )
         )
-        for i, d in data:
-            ax.scatter(
-                d[TERMINAL[a][0]],
-                d[TERMINAL[c][0]],
-                s=8,
-                color=colour,
-                marker=result_marker(i),
-                alpha=0.75,
-                lw=0,
-                rasterized=dense(len(d)),
-            )
+        for (i, d), (out, worst) in zip(data, marks, strict=True):
+            xa, ya = TERMINAL[a][0], TERMINAL[c][0]
+            if density:
+                hexbin_cases(ax, d[xa], d[ya], colour)
+            else:
+                d = shown(d) if big else d
+                ax.scatter(
+                    d[xa],
+                    d[ya],
+                    s=8,
+                    color=colour,
+                    marker=result_marker(i),
+                    alpha=0.75,
+                    lw=0,
+                    rasterized=dense(len(d)),
+                )
+            if big:
+                mark_cases(ax, out, worst, (xa, ya))
         ax.set_xlim(-span[a], span[a])
         ax.set_ylim(-span[c], span[c])
         ax.set_xlabel(TERMINAL[a][2])
@@ -179,6 +329,16 @@ def campaign_scatter(
         ] + handles
     n = sum(len(d) for _, d in data)
     total = sum(len(r.method_rows(method)) for r in results)
+    if big:
+        n_out = sum(len(out) for out, _ in marks)
+        n_shown = sum(min(len(d), SHOWN_CASES) for _, d in data)
+        if density:
+            handles = density_handles(n_shown, n, n_out) + handles
+        else:
+            handles += density_handles(n_shown, n, n_out)[1:]
+            handles.append(
+                Line2D([], [], ls="", label=f"a random {SHOWN_CASES} of each result's cases")
+            )
     handles.insert(
         0,
         Line2D(
@@ -246,7 +406,7 @@ def campaign_distributions(
                 if col not in rows or not len(rows):
                     continue
                 v = rows[col].to_numpy(dtype=float)
-                x, y = _ecdf(np.abs(v) if log else v, len(res.method_rows(method)))
+                x, y = thin_ecdf(*_ecdf(np.abs(v) if log else v, len(res.method_rows(method))))
                 if log:
                     x = np.maximum(x, bound * 1e-6)
                 ls = method_linestyle(method) if len(results) == 1 else result_linestyle(i)
@@ -295,8 +455,9 @@ def campaign_robustness(results: Sequence[CampaignResults], narrow: bool = False
         x = np.sort(np.where(np.isfinite(r), r, -np.inf))
         y = np.arange(1, len(x) + 1) / len(x)
         ls = method_linestyle(m) if len(results) == 1 else result_linestyle(i)
-        ax.step(np.clip(x, lo, hi), y, where="post", color=method_colour(m), ls=ls, lw=1.8)
         below = int(np.sum(x < lo))
+        xs, ys = thin_ecdf(x, y)
+        ax.step(np.clip(xs, lo, hi), ys, where="post", color=method_colour(m), ls=ls, lw=1.8)
         if below:
             ax.annotate(
                 f"{m}: {below} of {len(x)} cases below {lo:.2g}",
@@ -348,31 +509,50 @@ def campaign_drivers(
     fig.suptitle(
         mpl_text(f"Terminal errors and q_max against {key}, per law under test"), wrap=True
     )
-    any_failed = False
+    any_failed = any_density = any_subset = False
+    n_outside = 0
     for g, (name, group) in enumerate(groups):
         for q, (col, bkey, ylabel, absolute) in enumerate(JUDGED):
             ax = grid[g * nrows + q, 0] if narrow else grid[q, g]
             top = 0.0
-            for i, res in enumerate(data):
-                for method in group:
-                    rows = res.method_rows(method)
-                    if col not in rows or not len(rows):
-                        continue
-                    ok = rows[rows["status"] == "ok"] if "status" in rows else rows
-                    y = ok[col].to_numpy(dtype=float)
-                    y = np.abs(y) if absolute else y
+            series = [
+                (i, res, method, ok)
+                for i, res in enumerate(data)
+                for method in group
+                for ok in [_ok_rows(res, method)]
+                if col in ok and len(ok)
+            ]
+            alone = len(series) == 1
+            for i, res, method, ok in series:
+                y = ok[col].to_numpy(dtype=float)
+                y = np.abs(y) if absolute else y
+                big = as_density(len(ok))
+                if big and alone:
+                    any_density = True
+                    hexbin_cases(ax, ok[key], y, method_colour(method), gridsize=30)
+                else:
+                    s = shown(ok) if big else ok
+                    shown_y = s[col].to_numpy(dtype=float)
                     ax.scatter(
-                        ok[key],
-                        y,
+                        s[key],
+                        np.abs(shown_y) if absolute else shown_y,
                         s=12,
                         color=method_colour(method),
                         marker=result_marker(i),
                         alpha=0.8,
                         lw=0,
-                        rasterized=dense(len(y)),
+                        rasterized=dense(len(s)),
                     )
-                    if np.isfinite(y).any():
-                        top = max(top, float(np.nanmax(y)))
+                    any_subset |= big
+                if big:
+                    out = outside_rows(ok, b)
+                    n_outside = max(n_outside, len(out))
+                    mark_cases(
+                        ax, out, worst_rows(res, method, ok), (key, col),
+                        transform_y=np.abs if absolute else None,
+                    )  # fmt: skip
+                if np.isfinite(y).any():
+                    top = max(top, float(np.nanmax(y)))
             bound = float(b[bkey])
             # the bound stays inside; a law far inside it keeps its own scale
             view_top = 1.12 * max(top, bound) if top >= 0.2 * bound else 1.15 * top
@@ -414,6 +594,12 @@ def campaign_drivers(
             if q == nrows - 1 or narrow:
                 ax.set_xlabel(mpl_text(key))
     extra = [Line2D([], [], color=BOUND_STYLE["color"], lw=1.0, label="bound")]
+    if any_density or any_subset:
+        n = max(len(_ok_rows(r, m)) for r in data for m in methods)
+        marks = density_handles(n, n, n_outside)
+        extra += marks if any_density else marks[1:]
+        if any_subset:
+            extra.append(Line2D([], [], ls="", label=f"shared panels: a random {SHOWN_CASES}"))
     if any_failed:
         extra.insert(
             0, Line2D([], [], ls="", marker="x", color="0.3", label="failed case (top edge)")

@@ -104,6 +104,10 @@ class CampaignResults:
     summary: dict
     results: pd.DataFrame
     cases: pd.DataFrame
+    # a report asks for a method's rows and verdicts many times: at 10^5 cases each is a copy
+    # of the table, or a judgement of every row
+    _rows: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    _verdicts: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     kind = "campaign"
 
@@ -118,8 +122,16 @@ class CampaignResults:
         return []
 
     def method_rows(self, method: str) -> pd.DataFrame:
-        """The rows of ``results`` for `method`."""
-        return self.results[self.results["method"] == method]
+        """The rows of ``results`` for `method` (one table, shared: do not modify it)."""
+        if method not in self._rows:
+            self._rows[method] = self.results[self.results["method"] == method]
+        return self._rows[method]
+
+    def verdicts(self, method: str, judge) -> list[str]:
+        """``judge(rows)`` of `method`'s rows, computed once (the report's verdict counts)."""
+        if method not in self._verdicts:
+            self._verdicts[method] = judge(self.method_rows(method))
+        return self._verdicts[method]
 
     @property
     def has_histories(self) -> bool:

@@ -59,3 +59,58 @@ def test_a_scatter_of_many_cases_does_not_grow_with_them(tmp_path):
 def test_a_few_cases_stay_vector_marks():
     assert not campaign_figures.dense(campaign_figures.RASTER_ABOVE)
     assert campaign_figures.dense(campaign_figures.RASTER_ABOVE + 1)
+
+
+def _outside_campaign(tmp_path, n: int, outside: list[int]):
+    """A campaign of `n` cases, those in `outside` beyond the dh bound, with its worst ids."""
+    res = _campaign(tmp_path, n)
+    rows = res.results
+    rows.loc[rows["case_id"].isin(outside), "terminal.dh_m"] = 900.0
+    worst = int(rows.loc[rows["terminal.dv_mps"].abs().idxmax(), "case_id"])
+    res.summary["methods"]["proposed"]["worst_case_id"] = {"dh_m": outside[0], "dv_mps": worst}
+    return res
+
+
+def test_many_cases_are_a_density_with_each_outside_case_drawn_on_top(tmp_path):
+    from matplotlib.collections import PathCollection, PolyCollection
+
+    n = campaign_figures.DENSITY_ABOVE + 500
+    outside = [3, 77, 1234, n - 1]
+    fig = campaign_figures.campaign_scatter([_outside_campaign(tmp_path, n, outside)], "proposed")
+    projections = [ax for ax in fig.axes if ax.name != "3d"]
+    assert len(projections) == 3
+    for ax in projections:
+        hexbins = [c for c in ax.collections if isinstance(c, PolyCollection)]
+        assert len(hexbins) == 1 and hexbins[0].get_rasterized()
+        assert hexbins[0].get_array().sum() == n  # every finished case counted once
+        marks = [c for c in ax.collections if isinstance(c, PathCollection)]
+        # the outside cases, one vector mark each, then the two worst cases
+        assert [len(c.get_offsets()) for c in marks] == [len(outside), 2]
+        assert not marks[0].get_rasterized()
+
+
+def test_a_few_thousand_cases_keep_their_markers(tmp_path):
+    from matplotlib.collections import PolyCollection
+
+    res = _campaign(tmp_path, campaign_figures.DENSITY_ABOVE)
+    fig = campaign_figures.campaign_scatter([res], "proposed")
+    for ax in fig.axes:
+        assert not [c for c in ax.collections if isinstance(c, PolyCollection)]
+
+
+def test_a_thinned_ecdf_keeps_its_ends_and_stays_within_a_step_of_the_exact_one():
+    rng = np.random.default_rng(4)
+    n = 100_000
+    x = np.sort(rng.lognormal(size=n))
+    y = np.arange(1, n + 1) / n
+    xs, ys = campaign_figures.thin_ecdf(x, y)
+    tail = campaign_figures.ECDF_TAIL
+    assert len(xs) <= campaign_figures.ECDF_POINTS + 2 * tail
+    assert np.array_equal(xs[:tail], x[:tail]) and np.array_equal(xs[-tail:], x[-tail:])
+    # the drawn step curve (held from each kept vertex) against the exact one, at every case
+    drawn = ys[np.searchsorted(xs, x, side="right") - 1]
+    gap = (n - 2 * tail) / (campaign_figures.ECDF_POINTS - 1) / n
+    assert np.max(y - drawn) <= gap + 1e-12
+    assert np.all(drawn <= y)
+    small = x[:1000]
+    assert campaign_figures.thin_ecdf(small, y[:1000])[0] is small
