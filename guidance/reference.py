@@ -28,18 +28,18 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.interpolate import CubicSpline
-from scipy.optimize import minimize
 
-from guidance.atmosphere import range_error, us76
-from guidance.core import atmosphere as _core_atmosphere
-from guidance.core import plant as _core
-from guidance.core import tables as _core_tables
-from guidance.core.errors import raise_status
 from guidance.settings import ReferenceSettings
-from guidance.vehicle import GhameModel
+
+# scipy and the compiled core are imported where they are used: a campaign's driver reads
+# and checks a reference (this module's data class) without loading either (issue 21).
+if TYPE_CHECKING:
+    from scipy.interpolate import CubicSpline
+
+    from guidance.vehicle import GhameModel
 
 _ZERO_BETA = np.zeros(4)
 
@@ -87,6 +87,8 @@ class Reference:
 def interp_columns(t: float | np.ndarray, grid: np.ndarray, values: np.ndarray) -> np.ndarray:
     """Linear interpolation of every column of ``values`` (shape (N, k)) on ``grid`` at ``t``."""
     # One compiled call (guidance.core.tables.interp_columns) computing np.interp's numbers.
+    from guidance.core import tables as _core_tables
+
     if isinstance(t, (float, int)):  # the common scalar case without numpy's conversions
         return _core_tables.interp_columns(np.array([float(t)]), _vec(grid), _vec(values))[0]
     scalar = np.ndim(t) == 0
@@ -98,6 +100,8 @@ def interp_columns(t: float | np.ndarray, grid: np.ndarray, values: np.ndarray) 
 
 def initial_state(model: GhameModel, s: ReferenceSettings) -> np.ndarray:
     """Start state ``[h, v, gamma, m]`` from the settings (v from Mach at h0)."""
+    from guidance.atmosphere import us76
+
     return np.array([s.h0_m, s.mach0 * us76(s.h0_m)[3], s.gamma0_rad, s.m0_kg])
 
 
@@ -106,6 +110,9 @@ def rk4_step(model: GhameModel, x: np.ndarray, u: np.ndarray, beta: np.ndarray, 
 
     Computed by the compiled kernel :func:`guidance.core.plant.rk4_step`.
     """
+    from guidance.core import plant as _core
+    from guidance.core.errors import raise_status
+
     status, bad, x_new = _core.rk4_step(
         model.arrays,
         *(float(c) for c in x[:4]),
@@ -119,6 +126,8 @@ def rk4_step(model: GhameModel, x: np.ndarray, u: np.ndarray, beta: np.ndarray, 
 
 
 def _splines(knots: np.ndarray, s: ReferenceSettings) -> tuple[CubicSpline, CubicSpline]:
+    from scipy.interpolate import CubicSpline
+
     t_knots = np.linspace(0.0, s.duration_s, s.n_knots)
     alpha = CubicSpline(t_knots, knots[: s.n_knots], bc_type="natural")
     throttle = CubicSpline(t_knots, knots[s.n_knots :], bc_type="natural")
@@ -142,6 +151,9 @@ def simulate(
     model: GhameModel, x0: np.ndarray, t: np.ndarray, u: np.ndarray, beta: np.ndarray = _ZERO_BETA
 ) -> np.ndarray:
     """RK4 on grid ``t`` with control ``u[k]`` held over [t[k], t[k+1]]; returns shape (N, 4)."""
+    from guidance.core import plant as _core
+    from guidance.core.errors import raise_status
+
     status, bad, xs = _core.simulate(model.arrays, _vec(x0), _vec(t), _vec(u), _vec(beta))
     raise_status(status, bad, model)
     return xs
@@ -153,6 +165,9 @@ def _vec(a) -> np.ndarray:
 
 def _density_sound_profile(h_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """US76 density and speed of sound along ``h_m`` (one compiled call)."""
+    from guidance.atmosphere import range_error
+    from guidance.core import atmosphere as _core_atmosphere
+
     status, bad, rho, a = _core_atmosphere.density_profile(_vec(h_m))
     if status:
         raise range_error(bad)
@@ -182,6 +197,10 @@ def generate_reference(
     RuntimeError
         If SLSQP does not meet the constraints.
     """
+    from scipy.optimize import minimize
+
+    from guidance.atmosphere import us76
+
     s = settings
     x0 = initial_state(model, s)
     h_target = s.h0_m + s.target_dh_m

@@ -11,8 +11,9 @@ A dispersion names one scalar scenario key by its dotted file path (``deviations
 
 The samplers draw points of the unit hypercube [0, 1)^d, one coordinate per dispersion, which
 each marginal's inverse CDF (``ppf``) maps to values: ``lhs`` (Latin hypercube,
-``scipy.stats.qmc.LatinHypercube``), ``sobol`` (scrambled Sobol', ``scipy.stats.qmc.Sobol``;
-best with a power-of-two number of samples), ``random`` (``numpy.random.Generator.random``).
+:func:`latin_hypercube`, the numbers of ``scipy.stats.qmc.LatinHypercube``), ``sobol``
+(scrambled Sobol', ``scipy.stats.qmc.Sobol``; best with a power-of-two number of samples),
+``random`` (``numpy.random.Generator.random``).
 ``corners`` is not random: every 2^d combination of the range ends plus the centre. The range
 ends are ``low``/``high`` for ``uniform`` and ``truncnorm``, ``mean -/+ 3 std`` for ``normal``,
 the quantiles of the normal's -/+ 3 std (probabilities Phi(-/+3)) for ``lognormal``; the centre
@@ -223,13 +224,31 @@ def case_seed(root_seed: int, case_id: int) -> int:
     return int(np.random.SeedSequence([root_seed, case_id]).generate_state(1)[0])
 
 
+def latin_hypercube(n: int, d: int, rng: np.random.Generator) -> np.ndarray:
+    """`n` points of a random Latin hypercube in [0, 1)^d: each column one point per stratum.
+
+    Point i of column j is ``(p_ij - U_ij) / n`` with ``p_.j`` a random permutation of 1..n
+    and ``U`` uniform on [0, 1): the numbers of ``scipy.stats.qmc.LatinHypercube(d,
+    rng=rng).random(n)`` (scipy >= 1.15: its default strength 1, scrambled, not optimised,
+    drawn from a child of `rng`'s seed sequence), pinned here so that a case table does not
+    change with scipy's version, and so that drawing one does not import ``scipy.stats``
+    (about a second of a small campaign's start). `tests/unit/test_dispersions.py` checks the
+    two agree.
+    """
+    bits = rng.bit_generator
+    child = np.random.Generator(type(bits)(bits.seed_seq.spawn(1)[0]))
+    jitter = child.uniform(size=(n, d))
+    strata = np.tile(np.arange(1, n + 1), (d, 1))
+    for column in strata:
+        child.shuffle(column)
+    return (strata.T - jitter) / n
+
+
 def _unit_points(sampler: str, n: int, d: int, rng: np.random.Generator) -> np.ndarray:
     if d == 0:
         return np.zeros((n, 0))
     if sampler == "lhs":
-        from scipy.stats import qmc
-
-        return qmc.LatinHypercube(d, rng=rng).random(n)
+        return latin_hypercube(n, d, rng)
     if sampler == "sobol":
         from scipy.stats import qmc
 
