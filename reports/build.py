@@ -7,6 +7,8 @@ requested format, writing every file atomically.
 from __future__ import annotations
 
 import logging
+import multiprocessing as mp
+import os
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -136,16 +138,70 @@ def write_report(
     if report is None:
         report = build_document(results)
     try:
-        for fmt, path in targets.items():
-            if fmt == "html":
-                from reports.html import render_html
-
-                atomic_write_text(path, render_html(report, phone=phone))
-            else:
-                from reports.pdf import render_pdf
-
-                _atomic_write_bytes(path, render_pdf(report))
-            log.info("wrote %s", path)
+        _render_all(report, targets, phone)
     finally:
         report.close()
     return targets
+
+
+def _render(report, fmt: str, path: Path, phone: bool) -> None:
+    if fmt == "html":
+        from reports.html import render_html
+
+        atomic_write_text(path, render_html(report, phone=phone))
+    else:
+        from reports.pdf import render_pdf
+
+        _atomic_write_bytes(path, render_pdf(report))
+    log.info("wrote %s", path)
+
+
+def _render_all(report, targets: dict[str, Path], phone: bool) -> None:
+    """Write each format; with two, the PDF in a forked child while this process writes the HTML.
+
+    Drawing the figures is most of a report's time, and the two formats draw them apart, so
+    two cores halve the wait (a campaign of 10^5 cases; issue 21). The child shares the built
+    document by the fork (nothing is pickled) and sends back its exception, if any.
+    """
+    items = list(targets.items())
+    if len(items) < 2 or (os.cpu_count() or 1) < 2 or "fork" not in mp.get_all_start_methods():
+        for fmt, path in items:
+            _render(report, fmt, path, phone)
+        return
+    (fmt_child, path_child), rest = items[-1], items[:-1]
+    ctx = mp.get_context("fork")
+    receive, send = ctx.Pipe(duplex=False)
+    child = ctx.Process(
+        target=_render_in_child, args=(send, report, fmt_child, path_child, phone), daemon=True
+    )
+    child.start()
+    send.close()
+    try:
+        for fmt, path in rest:
+            _render(report, fmt, path, phone)
+    except BaseException:
+        child.terminate()
+        child.join()
+        raise
+    try:
+        error = receive.recv()
+    except EOFError:  # the child died without a word
+        error = None
+    child.join()
+    if isinstance(error, BaseException):
+        raise error
+    if child.exitcode != 0:
+        raise ResultsError(f"{path_child}: the {fmt_child} renderer died (exit {child.exitcode})")
+
+
+def _render_in_child(send, report, fmt: str, path: Path, phone: bool) -> None:
+    try:
+        _render(report, fmt, path, phone)
+    except BaseException as exc:  # noqa: BLE001 - handed to the parent, which raises it
+        try:
+            send.send(exc)
+        except Exception:  # noqa: BLE001 - an exception that does not pickle
+            send.send(ResultsError(f"{path}: {type(exc).__name__}: {exc}"))
+        os._exit(1)
+    send.send(None)
+    send.close()

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from harness.config.scenario import bounds_dict, scenario_from_dict
@@ -114,3 +116,43 @@ def test_a_thinned_ecdf_keeps_its_ends_and_stays_within_a_step_of_the_exact_one(
     assert np.all(drawn <= y)
     small = x[:1000]
     assert campaign_figures.thin_ecdf(small, y[:1000])[0] is small
+
+
+def test_the_pdf_is_drawn_in_a_second_process_beside_the_html(tmp_path, monkeypatch):
+    import reports.pdf
+    from reports.build import write_report
+
+    _campaign(tmp_path / "c", 12)
+    real, pids = reports.pdf.render_pdf, tmp_path / "pdf_pid"
+
+    def recorded(report):
+        pids.write_text(str(os.getpid()))
+        return real(report)
+
+    monkeypatch.setattr(reports.pdf, "render_pdf", recorded)
+    out = write_report([tmp_path / "c"], out=tmp_path / "r")
+    assert out["pdf"].read_bytes().startswith(b"%PDF")
+    assert out["html"].read_text().startswith("<!DOCTYPE html>")
+    assert int(pids.read_text()) != os.getpid()
+
+
+def test_an_error_while_drawing_the_pdf_reaches_the_caller(tmp_path, monkeypatch):
+    import pytest
+
+    import reports.pdf
+    from harness.errors import ResultsError
+    from reports.build import write_report
+
+    _campaign(tmp_path / "c", 12)
+
+    def broken(report):
+        raise ResultsError("the pdf broke")
+
+    monkeypatch.setattr(reports.pdf, "render_pdf", broken)
+    with pytest.raises(ResultsError, match="the pdf broke"):
+        write_report([tmp_path / "c"], out=tmp_path / "r")
+    assert not (tmp_path / "r.pdf").exists()
+
+    monkeypatch.setattr(reports.pdf, "render_pdf", lambda report: os._exit(3))
+    with pytest.raises(ResultsError, match=r"r2\.pdf: the pdf renderer died \(exit 3\)"):
+        write_report([tmp_path / "c"], out=tmp_path / "r2")
