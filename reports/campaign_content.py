@@ -15,7 +15,7 @@ import pandas as pd
 
 from harness.errors import ResultsError
 from harness.results.contract import confidence_text
-from harness.results.gate import replaced_ids, row_judgement
+from harness.results.gate import judged_columns, replaced_ids, row_judgement
 from reports import campaign_figures
 from reports.cells import (
     BOUND_ROWS,
@@ -68,15 +68,10 @@ def _rows_verdicts(res: CampaignResults, method: str) -> list[str]:
     bounds, replaced = res.summary["bounds"], replaced_ids(res.summary)
 
     def judge(rows) -> list[str]:
-        # the columns the judge reads: the row's status, numbers and recorded requirements
-        cols = [c for c in rows.columns if not c.startswith(_UNJUDGED)]
-        return [row_judgement(row, bounds, replaced) for row in rows[cols].to_dict("records")]
+        read = rows[judged_columns(rows.columns)].to_dict("records")
+        return [row_judgement(row, bounds, replaced) for row in read]
 
     return res.verdicts(method, judge)
-
-
-#: Column prefixes the gate's judge never reads (the drawn values, timings, EKF figures).
-_UNJUDGED = ("deviations.", "initial.", "sensors.", "mismatch.", "plant.", "guidance_step_ms.")
 
 
 def method_expectation(res: CampaignResults, method: str) -> tuple[str | None, bool | None]:

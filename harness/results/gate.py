@@ -49,6 +49,7 @@ __all__ = [
     "check_results",
     "format_check",
     "judge_table1",
+    "judged_columns",
     "replaced_ids",
     "row_judgement",
     "verdict_json",
@@ -236,6 +237,21 @@ def _true(x: Any) -> bool | None:
     if x is False or x in ("False", "false"):
         return False
     return None
+
+
+def judged_columns(columns: Iterable[str]) -> list[str]:
+    """The flat ``results.csv`` columns :func:`row_judgement` reads, of `columns`.
+
+    The status, Table 1's numbers, the commanded violation counts and each recorded
+    requirement's severity and satisfaction: a caller judging many rows (a report of 10^5
+    cases) hands the judge these alone.
+    """
+    read = {"status", *(f for _, f in JUDGED), *COMMANDED}
+    return [
+        c
+        for c in columns
+        if c in read or (c.startswith("requirements.") and c.endswith((".severity", ".satisfied")))
+    ]
 
 
 def row_judgement(

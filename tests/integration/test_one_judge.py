@@ -177,3 +177,29 @@ def test_bad_levels_are_one_line_exit_2(tmp_path, capsys, args, match):
     assert cli.main(["check", str(d), *args]) == 2
     err = capsys.readouterr().err.strip()
     assert match in err and "\n" not in err, f"expected one line with {match!r}, got {err!r}"
+
+
+def test_the_judge_needs_only_its_judged_columns(rows):
+    """A report judges 10^5 rows on :func:`judged_columns` alone: the same verdicts."""
+    from harness.results.gate import judged_columns, row_judgement
+
+    recorded = {  # as a campaign row records them: the numbers and the verdict of each
+        f"requirements.{rid}.{k}": v
+        for rid in ("dh_m", "q_alpha_product")
+        for k, v in (("robustness", 0.5), ("satisfied", "True"), ("severity", "fail"))
+    }
+    flat = [dict(flatten(dict(r, method="proposed")), **recorded) for r in rows]
+    for sev in ("warn", "fail"):
+        one = dict(flat[0])
+        rid = "requirements.q_alpha_product"
+        one.update({f"{rid}.severity": sev, f"{rid}.satisfied": "False"})
+        flat.append(one)
+    verdicts = set()
+    for row in flat:
+        kept = {k: row[k] for k in judged_columns(row)}
+        assert len(kept) < len(row)
+        for replaced in (frozenset(), frozenset({"dh_m"})):
+            full = row_judgement(row, B, replaced)
+            assert row_judgement(kept, B, replaced) == full, row
+            verdicts.add(full)
+    assert verdicts == {"PASS", "WARN", "FAIL"}
