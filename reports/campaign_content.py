@@ -709,13 +709,22 @@ def campaign_sections(results: Sequence[CampaignResults]) -> list[Section]:
     )
     b = results[0].summary["bounds"]
     box = f"±{b['dh_m']:g} m, ±{b['dv_mps']:g} m/s, ±{b['dgamma_deg']:g} deg"
+    many = any(campaign_figures.as_density(len(r.results)) for r in results)
+    density = (
+        f" Above {campaign_figures.DENSITY_ABOVE} cases a law's panel is a density (hexagons "
+        "coloured by the log of their count), with each case outside the bounds (a ring) and "
+        "the worst case of each quantity (a star) drawn on top; a panel several series share, "
+        f"and the 3-D view, show a seeded random {campaign_figures.SHOWN_CASES} of each."
+        if many
+        else ""
+    )
     with figure_style():
         for method in dict.fromkeys(m for r in results for m in r.methods):
             block = report_figure(
                 campaign_figures.campaign_scatter,
                 f"Terminal deviations: {method}",
                 f"Each finished case of {method}: 3-D scatter and its three projections, "
-                f"with the Table 1 tolerance box ({box}).",
+                f"with the Table 1 tolerance box ({box}).{density}",
                 results,
                 method,
             )
@@ -749,7 +758,7 @@ def campaign_sections(results: Sequence[CampaignResults]) -> list[Section]:
                 f"|Δh|, |ΔV|, |Δγ| and q_max of every finished case against the drawn {key}: "
                 "one column per law under test, each on its own scale, and the comparison laws "
                 "in the last; the bound is drawn where it is in view (named where it is not); "
-                "failed cases are crosses on the top edge.",
+                f"failed cases are crosses on the top edge.{density}",
                 results,
                 key,
             )

@@ -136,7 +136,8 @@ def hexbin_cases(ax: Axes, x, y, colour: str, gridsize: int = 45) -> None:
         bins="log",
         mincnt=1,
         cmap=density_map(colour),
-        linewidths=0,
+        linewidths=0.3,  # each hexagon's own colour: no seams between them
+        edgecolors="face",
         rasterized=True,
     )
 

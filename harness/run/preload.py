@@ -14,6 +14,7 @@ Importing it elsewhere only loads what a case would.
 from __future__ import annotations
 
 import os
+import sys
 
 import guidance.dynamics  # noqa: F401 - imported by the point-mass plant on first use
 import harness.config.reference_io  # noqa: F401
@@ -35,6 +36,29 @@ def _load_numba_context() -> None:
 
 
 _load_numba_context()
+
+#: The environment variable that, set, decides whether a Dask worker profiles (Dask's own).
+DASK_PROFILE_ENV = "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED"
+
+
+def _no_dask_profiler() -> None:
+    """In a Dask worker, turn off Dask's statistical profiler before the worker starts it.
+
+    It samples the task thread's stack every 10 ms from the worker's event loop, which takes
+    the GIL from the running case each time: 58 against 62 cases/s on 2 workers here
+    (benchmarks/campaign_throughput.py, 4000 cases), a 7 % loss on a campaign of CPU-bound
+    tasks. A worker imports its preload modules before it reads this setting, so this takes
+    effect for ``LocalCluster`` and ``dask worker --preload harness.run.preload`` alike; set
+    the variable :data:`DASK_PROFILE_ENV` to decide for yourself (the dashboard's profile page).
+    """
+    if "distributed" not in sys.modules or DASK_PROFILE_ENV in os.environ:
+        return  # not a Dask worker (the process pool's forkserver), or the user decided
+    import dask
+
+    dask.config.set({"distributed.worker.profile.enabled": False})
+
+
+_no_dask_profiler()
 
 
 def core_dispatchers() -> list:

@@ -41,6 +41,21 @@ def test_workers_start_with_the_case_modules_already_imported(executor):
         assert r["loaded"] == list(WARM), f"expected {WARM} preloaded, worker had {r['loaded']}"
 
 
+def _dask_profiling(task: dict) -> bool:
+    """A Dask task: whether its worker runs Dask's statistical profiler."""
+    from distributed import get_worker
+
+    return "profile" in get_worker().periodic_callbacks
+
+
+def test_dask_workers_do_not_profile_the_cases():
+    # the profiler takes the GIL from the case every 10 ms: 7 % of a campaign's throughput
+    pool = make_executor("dask", 2)
+    pool.start()
+    profiling = [r for _, r in pool.run(_dask_profiling, ({"i": i} for i in range(4)))]
+    assert profiling == [False] * 4, profiling
+
+
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
