@@ -99,6 +99,7 @@ __all__ = [
     "absolute_paths",
     "build_cases",
     "case_scenario_dict",
+    "batch_tasks",
     "case_task",
     "flatten",
     "rebuild",
@@ -406,7 +407,8 @@ def run_batch(batch: dict[str, Any]) -> list[dict[str, Any]]:
     Parameters
     ----------
     batch : dict
-        ``cases``: a list of :func:`run_case` tasks.
+        ``portable`` (what every case shares, the base scenario once: see :func:`case_task`)
+        and ``cases``: ``(case_id, seed, values)`` of each case (:func:`batch_tasks`).
 
     Returns
     -------
@@ -415,7 +417,7 @@ def run_batch(batch: dict[str, Any]) -> list[dict[str, Any]]:
         per-method isolation) is its own failed record; the batch's other cases still run.
     """
     records = []
-    for task in batch["cases"]:
+    for task in batch_tasks(batch):
         try:
             records.append(run_case(task))
         except Exception as exc:  # noqa: BLE001 - one case's bug is that case's failure
@@ -959,6 +961,18 @@ def case_task(
     return task
 
 
+def batch_tasks(batch: dict[str, Any]) -> Iterator[dict[str, Any]]:
+    """The :func:`run_case` tasks of an executor task, each case's scenario built here.
+
+    A batch carries the base scenario once and each case's drawn values, not a scenario a
+    case: Dask keeps the last thousand messages of each connection, so a task of 39 full
+    scenarios (about 10 kB each) grew a 10^5-case campaign's client by 11 kB a case.
+    """
+    portable = batch["portable"]
+    for case_id, seed, values in batch["cases"]:
+        yield case_task(portable, case_id, seed, values)
+
+
 def _batches(run: _Run) -> Iterator[dict[str, Any]]:
     """The executor's tasks: batches of consecutive cases, each sized when it is sent."""
     todo = run.todo
@@ -966,13 +980,10 @@ def _batches(run: _Run) -> Iterator[dict[str, Any]]:
     while i < len(todo):
         tic = time.perf_counter()
         size = run.batcher.size(len(todo) - i, run.pool.workers)
-        batch = [
-            case_task(run.portable, c, int(run.cases.seeds[c]), run.cases.row(c))
-            for c in todo[i : i + size]
-        ]
+        cases = [(int(c), int(run.cases.seeds[c]), run.cases.row(c)) for c in todo[i : i + size]]
         i += size
         run.dispatch_s += time.perf_counter() - tic
-        yield {"case_id": batch[0]["case_id"], "cases": batch}
+        yield {"case_id": cases[0][0], "portable": run.portable, "cases": cases}
 
 
 def _loop(run: _Run) -> None:
@@ -987,7 +998,7 @@ def _loop(run: _Run) -> None:
             if run.first_result_s is None:
                 run.first_result_s = tic - run.t_run
             if isinstance(result, BaseException):
-                result = [failed_record(t, result, run.methods, bounds) for t in task["cases"]]
+                result = [failed_record(t, result, run.methods, bounds) for t in batch_tasks(task)]
             append_many(fh, result)
             for record in result:
                 run.batcher.observe(record.get("case_wall_s"))
