@@ -107,10 +107,9 @@ def run(args: argparse.Namespace) -> int:
     warm_up(args.executor)
     from tqdm import tqdm
 
-    from harness.cli.warmup import compile_first
+    from harness.cli.warmup import compile_once_for_workers
     from harness.config.dispersions import MAX_CASES
     from harness.config.scenario import load_scenario
-    from harness.config.vehicle_data import load_ghame3
     from harness.run.campaign import discard_empty, format_campaign, run_campaign
     from harness.run.executors import ExecutorError
     from harness.run.options import process_started_s
@@ -146,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
     created = not out.exists()
     with locked(out):
         # A cold cache compiles here once, not in every worker at once (they load it).
-        compile_first(scenario, load_ghame3(), ref, methods or scenario.methods, quiet=args.quiet)
+        compile_once_for_workers(scenario, ref, methods or scenario.methods, quiet=args.quiet)
         try:
             summary = run_campaign(
                 scenario,

@@ -71,9 +71,8 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from harness.cli.campaign import interrupted
-    from harness.cli.warmup import compile_first
+    from harness.cli.warmup import compile_once_for_workers
     from harness.config.scenario import load_scenario
-    from harness.config.vehicle_data import load_ghame3
     from harness.run.preflight import preflight
     from harness.studies.ladder import LADDER_FILE, format_ladder, run_ladder
 
@@ -93,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     ref = preflight(scenario)
     out = output_dir(args.out, scenario.name, "ladder", overwrite=args.overwrite, suffix="_ladder")
     with locked(out):
-        compile_first(scenario, load_ghame3(), ref, methods or scenario.methods, quiet=args.quiet)
+        compile_once_for_workers(scenario, ref, methods or scenario.methods, quiet=args.quiet)
         bar = tqdm(desc=f"{scenario.name} ladder", unit="run", disable=args.quiet, leave=False)
         flown = [0]
 

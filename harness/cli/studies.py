@@ -95,9 +95,8 @@ def run_study(
     from tqdm import tqdm
 
     from harness.cli.campaign import interrupted
-    from harness.cli.warmup import compile_first
+    from harness.cli.warmup import compile_once_for_workers
     from harness.config.scenario import load_scenario
-    from harness.config.vehicle_data import load_ghame3
     from harness.run.preflight import preflight
 
     if args.resume and args.overwrite:
@@ -110,7 +109,7 @@ def run_study(
     ref = preflight(scenario)
     out = output_dir(args.out, scenario.name, kind, overwrite=args.overwrite, suffix=f"_{kind}")
     with locked(out):
-        compile_first(scenario, load_ghame3(), ref, methods or scenario.methods, quiet=args.quiet)
+        compile_once_for_workers(scenario, ref, methods or scenario.methods, quiet=args.quiet)
         bar = tqdm(desc=f"{scenario.name} {kind}", unit="run", disable=args.quiet, leave=False)
         flown = [0]  # a disabled (--quiet) bar does not count
 

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 
 from harness.cli.options import QUIET
 
-__all__ = ["add_parser", "compile_first", "run"]
+__all__ = ["add_parser", "compile_first", "compile_once_for_workers", "run"]
 
 
 def compile_first(
@@ -43,6 +43,7 @@ def compile_first(
     dict
         ``{method: compile_s}`` (see :func:`harness.run.warmup.warm_up`).
     """
+    from harness.run.warm_record import record_warm
     from harness.run.warmup import compile_announcement, core_state, warm_up
 
     state = core_state()
@@ -71,10 +72,30 @@ def compile_first(
         started.append(method)
 
     try:
-        return warm_up(scenario, model, ref, methods, on_method=step, on_first_compile=announce)
+        compile_s = warm_up(
+            scenario, model, ref, methods, on_method=step, on_first_compile=announce
+        )
     finally:
         for bar in bars:
             bar.close()
+    record_warm(scenario.plant.type, methods)
+    return compile_s
+
+
+def compile_once_for_workers(scenario, ref, methods: Sequence[str], *, quiet: bool = False) -> None:
+    """:func:`compile_first` in a driver whose cases fly in workers, unless the cache is warm.
+
+    A cold cache then compiles once, here, and the workers load it; a cache a warm-up of the
+    same plant and methods already filled (:func:`harness.run.warm_record.is_warm`) is left
+    to the workers, which load it on their first case: the driver does not import numba.
+    """
+    from harness.run.warm_record import is_warm
+
+    if is_warm(scenario.plant.type, methods):
+        return
+    from harness.config.vehicle_data import load_ghame3
+
+    compile_first(scenario, load_ghame3(), ref, methods, quiet=quiet)
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
