@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 from scipy.stats import qmc
 
 from harness.config.dispersions import latin_hypercube
+from tests.fixtures.imports import imported_by
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2023, 2**63 + 5])
@@ -38,11 +36,8 @@ def test_each_column_has_one_point_in_each_stratum():
 
 def test_drawing_a_uniform_campaign_imports_no_scipy():
     code = (
-        "import sys\n"
         "from harness.config.scenario import load_scenario\n"
         "from harness.run.campaign import build_cases\n"
         "build_cases(load_scenario('scenarios/paper_montecarlo.toml'))\n"
-        "print(sorted(m for m in ('scipy', 'numba', 'pandas') if m in sys.modules))\n"
     )
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert done.stdout.strip() == "[]", done.stdout + done.stderr
+    assert imported_by(code) == []

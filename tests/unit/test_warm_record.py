@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import os
-import subprocess
-import sys
 
 import pytest
 
 from harness.cli import warmup as cli_warmup
 from harness.run import warm_record
+from tests.fixtures.imports import imported_by
 
 
 @pytest.fixture
@@ -75,11 +74,6 @@ def test_the_driver_warms_up_only_a_cache_no_warm_up_filled(tmp_path, monkeypatc
 
 
 def test_checking_the_record_imports_no_numba():
-    code = (
-        "import sys\n"
-        "from harness.run.warm_record import is_warm\n"
-        "is_warm('point_mass', ['proposed'])\n"
-        "print('numba' in sys.modules)\n"
-    )
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert done.stdout.strip() == "False", done.stdout + done.stderr
+    code = "from harness.run.warm_record import is_warm\nis_warm('point_mass', ['proposed'])\n"
+    assert imported_by(code) == []
+    assert "numba" in imported_by("import harness.run.warmup")  # the probe sees an import
