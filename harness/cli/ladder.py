@@ -8,7 +8,6 @@ compile announced, Ctrl-C and SIGTERM ending with the finished runs kept.
 from __future__ import annotations
 
 import argparse
-import time
 from pathlib import Path
 
 from harness.cli.options import (
@@ -19,13 +18,10 @@ from harness.cli.options import (
     RESUME,
     SCENARIO,
     add_out,
-    execution_options,
     int_at_least,
     methods_arg,
 )
-from harness.cli.output import locked, output_dir
 from harness.cli.report import print_written, write_checked
-from harness.errors import HarnessError
 
 __all__ = ["add_parser", "run"]
 
@@ -68,54 +64,30 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 
 def run(args: argparse.Namespace) -> int:
     """Run the ladder; print its table. 0 when it finished (a study reports, it does not gate)."""
-    from tqdm import tqdm
-
-    from harness.cli.campaign import interrupted
-    from harness.cli.warmup import compile_once_for_workers
-    from harness.config.scenario import load_scenario
-    from harness.run.preflight import preflight
+    from harness.cli.studies import fly_study
     from harness.studies.ladder import LADDER_FILE, format_ladder, run_ladder
 
-    if args.resume and args.overwrite:
-        raise HarnessError("--resume and --overwrite: give one (continue, or start again)")
     formats = None
     if args.report is not None:
         from reports.build import parse_formats
 
         formats = parse_formats(args.report or None)
     methods = methods_arg(args.methods)
-    try:
-        absolute = Path(args.scenario).resolve()
-    except (OSError, RuntimeError) as exc:  # RuntimeError: a symlink loop (Python < 3.13)
-        raise HarnessError(f"{args.scenario}: cannot resolve the path: {exc}") from None
-    scenario = load_scenario(absolute)
-    ref = preflight(scenario)
-    out = output_dir(args.out, scenario.name, "ladder", overwrite=args.overwrite, suffix="_ladder")
-    with locked(out):
-        compile_once_for_workers(scenario, ref, methods or scenario.methods, quiet=args.quiet)
-        bar = tqdm(desc=f"{scenario.name} ladder", unit="run", disable=args.quiet, leave=False)
-        flown = [0]
 
-        def progress(n_run: int, n_failed: int) -> None:
-            flown[0] = n_run
-            bar.update(n_run - bar.n)
-            bar.set_postfix_str(f"failed {n_failed}", refresh=False)
+    def call(scenario, out: Path, options, announce) -> dict:
+        return run_ladder(
+            scenario,
+            out,
+            methods=methods,
+            seeds=args.seeds,
+            remove_one=args.remove_one,
+            options=options,
+        )
 
-        tic = time.perf_counter()
-        try:
-            doc = run_ladder(
-                scenario,
-                out,
-                methods=methods,
-                seeds=args.seeds,
-                remove_one=args.remove_one,
-                options=execution_options(args, progress),
-            )
-        except KeyboardInterrupt:
-            return interrupted(out, "run", "study")
-        finally:
-            bar.close()
-    print(f"{flown[0]} runs flown in {time.perf_counter() - tic:.1f} s ({args.executor})")
+    done = fly_study(args, "ladder", call, methods or ())
+    if isinstance(done, int):
+        return done
+    out, doc = done
     print(format_ladder(doc))
     print(f"\nresults: {out}/{LADDER_FILE}")
     if formats is not None:

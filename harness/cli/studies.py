@@ -92,6 +92,34 @@ def run_study(
     tuple or int
         The study folder and its document; or the exit code after Ctrl-C or SIGTERM.
     """
+
+    def call(scenario, out: Path, options, announce: Callable[[str], None]) -> dict:
+        return study(
+            scenario,
+            out,
+            options=options,
+            clip=args.clip,
+            announce=announce,
+            requirements=requirement_ids(args.requirement),
+        )
+
+    return fly_study(args, kind, call, methods)
+
+
+def fly_study(
+    args: argparse.Namespace, kind: str, call: Callable[..., dict], methods: tuple[str, ...]
+) -> tuple[Path, dict] | int:
+    """Fly a study (or the ladder) under one progress bar: the one command path they share.
+
+    Reads and checks ``args.scenario``, makes and locks ``DIR`` (``--out``, default
+    ``results/<scenario>_<kind>``), warms the core once for the workers, then calls
+    ``call(scenario, out, options, announce)`` and prints the runs flown.
+
+    Returns
+    -------
+    tuple or int
+        The study folder and its document; or the exit code after Ctrl-C or SIGTERM.
+    """
     from tqdm import tqdm
 
     from harness.cli.campaign import interrupted
@@ -120,13 +148,11 @@ def run_study(
 
         tic = time.perf_counter()
         try:
-            doc = study(
+            doc = call(
                 scenario,
                 out,
-                options=execution_options(args, progress),
-                clip=args.clip,
-                announce=lambda line: bar.write(line, file=sys.stderr),
-                requirements=requirement_ids(args.requirement),
+                execution_options(args, progress),
+                lambda line: bar.write(line, file=sys.stderr),
             )
         except KeyboardInterrupt:
             return interrupted(out, "run", "study")
