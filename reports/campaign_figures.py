@@ -510,6 +510,9 @@ def campaign_drivers(
     fig.suptitle(
         mpl_text(f"Terminal errors and q_max against {key}, per law under test"), wrap=True
     )
+    # each law's finished rows and those outside the bounds, once for all its panels
+    ok_rows = {(i, m): _ok_rows(res, m) for i, res in enumerate(data) for m in methods}
+    outside = {k: outside_rows(ok, b) for k, ok in ok_rows.items() if as_density(len(ok))}
     any_failed = any_density = any_subset = False
     n_outside = 0
     for g, (name, group) in enumerate(groups):
@@ -520,7 +523,7 @@ def campaign_drivers(
                 (i, res, method, ok)
                 for i, res in enumerate(data)
                 for method in group
-                for ok in [_ok_rows(res, method)]
+                for ok in [ok_rows[i, method]]
                 if col in ok and len(ok)
             ]
             alone = len(series) == 1
@@ -546,7 +549,7 @@ def campaign_drivers(
                     )
                     any_subset |= big
                 if big:
-                    out = outside_rows(ok, b)
+                    out = outside[i, method]
                     n_outside = max(n_outside, len(out))
                     mark_cases(
                         ax, out, worst_rows(res, method, ok), (key, col),
@@ -596,7 +599,7 @@ def campaign_drivers(
                 ax.set_xlabel(mpl_text(key))
     extra = [Line2D([], [], color=BOUND_STYLE["color"], lw=1.0, label="bound")]
     if any_density or any_subset:
-        n = max(len(_ok_rows(r, m)) for r in data for m in methods)
+        n = max(len(ok) for ok in ok_rows.values())
         marks = density_handles(n, n, n_outside)
         extra += marks if any_density else marks[1:]
         if any_subset:
