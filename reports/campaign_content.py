@@ -15,7 +15,6 @@ import pandas as pd
 
 from harness.errors import ResultsError
 from harness.results.contract import confidence_text
-from harness.results.gate import judged_columns, replaced_ids, row_judgement
 from reports import campaign_figures
 from reports.cells import (
     BOUND_ROWS,
@@ -56,22 +55,6 @@ def _finished(stats: dict) -> tuple[int, int]:
     n = int(stats.get("n_cases", 0) or 0)
     done = stats.get("n_finished", stats.get("n_ok", 0))
     return int(done or 0), n
-
-
-def _rows_verdicts(res: CampaignResults, method: str) -> list[str]:
-    """PASS/WARN/FAIL of each (case, method) row, by the gate's own judge.
-
-    :func:`harness.results.gate.row_judgement`, as ``harness check`` decides: Table 1 again
-    from the row's numbers (a NaN is never a pass), the other requirements as recorded. So the
-    report's counts and the gate's exit code cannot disagree.
-    """
-    bounds, replaced = res.summary["bounds"], replaced_ids(res.summary)
-
-    def judge(rows) -> list[str]:
-        read = rows[judged_columns(rows.columns)].to_dict("records")
-        return [row_judgement(row, bounds, replaced) for row in read]
-
-    return res.verdicts(method, judge)
 
 
 def method_expectation(res: CampaignResults, method: str) -> tuple[str | None, bool | None]:
@@ -120,7 +103,7 @@ def verdict_campaign(results: Sequence[CampaignResults]) -> Section:
                 continue
             s = _stats(res, method)
             done, n = _finished(s)
-            verdicts = _rows_verdicts(res, method)
+            verdicts = res.verdicts(method)
             counts = {v: verdicts.count(v) for v in ("PASS", "WARN", "FAIL")}
             if not verdicts:
                 within = int(s.get("n_within_bounds", 0) or 0)
@@ -416,7 +399,7 @@ def _campaign_tables(results: Sequence[CampaignResults]) -> list:
             head = [Cell(method)] + ([Cell(res.label)] if compare else [])
             done, n = _finished(s)
             n_failed = n - done
-            within = sum(v != "FAIL" for v in _rows_verdicts(res, method))
+            within = sum(v != "FAIL" for v in res.verdicts(method))
             finished = Cell(f"{done} of {n}", "pass" if done == n else "fail", numeric=True)
             summary_rows.append(
                 head

@@ -17,6 +17,7 @@ import pandas as pd
 
 from harness.errors import ResultsError
 from harness.results.contract import REQUIRED_RUN_FIELDS, RESULTS, SUMMARY, read_summary
+from harness.results.gate import judged_columns, replaced_ids, row_judgement
 
 __all__ = ["CampaignResults", "RunResults", "load_results", "select_methods"]
 
@@ -127,10 +128,20 @@ class CampaignResults:
             self._rows[method] = self.results[self.results["method"] == method]
         return self._rows[method]
 
-    def verdicts(self, method: str, judge) -> list[str]:
-        """``judge(rows)`` of `method`'s rows, computed once (the report's verdict counts)."""
+    def verdicts(self, method: str) -> list[str]:
+        """PASS/WARN/FAIL of each of `method`'s rows, by the gate's own judge, computed once.
+
+        :func:`harness.results.gate.row_judgement`, as ``harness check`` decides: Table 1
+        again from the row's numbers (a NaN is never a pass), the other requirements as
+        recorded, read from the columns the judge reads
+        (:func:`~harness.results.gate.judged_columns`). So the report's counts and the gate's
+        exit code cannot disagree.
+        """
         if method not in self._verdicts:
-            self._verdicts[method] = judge(self.method_rows(method))
+            rows = self.method_rows(method)
+            bounds, replaced = self.summary["bounds"], replaced_ids(self.summary)
+            read = rows[judged_columns(rows.columns)].to_dict("records")
+            self._verdicts[method] = [row_judgement(r, bounds, replaced) for r in read]
         return self._verdicts[method]
 
     @property

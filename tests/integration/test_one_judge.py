@@ -120,7 +120,7 @@ def test_the_campaign_report_counts_with_the_gates_judge(tmp_path, rows):
     gate = checks[0].verdicts
     assert gate == {"PASS": 8, "WARN": 0, "FAIL": 4}, gate
     loaded = load_results(tmp_path)
-    got = campaign_content._rows_verdicts(loaded, "proposed")
+    got = loaded.verdicts("proposed")
     assert {v: got.count(v) for v in gate} == gate, f"report counts {got}, gate {gate}"
     text = " ".join(
         c.text
