@@ -23,6 +23,10 @@ issue's figure) against the serial rate of ``--samples`` cases: the serial rate 
 cost, and 10^5 serial cases would take as long as the whole measurement. ``--keep DIR`` keeps
 each campaign's folder (``DIR/<executor>``), for a report on it.
 
+``--executors serial,dask,serial`` brackets the parallel run with two serial runs and takes the
+serial rate as their mean: one core's speed drifts by 10-15 % over an hour on a shared VM, and a
+serial rate taken only before a long parallel run can be off by that much.
+
 ``os.getloadavg()`` is printed before and after each run: on a machine whose cores other
 people use, the parallel runs get less than ``workers`` cores and the ratio says so.
 """
@@ -72,11 +76,11 @@ def main(argv: list[str] | None = None) -> int:
     names = args.executors.split(",")
     print(f"{os.cpu_count()} cores; load average (1/5/15 min) {_load()} at the start")
     parallel_samples = args.parallel_samples or args.samples
-    rates: dict[str, tuple[float, float]] = {}
+    rates: dict[str, list[tuple[float, float]]] = {}
     tables = {}
     with tempfile.TemporaryDirectory() as tmp:
-        for name in names:
-            out = (args.keep or Path(tmp)) / name
+        for i, name in enumerate(names):
+            out = (args.keep or Path(tmp)) / (name if name not in names[:i] else f"{name}{i}")
             before = _load()
             workers = None if name == "serial" else args.workers
             samples = args.samples if name == "serial" else parallel_samples
@@ -88,23 +92,25 @@ def main(argv: list[str] | None = None) -> int:
             n = ex["cases_run"]
             first = ex["first_result_s"] or 0.0
             steady = (n - 1) / (ex["run_s"] - first) if ex["run_s"] > first else float("nan")
-            rates[name] = (n / s["wall_s"], steady)
-            tables.setdefault(samples, {})[name] = pd.read_csv(out / "results.csv").drop(
+            rates.setdefault(name, []).append((n / s["wall_s"], steady))
+            tables.setdefault(samples, {})[out.name] = pd.read_csv(out / "results.csv").drop(
                 columns=TIMING
             )
             print(
                 f"{name:8s} x{ex['workers']}: {n} cases, wall {s['wall_s']:7.2f} s "
                 f"(first result {first:.2f} s, batch up to {ex['batch']}), "
-                f"wall rate {rates[name][0]:7.2f}/s, steady rate {steady:7.2f}/s, "
+                f"wall rate {rates[name][-1][0]:7.2f}/s, steady rate {steady:7.2f}/s, "
                 f"manifest {ex['manifest_s']:.2f} s, dispatch {ex['dispatch_s']:.2f} s; "
                 f"load {before} -> {_load()}"
             )
     if "serial" in rates:
-        wall0, steady0 = rates["serial"]
-        for name in names:
+        wall0, steady0 = (sum(r) / len(r) for r in zip(*rates["serial"], strict=True))
+        if len(rates["serial"]) > 1:
+            print(f"serial: mean steady rate {steady0:.2f}/s over {len(rates['serial'])} runs")
+        for name in dict.fromkeys(names):
             if name == "serial":
                 continue
-            wall, steady = rates[name]
+            wall, steady = rates[name][-1]
             print(
                 f"{name}: {wall / (args.workers * wall0):.3f} of {args.workers} x serial "
                 f"(wall rates), {steady / (args.workers * steady0):.3f} (steady rates)"

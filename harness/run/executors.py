@@ -267,6 +267,35 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
         proc.terminate()
 
 
+#: Dask settings of the ``LocalCluster`` a campaign starts, where the user has not set them.
+#: Dask's defaults poll for a dashboard and for interactive work: every process of the
+#: cluster checks its event loop every 20 ms, samples CPU, memory and disk every 0.5 s, and
+#: each nanny (in the driver's process) reads its worker's memory every 0.1 s. On the cores
+#: that fly the cases that costs: the driver's event loop used 6 % of a core against 2 % with
+#: these, and 2 workers flew 0.84-0.96 of 2 x serial against 0.96-0.98 (2 cores,
+#: docs/results/campaign_scale.md). A case's memory is bounded, so a 1 s memory watch
+#: loses nothing a campaign needs.
+LOCAL_CLUSTER_SETTINGS = {
+    "distributed.admin.tick.interval": "200ms",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
+
+
+def local_cluster_settings() -> dict[str, Any]:
+    """:data:`LOCAL_CLUSTER_SETTINGS` less those the user set (environment, Dask's YAML)."""
+    import dask
+    import distributed  # noqa: F401 - loads the defaults this compares with
+
+    shipped = dask.config.merge(*dask.config.defaults)
+    unset = object()
+    return {
+        key: value
+        for key, value in LOCAL_CLUSTER_SETTINGS.items()
+        if dask.config.get(key, default=unset) == dask.config.get(key, config=shipped)
+    }
+
+
 class DaskExecutor:
     """Run tasks on a ``dask.distributed`` cluster.
 
@@ -322,14 +351,18 @@ class DaskExecutor:
                 raise ExecutorError(
                     f"--scheduler {self.scheduler}: cannot connect: {exc}"
                 ) from None
-        cluster = LocalCluster(
-            n_workers=self.workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",  # any free port: campaigns may run side by side
-            silence_logs=logging.ERROR,
-            preload=[PRELOAD],  # each worker imports what a case needs before its first task
-        )
+        import dask
+
+        # The scheduler, the nannies and (through them) the workers read these as they start.
+        with dask.config.set(local_cluster_settings()):
+            cluster = LocalCluster(
+                n_workers=self.workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":0",  # any free port: campaigns may run side by side
+                silence_logs=logging.ERROR,
+                preload=[PRELOAD],  # each worker imports what a case needs before its first task
+            )
         return Client(cluster), cluster
 
     def run(self, fn: Callable[[Task], Any], tasks: Iterable[Task]) -> Iterator[tuple[Task, Any]]:

@@ -12,7 +12,7 @@ import threading
 import pytest
 
 from harness.errors import HarnessError
-from harness.run.executors import make_executor
+from harness.run.executors import LOCAL_CLUSTER_SETTINGS, make_executor
 from harness.run.options import ExecutionOptions
 
 # What a campaign case imports on its first run (harness.sim.closed_loop and the point-mass
@@ -41,19 +41,49 @@ def test_workers_start_with_the_case_modules_already_imported(executor):
         assert r["loaded"] == list(WARM), f"expected {WARM} preloaded, worker had {r['loaded']}"
 
 
-def _dask_profiling(task: dict) -> bool:
-    """A Dask task: whether its worker runs Dask's statistical profiler."""
+def _dask_worker_settings(task: dict) -> dict:
+    """A Dask task: whether its worker profiles, and how often it polls (ms)."""
     from distributed import get_worker
 
-    return "profile" in get_worker().periodic_callbacks
+    callbacks = get_worker().periodic_callbacks
+    polls = {name: callbacks[name].callback_time for name in POLLS if name in callbacks}
+    return {"profiling": "profile" in callbacks, **polls}
 
 
-def test_dask_workers_do_not_profile_the_cases():
-    # the profiler takes the GIL from the case every 10 ms: 7 % of a campaign's throughput
+#: The worker's periodic callbacks that LOCAL_CLUSTER_SETTINGS slow down, by setting.
+POLLS = {
+    "tick": "distributed.admin.tick.interval",
+    "monitor": "distributed.admin.system-monitor.interval",
+    "memory_monitor": "distributed.worker.memory.monitor-interval",
+}
+
+
+def _ms(duration: str) -> float:
+    from dask.utils import parse_timedelta
+
+    return parse_timedelta(duration) * 1000
+
+
+def test_dask_workers_neither_profile_nor_poll_at_dashboard_rates():
+    # the profiler takes the GIL from the case every 10 ms (7 % of a campaign's throughput);
+    # the 20 ms tick and the 0.1-0.5 s monitors cost a few % more
     pool = make_executor("dask", 2)
     pool.start()
-    profiling = [r for _, r in pool.run(_dask_profiling, ({"i": i} for i in range(4)))]
-    assert profiling == [False] * 4, profiling
+    seen = [r for _, r in pool.run(_dask_worker_settings, ({"i": i} for i in range(4)))]
+    expected = {name: _ms(LOCAL_CLUSTER_SETTINGS[key]) for name, key in POLLS.items()}
+    assert seen == [{"profiling": False, **expected}] * 4, seen
+    assert expected == {"tick": 200.0, "monitor": 2000.0, "memory_monitor": 1000.0}
+
+
+def test_a_dask_setting_the_user_made_wins():
+    import dask
+
+    with dask.config.set({"distributed.admin.tick.interval": "50ms"}):
+        pool = make_executor("dask", 1)
+        pool.start()
+        seen = [r for _, r in pool.run(_dask_worker_settings, [{"i": 0}])]
+    assert seen[0]["tick"] == 50.0, seen
+    assert seen[0]["monitor"] == _ms(LOCAL_CLUSTER_SETTINGS[POLLS["monitor"]]), seen
 
 
 @pytest.mark.parametrize(
