@@ -242,11 +242,12 @@ def _true(x: Any) -> bool | None:
 def judged_columns(columns: Iterable[str]) -> list[str]:
     """The flat ``results.csv`` columns :func:`row_judgement` reads, of `columns`.
 
-    The status, Table 1's numbers, the commanded violation counts and each recorded
-    requirement's severity and satisfaction: a caller judging many rows (a report of 10^5
-    cases) hands the judge these alone.
+    The status, Table 1's numbers, the commanded violation counts, each recorded
+    requirement's severity and satisfaction, and the row's own verdict (the judge's word for a
+    row that kept no requirements): a caller judging many rows (a report of 10^5 cases) hands
+    the judge these alone.
     """
-    read = {"status", *(f for _, f in JUDGED), *COMMANDED}
+    read = {"status", "verdict", *(f for _, f in JUDGED), *COMMANDED}
     return [
         c
         for c in columns

@@ -194,6 +194,9 @@ def test_the_judge_needs_only_its_judged_columns(rows):
         rid = "requirements.q_alpha_product"
         one.update({f"{rid}.severity": sev, f"{rid}.satisfied": "False"})
         flat.append(one)
+    # a row that kept no requirements: its own verdict speaks for the others
+    bare = {k: v for k, v in flat[0].items() if not k.startswith("requirements.")}
+    flat += [dict(bare, verdict=v) for v in ("PASS", "WARN", "FAIL")]
     verdicts = set()
     for row in flat:
         kept = {k: row[k] for k in judged_columns(row)}
