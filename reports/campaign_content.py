@@ -695,7 +695,8 @@ def campaign_sections(results: Sequence[CampaignResults]) -> list[Section]:
     many = any(campaign_figures.as_density(len(r.results)) for r in results)
     density = (
         f" Above {campaign_figures.DENSITY_ABOVE} cases a law's panel is a density (hexagons "
-        "coloured by the log of their count), with each case outside the bounds (a ring) and "
+        "coloured by the log of their count), with each failed case (the gate's FAIL: outside "
+        "the bounds, or another fail-severity requirement broken; a ring) and "
         "the worst case of each quantity (a star) drawn on top; a panel several series share, "
         f"and the 3-D view, show a seeded random {campaign_figures.SHOWN_CASES} of each."
         if many

@@ -69,12 +69,12 @@ TERMINAL = (
 #: figure's size stops growing with the cases (failed cases stay vector marks, one by one).
 RASTER_ABOVE = 2000
 #: Above this many finished cases a panel of one law's cases is a density (a hexbin of log
-#: counts) instead of one marker a case; the cases outside the bounds and the worst cases are
+#: counts) instead of one marker a case; the failed cases (the gate's FAIL) and the worst cases are
 #: still drawn one by one on top. Where several series share a panel (a comparison, the 3-D
 #: view) a seeded random :data:`SHOWN_CASES` of each is drawn instead, and the caption says so.
 DENSITY_ABOVE = 5000
 SHOWN_CASES = 3000
-#: Cases outside the bounds drawn as vector marks; beyond this many they join the bitmap.
+#: Failed cases drawn as vector marks; beyond this many they join the bitmap.
 MAX_VECTOR_MARKS = 400
 #: An ECDF of more cases is drawn through this many evenly spaced quantiles plus its
 #: :data:`ECDF_TAIL` extreme cases at each end, exactly: the same curve at any resolution a
@@ -142,17 +142,15 @@ def hexbin_cases(ax: Axes, x, y, colour: str, gridsize: int = 45) -> None:
     )
 
 
-def outside_rows(rows: pd.DataFrame, bounds: dict) -> pd.DataFrame:
-    """The finished rows whose numbers lie outside Table 1's bounds (a NaN is outside)."""
-    cols = {c: k for c, k, _ in TERMINAL}
-    inside = np.ones(len(rows), dtype=bool)
-    for col, key in cols.items():
-        if col in rows:
-            v = np.abs(rows[col].to_numpy(dtype=float))
-            inside &= v <= float(bounds[key])
-    if "q_max_kpa" in rows:
-        inside &= rows["q_max_kpa"].to_numpy(dtype=float) <= float(bounds["q_max_kpa"])
-    return rows[~inside]
+def failed_rows(res: CampaignResults, method: str, rows: pd.DataFrame) -> pd.DataFrame:
+    """The rows among `rows` (a subset of ``res.method_rows(method)``) the gate judges FAIL.
+
+    The gate's own verdicts (:meth:`CampaignResults.verdicts`): a case outside Table 1's
+    box or q limit, and one that broke another fail-severity requirement inside it.
+    """
+    judged = res.method_rows(method)
+    fail = pd.Series(np.asarray(res.verdicts(method)) == "FAIL", index=judged.index)
+    return rows[fail.loc[rows.index].to_numpy()]
 
 
 def worst_rows(res: CampaignResults, method: str, rows: pd.DataFrame) -> pd.DataFrame:
@@ -163,38 +161,38 @@ def worst_rows(res: CampaignResults, method: str, rows: pd.DataFrame) -> pd.Data
     return rows[rows["case_id"].isin(wanted)] if wanted and "case_id" in rows else rows.iloc[:0]
 
 
-#: The edge colour of a case outside the bounds drawn over a density.
-OUTSIDE_COLOUR = "#C62828"
-#: How a case drawn one by one over a density looks: outside the bounds; the worst of a quantity.
-OUTSIDE_MARK = {"s": 14, "facecolors": "none", "edgecolors": OUTSIDE_COLOUR, "lw": 0.9}
+#: The edge colour of a failed case drawn over a density.
+FAILED_COLOUR = "#C62828"
+#: How a case drawn one by one over a density looks: failed; the worst of a quantity.
+FAILED_MARK = {"s": 14, "facecolors": "none", "edgecolors": FAILED_COLOUR, "lw": 0.9}
 WORST_MARK = {"s": 46, "marker": "*", "color": "black", "lw": 0}
 
 
 def mark_cases(
-    ax: Axes, outside: pd.DataFrame, worst: pd.DataFrame, columns: Sequence[str], **kw
+    ax: Axes, failed: pd.DataFrame, worst: pd.DataFrame, columns: Sequence[str], **kw
 ) -> None:
-    """Draw the cases outside the bounds and the worst cases one by one over a density.
+    """Draw the failed cases and the worst cases one by one over a density.
 
     `columns` name the axes' values (two, or three on a 3-D axes); `kw` may carry
     ``transform_y`` (applied to the second column's values, e.g. ``np.abs``), the rest goes
     to ``scatter``.
     """
     ty = kw.pop("transform_y", None) or (lambda v: v)
-    for z, (rows, style) in enumerate(((outside, OUTSIDE_MARK), (worst, WORST_MARK)), start=4):
+    for z, (rows, style) in enumerate(((failed, FAILED_MARK), (worst, WORST_MARK)), start=4):
         if len(rows):
             values = [rows[c].to_numpy(dtype=float) for c in columns]
             values[1] = ty(values[1])
             ax.scatter(*values, rasterized=len(rows) > MAX_VECTOR_MARKS, zorder=z, **style, **kw)
 
 
-def density_handles(n_shown: int, n: int, outside: int) -> list[Line2D]:
+def density_handles(n_shown: int, n: int, failed: int) -> list[Line2D]:
     """Legend entries of a density view: what the colour, the rings and the stars are."""
     handles = [
         Line2D([], [], ls="", marker="h", ms=8, color="0.55", label=f"density of {n} cases (log)")
     ]
     if n_shown < n:
         handles[0].set_label(f"density of {n} cases (log); 3-D view: a random {n_shown}")
-    if outside:
+    if failed:
         handles.append(
             Line2D(
                 [],
@@ -202,8 +200,8 @@ def density_handles(n_shown: int, n: int, outside: int) -> list[Line2D]:
                 ls="",
                 marker="o",
                 mfc="none",
-                mec=OUTSIDE_COLOUR,
-                label=f"outside the bounds ({outside}), each case",
+                mec=FAILED_COLOUR,
+                label=f"failed, the gate's FAIL ({failed}), each case",
             )  # fmt: skip
         )
     handles.append(Line2D([], [], ls="", marker="*", ms=9, color="black", label="worst case"))
@@ -240,9 +238,11 @@ def campaign_scatter(
     fig.suptitle(mpl_text(f"Terminal deviations over the cases: {method}"), wrap=True)
     ax3 = fig.add_subplot(rows, cols, 1, projection="3d")
     colour = method_colour(method)
-    # many cases of one result: a density, with the cases outside and the worst ones on top
+    # many cases of one result: a density, with the failed cases and the worst ones on top
     density = len(data) == 1 and as_density(len(data[0][1]))
-    marks = [(outside_rows(d, b), worst_rows(results[i], method, d)) for i, d in data]
+    marks = [
+        (failed_rows(results[i], method, d), worst_rows(results[i], method, d)) for i, d in data
+    ]
     big = any(as_density(len(d)) for _, d in data)
     for (i, d), (out, worst) in zip(data, marks, strict=True):
         d = shown(d) if big else d
@@ -510,11 +510,13 @@ def campaign_drivers(
     fig.suptitle(
         mpl_text(f"Terminal errors and q_max against {key}, per law under test"), wrap=True
     )
-    # each law's finished rows and those outside the bounds, once for all its panels
+    # each law's finished rows and its failed ones, once for all its panels
     ok_rows = {(i, m): _ok_rows(res, m) for i, res in enumerate(data) for m in methods}
-    outside = {k: outside_rows(ok, b) for k, ok in ok_rows.items() if as_density(len(ok))}
+    failed = {
+        (i, m): failed_rows(data[i], m, ok) for (i, m), ok in ok_rows.items() if as_density(len(ok))
+    }
     any_failed = any_density = any_subset = False
-    n_outside = 0
+    n_failed = 0
     for g, (name, group) in enumerate(groups):
         for q, (col, bkey, ylabel, absolute) in enumerate(JUDGED):
             ax = grid[g * nrows + q, 0] if narrow else grid[q, g]
@@ -549,8 +551,8 @@ def campaign_drivers(
                     )
                     any_subset |= big
                 if big:
-                    out = outside[i, method]
-                    n_outside = max(n_outside, len(out))
+                    out = failed[i, method]
+                    n_failed = max(n_failed, len(out))
                     mark_cases(
                         ax, out, worst_rows(res, method, ok), (key, col),
                         transform_y=np.abs if absolute else None,
@@ -600,7 +602,7 @@ def campaign_drivers(
     extra = [Line2D([], [], color=BOUND_STYLE["color"], lw=1.0, label="bound")]
     if any_density or any_subset:
         n = max(len(ok) for ok in ok_rows.values())
-        marks = density_handles(n, n, n_outside)
+        marks = density_handles(n, n, n_failed)
         extra += marks if any_density else marks[1:]
         if any_subset:
             extra.append(Line2D([], [], ls="", label=f"shared panels: a random {SHOWN_CASES}"))

@@ -63,22 +63,26 @@ def test_a_few_cases_stay_vector_marks():
     assert campaign_figures.dense(campaign_figures.RASTER_ABOVE + 1)
 
 
-def _outside_campaign(tmp_path, n: int, outside: list[int]):
-    """A campaign of `n` cases, those in `outside` beyond the dh bound, with its worst ids."""
+def _failed_campaign(tmp_path, n: int, outside: list[int], broke: list[int] = ()):
+    """A campaign of `n` cases, those in `outside` beyond the dh bound and those in `broke`
+    inside it but failed by another requirement (their recorded verdict), with its worst ids."""
     res = _campaign(tmp_path, n)
     rows = res.results
     rows.loc[rows["case_id"].isin(outside), "terminal.dh_m"] = 900.0
+    rows.loc[rows["case_id"].isin(broke), "verdict"] = "FAIL"
     worst = int(rows.loc[rows["terminal.dv_mps"].abs().idxmax(), "case_id"])
     res.summary["methods"]["proposed"]["worst_case_id"] = {"dh_m": outside[0], "dv_mps": worst}
     return res
 
 
-def test_many_cases_are_a_density_with_each_outside_case_drawn_on_top(tmp_path):
+def test_many_cases_are_a_density_with_each_failed_case_drawn_on_top(tmp_path):
     from matplotlib.collections import PathCollection, PolyCollection
 
     n = campaign_figures.DENSITY_ABOVE + 500
-    outside = [3, 77, 1234, n - 1]
-    fig = campaign_figures.campaign_scatter([_outside_campaign(tmp_path, n, outside)], "proposed")
+    outside, broke = [3, 77, 1234, n - 1], [5, 900]
+    res = _failed_campaign(tmp_path, n, outside, broke)
+    assert res.verdicts("proposed").count("FAIL") == len(outside) + len(broke)
+    fig = campaign_figures.campaign_scatter([res], "proposed")
     projections = [ax for ax in fig.axes if ax.name != "3d"]
     assert len(projections) == 3
     for ax in projections:
@@ -86,8 +90,9 @@ def test_many_cases_are_a_density_with_each_outside_case_drawn_on_top(tmp_path):
         assert len(hexbins) == 1 and hexbins[0].get_rasterized()
         assert hexbins[0].get_array().sum() == n  # every finished case counted once
         marks = [c for c in ax.collections if isinstance(c, PathCollection)]
-        # the outside cases, one vector mark each, then the two worst cases
-        assert [len(c.get_offsets()) for c in marks] == [len(outside), 2]
+        # the gate's FAIL cases (outside the box or not), one vector mark each, then the
+        # two worst cases
+        assert [len(c.get_offsets()) for c in marks] == [len(outside) + len(broke), 2]
         assert not marks[0].get_rasterized()
 
 
