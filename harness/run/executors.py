@@ -27,7 +27,9 @@ cluster compiles the core once)::
 
 then ``harness campaign SCENARIO --executor dask --scheduler tcp://HOST:8786`` anywhere. The
 client resolves every path of a case before it sends it, so the workers' working folders do
-not matter.
+not matter. The ``LocalCluster`` a campaign starts polls less often than Dask's defaults
+(:data:`LOCAL_CLUSTER_SETTINGS`); docs/guide/cluster.md gives the same settings for a cluster
+of your own, as environment variables.
 
 A process pool's workers die with the driver, even when it is killed with ``kill -9`` (which
 runs no clean-up): each worker starts :func:`die_with`, a watchdog on the driver's pid. Without
