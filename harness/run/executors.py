@@ -285,16 +285,22 @@ LOCAL_CLUSTER_SETTINGS = {
 
 
 def local_cluster_settings() -> dict[str, Any]:
-    """:data:`LOCAL_CLUSTER_SETTINGS` less those the user set (environment, Dask's YAML)."""
+    """:data:`LOCAL_CLUSTER_SETTINGS` less those the user set.
+
+    Set means in Dask's YAML files or ``DASK_*`` environment variables (even to Dask's own
+    default), or in this process (``dask.config.set``) to a value other than the default.
+    """
     import dask
     import distributed  # noqa: F401 - loads the defaults this compares with
 
     shipped = dask.config.merge(*dask.config.defaults)
+    files_and_environment = dask.config.collect()
     unset = object()
     return {
         key: value
         for key, value in LOCAL_CLUSTER_SETTINGS.items()
-        if dask.config.get(key, default=unset) == dask.config.get(key, config=shipped)
+        if dask.config.get(key, default=unset, config=files_and_environment) is unset
+        and dask.config.get(key, default=unset) == dask.config.get(key, config=shipped)
     }
 
 

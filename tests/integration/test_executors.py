@@ -86,6 +86,17 @@ def test_a_dask_setting_the_user_made_wins():
     assert seen[0]["monitor"] == _ms(LOCAL_CLUSTER_SETTINGS[POLLS["monitor"]]), seen
 
 
+def test_dask_defaults_set_in_the_environment_are_kept(monkeypatch):
+    from harness.run.executors import local_cluster_settings
+
+    assert local_cluster_settings() == LOCAL_CLUSTER_SETTINGS
+    # Dask's own default, asked for by name: the user's word, not the harness's
+    monkeypatch.setenv("DASK_DISTRIBUTED__ADMIN__TICK__INTERVAL", "20ms")
+    monkeypatch.setenv("DASK_DISTRIBUTED__WORKER__MEMORY__MONITOR_INTERVAL", "3s")
+    kept = {k: v for k, v in LOCAL_CLUSTER_SETTINGS.items() if "system-monitor" in k}
+    assert local_cluster_settings() == kept
+
+
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
