@@ -27,6 +27,12 @@ each campaign's folder (``DIR/<executor>``), for a report on it.
 serial rate as their mean: one core's speed drifts by 10-15 % over an hour on a shared VM, and a
 serial rate taken only before a long parallel run can be off by that much.
 
+``dask:defaults`` in ``--executors`` flies Dask with Dask's own polling intervals instead of
+:data:`harness.run.executors.LOCAL_CLUSTER_SETTINGS`, for an A/B in one process::
+
+    python benchmarks/campaign_throughput.py scenarios/paper_montecarlo.toml --samples 3000 \
+        --executors serial,dask:defaults,dask,dask:defaults,dask,serial
+
 ``os.getloadavg()`` is printed before and after each run: on a machine whose cores other
 people use, the parallel runs get less than ``workers`` cores and the ratio says so.
 """
@@ -34,10 +40,12 @@ people use, the parallel runs get less than ``workers`` cores and the ratio says
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 import tempfile
 from pathlib import Path
+from unittest import mock
 
 import pandas as pd
 
@@ -54,6 +62,18 @@ TIMING = ["wall_s", "guidance_step_ms.median", "guidance_step_ms.p95"]
 
 def _load() -> str:
     return "/".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+@contextlib.contextmanager
+def _settings(name: str):
+    """``dask:defaults`` flies Dask with Dask's own polling, not the harness's settings."""
+    if name != "dask:defaults":
+        yield
+        return
+    from harness.run import executors
+
+    with mock.patch.dict(executors.LOCAL_CLUSTER_SETTINGS, clear=True):
+        yield
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -80,14 +100,17 @@ def main(argv: list[str] | None = None) -> int:
     tables = {}
     with tempfile.TemporaryDirectory() as tmp:
         for i, name in enumerate(names):
-            out = (args.keep or Path(tmp)) / (name if name not in names[:i] else f"{name}{i}")
+            label = name.replace(":", "-")
+            out = (args.keep or Path(tmp)) / (label if name not in names[:i] else f"{label}{i}")
             before = _load()
-            workers = None if name == "serial" else args.workers
-            samples = args.samples if name == "serial" else parallel_samples
-            s = run_campaign(
-                scenario, out, samples=samples, methods=methods, overwrite=True,
-                options=ExecutionOptions(executor=name, workers=workers),
-            )  # fmt: skip
+            executor = name.partition(":")[0]
+            workers = None if executor == "serial" else args.workers
+            samples = args.samples if executor == "serial" else parallel_samples
+            with _settings(name):
+                s = run_campaign(
+                    scenario, out, samples=samples, methods=methods, overwrite=True,
+                    options=ExecutionOptions(executor=executor, workers=workers),
+                )  # fmt: skip
             ex = s["execution"]
             n = ex["cases_run"]
             first = ex["first_result_s"] or 0.0
@@ -110,11 +133,11 @@ def main(argv: list[str] | None = None) -> int:
         for name in dict.fromkeys(names):
             if name == "serial":
                 continue
-            wall, steady = rates[name][-1]
-            print(
-                f"{name}: {wall / (args.workers * wall0):.3f} of {args.workers} x serial "
-                f"(wall rates), {steady / (args.workers * steady0):.3f} (steady rates)"
-            )
+            for wall, steady in rates[name]:
+                print(
+                    f"{name}: {wall / (args.workers * wall0):.3f} of {args.workers} x serial "
+                    f"(wall rates), {steady / (args.workers * steady0):.3f} (steady rates)"
+                )
     same = True
     for size, by_name in tables.items():
         first, *rest = by_name

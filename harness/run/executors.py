@@ -274,9 +274,9 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
 #: cluster checks its event loop every 20 ms, samples CPU, memory and disk every 0.5 s, and
 #: each nanny (in the driver's process) reads its worker's memory every 0.1 s. On the cores
 #: that fly the cases that costs: the driver's event loop used 6 % of a core against 2 % with
-#: these, and 2 workers flew 0.84-0.96 of 2 x serial against 0.96-0.98 (2 cores,
-#: docs/results/campaign_scale.md). A case's memory is bounded, so a 1 s memory watch
-#: loses nothing a campaign needs.
+#: these, and 2 workers flew 0.84-0.96 of 2 x serial with Dask's defaults against 0.92-0.98
+#: with these (2 cores, runs of 3000 cases, docs/results/campaign_scale.md). A case's memory
+#: is bounded, so a 1 s memory watch loses nothing a campaign needs.
 LOCAL_CLUSTER_SETTINGS = {
     "distributed.admin.tick.interval": "200ms",
     "distributed.admin.system-monitor.interval": "2s",
