@@ -49,7 +49,7 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from concurrent.futures import (
     FIRST_COMPLETED,
     Future,
@@ -284,11 +284,13 @@ LOCAL_CLUSTER_SETTINGS = {
 }
 
 
-def local_cluster_settings() -> dict[str, Any]:
-    """:data:`LOCAL_CLUSTER_SETTINGS` less those the user set.
+def unset_by_user(settings: Mapping[str, Any]) -> dict[str, Any]:
+    """The entries of `settings` (Dask's dotted keys) whose setting the user left alone.
 
     Set means in Dask's YAML files or ``DASK_*`` environment variables (even to Dask's own
     default), or in this process (``dask.config.set``) to a value other than the default.
+    The harness's own Dask settings (:data:`LOCAL_CLUSTER_SETTINGS`, the preload's profiler)
+    apply only where this leaves them.
     """
     import dask
     import distributed  # noqa: F401 - loads the defaults this compares with
@@ -298,7 +300,7 @@ def local_cluster_settings() -> dict[str, Any]:
     unset = object()
     return {
         key: value
-        for key, value in LOCAL_CLUSTER_SETTINGS.items()
+        for key, value in settings.items()
         if dask.config.get(key, default=unset, config=files_and_environment) is unset
         and dask.config.get(key, default=unset) == dask.config.get(key, config=shipped)
     }
@@ -362,7 +364,7 @@ class DaskExecutor:
         import dask
 
         # The scheduler, the nannies and (through them) the workers read these as they start.
-        with dask.config.set(local_cluster_settings()):
+        with dask.config.set(unset_by_user(LOCAL_CLUSTER_SETTINGS)):
             cluster = LocalCluster(
                 n_workers=self.workers,
                 threads_per_worker=1,

@@ -37,9 +37,6 @@ def _load_numba_context() -> None:
 
 _load_numba_context()
 
-#: The environment variable that, set, decides whether a Dask worker profiles (Dask's own).
-DASK_PROFILE_ENV = "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED"
-
 
 def _no_dask_profiler() -> None:
     """In a Dask worker, turn off Dask's statistical profiler before the worker starts it.
@@ -48,14 +45,17 @@ def _no_dask_profiler() -> None:
     the GIL from the running case each time: 58 against 62 cases/s on 2 workers here
     (benchmarks/campaign_throughput.py, 4000 cases), a 7 % loss on a campaign of CPU-bound
     tasks. A worker imports its preload modules before it reads this setting, so this takes
-    effect for ``LocalCluster`` and ``dask worker --preload harness.run.preload`` alike; set
-    the variable :data:`DASK_PROFILE_ENV` to decide for yourself (the dashboard's profile page).
+    effect for ``LocalCluster`` and ``dask worker --preload harness.run.preload`` alike, unless
+    the user set it (:func:`harness.run.executors.unset_by_user`: e.g.
+    ``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED``, for the dashboard's profile page).
     """
-    if "distributed" not in sys.modules or DASK_PROFILE_ENV in os.environ:
-        return  # not a Dask worker (the process pool's forkserver), or the user decided
+    if "distributed" not in sys.modules:
+        return  # not a Dask worker (the process pool's forkserver)
     import dask
 
-    dask.config.set({"distributed.worker.profile.enabled": False})
+    from harness.run.executors import unset_by_user
+
+    dask.config.set(unset_by_user({"distributed.worker.profile.enabled": False}))
 
 
 _no_dask_profiler()

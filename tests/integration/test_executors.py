@@ -87,7 +87,10 @@ def test_a_dask_setting_the_user_made_wins():
 
 
 def test_dask_defaults_set_in_the_environment_are_kept(monkeypatch):
-    from harness.run.executors import local_cluster_settings
+    from harness.run.executors import unset_by_user
+
+    def local_cluster_settings() -> dict:
+        return unset_by_user(LOCAL_CLUSTER_SETTINGS)
 
     assert local_cluster_settings() == LOCAL_CLUSTER_SETTINGS
     # Dask's own default, asked for by name: the user's word, not the harness's
