@@ -998,7 +998,11 @@ def _loop(run: _Run) -> None:
             if run.first_result_s is None:
                 run.first_result_s = tic - run.t_run
             if isinstance(result, BaseException):
-                result = [failed_record(t, result, run.methods, bounds) for t in batch_tasks(task)]
+                # a record needs the case's id and seed, not its scenario rebuilt
+                result = [
+                    failed_record({"case_id": c, "seed": seed}, result, run.methods, bounds)
+                    for c, seed, _ in task["cases"]
+                ]
             append_many(fh, result)
             for record in result:
                 run.batcher.observe(record.get("case_wall_s"))

@@ -252,6 +252,37 @@ def test_serial_campaign_writes_every_result(serial_run):
     assert s["wall_s"] > 0 and s["cases_per_s"] > 0
 
 
+def test_a_task_the_executor_could_not_run_is_a_failed_row_for_each_of_its_cases(
+    small, tmp_path, monkeypatch
+):
+    """The executor yields an exception for a task (a Dask worker lost three times, a broken
+    pool): each case of the batch becomes one failed row per method, with its seed and the
+    reason, and the campaign finishes."""
+    from harness.run.executors import SerialExecutor
+
+    class LosesEveryTask(SerialExecutor):
+        name = "lossy"  # not "serial": the campaign batches its cases
+        workers = 1
+
+        def run(self, fn, tasks):
+            for task in tasks:
+                yield task, RuntimeError("worker lost")
+
+    monkeypatch.setattr(ExecutionOptions, "make_executor", lambda self: LosesEveryTask())
+    run_campaign(load_scenario(small), tmp_path, options=ExecutionOptions(batch=3))
+    table = pd.read_csv(tmp_path / "results.csv")
+    cases = pd.read_csv(tmp_path / "cases.csv")
+    assert list(zip(table.case_id, table.method, strict=True)) == [
+        (i, m) for i in range(4) for m in ("proposed", "open_loop")
+    ]
+    assert (table.status == "failed").all(), table.status.tolist()
+    assert set(table.reason) == {"RuntimeError: worker lost"}, set(table.reason)
+    records = [json.loads(x) for x in (tmp_path / "manifest.jsonl").read_text().splitlines()]
+    assert [(r["case_id"], r["seed"]) for r in records] == list(
+        zip(cases.case_id, cases.seed, strict=True)
+    )
+
+
 def test_process_pool_with_two_workers_matches_serial(small, serial_run, tmp_path):
     run_campaign(load_scenario(small), tmp_path, options=ExecutionOptions(workers=2))
     assert_same_campaign(serial_run, tmp_path)
